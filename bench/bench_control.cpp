@@ -1,0 +1,94 @@
+// Benchmarks of the control path and the simulator (docs/performance.md).
+#include <benchmark/benchmark.h>
+
+#include "keepout/scenario/loader.hpp"
+#include "keepout/simulation/rk4.hpp"
+#include "keepout/simulation/simulator.hpp"
+
+using namespace keepout;
+
+namespace {
+
+Scenario load(const char* file, const std::vector<Override>& o = {}) {
+  return loadScenario(std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/" + file, o);
+}
+
+// A mid-manoeuvre state of Example 2: the initial attitude advanced 0.3 rad
+// about a fixed axis, so e_r, S and every barrier term are non-trivial.
+AttitudeState midState(const Scenario& sc) {
+  AttitudeState x = sc.initial;
+  x.R_BN = x.R_BN * so3::exp(Vec3(0.1, -0.2, 0.2));
+  x.omega_BN_B = Vec3(0.02, -0.01, 0.015);
+  return x;
+}
+
+void BM_ControlUpdate_Example2(benchmark::State& st) {
+  const Scenario sc = load("example2.toml");
+  FtsmcController ctrl(sc.ftsmc, sc.cones);
+  const AttitudeState x = midState(sc);
+  const AttitudeReference ref = sc.referenceAt(0.0);
+  double t = 0.0;
+  for (auto _ : st) {
+    ControlOutput u = ctrl.update(x, ref, t);
+    benchmark::DoNotOptimize(u);
+    t += 1e-9;
+  }
+}
+BENCHMARK(BM_ControlUpdate_Example2);
+
+void BM_Potential_Example2(benchmark::State& st) {
+  const Scenario sc = load("example2.toml");
+  const ConeSet cones_D = sc.cones.inFrame(sc.R_DN0);
+  const Mat3 R_e = sc.R_DN0.transpose() * midState(sc).R_BN;
+  for (auto _ : st) {
+    PotentialEval p = evaluatePotential(R_e, cones_D, sc.ftsmc.alpha, true, true);
+    benchmark::DoNotOptimize(p);
+  }
+}
+BENCHMARK(BM_Potential_Example2);
+
+void BM_Rk4Step(benchmark::State& st) {
+  const Scenario sc = load("example1.toml");
+  const RigidBody body = RigidBody::fromInertia(sc.inertia_B);
+  RigidState x{sc.initial.R_BN, sc.initial.omega_BN_B};
+  const Vec3 tau(0.1, -0.2, 0.05);
+  double t = 0.0;
+  for (auto _ : st) {
+    x = rk4Step(body, x, tau, sc.disturbance, t, 0.01);
+    t += 0.01;
+    benchmark::DoNotOptimize(x);
+  }
+}
+BENCHMARK(BM_Rk4Step);
+
+// The whole of Example 1 at 1 kHz control (200 000 steps), metrics only in
+// memory except one row per second. items_per_second = control steps/s.
+void BM_Example1Run_1kHz(benchmark::State& st) {
+  const Scenario sc = load("example1.toml", {{"simulation.control_period", "0.001"},
+                                              {"simulation.output_every", "1000"}});
+  long steps = 0;
+  for (auto _ : st) {
+    SimulationResult r = simulate(sc);
+    steps += r.summary.steps;
+    benchmark::DoNotOptimize(r);
+  }
+  st.SetItemsProcessed(steps);
+}
+BENCHMARK(BM_Example1Run_1kHz)->Unit(benchmark::kMillisecond);
+
+// Example 1 as the Monte Carlo campaign runs it: 100 Hz, no trajectory kept.
+void BM_Example1Run_100Hz_NoTrajectory(benchmark::State& st) {
+  const Scenario sc = load("example1.toml");
+  SimulationOptions opt;
+  opt.keep_trajectory = false;
+  long steps = 0;
+  for (auto _ : st) {
+    SimulationResult r = simulate(sc, opt);
+    steps += r.summary.steps;
+    benchmark::DoNotOptimize(r);
+  }
+  st.SetItemsProcessed(steps);
+}
+BENCHMARK(BM_Example1Run_100Hz_NoTrajectory)->Unit(benchmark::kMillisecond);
+
+}  // namespace

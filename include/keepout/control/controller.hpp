@@ -1,0 +1,54 @@
+#pragma once
+// The controller lifecycle shared by every law: a config struct, reset(),
+// and update(state, reference, t) returning the torque and diagnostics.
+
+#include "keepout/geometry/so3.hpp"
+#include "keepout/potential/potential.hpp"
+
+namespace keepout {
+
+struct AttitudeState {
+  Mat3 R_BN = Mat3::Identity();      // body -> inertial [-]
+  Vec3 omega_BN_B = Vec3::Zero();    // body rate w.r.t. inertial, body frame [rad/s]
+};
+
+struct AttitudeReference {
+  Mat3 R_DN = Mat3::Identity();          // desired -> inertial [-]
+  Vec3 omega_DN_D = Vec3::Zero();        // omega_d, desired frame [rad/s]
+  Vec3 omega_dot_DN_D = Vec3::Zero();    // d(omega_d)/dt, desired frame [rad/s^2]
+};
+
+struct ControlDiagnostics {
+  DomainStatus status = DomainStatus::Ok;
+  int cone = -1;               // offending (or closest) cone, -1 if none
+  double tr_Re = 3.0;          // tr R_e [-]
+  double psi = 0.0;            // Psi of the law that ran [-]
+  double psi_x = 0.0;          // attractive part [-]
+  double psi_y = 0.0;          // barrier sum [-]
+  double rho = 0.0;            // barrier radius on |S| [rad/s]
+  double rho_dot = 0.0;        // d rho / dt along the flow [rad/s^2]
+  double gamma = 0.0;          // switching gain [N*m]
+  double h = 0.0;              // Psi_max - Psi [-]
+  Vec3 e_r = Vec3::Zero();     // attitude error vector [-]
+  Vec3 e_w = Vec3::Zero();     // rate error, body frame [rad/s]
+  Vec3 S = Vec3::Zero();       // sliding variable [rad/s]
+  Vec3 e_r_dot = Vec3::Zero(); // J e_w [1/s]
+};
+
+struct ControlOutput {
+  Vec3 tau_B = Vec3::Zero();   // commanded torque, body frame [N*m]; zero unless diag.status == Ok
+  ControlDiagnostics diag;
+};
+
+class AttitudeController {
+ public:
+  virtual ~AttitudeController() = default;
+  /// Clears any internal state (caches, estimates) to the initial condition.
+  virtual void reset() = 0;
+  /// Torque at time t [s]. Never NaN: a state outside the law's domain
+  /// returns tau_B = 0 and diag.status != Ok.
+  virtual ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) = 0;
+  virtual const char* name() const = 0;
+};
+
+}  // namespace keepout

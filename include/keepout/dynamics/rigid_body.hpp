@@ -1,0 +1,45 @@
+#pragma once
+// Rigid-body rotational dynamics: Euler's equations with a full inertia
+// matrix (products of inertia allowed) and dR/dt = R omega^.
+//   I domega/dt = -omega x I omega + tau + tau_d
+
+#include <Eigen/Cholesky>
+#include <stdexcept>
+
+#include "keepout/geometry/so3.hpp"
+
+namespace keepout {
+
+class RigidBody {
+ public:
+  /// Domain: inertia_B symmetric positive-definite (checked: throws
+  /// std::invalid_argument otherwise). [kg*m^2], body frame.
+  static RigidBody fromInertia(const Mat3& inertia_B) {
+    Eigen::LLT<Mat3> llt(inertia_B);
+    if (llt.info() != Eigen::Success || !inertia_B.isApprox(inertia_B.transpose()))
+      throw std::invalid_argument("inertia must be symmetric positive-definite");
+    RigidBody b;
+    b.I_B_ = inertia_B;
+    b.I_inv_B_ = llt.solve(Mat3::Identity());
+    return b;
+  }
+
+  const Mat3& inertia() const { return I_B_; }          // [kg*m^2]
+  const Mat3& inertiaInverse() const { return I_inv_B_; }  // [1/(kg*m^2)]
+
+  /// domega/dt [rad/s^2] for total external torque tau_B [N*m]. Domain: finite inputs.
+  Vec3 angularAcceleration(const Vec3& omega_B, const Vec3& tau_B) const {
+    return I_inv_B_ * (tau_B - omega_B.cross(I_B_ * omega_B));
+  }
+
+  /// Angular momentum in the inertial frame, R I omega [N*m*s].
+  Vec3 momentumInertial(const Mat3& R_BN, const Vec3& omega_B) const { return R_BN * (I_B_ * omega_B); }
+  /// Rotational kinetic energy, omega^T I omega / 2 [J].
+  double energy(const Vec3& omega_B) const { return 0.5 * omega_B.dot(I_B_ * omega_B); }
+
+ private:
+  Mat3 I_B_ = Mat3::Identity();
+  Mat3 I_inv_B_ = Mat3::Identity();
+};
+
+}  // namespace keepout

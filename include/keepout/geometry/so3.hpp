@@ -1,0 +1,136 @@
+#pragma once
+// SO(3) and so(3) primitives on fixed-size Eigen types.
+//
+// Jacobian convention (used everywhere in keepout): perturbations are
+// body-frame, R -> R exp(d^). A Jacobian J_out_wrt_in satisfies
+// d(out) = J_out_wrt_in * d for d the body-frame rotation vector [rad].
+//
+// Hat map: the standard one, x^ v = x cross v (ERRATA E1: the paper prints a
+// sign typo in its Notation section).
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "keepout/tolerances.hpp"
+
+namespace keepout {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Quat = Eigen::Quaterniond;
+
+/// x^ = [0 -x3 x2; x3 0 -x1; -x2 x1 0]. Domain: any x.
+inline Mat3 hat(const Vec3& x) {
+  Mat3 m;
+  m << 0.0, -x.z(), x.y(), x.z(), 0.0, -x.x(), -x.y(), x.x(), 0.0;
+  return m;
+}
+
+/// Inverse of hat on the skew part: vee(A) = (A32, A13, A21) for skew A.
+/// For a general A it reads the lower-left entries; use vee(A - A^T) / 2 for
+/// the skew part of an arbitrary matrix.
+inline Vec3 vee(const Mat3& a) { return Vec3(a(2, 1), a(0, 2), a(1, 0)); }
+
+/// (A - A^T)^vee, written out so no temporary matrix is formed.
+inline Vec3 veeAntisym(const Mat3& a) {
+  return Vec3(a(2, 1) - a(1, 2), a(0, 2) - a(2, 0), a(1, 0) - a(0, 1));
+}
+
+namespace so3 {
+
+/// exp(phi^) by Rodrigues' formula, series below tol::kSmallAngle.
+/// Domain: any finite phi [rad]. The result is orthogonal to ~1 ulp.
+inline Mat3 exp(const Vec3& phi) {
+  const double th2 = phi.squaredNorm();
+  const double th = std::sqrt(th2);
+  double a, b;  // R = I + a phi^ + b phi^2
+  if (th < tol::kSmallAngle) {
+    a = 1.0 - th2 / 6.0 + th2 * th2 / 120.0;
+    b = 0.5 - th2 / 24.0 + th2 * th2 / 720.0;
+  } else {
+    a = std::sin(th) / th;
+    b = (1.0 - std::cos(th)) / th2;
+  }
+  const Mat3 K = hat(phi);
+  return Mat3::Identity() + a * K + b * (K * K);
+}
+
+/// log(R)^vee, the rotation vector of angle in [0, pi].
+/// Domain: R in SO(3) (orthogonal to ~1e-12). Accurate near 0 (series) and
+/// near pi (axis from the symmetric part, sign from the skew part).
+inline Vec3 log(const Mat3& R) {
+  const Vec3 v = veeAntisym(R);  // 2 sin(th) u
+  const double c = std::clamp(0.5 * (R.trace() - 1.0), -1.0, 1.0);
+  const double sin_th = 0.5 * v.norm();
+  if (1.0 + c > tol::kNearPiCos) {
+    const double th = std::atan2(sin_th, c);
+    if (th < tol::kSmallAngle) {
+      // th / (2 sin th) = 1/2 + th^2/12 + 7 th^4/720
+      const double th2 = th * th;
+      return (0.5 + th2 / 12.0 + 7.0 * th2 * th2 / 720.0) * v;
+    }
+    return (th / (2.0 * sin_th)) * v;
+  }
+  // Near pi: (R + R^T)/2 = c I + (1 - c) u u^T. Take the column of largest
+  // diagonal for the axis, then fix its sign with v.
+  const Mat3 B = 0.5 * (R + R.transpose()) - c * Mat3::Identity();
+  int k = 0;
+  B.diagonal().maxCoeff(&k);
+  Vec3 u = B.col(k) / std::sqrt(std::max(B(k, k), 0.0) * (1.0 - c));
+  u.normalize();
+  if (u.dot(v) < 0.0) u = -u;
+  const double th = std::atan2(sin_th, c);
+  return th * u;
+}
+
+/// Rotation angle of R in [0, pi] [rad], accurate at both ends.
+/// Domain: R in SO(3).
+inline double angle(const Mat3& R) {
+  const double sin_th = 0.5 * veeAntisym(R).norm();
+  const double c = 0.5 * (R.trace() - 1.0);
+  return std::atan2(sin_th, c);
+}
+
+/// Inverse right Jacobian applied to w: J_r(u)^-1 w, so that for
+/// R(t) = R0 exp(u(t)^) with dR/dt = R w^, du/dt = J_r(u)^-1 w.
+/// Domain: |u| < 2 pi (used with |u| = O(dt |omega|) in the integrator).
+inline Vec3 dexpInvRight(const Vec3& u, const Vec3& w) {
+  const double th2 = u.squaredNorm();
+  const double th = std::sqrt(th2);
+  double c;  // 1/th^2 - (1 + cos th) / (2 th sin th)
+  if (th < tol::kSmallAngle) {
+    c = 1.0 / 12.0 + th2 / 720.0;
+  } else {
+    c = 1.0 / th2 - (1.0 + std::cos(th)) / (2.0 * th * std::sin(th));
+  }
+  const Vec3 uxw = u.cross(w);
+  return w + 0.5 * uxw + c * u.cross(uxw);
+}
+
+/// Nearest rotation to A in the Frobenius norm (polar factor, det = +1).
+/// Domain: A with det(A) > 0 (a noisy rotation); otherwise the result is
+/// the nearest proper rotation, which may be far from A.
+Mat3 project(const Mat3& A);
+
+/// Unit quaternion (w, x, y, z) -> rotation matrix. Domain: q != 0; q is
+/// normalised first.
+inline Mat3 fromQuaternion(const Quat& q) { return q.normalized().toRotationMatrix(); }
+
+/// Rotation matrix -> unit quaternion with w >= 0 (Shepperd's method via
+/// Eigen, then the sign fixed so the output is unique). Domain: R in SO(3).
+inline Quat toQuaternion(const Mat3& R) {
+  Quat q(R);
+  q.normalize();
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+  return q;
+}
+
+/// || R^T R - I ||_F: distance from orthogonality. Domain: any matrix.
+inline double orthogonalityError(const Mat3& R) {
+  return (R.transpose() * R - Mat3::Identity()).norm();
+}
+
+}  // namespace so3
+}  // namespace keepout

@@ -1,0 +1,66 @@
+#pragma once
+// A validated scenario: everything a run needs, in SI units and the library's
+// types. Built by loadScenario() (scenario/loader.hpp) from a TOML file; the
+// schema and every default are documented in docs/scenario.md.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "keepout/constraints/cone.hpp"
+#include "keepout/control/controller.hpp"
+#include "keepout/control/ftsmc.hpp"
+#include "keepout/dynamics/disturbance.hpp"
+
+namespace keepout {
+
+/// Laws selectable by `controller.law`.
+enum class LawKind { Ftsmc, FtsmcUnconstrained };
+const char* toString(LawKind k);
+
+struct SimulationSettings {
+  double duration = 200.0;        // [s]
+  double control_period = 0.01;   // [s], zero-order hold
+  int substeps = 1;               // RK4 steps per control period
+  int output_every = 1;           // write every N-th control step
+  double settle_tol_deg = 0.5;    // settled when the error angle stays below [deg]
+  long steps() const;             // duration / control_period (validated integral)
+};
+
+struct ActuatorLimits {
+  bool enabled = false;
+  Vec3 max_torque = Vec3::Zero();  // per-axis saturation [N*m]
+};
+
+struct Scenario {
+  std::string name;                 // `name`, or the file stem
+  std::string source;               // file path it was loaded from ("" if built in code)
+
+  Mat3 inertia_B = Mat3::Identity();  // [kg*m^2]
+  ConeSet cones;                      // inertial axes + body boresight (unit)
+
+  AttitudeState initial;              // R_BN(0), omega_BN_B(0)
+  Mat3 R_DN0 = Mat3::Identity();      // desired attitude at t = 0
+  Vec3 omega_DN_D = Vec3::Zero();     // constant desired rate, desired frame [rad/s]
+
+  Disturbance disturbance;            // tau_d(t)
+  double disturbance_bound = 0.0;     // tau_bar_d given to the controller [N*m]
+
+  LawKind law = LawKind::Ftsmc;
+  FtsmcConfig ftsmc;                  // gains; inertia_B, tau_bar_d, lambda resolved
+  bool lambda_auto = true;            // lambda = "auto" in the file
+  double lambda_smallest = 0.0;       // smallest lambda with |S(0)| <= rho(0) [1/s]
+
+  SimulationSettings sim;
+  ActuatorLimits actuator;
+
+  bool strict_assumption3 = false;    // `constraints.strict_assumption3`: overlap is an error
+  bool assumption3_holds = true;      // cones pairwise disjoint (Assumption 3)
+  std::vector<std::string> warnings;  // every warning raised while loading
+
+  /// The reference at time t: R_d(t) = R_DN0 exp(t omega_d^), omega_d
+  /// constant, d(omega_d)/dt = 0.
+  AttitudeReference referenceAt(double t) const;
+};
+
+}  // namespace keepout

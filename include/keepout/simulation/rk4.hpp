@@ -1,0 +1,51 @@
+#pragma once
+// Fixed-step classical RK4 on SO(3) x R^3 (Munthe-Kaas form).
+//
+// The attitude is advanced in exponential coordinates around the step's start,
+// R(t + c h) = R exp(u^): stage attitudes are R exp(c_i h k_{i-1}^), the stage
+// slope of u is dexp^-1(u) omega_i, and the step ends at R exp(u_4^) with
+// u_4 = h/6 (k1 + 2 k2 + 2 k3 + k4). R therefore stays a rotation to rounding
+// error without re-orthonormalisation. The rate uses classical RK4 directly.
+
+#include "keepout/dynamics/disturbance.hpp"
+#include "keepout/dynamics/rigid_body.hpp"
+
+namespace keepout {
+
+struct RigidState {
+  Mat3 R_BN = Mat3::Identity();    // body -> inertial [-]
+  Vec3 omega_BN_B = Vec3::Zero();  // [rad/s]
+};
+
+/// One RK4 step of length h [s] from time t [s] with the control torque
+/// tau_B [N*m] held constant (zero-order hold) and the disturbance
+/// evaluated at each stage time. Domain: h > 0, finite state.
+inline RigidState rk4Step(const RigidBody& body, const RigidState& x, const Vec3& tau_B,
+                          const Disturbance& dist, double t, double h) {
+  const Vec3& w0 = x.omega_BN_B;
+  // stage 1
+  const Vec3 k1 = w0;
+  const Vec3 l1 = body.angularAcceleration(w0, tau_B + dist.at(t));
+  // stage 2 at t + h/2, u = h/2 k1
+  const Vec3 u2 = 0.5 * h * k1;
+  const Vec3 w2 = w0 + 0.5 * h * l1;
+  const Vec3 k2 = so3::dexpInvRight(u2, w2);
+  const Vec3 l2 = body.angularAcceleration(w2, tau_B + dist.at(t + 0.5 * h));
+  // stage 3 at t + h/2, u = h/2 k2
+  const Vec3 u3 = 0.5 * h * k2;
+  const Vec3 w3 = w0 + 0.5 * h * l2;
+  const Vec3 k3 = so3::dexpInvRight(u3, w3);
+  const Vec3 l3 = body.angularAcceleration(w3, tau_B + dist.at(t + 0.5 * h));
+  // stage 4 at t + h, u = h k3
+  const Vec3 u4 = h * k3;
+  const Vec3 w4 = w0 + h * l3;
+  const Vec3 k4 = so3::dexpInvRight(u4, w4);
+  const Vec3 l4 = body.angularAcceleration(w4, tau_B + dist.at(t + h));
+
+  RigidState out;
+  out.R_BN = x.R_BN * so3::exp((h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4));
+  out.omega_BN_B = w0 + (h / 6.0) * (l1 + 2.0 * l2 + 2.0 * l3 + l4);
+  return out;
+}
+
+}  // namespace keepout

@@ -1,0 +1,82 @@
+#pragma once
+// The closed-loop simulator: sampled control (zero-order hold), RK4 substeps,
+// optional actuator saturation, and the run metrics of summary.json.
+
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "keepout/control/bounds.hpp"
+#include "keepout/scenario/scenario.hpp"
+
+namespace keepout {
+
+/// One output row (trajectory.csv). Control-dependent fields are those of
+/// the control evaluated at t and held over [t, t + control_period).
+struct TrajectorySample {
+  double t = 0.0;                  // [s]
+  Quat q_BN;                       // attitude, body -> inertial, w >= 0
+  Vec3 omega_B = Vec3::Zero();     // [rad/s]
+  double tr_Re = 3.0;              // [-]
+  double err_angle_deg = 0.0;      // rotation angle of R_e [deg]
+  double psi = 0.0;                // Psi of the law that ran [-]
+  double psi_x = 0.0;              // [-]
+  Vec3 e_w = Vec3::Zero();         // [rad/s]
+  Vec3 tau_cmd = Vec3::Zero();     // commanded [N*m]
+  Vec3 tau = Vec3::Zero();         // applied (after saturation) [N*m]
+  Vec3 tau_d = Vec3::Zero();       // disturbance at t [N*m]
+  Vec3 S = Vec3::Zero();           // sliding variable [rad/s]
+  Vec3 b_N = Vec3::Zero();         // boresight, inertial frame [-]
+  std::array<double, kMaxCones> margin_deg{};  // per-cone angular margin [deg]
+  double min_margin_deg = 0.0;     // smallest over the cones [deg] (meaningless without cones)
+  DomainStatus status = DomainStatus::Ok;  // the control's status; psi, psi_x, S are undefined unless Ok
+};
+
+struct RunSummary {
+  std::string scenario, law;
+  long steps = 0;                       // control steps executed
+  double wall_time_s = 0.0;             // [s] (the only non-deterministic field)
+  std::string status = "ok";            // ok | antipodal | inside_cone | psi_max_reached | non_finite
+  std::optional<double> terminated_t_s; // time the run stopped early [s]
+  int n_cones = 0;
+  std::optional<double> min_margin_deg; // over every RK4 step [deg]; none without cones
+  std::optional<double> min_margin_t_s; // [s]
+  int min_margin_cone = -1;             // 0-based
+  bool violated = false;                // some margin <= 0 at some RK4 step
+  bool assumption3_holds = true;
+  std::optional<double> settle_time_s;  // first t after which err angle <= settle_tol_deg [s]
+  double final_err_angle_deg = 0.0;     // [deg]
+  double final_ew_norm = 0.0;           // [rad/s]
+  double final_psi = 0.0;               // [-]
+  double peak_torque_Nm = 0.0;          // max over t and axes of |tau_k| applied (per-axis peak) [N*m]
+  double peak_torque_norm_Nm = 0.0;     // max over t of ||tau applied|| [N*m]
+  double effort_Nms = 0.0;              // integral of ||tau applied|| dt [N*m*s]
+  long saturated_steps = 0;             // control steps where a limit clipped
+  std::optional<double> reach_time_s;   // first t with ||S|| <= kReachTol [s]
+  double lambda = 0.0;                  // [1/s]
+  double lambda_smallest = 0.0;         // [1/s]
+  bool lambda_auto = true;
+  PaperBounds bounds;
+  std::vector<std::string> warnings;
+};
+
+/// ||S|| at or below this [rad/s] counts as reached in reach_time_s.
+inline constexpr double kReachTol = 1e-3;
+
+struct SimulationOptions {
+  bool keep_trajectory = true;                     // false: metrics only (Monte Carlo)
+  std::function<void(double fraction)> progress;   // called ~100 times if set
+};
+
+struct SimulationResult {
+  std::vector<TrajectorySample> samples;  // every output_every-th control step and the final state
+  RunSummary summary;
+};
+
+/// Runs a validated scenario. Deterministic: the same scenario gives
+/// bit-identical samples and summary (except wall_time_s).
+SimulationResult simulate(const Scenario& sc, const SimulationOptions& opt = {});
+
+}  // namespace keepout

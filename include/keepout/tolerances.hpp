@@ -1,0 +1,66 @@
+#pragma once
+// Every numerical threshold of keepout, with the reason for its value.
+// Nothing else in the library hard-codes a tolerance.
+
+namespace keepout::tol {
+
+// --- SO(3) Taylor branches (one threshold per quantity) -------------------
+// exp/log and the left Jacobian switch to their series below this rotation
+// angle [rad]. At 1e-4 the truncated series (kept to theta^4) is exact to
+// ~1e-20 relative, far below double epsilon, while the closed forms still
+// have cancellation of order eps/theta^2 ~ 2e-8 there; so the switch point is
+// where the series is exact and the closed form is not yet trusted.
+inline constexpr double kSmallAngle = 1e-4;
+
+// log(R) near pi: when 1 + cos(theta) falls below this, the axis is taken from
+// the symmetric part (R + R^T)/2 = c I + (1-c) u u^T instead of (R - R^T)^vee,
+// whose norm 2 sin(theta) has lost all relative precision.
+inline constexpr double kNearPiCos = 1e-6;
+
+// --- Admissibility ---------------------------------------------------------
+// Antipode guard: s^2 = 1 + tr(R_e) (computed stably, see potential.hpp)
+// must exceed this for R_e to be in the domain of e_r. s^2 = 1e-24 is a
+// rotation angle of pi - 1e-12 rad: closer than that, (R - R^T)^vee is pure
+// rounding noise and the direction of e_r is undefined in double precision.
+inline constexpr double kMinS2 = 1e-24;
+
+// Cone boundary guard for the barrier: the law needs m_i = cos(theta_i) -
+// y_i^T R_e g > kMinMargin. m_i is a difference of O(1) numbers, so values
+// below ~1e-15 are rounding noise; 1e-14 keeps ~1 significant digit of m_i
+// and lets states at 1e-9 from a cone (m ~ 1e-9) be evaluated.
+inline constexpr double kMinMargin = 1e-14;
+
+// Scenario validation: an initial/desired attitude "on the boundary" of a
+// cone is one with m_i <= this [cos units]. It is larger than kMinMargin so
+// that a file's attitude that rounds onto the boundary is rejected rather
+// than started with a barrier of ~1e14.
+inline constexpr double kBoundaryMargin = 1e-12;
+
+// Scenario validation: tr(R_e(0)) = -1 is rejected when s^2 <= this
+// (rotation angle within ~1e-6 rad of pi).
+inline constexpr double kAntipodeInput = 1e-12;
+
+// --- Input checks ------------------------------------------------------------
+// A `matrix` attitude is accepted as a rotation when ||R^T R - I||_F and
+// |det R - 1| are below this (then projected onto SO(3)). 1e-6 admits
+// matrices printed with ~7 significant digits.
+inline constexpr double kRotationInput = 1e-6;
+
+// Non-unit axis/boresight/quaternion: normalised with a warning when
+// | ||x|| - 1 | exceeds this.
+inline constexpr double kUnitNorm = 1e-9;
+
+// Inertia symmetry: |I - I^T|_max <= this * |I|_max.
+inline constexpr double kInertiaSymmetry = 1e-9;
+
+// duration must be an integer number of control periods to this relative
+// tolerance, so that the final time is exactly duration.
+inline constexpr double kStepCount = 1e-9;
+
+// --- Derivative evaluation near e_r = 0 --------------------------------------
+// Below this ||e_r||, the unit vector e_r/||e_r|| is not formed: the
+// rank-one terms of D_p, of the q-term derivative and of rho_dot are
+// multiplied by ||e_r|| (or a higher power) and vanish to double precision.
+inline constexpr double kTinyNorm = 1e-300;
+
+}  // namespace keepout::tol

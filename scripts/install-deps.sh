@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs keepout's Debian build and test dependencies when they are missing.
+# Idempotent: does nothing (and needs no network) when all are installed.
+set -euo pipefail
+
+PACKAGES=(
+  cmake g++ make
+  libeigen3-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
+  libgtest-dev libbenchmark-dev
+  python3-dev pybind11-dev python3-numpy python3-matplotlib python3-pytest python3-pil python3-distributed
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+echo "keepout: installing missing Debian packages: ${missing[*]}" >&2
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+  if command -v sudo >/dev/null 2>&1; then SUDO="sudo"; else
+    echo "keepout: error: not root and no sudo; install as root: apt-get install ${missing[*]}" >&2
+    exit 1
+  fi
+fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,17 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+file(GLOB KEEPOUT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(keepout_tests ${KEEPOUT_TEST_SOURCES})
+target_link_libraries(keepout_tests PRIVATE keepout GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
+target_compile_definitions(keepout_tests PRIVATE
+  KEEPOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  KEEPOUT_CLI="$<TARGET_FILE:keepout_cli>")
+gtest_discover_tests(keepout_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# The bad-input and CLI cases run the real program: shell-level tests.
+file(GLOB KEEPOUT_SHELL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(t ${KEEPOUT_SHELL_TESTS})
+  get_filename_component(n ${t} NAME_WE)
+  add_test(NAME cli.${n} COMMAND bash ${t} $<TARGET_FILE:keepout_cli> ${PROJECT_SOURCE_DIR})
+endforeach()
+add_test(NAME package.find_package
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/find_package.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
