@@ -106,6 +106,18 @@ nlohmann::ordered_json summaryJson(const RunSummary& s) {
   j["T_s_bound_s"] = coneOnly(b.T_s_lemma1);
   j["T_s_bound_printed_s"] = coneOnly(b.T_s_printed);
   j["warnings"] = s.warnings;
+  const auto vec = [](const Vec3& v) { return nlohmann::ordered_json::array({v.x(), v.y(), v.z()}); };
+  j["boresight"] = vec(s.cones.boresight());
+  nlohmann::ordered_json cones = nlohmann::ordered_json::array();
+  for (int i = 0; i < s.cones.size(); ++i)
+    cones.push_back({{"axis", vec(s.cones[i].axis)}, {"half_angle_deg", s.cones[i].half_angle * 180.0 / M_PI}});
+  j["cones"] = cones;
+  const Quat qd = so3::toQuaternion(s.R_DN0);
+  j["desired_quaternion"] = {qd.w(), qd.x(), qd.y(), qd.z()};
+  j["desired_omega"] = vec(s.omega_DN_D);
+  j["control_period_s"] = s.control_period;
+  j["duration_s"] = s.duration;
+  j["settle_tol_deg"] = s.settle_tol_deg;
   return j;
 }
 

@@ -86,6 +86,12 @@ SimulationResult simulate(const Scenario& sc, const SimulationOptions& opt) {
   sum.lambda_auto = sc.lambda_auto;
   sum.bounds = computeBounds(sc.ftsmc, sc.cones, sc.initial.R_BN, sc.R_DN0);
   sum.warnings = sc.warnings;
+  sum.cones = sc.cones;
+  sum.R_DN0 = sc.R_DN0;
+  sum.omega_DN_D = sc.omega_DN_D;
+  sum.control_period = sc.sim.control_period;
+  sum.duration = sc.sim.duration;
+  sum.settle_tol_deg = sc.sim.settle_tol_deg;
 
   const RigidBody body = RigidBody::fromInertia(sc.inertia_B);
   FtsmcController ctrl(sc.ftsmc, sc.cones);

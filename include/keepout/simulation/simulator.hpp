@@ -60,6 +60,14 @@ struct RunSummary {
   bool lambda_auto = true;
   PaperBounds bounds;
   std::vector<std::string> warnings;
+  // The run's geometry and settings, so that tools (plots) read them from the
+  // run instead of from the scenario file.
+  ConeSet cones;                        // inertial axes, half-angles, body boresight
+  Mat3 R_DN0 = Mat3::Identity();        // desired attitude at t = 0
+  Vec3 omega_DN_D = Vec3::Zero();       // [rad/s]
+  double control_period = 0.0;          // [s]
+  double duration = 0.0;                // [s]
+  double settle_tol_deg = 0.0;          // [deg]
 };
 
 /// ||S|| at or below this [rad/s] counts as reached in reach_time_s.

@@ -1,0 +1,72 @@
+// keepout check SCENARIO [--set key=value ...]
+#include <fmt/format.h>
+#include <memory>
+
+#include "commands.hpp"
+#include "keepout/control/bounds.hpp"
+
+namespace keepout::cli {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+struct CheckArgs {
+  std::string scenario;
+  std::vector<std::string> sets;
+};
+
+void printMargins(const Scenario& sc) {
+  if (sc.cones.empty()) {
+    fmt::print("keep-out cones: none\n");
+    return;
+  }
+  fmt::print("{:>6} {:>10} {:>16} {:>16} {:>14} {:>14}\n", "cone", "theta_deg", "initial_deg", "desired_deg",
+             "initial_m", "desired_m");
+  for (int i = 0; i < sc.cones.size(); ++i)
+    fmt::print("{:>6} {:>10.4f} {:>16.6f} {:>16.6f} {:>14.6e} {:>14.6e}\n", i + 1,
+               sc.cones[i].half_angle * kRadToDeg, sc.cones.angularMargin(i, sc.initial.R_BN) * kRadToDeg,
+               sc.cones.angularMargin(i, sc.R_DN0) * kRadToDeg, sc.cones.margin(i, sc.initial.R_BN),
+               sc.cones.margin(i, sc.R_DN0));
+}
+
+void printBounds(const Scenario& sc, const PaperBounds& b) {
+  fmt::print("lambda = {:.6g} 1/s ({}; smallest with ||S(0)|| <= rho(0): {:.6g} 1/s)\n", sc.ftsmc.lambda,
+             sc.lambda_auto ? "auto" : "given", sc.lambda_smallest);
+  if (b.has_cones) {
+    fmt::print("delta = {:.6g} (smallest initial/desired margin, cos units); m (Lemma 7) = {:.6g}\n", b.delta,
+               b.m_lemma7);
+    fmt::print("alpha_1*(delta) = {:.6g}, alpha_2*(delta) = {:.6g} (controller alpha = {:.6g})\n", b.alpha1_star,
+               b.alpha2_star, sc.ftsmc.alpha);
+  } else {
+    fmt::print("alpha_1*, alpha_2*: not defined without cones\n");
+  }
+  fmt::print("T_r bound = {:.6g} s (reaching, Thm 3(i))\n", b.T_r);
+  if (b.has_cones)
+    fmt::print("T_s bound = {:.6g} s (Lemma 1 with the printed rates), {:.6g} s (eq. T_s as printed); both rest "
+               "on Lemma 7(i), see ERRATA E10\n",
+               b.T_s_lemma1, b.T_s_printed);
+}
+
+int runCheck(const CheckArgs& a) {
+  const Scenario sc = loadScenario(a.scenario, parseOverrides(a.sets));
+  fmt::print("scenario: {} ({})\nlaw: {}\n", sc.name, a.scenario, toString(sc.law));
+  printMargins(sc);
+  fmt::print("Assumption 3 (pairwise disjoint cones): {}\n", sc.assumption3_holds ? "holds" : "FAILS (warning)");
+  printBounds(sc, computeBounds(sc.ftsmc, sc.cones, sc.initial.R_BN, sc.R_DN0));
+  fmt::print("warnings: {}\n", sc.warnings.size());
+  for (const std::string& w : sc.warnings) fmt::print("  - {}\n", w);
+  return 0;
+}
+
+}  // namespace
+
+void addCheckCommand(CLI::App& app, Command& run) {
+  auto args = std::make_shared<CheckArgs>();
+  auto* sub = app.add_subcommand("check", "Validate a scenario and print margins, Assumption 3, lambda and bounds");
+  sub->add_option("scenario", args->scenario, "Scenario file (TOML)")->required();
+  sub->add_option("--set", args->sets, "Override a key (repeatable)");
+  sub->callback([&run, args] { run = [args] { return runCheck(*args); }; });
+}
+
+}  // namespace keepout::cli

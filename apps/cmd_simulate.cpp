@@ -1,0 +1,75 @@
+// keepout simulate SCENARIO [-o DIR] [--set key=value ...]
+#include <unistd.h>
+
+#include <filesystem>
+#include <fmt/format.h>
+#include <memory>
+
+#include "commands.hpp"
+#include "keepout/scenario/output.hpp"
+#include "keepout/simulation/simulator.hpp"
+
+namespace keepout::cli {
+
+namespace {
+
+struct SimulateArgs {
+  std::string scenario, out_dir;
+  std::vector<std::string> sets;
+};
+
+std::string fmtOpt(const std::optional<double>& v, const char* unit) {
+  return v ? fmt::format("{:.4g} {}", *v, unit) : std::string("never");
+}
+
+// A 40-column bar on stderr, redrawn in place.
+void drawProgress(double f) {
+  const int width = 40;
+  const int n = static_cast<int>(f * width);
+  fmt::print(stderr, "\r[{}{}] {:3.0f}%", std::string(n, '#'), std::string(width - n, ' '), 100.0 * f);
+  if (f >= 1.0) fmt::print(stderr, "\n");
+  std::fflush(stderr);
+}
+
+void printSummary(const RunSummary& s, const Scenario& sc, const std::string& out_dir) {
+  fmt::print("scenario        {}\nlaw             {}\nstatus          {}\n", s.scenario, s.law, s.status);
+  fmt::print("steps           {} ({:.3f} s wall)\n", s.steps, s.wall_time_s);
+  if (s.min_margin_deg)
+    fmt::print("min margin      {:.4f} deg at t = {:.2f} s (cone {}){}\n", *s.min_margin_deg, *s.min_margin_t_s,
+               s.min_margin_cone + 1, s.violated ? "  VIOLATED" : "");
+  fmt::print("settle time     {} (error angle <= {} deg)\n", fmtOpt(s.settle_time_s, "s"), sc.sim.settle_tol_deg);
+  fmt::print("final error     {:.3e} deg, |e_w| = {:.3e} rad/s\n", s.final_err_angle_deg, s.final_ew_norm);
+  fmt::print("peak torque     {:.4g} N*m per axis ({:.4g} N*m in norm), effort {:.4g} N*m*s\n", s.peak_torque_Nm,
+             s.peak_torque_norm_Nm, s.effort_Nms);
+  fmt::print("reach |S|<=1e-3 {} (bound T_r = {:.4g} s)\n", fmtOpt(s.reach_time_s, "s"), s.bounds.T_r);
+  fmt::print("lambda          {:.6g} 1/s\n", s.lambda);
+  fmt::print("wrote           {}/trajectory.csv, {}/summary.json\n", out_dir, out_dir);
+}
+
+int runSimulate(const SimulateArgs& a) {
+  const Scenario sc = loadScenario(a.scenario, parseOverrides(a.sets));
+  const std::string out_dir =
+      a.out_dir.empty() ? (std::filesystem::path("out") / std::filesystem::path(a.scenario).stem()).string() : a.out_dir;
+  printWarnings(sc.warnings);
+  SimulationOptions opt;
+  if (isatty(STDERR_FILENO)) opt.progress = drawProgress;
+  const SimulationResult r = simulate(sc, opt);
+  writeRun(out_dir, r, sc.cones.size());
+  const RunSummary& s = r.summary;
+  printWarnings({s.warnings.begin() + static_cast<long>(sc.warnings.size()), s.warnings.end()});
+  printSummary(s, sc, out_dir);
+  return s.status == "ok" ? 0 : kExitDomain;
+}
+
+}  // namespace
+
+void addSimulateCommand(CLI::App& app, Command& run) {
+  auto args = std::make_shared<SimulateArgs>();
+  auto* sub = app.add_subcommand("simulate", "Simulate a scenario; writes DIR/trajectory.csv and DIR/summary.json");
+  sub->add_option("scenario", args->scenario, "Scenario file (TOML, see docs/scenario.md)")->required();
+  sub->add_option("-o,--out", args->out_dir, "Output directory (default: out/<scenario file stem>)");
+  sub->add_option("--set", args->sets, "Override a key, e.g. --set controller.alpha=5 (repeatable)");
+  sub->callback([&run, args] { run = [args] { return runSimulate(*args); }; });
+}
+
+}  // namespace keepout::cli

@@ -1,0 +1,30 @@
+#pragma once
+// The keepout subcommands. Each add*Command registers its subcommand on the
+// app; when that subcommand is chosen, its parse callback stores the action
+// to run in `run`. Exit codes are those of apps/keepout_main.cpp.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "keepout/scenario/loader.hpp"
+
+namespace keepout::cli {
+
+using Command = std::function<int()>;
+
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitDomain = 3;
+
+void addSimulateCommand(CLI::App& app, Command& run);
+void addCheckCommand(CLI::App& app, Command& run);
+void addReportCommand(CLI::App& app, Command& run);
+
+/// --set values to overrides (throws ScenarioError on a malformed one).
+std::vector<Override> parseOverrides(const std::vector<std::string>& sets);
+
+/// Prints each warning to stderr as "keepout: warning: ...".
+void printWarnings(const std::vector<std::string>& warnings);
+
+}  // namespace keepout::cli
