@@ -11,6 +11,7 @@ endif()
 option(KEEPOUT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(KEEPOUT_BUILD_BENCH "Build the Google Benchmark targets" ON)
 option(KEEPOUT_BUILD_APPS "Build the keepout command-line program" ON)
+option(KEEPOUT_BUILD_PYTHON "Build the Python package keepout (pybind11 extension + pure-Python modules)" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -28,12 +29,16 @@ add_library(keepout
   src/simulator.cpp
   src/scenario_loader.cpp
   src/output.cpp
+  src/dispersion.cpp
+  src/montecarlo.cpp
+  src/montecarlo_output.cpp
 )
 add_library(keepout::keepout ALIAS keepout)
 target_include_directories(keepout PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(keepout PUBLIC Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
+find_package(Threads REQUIRED)
+target_link_libraries(keepout PUBLIC Eigen3::Eigen Threads::Threads PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_options(keepout PRIVATE -Wall -Wextra -Wpedantic)
 set_target_properties(keepout PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -55,6 +60,9 @@ if(KEEPOUT_BUILD_TESTS)
 endif()
 if(KEEPOUT_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(KEEPOUT_BUILD_PYTHON)
+  add_subdirectory(python)  # after tests: python.pytest needs enable_testing()
 endif()
 
 # ---- install and exported package --------------------------------------------

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "keepout/scenario/output.hpp"
+#include "keepout/simulation/dispersion.hpp"
 #include "keepout/simulation/simulator.hpp"
 
 namespace keepout::cli {
@@ -16,6 +17,8 @@ namespace {
 struct SimulateArgs {
   std::string scenario, out_dir;
   std::vector<std::string> sets;
+  long mc_run = -1;          // replay Monte Carlo run K (with --seed)
+  std::uint64_t seed = 1;
 };
 
 std::string fmtOpt(const std::optional<double>& v, const char* unit) {
@@ -47,7 +50,8 @@ void printSummary(const RunSummary& s, const Scenario& sc, const std::string& ou
 }
 
 int runSimulate(const SimulateArgs& a) {
-  const Scenario sc = loadScenario(a.scenario, parseOverrides(a.sets));
+  const Scenario nominal = loadScenario(a.scenario, parseOverrides(a.sets));
+  const Scenario sc = a.mc_run >= 0 ? disperse(nominal, a.seed, a.mc_run) : nominal;
   const std::string out_dir =
       a.out_dir.empty() ? (std::filesystem::path("out") / std::filesystem::path(a.scenario).stem()).string() : a.out_dir;
   printWarnings(sc.warnings);
@@ -69,6 +73,8 @@ void addSimulateCommand(CLI::App& app, Command& run) {
   sub->add_option("scenario", args->scenario, "Scenario file (TOML, see docs/scenario.md)")->required();
   sub->add_option("-o,--out", args->out_dir, "Output directory (default: out/<scenario file stem>)");
   sub->add_option("--set", args->sets, "Override a key, e.g. --set controller.alpha=5 (repeatable)");
+  sub->add_option("--mc-run", args->mc_run, "Replay run K of `keepout montecarlo` exactly, with its trajectory");
+  sub->add_option("--seed", args->seed, "The campaign seed for --mc-run")->capture_default_str();
   sub->callback([&run, args] { run = [args] { return runSimulate(*args); }; });
 }
 

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   cli::addSimulateCommand(app, run);
   cli::addCheckCommand(app, run);
   cli::addReportCommand(app, run);
+  cli::addMontecarloCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

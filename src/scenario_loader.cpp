@@ -34,6 +34,12 @@ const char* toString(LawKind k) {
   return "ftsmc";
 }
 
+void resolveAutoLambda(Scenario& s) {
+  FtsmcController ctrl(s.ftsmc, s.cones);
+  s.lambda_smallest = ctrl.smallestLambda(s.initial, s.referenceAt(0.0));
+  if (s.lambda_auto) s.ftsmc.lambda = autoLambda(s.lambda_smallest);
+}
+
 long SimulationSettings::steps() const { return std::lround(duration / control_period); }
 
 AttitudeReference Scenario::referenceAt(double t) const {
@@ -56,7 +62,7 @@ constexpr double kBoundSamplesPerSubstep = 10.0;
 // Every key the loader reads, as a dotted path; '#' stands for the 0-based
 // index of a [[keep_out]] table. A path that is a proper prefix of a leaf is
 // a table.
-constexpr std::array<std::string_view, 40> kSchema = {
+constexpr std::array<std::string_view, 50> kSchema = {
     "name",
     "spacecraft.inertia", "spacecraft.boresight",
     "keep_out.#.axis", "keep_out.#.half_angle_deg",
@@ -71,6 +77,10 @@ constexpr std::array<std::string_view, 40> kSchema = {
     "simulation.output_every", "simulation.settle_tol_deg",
     "actuator.max_torque",
     "constraints.strict_assumption3",
+    "montecarlo.initial_attitude", "montecarlo.sigma_deg", "montecarlo.min_initial_margin_deg",
+    "montecarlo.tr_margin", "montecarlo.desired_attitude", "montecarlo.omega_sigma",
+    "montecarlo.inertia_percent", "montecarlo.inertia_axis_deg", "montecarlo.disturbance_scale",
+    "montecarlo.disturbance_phase_deg",
 };
 
 std::string join(std::string_view prefix, std::string_view key) {
@@ -531,6 +541,37 @@ ActuatorLimits readActuator(const Section& a) {
   return lim;
 }
 
+double inRange(const Section& s, std::string_view k, double fallback, double lo, double hi, std::string_view what) {
+  const double x = s.number(k, fallback);
+  if (!(x >= lo && x < hi)) s.fail(k, what);
+  return x;
+}
+
+/// [montecarlo]: the dispersions of `keepout montecarlo` (docs/montecarlo.md).
+DispersionSpec readMonteCarlo(const Section& m) {
+  DispersionSpec d;
+  const std::string init = m.string("initial_attitude", toString(d.initial_attitude));
+  if (init == "nominal") d.initial_attitude = AttitudeDispersion::Nominal;
+  else if (init == "uniform") d.initial_attitude = AttitudeDispersion::Uniform;
+  else if (init == "gaussian") d.initial_attitude = AttitudeDispersion::Gaussian;
+  else m.fail("initial_attitude", "must be one of: nominal, uniform, gaussian");
+  const std::string des = m.string("desired_attitude", toString(d.desired_attitude));
+  if (des == "nominal") d.desired_attitude = AttitudeDispersion::Nominal;
+  else if (des == "uniform") d.desired_attitude = AttitudeDispersion::Uniform;
+  else m.fail("desired_attitude", "must be one of: nominal, uniform");
+  d.sigma_deg = positive(m, "sigma_deg", d.sigma_deg);
+  d.min_initial_margin_deg =
+      inRange(m, "min_initial_margin_deg", d.min_initial_margin_deg, 0.0, 180.0, "must be in [0, 180) [deg]");
+  d.tr_margin = inRange(m, "tr_margin", d.tr_margin, 0.0, 4.0, "must be in [0, 4) (reject tr R_e(0) < -1 + tr_margin)");
+  d.omega_sigma = inRange(m, "omega_sigma", d.omega_sigma, 0.0, INFINITY, "must be >= 0 [rad/s]");
+  d.inertia_percent = inRange(m, "inertia_percent", d.inertia_percent, 0.0, 100.0, "must be in [0, 100) [%]");
+  d.inertia_axis_deg = inRange(m, "inertia_axis_deg", d.inertia_axis_deg, 0.0, INFINITY, "must be >= 0 [deg]");
+  d.disturbance_scale = inRange(m, "disturbance_scale", d.disturbance_scale, 0.0, 1.0 + 1e-12, "must be in [0, 1]");
+  d.disturbance_phase_deg =
+      inRange(m, "disturbance_phase_deg", d.disturbance_phase_deg, 0.0, INFINITY, "must be >= 0 [deg]");
+  return d;
+}
+
 // ---- cross-checks ----------------------------------------------------------
 
 /// The boresight at attitude R (body -> inertial) must be strictly outside
@@ -578,11 +619,8 @@ void warnLowBound(const Section& d, Scenario& s) {
 
 /// lambda_smallest always; lambda itself when "auto".
 void resolveLambda(const Section& c, Scenario& s) {
-  FtsmcController ctrl(s.ftsmc, s.cones);
-  s.lambda_smallest = ctrl.smallestLambda(s.initial, s.referenceAt(0.0));
-  if (s.lambda_auto) {
-    s.ftsmc.lambda = autoLambda(s.lambda_smallest);
-  } else if (s.ftsmc.lambda < s.lambda_smallest) {
+  resolveAutoLambda(s);
+  if (!s.lambda_auto && s.ftsmc.lambda < s.lambda_smallest) {
     s.warnings.push_back(fmt::format(
         "{} = {:.6g} is below the smallest value {:.6g} 1/s: ||S(0)|| > rho(0): the rho barrier starts violated "
         "(use lambda = \"auto\" or a larger value)",
@@ -607,6 +645,7 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   readController(top.sub("controller"), s);
   s.sim = readSimulation(top.sub("simulation"));
   s.actuator = readActuator(top.sub("actuator"));
+  s.montecarlo = readMonteCarlo(top.sub("montecarlo"));
   checkStart(top, s);
   warnLowBound(top.sub("disturbance"), s);
   resolveLambda(top.sub("controller"), s);

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "keepout/simulation/montecarlo.hpp"
 #include "keepout/simulation/simulator.hpp"
 
 namespace keepout {
@@ -24,5 +25,17 @@ std::string trajectoryCsv(const SimulationResult& r, int n_cones);
 
 /// Creates dir (and parents) and writes dir/trajectory.csv and dir/summary.json.
 void writeRun(const std::string& dir, const SimulationResult& r, int n_cones);
+
+/// runs.csv of a Monte Carlo campaign, rows in run order.
+std::string monteCarloCsv(const std::vector<McRow>& rows);
+
+/// The campaign's summary.json: status counts, p50/p95/p99/max and the worst
+/// run of every metric, the dispersion settings. Deterministic: no wall time.
+nlohmann::ordered_json monteCarloSummaryJson(const Scenario& nominal, std::uint64_t seed,
+                                             const std::vector<McRow>& rows);
+
+/// Creates dir and writes dir/runs.csv and dir/summary.json.
+void writeMonteCarlo(const std::string& dir, const Scenario& nominal, std::uint64_t seed,
+                     const std::vector<McRow>& rows);
 
 }  // namespace keepout

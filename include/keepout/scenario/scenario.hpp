@@ -11,6 +11,7 @@
 #include "keepout/control/controller.hpp"
 #include "keepout/control/ftsmc.hpp"
 #include "keepout/dynamics/disturbance.hpp"
+#include "keepout/simulation/dispersion.hpp"
 
 namespace keepout {
 
@@ -53,6 +54,7 @@ struct Scenario {
 
   SimulationSettings sim;
   ActuatorLimits actuator;
+  DispersionSpec montecarlo;          // [montecarlo]: used by `keepout montecarlo` only
 
   bool strict_assumption3 = false;    // `constraints.strict_assumption3`: overlap is an error
   bool assumption3_holds = true;      // cones pairwise disjoint (Assumption 3)
@@ -62,5 +64,11 @@ struct Scenario {
   /// constant, d(omega_d)/dt = 0.
   AttitudeReference referenceAt(double t) const;
 };
+
+/// Sets lambda_smallest for the scenario's initial state and, when
+/// lambda_auto, lambda = autoLambda(lambda_smallest). Domain: a validated
+/// scenario (admissible start, Psi(R_e(0)) < psi_max); throws
+/// std::invalid_argument otherwise.
+void resolveAutoLambda(Scenario& s);
 
 }  // namespace keepout

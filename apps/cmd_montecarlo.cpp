@@ -1,0 +1,96 @@
+// keepout montecarlo SCENARIO --runs N [--seed S] [--threads T] [-o DIR] [--set ...]
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fmt/format.h>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "commands.hpp"
+#include "keepout/scenario/output.hpp"
+#include "keepout/simulation/montecarlo.hpp"
+
+namespace keepout::cli {
+
+namespace {
+
+struct McArgs {
+  std::string scenario, out_dir;
+  std::vector<std::string> sets;
+  long runs = 0;
+  std::uint64_t seed = 1;
+  int threads = 0;
+};
+
+// Redraws "[####   ]  45% 450/1000 runs, 0 violated, ETA 5 s" in place.
+class ProgressLine {
+ public:
+  void operator()(const McProgress& p) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    const double f = p.total > 0 ? static_cast<double>(p.done) / static_cast<double>(p.total) : 1.0;
+    const int width = 30, n = static_cast<int>(f * width);
+    const std::string eta = p.done > 0 ? fmt::format("{:.0f} s", elapsed * (1.0 - f) / f) : std::string("-");
+    fmt::print(stderr, "\r[{}{}] {:3.0f}% {}/{} runs, {} violated, ETA {}   ", std::string(n, '#'),
+               std::string(width - n, ' '), 100.0 * f, p.done, p.total, p.violated, eta);
+    if (p.done == p.total) fmt::print(stderr, "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+};
+
+int runMonteCarloCmd(const McArgs& a) {
+  const Scenario sc = loadScenario(a.scenario, parseOverrides(a.sets));
+  if (a.runs < 1) throw ScenarioError(fmt::format("--runs = {}: must be an integer >= 1", a.runs));
+  const int threads = a.threads > 0 ? a.threads : std::max(1U, std::thread::hardware_concurrency());
+  const std::string dir = a.out_dir.empty()
+                              ? (std::filesystem::path("out") / (std::filesystem::path(a.scenario).stem().string() + "_mc")).string()
+                              : a.out_dir;
+  printWarnings(sc.warnings);
+  std::function<void(const McProgress&)> progress;
+  if (isatty(STDERR_FILENO)) progress = ProgressLine();
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<McRow> rows = runMonteCarlo(sc, a.seed, 0, a.runs, threads, progress);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  writeMonteCarlo(dir, sc, a.seed, rows);
+  const nlohmann::ordered_json j = monteCarloSummaryJson(sc, a.seed, rows);
+  const auto& c = j["status_counts"];
+  fmt::print("scenario        {}\nruns            {} (seed {}, {} threads, {:.2f} s wall)\n", sc.name, a.runs, a.seed,
+             threads, wall);
+  fmt::print("status          ok {}, violated {}, not_settled {}, error {}\n", c["ok"].get<long>(),
+             c["violated"].get<long>(), c["not_settled"].get<long>(), c["error"].get<long>());
+  const auto line = [&](const char* key, const char* unit) {
+    const auto& m = j["metrics"][key];
+    if (m["n"].get<long>() == 0) return;
+    fmt::print("{:<20} min {:.4g}  p50 {:.4g}  p95 {:.4g}  p99 {:.4g}  max {:.4g} {} (worst run {})\n", key,
+               m["min"].get<double>(), m["p50"].get<double>(), m["p95"].get<double>(), m["p99"].get<double>(),
+               m["max"].get<double>(), unit, m["worst_run"].get<long>());
+  };
+  line("min_margin_deg", "deg");
+  line("settle_time_s", "s");
+  line("peak_torque_Nm", "N*m");
+  line("effort_Nms", "N*m*s");
+  fmt::print("wrote           {}/runs.csv, {}/summary.json\n", dir, dir);
+  fmt::print("replay run K    keepout simulate {} --mc-run K --seed {}\n", a.scenario, a.seed);
+  return 0;
+}
+
+}  // namespace
+
+void addMontecarloCommand(CLI::App& app, Command& run) {
+  auto a = std::make_shared<McArgs>();
+  auto* sub = app.add_subcommand("montecarlo", "Run a dispersed Monte Carlo campaign ([montecarlo] table, "
+                                               "docs/montecarlo.md); writes DIR/runs.csv and DIR/summary.json");
+  sub->add_option("scenario", a->scenario, "Scenario file (TOML)")->required();
+  sub->add_option("--runs", a->runs, "Number of runs (run indices 0..N-1)")->required();
+  sub->add_option("--seed", a->seed, "Campaign seed; run k depends only on (scenario, seed, k)")->capture_default_str();
+  sub->add_option("--threads", a->threads, "Worker threads (default: the machine's core count)");
+  sub->add_option("-o,--out", a->out_dir, "Output directory (default: out/<scenario stem>_mc)");
+  sub->add_option("--set", a->sets, "Override a key (repeatable)");
+  sub->callback([&run, a] { run = [a] { return runMonteCarloCmd(*a); }; });
+}
+
+}  // namespace keepout::cli

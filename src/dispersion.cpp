@@ -1,0 +1,182 @@
+#include "keepout/simulation/dispersion.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "keepout/potential/potential.hpp"
+#include "keepout/scenario/scenario.hpp"
+
+namespace keepout {
+
+namespace {
+
+constexpr double kRadPerDeg = M_PI / 180.0;
+
+// Rejection sampling gives up after this many draws for one run: with the
+// documented limits the acceptance rate is far above 1e-4, so reaching it
+// means the dispersion settings leave (almost) no admissible start.
+constexpr int kMaxDraws = 100000;
+
+// Independent streams of one run, one per dispersed quantity, so that turning
+// one dispersion on or off does not change the draws of the others.
+enum Stream : std::uint64_t { kDesired = 1, kInitial, kRate, kInertia, kDisturbance };
+
+std::uint64_t splitmix64(std::uint64_t& x) {
+  std::uint64_t z = (x += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+
+Vec3 gaussianVec(RunRng& rng, double sigma) { return sigma * Vec3(rng.normal(), rng.normal(), rng.normal()); }
+
+// Every cone margin of R (body -> inertial) at least min_margin [rad].
+bool clearOfCones(const ConeSet& cones, const Mat3& R, double min_margin) {
+  for (int i = 0; i < cones.size(); ++i)
+    if (!(cones.angularMargin(i, R) >= min_margin)) return false;
+  return true;
+}
+
+// Admissible for the campaign: a drawn start keeps min_initial_margin_deg
+// from every cone (a nominal one was validated by the loader), R_e is not
+// within tr_margin of the antipode, and Psi(R_e) < psi_max.
+bool acceptable(const Scenario& s, const Mat3& R_BN, const Mat3& R_DN, bool drawn) {
+  const DispersionSpec& d = s.montecarlo;
+  if (drawn && !clearOfCones(s.cones, R_BN, d.min_initial_margin_deg * kRadPerDeg)) return false;
+  const Mat3 R_e = R_DN.transpose() * R_BN;
+  if (R_e.trace() < -1.0 + d.tr_margin) return false;
+  const PotentialEval p =
+      evaluatePotential(R_e, s.cones.inFrame(R_DN), s.ftsmc.alpha, s.ftsmc.constrained, false);
+  return p.status == DomainStatus::Ok && p.psi < s.ftsmc.psi_max;
+}
+
+Mat3 drawDesired(const Scenario& s, RunRng& rng) {
+  if (s.montecarlo.desired_attitude == AttitudeDispersion::Nominal) return s.R_DN0;
+  for (int n = 0; n < kMaxDraws; ++n) {
+    const Mat3 R = rng.uniformRotation().toRotationMatrix();
+    if (clearOfCones(s.cones, R, s.montecarlo.min_initial_margin_deg * kRadPerDeg)) return R;
+  }
+  throw DispersionError("no admissible desired attitude found (montecarlo.min_initial_margin_deg too large?)");
+}
+
+Mat3 drawInitial(const Scenario& s, const Mat3& R_DN, RunRng& rng) {
+  const DispersionSpec& d = s.montecarlo;
+  for (int n = 0; n < kMaxDraws; ++n) {
+    Mat3 R;
+    switch (d.initial_attitude) {
+      case AttitudeDispersion::Nominal: R = s.initial.R_BN; break;
+      case AttitudeDispersion::Uniform: R = rng.uniformRotation().toRotationMatrix(); break;
+      case AttitudeDispersion::Gaussian: R = s.initial.R_BN * so3::exp(gaussianVec(rng, d.sigma_deg * kRadPerDeg)); break;
+    }
+    if (acceptable(s, R, R_DN, d.initial_attitude != AttitudeDispersion::Nominal)) return R;
+    if (d.initial_attitude == AttitudeDispersion::Nominal) break;  // a redraw cannot help
+  }
+  throw DispersionError(
+      "no admissible initial attitude found: the start must keep montecarlo.min_initial_margin_deg from every "
+      "cone, tr R_e(0) >= -1 + montecarlo.tr_margin and Psi(R_e(0)) < controller.psi_max");
+}
+
+// Principal moments scaled, principal axes rotated; redrawn until the
+// moments satisfy the triangle inequality.
+Mat3 drawInertia(const Scenario& s, RunRng& rng) {
+  const DispersionSpec& d = s.montecarlo;
+  if (d.inertia_percent == 0.0 && d.inertia_axis_deg == 0.0) return s.inertia_B;
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(s.inertia_B);
+  for (int n = 0; n < kMaxDraws; ++n) {
+    Vec3 lam = eig.eigenvalues();
+    for (int k = 0; k < 3; ++k) lam[k] *= 1.0 + rng.uniform(-1.0, 1.0) * d.inertia_percent / 100.0;
+    const Mat3 Q = so3::exp(gaussianVec(rng, d.inertia_axis_deg * kRadPerDeg)) * eig.eigenvectors();
+    if (lam.maxCoeff() > lam.sum() - lam.maxCoeff()) continue;
+    const Mat3 I = Q * lam.asDiagonal() * Q.transpose();
+    return 0.5 * (I + I.transpose());
+  }
+  throw DispersionError("no physical inertia found: reduce montecarlo.inertia_percent");
+}
+
+// Amplitude and phase per axis. The paper's model is written as the sinusoid
+// it is (a_k = 0.5, w = pi [1/5, 1/10, 1/20] rad/s, phi = [0, pi/2, 0]) when
+// dispersed; undispersed it stays bit-identical to the nominal run.
+Disturbance drawDisturbance(const Scenario& s, RunRng& rng) {
+  const DispersionSpec& d = s.montecarlo;
+  Disturbance out = s.disturbance;
+  if (d.disturbance_scale == 0.0 && d.disturbance_phase_deg == 0.0) return out;
+  if (out.kind == DisturbanceKind::Paper)
+    out = Disturbance::sinusoid(Vec3::Constant(0.5), M_PI * Vec3(1.0 / 5.0, 1.0 / 10.0, 1.0 / 20.0),
+                                Vec3(0.0, M_PI / 2.0, 0.0));
+  for (int k = 0; k < 3; ++k) {
+    const double scale = 1.0 + rng.uniform(-1.0, 1.0) * d.disturbance_scale;
+    const double shift = rng.uniform(-1.0, 1.0) * d.disturbance_phase_deg * kRadPerDeg;
+    out.vector[k] *= scale;
+    out.amplitude[k] *= scale;
+    out.phase[k] += shift;
+  }
+  return out;
+}
+
+}  // namespace
+
+const char* toString(AttitudeDispersion d) {
+  switch (d) {
+    case AttitudeDispersion::Nominal: return "nominal";
+    case AttitudeDispersion::Uniform: return "uniform";
+    case AttitudeDispersion::Gaussian: return "gaussian";
+  }
+  return "nominal";
+}
+
+RunRng::RunRng(std::uint64_t seed, std::uint64_t run, std::uint64_t component) {
+  std::uint64_t x = seed;
+  x = splitmix64(x) ^ run;
+  x = splitmix64(x) ^ component;
+  for (auto& w : s_) w = splitmix64(x);
+}
+
+std::uint64_t RunRng::next() {
+  const std::uint64_t r = rotl(s_[1] * 5, 7) * 9;
+  const std::uint64_t t = s_[1] << 17;
+  s_[2] ^= s_[0];
+  s_[3] ^= s_[1];
+  s_[1] ^= s_[2];
+  s_[0] ^= s_[3];
+  s_[2] ^= t;
+  s_[3] = rotl(s_[3], 45);
+  return r;
+}
+
+double RunRng::uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+
+double RunRng::uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+
+double RunRng::normal() {
+  const double u1 = 1.0 - uniform();  // (0, 1]
+  const double u2 = uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+Quat RunRng::uniformRotation() {
+  const double u1 = uniform(), u2 = uniform(), u3 = uniform();
+  const double a = std::sqrt(1.0 - u1), b = std::sqrt(u1);
+  const Quat q(b * std::cos(2.0 * M_PI * u3), a * std::sin(2.0 * M_PI * u2), a * std::cos(2.0 * M_PI * u2),
+               b * std::sin(2.0 * M_PI * u3));
+  return q.normalized();
+}
+
+Scenario disperse(const Scenario& nominal, std::uint64_t seed, long k) {
+  Scenario s = nominal;
+  const auto run = static_cast<std::uint64_t>(k);
+  RunRng desired(seed, run, kDesired), initial(seed, run, kInitial), rate(seed, run, kRate),
+      inertia(seed, run, kInertia), dist(seed, run, kDisturbance);
+  s.R_DN0 = drawDesired(nominal, desired);
+  s.initial.R_BN = drawInitial(nominal, s.R_DN0, initial);
+  s.initial.omega_BN_B = nominal.initial.omega_BN_B + gaussianVec(rate, nominal.montecarlo.omega_sigma);
+  s.inertia_B = drawInertia(nominal, inertia);
+  s.disturbance = drawDisturbance(nominal, dist);
+  s.name = fmt::format("{} [mc run {}, seed {}]", nominal.name, k, seed);
+  resolveAutoLambda(s);
+  return s;
+}
+
+}  // namespace keepout

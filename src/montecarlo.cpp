@@ -1,0 +1,119 @@
+#include "keepout/simulation/montecarlo.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "keepout/simulation/dispersion.hpp"
+#include "keepout/simulation/simulator.hpp"
+
+namespace keepout {
+
+namespace {
+
+void fillInputs(McRow& row, const Scenario& s) {
+  row.q0_BN = so3::toQuaternion(s.initial.R_BN);
+  row.omega0_B = s.initial.omega_BN_B;
+  row.qd_DN = so3::toQuaternion(s.R_DN0);
+  row.inertia_B = s.inertia_B;
+  row.dist_amplitude = s.disturbance.kind == DisturbanceKind::Constant ? s.disturbance.vector
+                       : s.disturbance.kind == DisturbanceKind::Paper  ? Vec3::Constant(0.5)
+                                                                        : s.disturbance.amplitude;
+  row.dist_phase = s.disturbance.kind == DisturbanceKind::Paper ? Vec3(0.0, M_PI / 2.0, 0.0) : s.disturbance.phase;
+  row.lambda = s.ftsmc.lambda;
+}
+
+}  // namespace
+
+McRow monteCarloRun(const Scenario& nominal, std::uint64_t seed, long k) {
+  McRow row;
+  row.run = k;
+  Scenario s;
+  try {
+    s = disperse(nominal, seed, k);
+  } catch (const std::exception& e) {
+    row.status = "error";
+    row.detail = e.what();
+    return row;
+  }
+  fillInputs(row, s);
+  SimulationOptions opt;
+  opt.keep_trajectory = false;
+  const RunSummary r = simulate(s, opt).summary;
+  row.min_margin_deg = r.min_margin_deg;
+  row.min_margin_t_s = r.min_margin_t_s;
+  row.violated = r.violated;
+  row.settle_time_s = r.settle_time_s;
+  row.reach_time_s = r.reach_time_s;
+  row.final_err_angle_deg = r.final_err_angle_deg;
+  row.peak_torque_Nm = r.peak_torque_Nm;
+  row.effort_Nms = r.effort_Nms;
+  row.detail = r.status;
+  if (r.violated || r.status == "inside_cone") row.status = "violated";
+  else if (r.status != "ok") row.status = "error";
+  else if (!r.settle_time_s) row.status = "not_settled";
+  else row.status = "ok";
+  return row;
+}
+
+std::vector<McRow> runMonteCarlo(const Scenario& nominal, std::uint64_t seed, long first, long last, int threads,
+                                 const std::function<void(const McProgress&)>& progress) {
+  const long n = std::max(0L, last - first);
+  std::vector<McRow> rows(static_cast<std::size_t>(n));
+  std::atomic<long> next{0}, done{0}, violated{0};
+  const auto worker = [&] {
+    for (long i; (i = next.fetch_add(1)) < n;) {
+      rows[static_cast<std::size_t>(i)] = monteCarloRun(nominal, seed, first + i);
+      if (rows[static_cast<std::size_t>(i)].status == "violated") violated.fetch_add(1);
+      done.fetch_add(1);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(worker);
+  if (progress) {
+    // The caller's thread reports; the workers compute.
+    std::thread last_worker(worker);
+    while (done.load() < n) {
+      progress({done.load(), n, violated.load()});
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    last_worker.join();
+    progress({n, n, violated.load()});
+  } else {
+    worker();
+  }
+  for (std::thread& t : pool) t.join();
+  return rows;
+}
+
+MetricStats metricStats(const std::vector<McRow>& rows, const std::function<std::optional<double>(const McRow&)>& get,
+                        bool smaller_is_worse) {
+  std::vector<std::pair<double, long>> v;
+  for (const McRow& r : rows)
+    if (const auto x = get(r)) v.emplace_back(*x, r.run);
+  MetricStats s;
+  s.n = static_cast<long>(v.size());
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());  // ties broken by run index: deterministic
+  const auto rank = [&](double p) {
+    const long r = static_cast<long>(std::ceil(p / 100.0 * static_cast<double>(s.n)));
+    return v[static_cast<std::size_t>(std::clamp(r, 1L, s.n) - 1)].first;
+  };
+  s.min = v.front().first;
+  s.max = v.back().first;
+  s.p50 = rank(50.0);
+  s.p95 = rank(95.0);
+  s.p99 = rank(99.0);
+  if (smaller_is_worse) {
+    s.worst_run = v.front().second;
+  } else {
+    // the largest value; among equal largest values, the smallest run index
+    const double worst = v.back().first;
+    s.worst_run = std::find_if(v.begin(), v.end(), [&](const auto& e) { return e.first == worst; })->second;
+  }
+  return s;
+}
+
+}  // namespace keepout
