@@ -32,6 +32,7 @@ add_library(keepout
   src/dispersion.cpp
   src/montecarlo.cpp
   src/montecarlo_output.cpp
+  src/critical_points.cpp
 )
 add_library(keepout::keepout ALIAS keepout)
 target_include_directories(keepout PUBLIC

@@ -21,6 +21,7 @@ void addSimulateCommand(CLI::App& app, Command& run);
 void addCheckCommand(CLI::App& app, Command& run);
 void addReportCommand(CLI::App& app, Command& run);
 void addMontecarloCommand(CLI::App& app, Command& run);
+void addCertifyCommand(CLI::App& app, Command& run);
 
 /// --set values to overrides (throws ScenarioError on a malformed one).
 std::vector<Override> parseOverrides(const std::vector<std::string>& sets);

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   cli::addCheckCommand(app, run);
   cli::addReportCommand(app, run);
   cli::addMontecarloCommand(app, run);
+  cli::addCertifyCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
