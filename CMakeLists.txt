@@ -33,6 +33,7 @@ add_library(keepout
   src/montecarlo.cpp
   src/montecarlo_output.cpp
   src/critical_points.cpp
+  src/sweep.cpp
 )
 add_library(keepout::keepout ALIAS keepout)
 target_include_directories(keepout PUBLIC

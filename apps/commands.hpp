@@ -22,6 +22,7 @@ void addCheckCommand(CLI::App& app, Command& run);
 void addReportCommand(CLI::App& app, Command& run);
 void addMontecarloCommand(CLI::App& app, Command& run);
 void addCertifyCommand(CLI::App& app, Command& run);
+void addSweepCommand(CLI::App& app, Command& run);
 
 /// --set values to overrides (throws ScenarioError on a malformed one).
 std::vector<Override> parseOverrides(const std::vector<std::string>& sets);

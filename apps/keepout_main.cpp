@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   cli::addReportCommand(app, run);
   cli::addMontecarloCommand(app, run);
   cli::addCertifyCommand(app, run);
+  cli::addSweepCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

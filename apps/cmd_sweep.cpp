@@ -1,0 +1,89 @@
+// keepout sweep SCENARIO --set key=v1,v2,... [--set ...] [--runs N] [--seed S] [--threads T] [-o DIR]
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <memory>
+#include <thread>
+
+#include "commands.hpp"
+#include "keepout/scenario/output.hpp"
+#include "keepout/simulation/sweep.hpp"
+
+namespace keepout::cli {
+
+namespace {
+
+struct SweepArgs {
+  std::string scenario, out_dir;
+  std::vector<std::string> sets;
+  long runs = 0;
+  std::uint64_t seed = 1;
+  int threads = 0;
+};
+
+std::string cell(const std::optional<double>& v, const char* spec) {
+  return v ? fmt::format(fmt::runtime(spec), *v) : std::string("-");
+}
+
+int runSweepCmd(const SweepArgs& a) {
+  std::vector<Override> base;
+  std::vector<SweepAxis> axes;
+  for (const std::string& s : a.sets) {
+    SweepAxis ax = parseSweepAxis(s);
+    if (ax.values.size() == 1) base.push_back({ax.key, ax.values[0]});
+    else axes.push_back(std::move(ax));
+  }
+  if (axes.empty()) throw ScenarioError("--set: give at least one key with several values, e.g. --set controller.alpha=5,10,20");
+  if (a.runs < 0) throw ScenarioError(fmt::format("--runs = {}: must be >= 0", a.runs));
+  const int threads = a.threads > 0 ? a.threads : std::max(1U, std::thread::hardware_concurrency());
+  const std::vector<SweepPoint> pts = runSweep(a.scenario, base, axes, a.runs, a.seed, threads);
+
+  std::string csv, md = "|";
+  for (const SweepAxis& ax : axes) {
+    csv += ax.key + ",";
+    md += " " + ax.key + " |";
+  }
+  csv += "runs,min_margin_deg,settle_time_s,peak_torque_Nm,effort_Nms,violations,not_settled,errors\n";
+  md += " runs | min margin [deg] | settle [s] | peak torque [N*m] | effort [N*m*s] | violations | not settled |\n|";
+  for (std::size_t i = 0; i < axes.size() + 7; ++i) md += " --- |";
+  md += "\n";
+  for (const SweepPoint& p : pts) {
+    std::string keys, mdkeys;
+    for (const std::string& v : p.values) {
+      keys += (v.find(',') != std::string::npos ? "\"" + v + "\"" : v) + ",";
+      mdkeys += " " + v + " |";
+    }
+    csv += fmt::format("{}{},{},{},{},{},{},{},{}\n", keys, p.runs, p.min_margin_deg ? fmt::format("{}", *p.min_margin_deg) : "",
+                       p.settle_time_s ? fmt::format("{}", *p.settle_time_s) : "", p.peak_torque_Nm, p.effort_Nms,
+                       p.violations, p.not_settled, p.errors);
+    md += fmt::format("|{} {} | {} | {} | {:.3f} | {:.1f} | {} | {} |\n", mdkeys, p.runs, cell(p.min_margin_deg, "{:.3f}"),
+                      cell(p.settle_time_s, "{:.2f}"), p.peak_torque_Nm, p.effort_Nms, p.violations, p.not_settled);
+  }
+  const std::string dir = a.out_dir.empty()
+                              ? (std::filesystem::path("out") / (std::filesystem::path(a.scenario).stem().string() + "_sweep")).string()
+                              : a.out_dir;
+  std::filesystem::create_directories(dir);
+  writeFileAtomic(dir + "/sweep.csv", csv);
+  writeFileAtomic(dir + "/sweep.md", md);
+  fmt::print("{}", md);
+  fmt::print("wrote {}/sweep.csv, {}/sweep.md ({} per point: {})\n", dir, dir, a.runs > 0 ? "Monte Carlo runs" : "run",
+             a.runs > 0 ? a.runs : 1);
+  return 0;
+}
+
+}  // namespace
+
+void addSweepCommand(CLI::App& app, Command& run) {
+  auto a = std::make_shared<SweepArgs>();
+  auto* sub = app.add_subcommand("sweep", "Run a grid over scenario keys (--set key=v1,v2,...) in parallel; writes "
+                                          "DIR/sweep.csv and DIR/sweep.md");
+  sub->add_option("scenario", a->scenario, "Scenario file (TOML)")->required();
+  sub->add_option("--set", a->sets, "key=v1,v2,... (a grid axis) or key=v (a fixed override); repeatable")->required();
+  sub->add_option("--runs", a->runs, "Monte Carlo runs per grid point (0: the nominal run only)")->capture_default_str();
+  sub->add_option("--seed", a->seed, "Campaign seed for --runs")->capture_default_str();
+  sub->add_option("--threads", a->threads, "Worker threads (default: the machine's core count)");
+  sub->add_option("-o,--out", a->out_dir, "Output directory (default: out/<scenario stem>_sweep)");
+  sub->callback([&run, a] { run = [a] { return runSweepCmd(*a); }; });
+}
+
+}  // namespace keepout::cli

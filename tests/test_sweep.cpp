@@ -1,0 +1,55 @@
+// keepout sweep: grid parsing, grid order, validation before running, and
+// agreement with single runs.
+
+#include <gtest/gtest.h>
+
+#include "keepout/simulation/simulator.hpp"
+#include "keepout/simulation/sweep.hpp"
+
+using namespace keepout;
+
+namespace {
+const std::string kExample1 = std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/example1.toml";
+}
+
+TEST(Sweep, SplitsValuesOutsideBrackets) {
+  const SweepAxis a = parseSweepAxis("initial.omega=[0,0,0],[0.1, 0, 0]");
+  EXPECT_EQ(a.key, "initial.omega");
+  ASSERT_EQ(a.values.size(), 2u);
+  EXPECT_EQ(a.values[0], "[0,0,0]");
+  EXPECT_EQ(a.values[1], "[0.1, 0, 0]");
+  EXPECT_EQ(parseSweepAxis("controller.alpha=5,10,20").values.size(), 3u);
+  EXPECT_THROW(parseSweepAxis("controller.alpha=5,,20"), ScenarioError);
+  EXPECT_THROW(parseSweepAxis("controller.alpha"), ScenarioError);
+}
+
+TEST(Sweep, GridOrderAndAgreementWithSingleRuns) {
+  const std::vector<Override> base = {{"simulation.duration", "30"}};
+  const std::vector<SweepAxis> axes = {{"controller.alpha", {"5", "20"}}, {"controller.beta1", {"0.05", "0.1"}}};
+  const std::vector<SweepPoint> pts = runSweep(kExample1, base, axes, 0, 1, 2);
+  ASSERT_EQ(pts.size(), 4u);
+  EXPECT_EQ(pts[1].values, (std::vector<std::string>{"5", "0.1"})) << "last axis fastest";
+  for (const SweepPoint& p : pts) {
+    const RunSummary s = simulate(loadScenario(kExample1, {base[0], {"controller.alpha", p.values[0]},
+                                                           {"controller.beta1", p.values[1]}}))
+                             .summary;
+    EXPECT_EQ(p.min_margin_deg, s.min_margin_deg);
+    EXPECT_EQ(p.peak_torque_Nm, s.peak_torque_Nm);
+    EXPECT_EQ(p.effort_Nms, s.effort_Nms);
+    EXPECT_EQ(p.runs, 1);
+  }
+}
+
+TEST(Sweep, ABadGridValueFailsBeforeAnyRun) {
+  EXPECT_THROW(runSweep(kExample1, {}, {{"controller.p", {"0.5", "1.5"}}}, 0, 1, 2), ScenarioError);
+}
+
+TEST(Sweep, MonteCarloPerPoint) {
+  const std::vector<SweepPoint> pts =
+      runSweep(kExample1, {{"simulation.duration", "20"}}, {{"controller.alpha", {"10", "20"}}}, 6, 3, 2);
+  ASSERT_EQ(pts.size(), 2u);
+  for (const SweepPoint& p : pts) {
+    EXPECT_EQ(p.runs, 6);
+    EXPECT_EQ(p.violations, 0);
+  }
+}
