@@ -43,9 +43,10 @@ int runSweepCmd(const SweepArgs& a) {
     csv += ax.key + ",";
     md += " " + ax.key + " |";
   }
-  csv += "runs,min_margin_deg,settle_time_s,peak_torque_Nm,effort_Nms,violations,not_settled,errors\n";
-  md += " runs | min margin [deg] | settle [s] | peak torque [N*m] | effort [N*m*s] | violations | not settled |\n|";
-  for (std::size_t i = 0; i < axes.size() + 7; ++i) md += " --- |";
+  csv += "runs,min_margin_deg,settle_time_s,final_err_angle_deg,peak_torque_Nm,effort_Nms,violations,not_settled,errors\n";
+  md += " runs | min margin [deg] | settle [s] | final error [deg] | peak torque [N*m] | effort [N*m*s] | violations | "
+        "not settled |\n|";
+  for (std::size_t i = 0; i < axes.size() + 8; ++i) md += " --- |";
   md += "\n";
   for (const SweepPoint& p : pts) {
     std::string keys, mdkeys;
@@ -53,11 +54,13 @@ int runSweepCmd(const SweepArgs& a) {
       keys += (v.find(',') != std::string::npos ? "\"" + v + "\"" : v) + ",";
       mdkeys += " " + v + " |";
     }
-    csv += fmt::format("{}{},{},{},{},{},{},{},{}\n", keys, p.runs, p.min_margin_deg ? fmt::format("{}", *p.min_margin_deg) : "",
-                       p.settle_time_s ? fmt::format("{}", *p.settle_time_s) : "", p.peak_torque_Nm, p.effort_Nms,
-                       p.violations, p.not_settled, p.errors);
-    md += fmt::format("|{} {} | {} | {} | {:.3f} | {:.1f} | {} | {} |\n", mdkeys, p.runs, cell(p.min_margin_deg, "{:.3f}"),
-                      cell(p.settle_time_s, "{:.2f}"), p.peak_torque_Nm, p.effort_Nms, p.violations, p.not_settled);
+    csv += fmt::format("{}{},{},{},{},{},{},{},{},{}\n", keys, p.runs,
+                       p.min_margin_deg ? fmt::format("{}", *p.min_margin_deg) : "",
+                       p.settle_time_s ? fmt::format("{}", *p.settle_time_s) : "", p.final_err_angle_deg,
+                       p.peak_torque_Nm, p.effort_Nms, p.violations, p.not_settled, p.errors);
+    md += fmt::format("|{} {} | {} | {} | {:.3g} | {:.3f} | {:.1f} | {} | {} |\n", mdkeys, p.runs,
+                      cell(p.min_margin_deg, "{:.3f}"), cell(p.settle_time_s, "{:.2f}"), p.final_err_angle_deg,
+                      p.peak_torque_Nm, p.effort_Nms, p.violations, p.not_settled);
   }
   const std::string dir = a.out_dir.empty()
                               ? (std::filesystem::path("out") / (std::filesystem::path(a.scenario).stem().string() + "_sweep")).string()

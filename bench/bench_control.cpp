@@ -2,6 +2,9 @@
 #include <benchmark/benchmark.h>
 
 #include "keepout/scenario/loader.hpp"
+#include <thread>
+
+#include "keepout/simulation/montecarlo.hpp"
 #include "keepout/simulation/rk4.hpp"
 #include "keepout/simulation/simulator.hpp"
 
@@ -90,5 +93,23 @@ void BM_Example1Run_100Hz_NoTrajectory(benchmark::State& st) {
   st.SetItemsProcessed(steps);
 }
 BENCHMARK(BM_Example1Run_100Hz_NoTrajectory)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+namespace {
+
+// The Monte Carlo target of docs/performance.md: 1000 dispersed runs of
+// Example 1 (200 s at 100 Hz, no trajectories) on every core.
+void BM_MonteCarlo_Example1_1000Runs(benchmark::State& st) {
+  const Scenario sc = load("example1.toml");
+  const int threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  for (auto _ : st) {
+    std::vector<McRow> rows = runMonteCarlo(sc, 1, 0, 1000, threads);
+    benchmark::DoNotOptimize(rows);
+  }
+  st.counters["threads"] = threads;
+  st.SetItemsProcessed(st.iterations() * 1000 * sc.sim.steps());
+}
+BENCHMARK(BM_MonteCarlo_Example1_1000Runs)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace

@@ -47,6 +47,7 @@ SweepPoint aggregate(const std::vector<std::string>& values, const std::vector<M
     if (r.status == "not_settled") ++p.not_settled;
     if (r.min_margin_deg && (!p.min_margin_deg || *r.min_margin_deg < *p.min_margin_deg)) p.min_margin_deg = r.min_margin_deg;
     if (r.settle_time_s && (!p.settle_time_s || *r.settle_time_s > *p.settle_time_s)) p.settle_time_s = r.settle_time_s;
+    p.final_err_angle_deg = std::max(p.final_err_angle_deg, r.final_err_angle_deg);
     p.peak_torque_Nm = std::max(p.peak_torque_Nm, r.peak_torque_Nm);
     effort += r.effort_Nms;
   }

@@ -28,6 +28,7 @@ struct SweepPoint {
   long violations = 0, not_settled = 0, errors = 0;
   std::optional<double> min_margin_deg;  // worst (smallest) over the runs [deg]
   std::optional<double> settle_time_s;   // worst (largest) over the settled runs [s]
+  double final_err_angle_deg = 0.0;      // largest over the runs [deg]
   double peak_torque_Nm = 0.0;           // largest over the runs [N*m]
   double effort_Nms = 0.0;               // mean over the runs [N*m*s]
 };
