@@ -11,7 +11,7 @@ endif()
 option(KEEPOUT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(KEEPOUT_BUILD_BENCH "Build the Google Benchmark targets" ON)
 option(KEEPOUT_BUILD_APPS "Build the keepout command-line program" ON)
-option(KEEPOUT_BUILD_PYTHON "Build the Python package keepout (pybind11 extension + pure-Python modules)" OFF)
+option(KEEPOUT_BUILD_PYTHON "Build the Python package keepout (pybind11 extension + pure-Python modules)" ON)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -34,6 +34,7 @@ add_library(keepout
   src/montecarlo_output.cpp
   src/critical_points.cpp
   src/sweep.cpp
+  src/reference.cpp
 )
 add_library(keepout::keepout ALIAS keepout)
 target_include_directories(keepout PUBLIC
@@ -52,6 +53,11 @@ if(KEEPOUT_BUILD_APPS)
   set_target_properties(keepout_cli PROPERTIES OUTPUT_NAME keepout)
   target_link_libraries(keepout_cli PRIVATE keepout CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
   target_compile_options(keepout_cli PRIVATE -Wall -Wextra)
+  # `keepout plot` runs the figures tool from this build's Python package.
+  target_compile_definitions(keepout_cli PRIVATE
+    KEEPOUT_PYTHON="/usr/bin/python3"
+    KEEPOUT_PYTHON_BUILD_DIR="${PROJECT_BINARY_DIR}/python"
+    KEEPOUT_PYTHON_SOURCE_DIR="${PROJECT_SOURCE_DIR}/python")
   install(TARGETS keepout_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 

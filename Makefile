@@ -1,5 +1,7 @@
 # keepout: the two README commands, `make demo` and `make test`, plus helpers.
-# Each target installs missing Debian packages first (scripts/install-deps.sh).
+# Each target installs missing Debian packages first (scripts/install-deps.sh),
+# and `build` links the Python package of the build into /usr/bin/python3's
+# site-packages (a .pth file), so `import keepout` works from any directory.
 
 BUILD   ?= build
 PYTHON  := /usr/bin/python3
@@ -7,7 +9,7 @@ JOBS    ?= $(shell nproc)
 KEEPOUT := $(BUILD)/keepout
 DEMO_SCENARIOS := example1 example1_unconstrained example2 example2_unconstrained
 
-.PHONY: all deps configure build demo test bench install clean
+.PHONY: all deps configure build python-link demo test bench install clean
 
 all: build
 
@@ -19,11 +21,19 @@ configure: deps
 
 build: configure
 	@cmake --build $(BUILD) -j$(JOBS)
+	@$(MAKE) --no-print-directory python-link
+
+# keepout-build.pth in the interpreter's site-packages (user site when not root).
+python-link:
+	@bash scripts/link-python.sh $(PYTHON) $(abspath $(BUILD))/python
 
 demo: build
 	@for s in $(DEMO_SCENARIOS); do \
 	  echo "== keepout simulate scenarios/$$s.toml -o out/$$s"; \
 	  $(KEEPOUT) simulate scenarios/$$s.toml -o out/$$s || exit 1; \
+	done
+	@for e in 1 2; do \
+	  $(KEEPOUT) plot out/example$$e out/example$${e}_unconstrained -o out/example$$e.png || exit 1; \
 	done
 	@echo
 	@$(KEEPOUT) report $(addprefix out/,$(DEMO_SCENARIOS))

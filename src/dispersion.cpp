@@ -20,7 +20,7 @@ constexpr int kMaxDraws = 100000;
 
 // Independent streams of one run, one per dispersed quantity, so that turning
 // one dispersion on or off does not change the draws of the others.
-enum Stream : std::uint64_t { kDesired = 1, kInitial, kRate, kInertia, kDisturbance };
+enum Stream : std::uint64_t { kDesired = 1, kInitial, kRate, kInertia, kDisturbance, kDesiredRate };
 
 std::uint64_t splitmix64(std::uint64_t& x) {
   std::uint64_t z = (x += 0x9E3779B97F4A7C15ULL);
@@ -53,13 +53,28 @@ bool acceptable(const Scenario& s, const Mat3& R_BN, const Mat3& R_DN, bool draw
   return p.status == DomainStatus::Ok && p.psi < s.ftsmc.psi_max;
 }
 
-Mat3 drawDesired(const Scenario& s, RunRng& rng) {
-  if (s.montecarlo.desired_attitude == AttitudeDispersion::Nominal) return s.R_DN0;
+// The reference of the run: the nominal one moved to a drawn start attitude,
+// or a spin with a drawn rate; redrawn until R_d(t) keeps out of every cone
+// over the whole run (Assumption 2).
+ReferenceTrajectory drawReference(const Scenario& s, RunRng& att, RunRng& rate) {
+  const DispersionSpec& d = s.montecarlo;
+  const bool drawn_att = d.desired_attitude == AttitudeDispersion::Uniform;
   for (int n = 0; n < kMaxDraws; ++n) {
-    const Mat3 R = rng.uniformRotation().toRotationMatrix();
-    if (clearOfCones(s.cones, R, s.montecarlo.min_initial_margin_deg * kRadPerDeg)) return R;
+    const Mat3 R0 = drawn_att ? Mat3(att.uniformRotation().toRotationMatrix()) : s.R_DN0;
+    if (drawn_att && !clearOfCones(s.cones, R0, d.min_initial_margin_deg * kRadPerDeg)) continue;
+    ReferenceTrajectory ref = s.reference.startingAt(R0);
+    if (d.desired_rate_max > 0.0) {
+      Vec3 w;
+      do w = Vec3(rate.uniform(-1.0, 1.0), rate.uniform(-1.0, 1.0), rate.uniform(-1.0, 1.0));
+      while (w.squaredNorm() > 1.0);
+      ref = ReferenceTrajectory::constant(R0, d.desired_rate_max * w);
+    }
+    if (!ref.isStatic() && firstConeContact(ref, s.cones, s.sim.duration, s.sim.control_period)) continue;
+    return ref;
   }
-  throw DispersionError("no admissible desired attitude found (montecarlo.min_initial_margin_deg too large?)");
+  throw DispersionError(
+      "no admissible reference found: a drawn R_d(t) must keep montecarlo.min_initial_margin_deg from every cone at "
+      "t = 0 and stay outside every cone for the whole run (reduce montecarlo.desired_rate_max?)");
 }
 
 Mat3 drawInitial(const Scenario& s, const Mat3& R_DN, RunRng& rng) {
@@ -168,8 +183,10 @@ Scenario disperse(const Scenario& nominal, std::uint64_t seed, long k) {
   Scenario s = nominal;
   const auto run = static_cast<std::uint64_t>(k);
   RunRng desired(seed, run, kDesired), initial(seed, run, kInitial), rate(seed, run, kRate),
-      inertia(seed, run, kInertia), dist(seed, run, kDisturbance);
-  s.R_DN0 = drawDesired(nominal, desired);
+      inertia(seed, run, kInertia), dist(seed, run, kDisturbance), desired_rate(seed, run, kDesiredRate);
+  s.reference = drawReference(nominal, desired, desired_rate);
+  s.R_DN0 = s.reference.at(0.0).R_DN;
+  s.omega_DN_D = s.reference.at(0.0).omega_DN_D;
   s.initial.R_BN = drawInitial(nominal, s.R_DN0, initial);
   s.initial.omega_BN_B = nominal.initial.omega_BN_B + gaussianVec(rate, nominal.montecarlo.omega_sigma);
   s.inertia_B = drawInertia(nominal, inertia);

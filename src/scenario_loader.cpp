@@ -42,14 +42,6 @@ void resolveAutoLambda(Scenario& s) {
 
 long SimulationSettings::steps() const { return std::lround(duration / control_period); }
 
-AttitudeReference Scenario::referenceAt(double t) const {
-  AttitudeReference ref;
-  ref.R_DN = R_DN0 * so3::exp(t * omega_DN_D);
-  ref.omega_DN_D = omega_DN_D;
-  ref.omega_dot_DN_D = Vec3::Zero();  // constant desired rate
-  return ref;
-}
-
 namespace {
 
 constexpr double kRadPerDeg = M_PI / 180.0;
@@ -62,12 +54,17 @@ constexpr double kBoundSamplesPerSubstep = 10.0;
 // Every key the loader reads, as a dotted path; '#' stands for the 0-based
 // index of a [[keep_out]] table. A path that is a proper prefix of a leaf is
 // a table.
-constexpr std::array<std::string_view, 50> kSchema = {
+constexpr auto kSchema = std::to_array<std::string_view>({
     "name",
     "spacecraft.inertia", "spacecraft.boresight",
     "keep_out.#.axis", "keep_out.#.half_angle_deg",
     "initial.attitude.rotvec", "initial.attitude.quaternion", "initial.attitude.matrix", "initial.omega",
     "desired.attitude.rotvec", "desired.attitude.quaternion", "desired.attitude.matrix", "desired.omega",
+    "desired.model", "desired.final_attitude.rotvec", "desired.final_attitude.quaternion",
+    "desired.final_attitude.matrix", "desired.start_s", "desired.duration_s",
+    "desired.segment.#.model", "desired.segment.#.omega", "desired.segment.#.duration_s",
+    "desired.segment.#.final_attitude.rotvec", "desired.segment.#.final_attitude.quaternion",
+    "desired.segment.#.final_attitude.matrix",
     "disturbance.model", "disturbance.bound", "disturbance.vector", "disturbance.amplitude",
     "disturbance.frequency", "disturbance.phase",
     "controller.law", "controller.alpha", "controller.beta1", "controller.beta2", "controller.beta3",
@@ -80,8 +77,8 @@ constexpr std::array<std::string_view, 50> kSchema = {
     "montecarlo.initial_attitude", "montecarlo.sigma_deg", "montecarlo.min_initial_margin_deg",
     "montecarlo.tr_margin", "montecarlo.desired_attitude", "montecarlo.omega_sigma",
     "montecarlo.inertia_percent", "montecarlo.inertia_axis_deg", "montecarlo.disturbance_scale",
-    "montecarlo.disturbance_phase_deg",
-};
+    "montecarlo.disturbance_phase_deg", "montecarlo.desired_rate_max",
+});
 
 std::string join(std::string_view prefix, std::string_view key) {
   return prefix.empty() ? std::string(key) : fmt::format("{}.{}", prefix, key);
@@ -241,6 +238,11 @@ class Section {
   /// default_text when the key is absent.
   [[noreturn]] void failAs(std::string_view k, std::string_view default_text, std::string_view what) const {
     src_.fail(key(k), has(k) ? shown(k) : fmt::format("{} (default)", default_text), what);
+  }
+
+  /// The i-th table of the array of tables at key k.
+  Section subAt(std::string_view k, std::size_t i) const {
+    return Section(src_, get(k)->as_array()->get(i)->as_table(), fmt::format("{}.{}", key(k), i));
   }
 
   Section sub(std::string_view k) const {
@@ -439,16 +441,89 @@ Mat3 readQuaternion(const Section& att, std::vector<std::string>& warnings) {
   return so3::fromQuaternion(Quat(q[0], q[1], q[2], q[3]));
 }
 
-/// parent.attitude: a table with exactly one of rotvec, quaternion, matrix.
-Mat3 readAttitude(const Section& parent, std::vector<std::string>& warnings) {
-  const Section att = parent.sub("attitude");
+/// parent.<key> (default "attitude"): a table with exactly one of rotvec,
+/// quaternion, matrix.
+Mat3 readAttitude(const Section& parent, std::vector<std::string>& warnings, std::string_view key = "attitude") {
+  const Section att = parent.sub(key);
   const int forms = att.has("rotvec") + att.has("quaternion") + att.has("matrix");
   if (forms != 1)
-    parent.fail("attitude", "give exactly one of rotvec = [..] (rad), quaternion = [w, x, y, z], matrix = [[..], "
-                            "[..], [..]] (rows)");
+    parent.fail(key, "give exactly one of rotvec = [..] (rad), quaternion = [w, x, y, z], matrix = [[..], "
+                     "[..], [..]] (rows)");
   if (att.has("rotvec")) return so3::exp(att.vec3("rotvec"));
   if (att.has("quaternion")) return readQuaternion(att, warnings);
   return readRotationMatrix(att);
+}
+
+/// Keys of [desired] (or of one [[desired.segment]]) that a model uses.
+void rejectKeysOfOtherModels(const Section& d, const std::string& model, bool in_segment) {
+  const auto only = [&](std::string_view k, std::initializer_list<std::string_view> models) {
+    if (d.has(k) && std::find(models.begin(), models.end(), model) == models.end())
+      d.fail(k, fmt::format("not used with model = \"{}\"", model));
+  };
+  only("omega", {"constant", "spin"});
+  only("final_attitude", {"slew"});
+  only("duration_s", in_segment ? std::initializer_list<std::string_view>{"spin", "slew", "hold"}
+                                : std::initializer_list<std::string_view>{"slew"});
+  if (!in_segment) {
+    only("start_s", {"slew"});
+    only("segment", {"sequence"});
+  }
+}
+
+double positiveDuration(const Section& d) {
+  const double T = d.number("duration_s");
+  if (!(T > 0.0)) d.fail("duration_s", "must be > 0 [s]");
+  return T;
+}
+
+/// One [[desired.segment]]: spin (omega, duration_s), slew (final_attitude,
+/// duration_s) or hold (duration_s). Rate continuity with the previous
+/// segment is required.
+void appendSegment(const Section& g, ReferenceTrajectory& r, std::vector<std::string>& warnings) {
+  const std::string model = g.string("model", "");
+  rejectKeysOfOtherModels(g, model, true);
+  if (model == "spin") r.appendSpin(g.vec3("omega"), positiveDuration(g));
+  else if (model == "slew") r.appendSlew(readAttitude(g, warnings, "final_attitude"), positiveDuration(g));
+  else if (model == "hold") r.appendHold(positiveDuration(g));
+  else g.fail("model", "must be one of: spin, slew, hold");
+  const std::size_t i = r.segments().size() - 1;
+  if (i == 0) return;
+  const Vec3 before = r.rateAtEnd(i - 1), after = r.rateAtStart(i);
+  if ((before - after).norm() > tol::kRateJump)
+    g.fail("model", fmt::format("omega_d jumps from [{:.6g}, {:.6g}, {:.6g}] to [{:.6g}, {:.6g}, {:.6g}] rad/s at "
+                                "t = {:.6g} s: a segment must start with the rate the previous one ends with",
+                                before.x(), before.y(), before.z(), after.x(), after.y(), after.z(),
+                                r.segments()[i].t_start));
+}
+
+/// [desired]: the reference trajectory (docs/scenario.md, "Reference trajectories").
+void readReference(const Section& d, Scenario& s) {
+  const std::string model = d.string("model", "constant");
+  rejectKeysOfOtherModels(d, model, false);
+  const Mat3 R0 = d.has("attitude") ? readAttitude(d, s.warnings) : Mat3::Identity();
+  if (model == "constant" || model == "spin") {
+    if (model == "spin" && !d.has("omega")) d.fail("omega", "required for model = \"spin\" [rad/s, desired frame]");
+    s.reference = ReferenceTrajectory::constant(R0, d.vec3("omega", Vec3::Zero()));
+  } else if (model == "slew") {
+    const double t0 = d.number("start_s", 0.0);
+    if (!(t0 >= 0.0)) d.fail("start_s", "must be >= 0 [s]");
+    s.reference = ReferenceTrajectory::slew(R0, readAttitude(d, s.warnings, "final_attitude"), t0, positiveDuration(d));
+  } else if (model == "sequence") {
+    const toml::node* n = d.get("segment");
+    const toml::array* arr = n ? n->as_array() : nullptr;
+    if (!arr || arr->empty()) d.fail("segment", "model = \"sequence\" needs one or more [[desired.segment]] tables");
+    s.reference = ReferenceTrajectory(R0);
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const toml::table* t = arr->get(i)->as_table();
+      if (!t) d.fail("segment", "must be an array of tables ([[desired.segment]] sections)");
+      appendSegment(d.subAt("segment", i), s.reference, s.warnings);
+    }
+  } else {
+    d.fail("model", "must be one of: constant, spin, slew, sequence");
+  }
+  s.reference.model = model;
+  s.R_DN0 = R0;
+  s.omega_DN_D = s.reference.at(0.0).omega_DN_D;
 }
 
 void readStates(const Section& top, Scenario& s) {
@@ -456,9 +531,7 @@ void readStates(const Section& top, Scenario& s) {
   if (!initial.has("attitude")) initial.fail("attitude", "required");
   s.initial.R_BN = readAttitude(initial, s.warnings);
   s.initial.omega_BN_B = initial.vec3("omega", Vec3::Zero());
-  const Section desired = top.sub("desired");
-  if (desired.has("attitude")) s.R_DN0 = readAttitude(desired, s.warnings);
-  s.omega_DN_D = desired.vec3("omega", Vec3::Zero());
+  readReference(top.sub("desired"), s);
 }
 
 void rejectUnusedKeys(const Section& d, const std::string& model) {
@@ -569,6 +642,7 @@ DispersionSpec readMonteCarlo(const Section& m) {
   d.disturbance_scale = inRange(m, "disturbance_scale", d.disturbance_scale, 0.0, 1.0 + 1e-12, "must be in [0, 1]");
   d.disturbance_phase_deg =
       inRange(m, "disturbance_phase_deg", d.disturbance_phase_deg, 0.0, INFINITY, "must be >= 0 [deg]");
+  d.desired_rate_max = inRange(m, "desired_rate_max", d.desired_rate_max, 0.0, INFINITY, "must be >= 0 [rad/s]");
   return d;
 }
 
@@ -605,6 +679,19 @@ void checkStart(const Section& top, const Scenario& s) {
     top.sub("controller")
         .failAs("psi_max", fmt::format("{:.6g}", s.ftsmc.psi_max),
               fmt::format("must be > Psi(R_e(0)) = {:.6g} (law {}): raise it", psi, toString(s.law)));
+}
+
+/// Assumption 2 for a moving reference: R_d(t) outside every cone over the
+/// whole run (sampled, see firstConeContact).
+void checkReference(const Section& desired, const Scenario& s) {
+  if (s.reference.isStatic()) return;  // the t = 0 check in checkStart covers it
+  const auto hit = firstConeContact(s.reference, s.cones, s.sim.duration, s.sim.control_period);
+  if (!hit) return;
+  desired.failAs("model", fmt::format("\"{}\"", s.reference.model),
+                 fmt::format("the reference enters or touches keep_out {} at t = {:.6g} s (angular margin {:.4g} deg): "
+                             "Assumption 2 needs R_d(t) outside every cone for the whole run; change the reference "
+                             "or the duration",
+                             hit->cone + 1, hit->t, hit->margin_deg));
 }
 
 void warnLowBound(const Section& d, Scenario& s) {
@@ -647,6 +734,7 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   s.actuator = readActuator(top.sub("actuator"));
   s.montecarlo = readMonteCarlo(top.sub("montecarlo"));
   checkStart(top, s);
+  checkReference(top.sub("desired"), s);
   warnLowBound(top.sub("disturbance"), s);
   resolveLambda(top.sub("controller"), s);
   return s;

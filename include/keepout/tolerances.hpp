@@ -57,6 +57,18 @@ inline constexpr double kInertiaSymmetry = 1e-9;
 // tolerance, so that the final time is exactly duration.
 inline constexpr double kStepCount = 1e-9;
 
+// --- Reference trajectories -------------------------------------------------
+// A [[desired.segment]] must start with the rate the previous one ends with,
+// to this absolute tolerance [rad/s]: rates are given with ~7 digits, and a
+// real jump is a discontinuity of omega_d the law cannot follow.
+inline constexpr double kRateJump = 1e-9;
+
+// Reference validation samples R_d(t) so that the boresight moves at most
+// this angle between samples [rad]; a sampled angular margin at or below it
+// counts as touching the cone (the margin is 1-Lipschitz in the boresight
+// angle, so a contact between samples cannot be missed).
+inline constexpr double kReferenceStepAngle = 1e-5;
+
 // --- Derivative evaluation near e_r = 0 --------------------------------------
 // Below this ||e_r||, the unit vector e_r/||e_r|| is not formed: the
 // rank-one terms of D_p, of the q-term derivative and of rho_dot are

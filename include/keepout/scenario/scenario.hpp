@@ -11,6 +11,7 @@
 #include "keepout/control/controller.hpp"
 #include "keepout/control/ftsmc.hpp"
 #include "keepout/dynamics/disturbance.hpp"
+#include "keepout/scenario/reference.hpp"
 #include "keepout/simulation/dispersion.hpp"
 
 namespace keepout {
@@ -41,8 +42,9 @@ struct Scenario {
   ConeSet cones;                      // inertial axes + body boresight (unit)
 
   AttitudeState initial;              // R_BN(0), omega_BN_B(0)
-  Mat3 R_DN0 = Mat3::Identity();      // desired attitude at t = 0
-  Vec3 omega_DN_D = Vec3::Zero();     // constant desired rate, desired frame [rad/s]
+  ReferenceTrajectory reference{Mat3::Identity()};  // R_d(t) ([desired])
+  Mat3 R_DN0 = Mat3::Identity();      // desired attitude at t = 0 (= reference.at(0))
+  Vec3 omega_DN_D = Vec3::Zero();     // desired rate at t = 0, desired frame [rad/s]
 
   Disturbance disturbance;            // tau_d(t)
   double disturbance_bound = 0.0;     // tau_bar_d given to the controller [N*m]
@@ -60,9 +62,8 @@ struct Scenario {
   bool assumption3_holds = true;      // cones pairwise disjoint (Assumption 3)
   std::vector<std::string> warnings;  // every warning raised while loading
 
-  /// The reference at time t: R_d(t) = R_DN0 exp(t omega_d^), omega_d
-  /// constant, d(omega_d)/dt = 0.
-  AttitudeReference referenceAt(double t) const;
+  /// The reference at time t (reference.at(t)).
+  AttitudeReference referenceAt(double t) const { return reference.at(t); }
 };
 
 /// Sets lambda_smallest for the scenario's initial state and, when

@@ -28,6 +28,7 @@ struct DispersionSpec {
   double inertia_axis_deg = 0.0;        // principal axes rotated by exp(d^), d_k ~ N(0, sigma) [deg]
   double disturbance_scale = 0.0;       // each axis amplitude scaled by 1 + U(-s, s) [-]
   double disturbance_phase_deg = 0.0;   // each axis phase shifted by U(-p, p) [deg]
+  double desired_rate_max = 0.0;        // > 0: the reference becomes a spin with a rate uniform in the ball of this radius [rad/s]
 };
 
 /// A run whose dispersion cannot be sampled (rejection gave up).

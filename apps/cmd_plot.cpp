@@ -1,0 +1,43 @@
+// keepout plot RUN_DIR [RUN_DIR ...] -o FIGURE | keepout plot --animate RUN_DIR -o FILE.gif
+// Runs the figures tool, `/usr/bin/python3 -m keepout.plot` (python/keepout/plot.py),
+// with the package of this build on PYTHONPATH; its exit code is passed through.
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fmt/format.h>
+#include <memory>
+
+#include "commands.hpp"
+
+namespace keepout::cli {
+
+namespace {
+
+int runPlot(const std::vector<std::string>& args) {
+  std::string path = std::string(KEEPOUT_PYTHON_BUILD_DIR) + ":" + KEEPOUT_PYTHON_SOURCE_DIR;
+  if (const char* old = std::getenv("PYTHONPATH"); old && *old) path += std::string(":") + old;
+  setenv("PYTHONPATH", path.c_str(), 1);
+  std::vector<std::string> argv = {KEEPOUT_PYTHON, "-m", "keepout.plot"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<char*> cargv;
+  for (std::string& a : argv) cargv.push_back(a.data());
+  cargv.push_back(nullptr);
+  execv(cargv[0], cargv.data());
+  throw std::runtime_error(fmt::format("cannot run {}: install python3-matplotlib (make deps)", KEEPOUT_PYTHON));
+}
+
+}  // namespace
+
+void addPlotCommand(CLI::App& app, Command& run) {
+  auto args = std::make_shared<std::vector<std::string>>();
+  auto* sub = app.add_subcommand("plot", "Draw the paper's figure panels from run directories (PNG/SVG/PDF), or "
+                                         "--animate one run to a GIF; see docs/figures.md and `keepout plot -- --help`");
+  sub->allow_extras();
+  sub->prefix_command();
+  sub->callback([&run, args, sub] {
+    *args = sub->remaining();
+    run = [args] { return runPlot(*args); };
+  });
+}
+
+}  // namespace keepout::cli

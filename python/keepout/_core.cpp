@@ -1,0 +1,693 @@
+// keepout._core: the pybind11 bindings behind the Python package `keepout`.
+//
+// Everything numerical runs in the C++ library, on the same code path as the
+// CLI: loading goes through keepout::parseScenario (the body of
+// loadScenario), runs through keepout::simulate, outputs through
+// keepout::trajectoryHeader / summaryJson / writeRun. The batch functions
+// loop in C++ with the GIL released; a single state is a batch of one, so a
+// batch result equals the one-by-one results bit for bit.
+//
+// Array conventions: row-major (C order) float64; a rotation matrix is
+// [..., 3, 3] with R[i, j] the row-i, column-j entry; quaternions are
+// [w, x, y, z]. The pure-Python layer (python/keepout/*.py) reshapes and
+// broadcasts, this file sees flat batches of N items.
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "keepout/constraints/cone.hpp"
+#include "keepout/control/bounds.hpp"
+#include "keepout/control/ftsmc.hpp"
+#include "keepout/geometry/so3.hpp"
+#include "keepout/potential/potential.hpp"
+#include "keepout/scenario/loader.hpp"
+#include "keepout/scenario/output.hpp"
+#include "keepout/simulation/simulator.hpp"
+#include "keepout/tolerances.hpp"
+
+#ifndef KEEPOUT_VERSION
+#define KEEPOUT_VERSION "0.0.0"
+#endif
+
+namespace py = pybind11;
+using namespace keepout;
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;  // the simulator's and summaryJson's factor
+constexpr double kDegToRad = M_PI / 180.0;  // the loader's factor
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+using InArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using OutArray = py::array_t<double>;
+
+// ---- array helpers -----------------------------------------------------------
+
+Mat3 matAt(const double* p) {
+  Mat3 m;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) m(i, j) = p[3 * i + j];
+  return m;
+}
+Vec3 vecAt(const double* p) { return Vec3(p[0], p[1], p[2]); }
+void putMat(double* p, const Mat3& m) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) p[3 * i + j] = m(i, j);
+}
+void putVec(double* p, const Vec3& v) {
+  for (int k = 0; k < 3; ++k) p[k] = v[k];
+}
+void putNaN(double* p, int n) {
+  for (int k = 0; k < n; ++k) p[k] = kNaN;
+}
+
+OutArray matrix(const Mat3& m) {
+  OutArray a({3, 3});
+  putMat(a.mutable_data(), m);
+  return a;
+}
+OutArray vector3(const Vec3& v) {
+  OutArray a(3);
+  putVec(a.mutable_data(), v);
+  return a;
+}
+
+/// The number of items of a batch array of shape (N, tail...), checked.
+py::ssize_t batchSize(const InArray& a, std::initializer_list<py::ssize_t> tail, const char* what) {
+  const auto nd = static_cast<py::ssize_t>(tail.size()) + 1;
+  bool ok = a.ndim() == nd;
+  py::ssize_t k = 1;
+  for (py::ssize_t t : tail) ok = ok && a.shape(k++) == t;
+  if (!ok) {
+    std::string want = "(N";
+    for (py::ssize_t t : tail) want += ", " + std::to_string(t);
+    throw py::value_error(std::string(what) + " must have shape " + want + ")");
+  }
+  return a.shape(0);
+}
+
+OutArray outArray(py::ssize_t n, std::initializer_list<py::ssize_t> tail) {
+  std::vector<py::ssize_t> shape{n};
+  shape.insert(shape.end(), tail.begin(), tail.end());
+  return OutArray(shape);
+}
+
+py::list statusList(const std::vector<DomainStatus>& st) {
+  py::list out;
+  for (DomainStatus s : st) out.append(toString(s));
+  return out;
+}
+
+// ---- scenarios ------------------------------------------------------------------
+
+/// A validated scenario plus what it was built from, so that with_overrides
+/// re-runs the loader on the same text with more overrides.
+struct CoreScenario {
+  std::string text;                  // the TOML text (file content, or generated from a dict)
+  std::string source;                // the file path as given, or the from_dict label
+  std::vector<Override> overrides;   // in order
+  Scenario sc;
+};
+
+std::vector<Override> toOverrides(const std::vector<std::string>& args) {
+  std::vector<Override> out;
+  for (const std::string& a : args) out.push_back(parseOverride(a));  // the CLI's parser, the CLI's messages
+  return out;
+}
+
+CoreScenario parseText(const std::string& text, const std::string& source, const std::vector<std::string>& sets) {
+  CoreScenario c;
+  c.text = text;
+  c.source = source;
+  c.overrides = toOverrides(sets);
+  {
+    py::gil_scoped_release nogil;
+    c.sc = parseScenario(c.text, c.source, c.overrides);
+  }
+  return c;
+}
+
+/// loadScenario(path, overrides), keeping the text: loadScenario is "read the
+/// file, then parseScenario(text, path, overrides)", and a file that cannot
+/// be read is reported by loadScenario itself (the CLI's message).
+CoreScenario loadFile(const std::string& path, const std::vector<std::string>& sets) {
+  const std::vector<Override> ovr = toOverrides(sets);
+  std::ifstream in(path, std::ios::binary);
+  if (!in || std::filesystem::is_directory(path)) {
+    loadScenario(path, ovr);  // throws "<path>: cannot open file"
+    throw ScenarioError(path + ": cannot open file");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  CoreScenario c;
+  c.text = text.str();
+  c.source = path;
+  c.overrides = ovr;
+  {
+    py::gil_scoped_release nogil;
+    c.sc = parseScenario(c.text, c.source, c.overrides);
+  }
+  return c;
+}
+
+CoreScenario withOverrides(const CoreScenario& base, const std::vector<std::string>& sets) {
+  CoreScenario c;
+  c.text = base.text;
+  c.source = base.source;
+  c.overrides = base.overrides;
+  for (Override& o : toOverrides(sets)) c.overrides.push_back(std::move(o));
+  {
+    py::gil_scoped_release nogil;
+    c.sc = parseScenario(c.text, c.source, c.overrides);
+  }
+  return c;
+}
+
+py::list conesList(const ConeSet& cones) {
+  py::list out;
+  for (int i = 0; i < cones.size(); ++i) {
+    py::dict d;
+    d["axis"] = vector3(cones[i].axis);
+    d["half_angle_deg"] = cones[i].half_angle * kRadToDeg;  // as in summary.json
+    out.append(d);
+  }
+  return out;
+}
+
+py::dict controllerDict(const CoreScenario& c) {
+  const FtsmcConfig& f = c.sc.ftsmc;
+  py::dict d;
+  d["law"] = toString(c.sc.law);
+  d["alpha"] = f.alpha;
+  d["beta1"] = f.sliding.beta1;
+  d["beta2"] = f.sliding.beta2;
+  d["beta3"] = f.beta3;
+  d["beta4"] = f.beta4;
+  d["p"] = f.sliding.p;
+  d["q"] = f.sliding.q;
+  d["p1"] = f.p1;
+  d["q1"] = f.q1;
+  d["epsilon"] = f.sliding.epsilon;
+  d["lambda"] = f.lambda;
+  d["lambda_auto"] = c.sc.lambda_auto;
+  d["lambda_smallest"] = c.sc.lambda_smallest;
+  d["psi_max"] = f.psi_max;
+  d["boundary_layer"] = f.boundary_layer;
+  d["tau_bar_d"] = f.tau_bar_d;
+  d["constrained"] = f.constrained;
+  return d;
+}
+
+py::dict disturbanceDict(const CoreScenario& c) {
+  const Disturbance& dist = c.sc.disturbance;
+  py::dict d;
+  d["model"] = dist.name();
+  d["bound"] = c.sc.disturbance_bound;
+  if (dist.kind == DisturbanceKind::Constant) d["vector"] = vector3(dist.vector);
+  if (dist.kind == DisturbanceKind::Sinusoid) {
+    d["amplitude"] = vector3(dist.amplitude);
+    d["frequency"] = vector3(dist.frequency);
+    d["phase"] = vector3(dist.phase);
+  }
+  return d;
+}
+
+py::dict simulationDict(const CoreScenario& c) {
+  const SimulationSettings& s = c.sc.sim;
+  py::dict d;
+  d["duration"] = s.duration;
+  d["control_period"] = s.control_period;
+  d["substeps"] = s.substeps;
+  d["output_every"] = s.output_every;
+  d["settle_tol_deg"] = s.settle_tol_deg;
+  d["steps"] = s.steps();
+  return d;
+}
+
+py::dict boundsDict(const CoreScenario& c) {
+  const PaperBounds b = computeBounds(c.sc.ftsmc, c.sc.cones, c.sc.initial.R_BN, c.sc.R_DN0);
+  py::dict d;
+  const auto coneOnly = [&](double v) -> py::object { return b.has_cones ? py::float_(v) : py::object(py::none()); };
+  d["has_cones"] = b.has_cones;
+  d["delta"] = coneOnly(b.delta);
+  d["m_lemma7"] = coneOnly(b.m_lemma7);
+  d["alpha1_star"] = coneOnly(b.alpha1_star);
+  d["alpha2_star"] = coneOnly(b.alpha2_star);
+  d["T_r_bound_s"] = b.T_r;
+  d["T_s_bound_s"] = coneOnly(b.T_s_lemma1);
+  d["T_s_bound_printed_s"] = coneOnly(b.T_s_printed);
+  return d;
+}
+
+std::vector<std::string> overrideTexts(const CoreScenario& c) {
+  std::vector<std::string> out;
+  for (const Override& o : c.overrides) out.push_back(o.path + "=" + o.value);
+  return out;
+}
+
+// ---- runs -----------------------------------------------------------------------
+
+struct CoreResult {
+  SimulationResult r;
+  int n_cones = 0;
+};
+
+CoreResult runSimulation(const CoreScenario& c, bool keep_trajectory) {
+  CoreResult out;
+  out.n_cones = c.sc.cones.size();
+  SimulationOptions opt;
+  opt.keep_trajectory = keep_trajectory;
+  py::gil_scoped_release nogil;
+  out.r = simulate(c.sc, opt);
+  return out;
+}
+
+using Getter = std::function<double(const TrajectorySample&)>;
+
+/// The trajectory.csv columns as (name, value) pairs, checked against
+/// keepout::trajectoryHeader so that the two can never drift apart. Cells
+/// the CSV leaves empty are NaN here.
+std::vector<std::pair<std::string, Getter>> numericColumns(int n_cones) {
+  std::vector<std::pair<std::string, Getter>> cols;
+  const auto add = [&](std::string name, Getter g) { cols.emplace_back(std::move(name), std::move(g)); };
+  const auto add3 = [&](const std::string& stem, std::function<const Vec3&(const TrajectorySample&)> v, bool okOnly) {
+    const char* axes[] = {"_x", "_y", "_z"};
+    for (int k = 0; k < 3; ++k)
+      add(stem + axes[k], [v, k, okOnly](const TrajectorySample& s) {
+        return okOnly && s.status != DomainStatus::Ok ? kNaN : v(s)[k];
+      });
+  };
+  const auto okOr = [](const TrajectorySample& s, double v) { return s.status == DomainStatus::Ok ? v : kNaN; };
+  add("t", [](const TrajectorySample& s) { return s.t; });
+  add("q_w", [](const TrajectorySample& s) { return s.q_BN.w(); });
+  add("q_x", [](const TrajectorySample& s) { return s.q_BN.x(); });
+  add("q_y", [](const TrajectorySample& s) { return s.q_BN.y(); });
+  add("q_z", [](const TrajectorySample& s) { return s.q_BN.z(); });
+  add3("omega", [](const TrajectorySample& s) -> const Vec3& { return s.omega_B; }, false);
+  add("tr_Re", [](const TrajectorySample& s) { return s.tr_Re; });
+  add("err_angle_deg", [](const TrajectorySample& s) { return s.err_angle_deg; });
+  add("psi", [okOr](const TrajectorySample& s) { return okOr(s, s.psi); });
+  add("psi_x", [okOr](const TrajectorySample& s) { return okOr(s, s.psi_x); });
+  add3("ew", [](const TrajectorySample& s) -> const Vec3& { return s.e_w; }, false);
+  add3("tau_cmd", [](const TrajectorySample& s) -> const Vec3& { return s.tau_cmd; }, false);
+  add3("tau", [](const TrajectorySample& s) -> const Vec3& { return s.tau; }, false);
+  add3("taud", [](const TrajectorySample& s) -> const Vec3& { return s.tau_d; }, false);
+  add3("S", [](const TrajectorySample& s) -> const Vec3& { return s.S; }, true);
+  add3("b", [](const TrajectorySample& s) -> const Vec3& { return s.b_N; }, false);
+  add("margin_deg", [n_cones](const TrajectorySample& s) { return n_cones > 0 ? s.min_margin_deg : kNaN; });
+  for (int i = 0; i < n_cones; ++i)
+    add("margin_" + std::to_string(i + 1) + "_deg",
+        [i](const TrajectorySample& s) { return s.margin_deg[static_cast<std::size_t>(i)]; });
+
+  std::string header;
+  for (const auto& [name, g] : cols) header += name + ",";
+  header += "status";
+  if (header != trajectoryHeader(n_cones))
+    throw std::logic_error("keepout._core: the trajectory columns are out of sync with keepout::trajectoryHeader: '" +
+                           header + "' vs '" + trajectoryHeader(n_cones) + "'");
+  return cols;
+}
+
+/// (names in CSV order, {name: float64 array}, status list of str).
+py::tuple resultColumns(const CoreResult& res) {
+  const auto cols = numericColumns(res.n_cones);
+  const auto& samples = res.r.samples;
+  const auto n = static_cast<py::ssize_t>(samples.size());
+  py::list names;
+  py::dict arrays;
+  for (const auto& [name, g] : cols) {
+    OutArray a(n);
+    double* p = a.mutable_data();
+    for (py::ssize_t k = 0; k < n; ++k) p[k] = g(samples[static_cast<std::size_t>(k)]);
+    names.append(name);
+    arrays[py::str(name)] = a;
+  }
+  names.append("status");
+  py::list status;
+  for (const TrajectorySample& s : samples) status.append(toString(s.status));
+  return py::make_tuple(names, arrays, status);
+}
+
+std::string summaryText(const CoreResult& res) { return summaryJson(res.r.summary).dump(); }
+
+void writeResult(const CoreResult& res, const std::string& dir) {
+  py::gil_scoped_release nogil;
+  writeRun(dir, res.r, res.n_cones);
+}
+
+// ---- the law at given states ---------------------------------------------------------
+
+/// The scenario's law at N states (R_BN [N,3,3], omega_BN_B [N,3]) with the
+/// reference at t [N]: FtsmcController::update plus the Jacobian J of e_r.
+/// Law quantities are NaN where the status is not "ok"; the torque is then
+/// zero (what the controller commands).
+py::dict evaluateBatch(const CoreScenario& c, const InArray& R, const InArray& omega, const InArray& t) {
+  const py::ssize_t n = batchSize(R, {3, 3}, "R");
+  if (batchSize(omega, {3}, "omega") != n) throw py::value_error("omega must have as many rows as R");
+  if (t.ndim() != 1 || t.shape(0) != n) throw py::value_error("t must have shape (N,)");
+  OutArray psi = outArray(n, {}), psi_x = outArray(n, {}), psi_y = outArray(n, {}), tr = outArray(n, {});
+  OutArray rho = outArray(n, {}), rho_dot = outArray(n, {}), gamma = outArray(n, {}), h = outArray(n, {});
+  OutArray e_r = outArray(n, {3}), e_r_dot = outArray(n, {3}), e_w = outArray(n, {3}), S = outArray(n, {3});
+  OutArray tau = outArray(n, {3}), tau_app = outArray(n, {3}), J = outArray(n, {3, 3});
+  py::array_t<std::int64_t> cone(n);
+  std::vector<DomainStatus> status(static_cast<std::size_t>(n));
+  const double *pR = R.data(), *pw = omega.data(), *pt = t.data();
+  double *o_psi = psi.mutable_data(), *o_psix = psi_x.mutable_data(), *o_psiy = psi_y.mutable_data(),
+         *o_tr = tr.mutable_data(), *o_rho = rho.mutable_data(), *o_rhod = rho_dot.mutable_data(),
+         *o_gam = gamma.mutable_data(), *o_h = h.mutable_data(), *o_er = e_r.mutable_data(),
+         *o_erd = e_r_dot.mutable_data(), *o_ew = e_w.mutable_data(), *o_S = S.mutable_data(),
+         *o_tau = tau.mutable_data(), *o_taua = tau_app.mutable_data(), *o_J = J.mutable_data();
+  std::int64_t* o_cone = cone.mutable_data();
+  {
+    py::gil_scoped_release nogil;
+    const Scenario& sc = c.sc;
+    FtsmcController ctrl(sc.ftsmc, sc.cones);
+    ctrl.reset();
+    for (py::ssize_t k = 0; k < n; ++k) {
+      const AttitudeState x{matAt(pR + 9 * k), vecAt(pw + 3 * k)};
+      const AttitudeReference ref = sc.referenceAt(pt[k]);
+      const ControlOutput u = ctrl.update(x, ref, pt[k]);
+      const ControlDiagnostics& d = u.diag;
+      status[static_cast<std::size_t>(k)] = d.status;
+      o_cone[k] = d.cone;
+      o_tr[k] = d.tr_Re;
+      putVec(o_ew + 3 * k, d.e_w);
+      putVec(o_tau + 3 * k, u.tau_B);
+      Vec3 applied = u.tau_B;
+      if (sc.actuator.enabled)
+        for (int a = 0; a < 3; ++a) applied[a] = std::clamp(applied[a], -sc.actuator.max_torque[a], sc.actuator.max_torque[a]);
+      putVec(o_taua + 3 * k, applied);
+      if (d.status == DomainStatus::Ok) {
+        const Mat3 R_e = ref.R_DN.transpose() * x.R_BN;
+        const PotentialEval pot =
+            evaluatePotential(R_e, sc.cones.inFrame(ref.R_DN), sc.ftsmc.alpha, sc.ftsmc.constrained, true);
+        o_psi[k] = d.psi;
+        o_psix[k] = d.psi_x;
+        o_psiy[k] = d.psi_y;
+        o_rho[k] = d.rho;
+        o_rhod[k] = d.rho_dot;
+        o_gam[k] = d.gamma;
+        o_h[k] = d.h;
+        putVec(o_er + 3 * k, d.e_r);
+        putVec(o_erd + 3 * k, d.e_r_dot);
+        putVec(o_S + 3 * k, d.S);
+        putMat(o_J + 9 * k, pot.J_er_wrt_dR);
+      } else {
+        o_psi[k] = o_psix[k] = o_psiy[k] = o_rho[k] = o_rhod[k] = o_gam[k] = o_h[k] = kNaN;
+        putNaN(o_er + 3 * k, 3);
+        putNaN(o_erd + 3 * k, 3);
+        putNaN(o_S + 3 * k, 3);
+        putNaN(o_J + 9 * k, 9);
+      }
+    }
+  }
+  py::dict out;
+  out["status"] = statusList(status);
+  out["cone"] = cone;
+  out["tr_Re"] = tr;
+  out["psi"] = psi;
+  out["psi_x"] = psi_x;
+  out["psi_y"] = psi_y;
+  out["e_r"] = e_r;
+  out["J"] = J;
+  out["e_r_dot"] = e_r_dot;
+  out["e_w"] = e_w;
+  out["S"] = S;
+  out["rho"] = rho;
+  out["rho_dot"] = rho_dot;
+  out["gamma"] = gamma;
+  out["h"] = h;
+  out["tau"] = tau;
+  out["tau_applied"] = tau_app;
+  return out;
+}
+
+/// Per-cone margins at N attitudes R_BN [N,3,3]: angular [deg] and cos units.
+py::dict marginsBatch(const CoreScenario& c, const InArray& R) {
+  const py::ssize_t n = batchSize(R, {3, 3}, "R");
+  const ConeSet& cones = c.sc.cones;
+  const py::ssize_t nc = cones.size();
+  OutArray deg = outArray(n, {nc}), cosm = outArray(n, {nc}), mindeg = outArray(n, {});
+  const double* pR = R.data();
+  double *o_deg = deg.mutable_data(), *o_cos = cosm.mutable_data(), *o_min = mindeg.mutable_data();
+  {
+    py::gil_scoped_release nogil;
+    for (py::ssize_t k = 0; k < n; ++k) {
+      const Mat3 Rk = matAt(pR + 9 * k);
+      double best = INFINITY;
+      for (int i = 0; i < nc; ++i) {
+        const double a = cones.angularMargin(i, Rk) * kRadToDeg;  // as the simulator's margin_i_deg
+        o_deg[k * nc + i] = a;
+        o_cos[k * nc + i] = cones.margin(i, Rk);
+        best = std::min(best, a);
+      }
+      o_min[k] = nc > 0 ? best : kNaN;
+    }
+  }
+  py::dict out;
+  out["deg"] = deg;
+  out["cos"] = cosm;
+  out["min_deg"] = mindeg;
+  return out;
+}
+
+/// Admissible: every cone margin m_i > 0 (cos units, the numbers of
+/// marginsBatch) and R_e = R_DN(t)^T R not antipodal (s^2 > tol::kMinS2).
+py::array_t<bool> admissibleBatch(const CoreScenario& c, const InArray& R, const InArray& t) {
+  const py::ssize_t n = batchSize(R, {3, 3}, "R");
+  if (t.ndim() != 1 || t.shape(0) != n) throw py::value_error("t must have shape (N,)");
+  py::array_t<bool> out(n);
+  const double *pR = R.data(), *pt = t.data();
+  bool* o = out.mutable_data();
+  {
+    py::gil_scoped_release nogil;
+    const Scenario& sc = c.sc;
+    for (py::ssize_t k = 0; k < n; ++k) {
+      const Mat3 Rk = matAt(pR + 9 * k);
+      bool ok = Rk.allFinite();
+      for (int i = 0; ok && i < sc.cones.size(); ++i) ok = sc.cones.margin(i, Rk) > 0.0;
+      if (ok) {
+        const Mat3 R_e = sc.referenceAt(pt[k]).R_DN.transpose() * Rk;
+        ok = evaluatePotential(R_e, ConeSet(), sc.ftsmc.alpha, false, false).s2 > tol::kMinS2;
+      }
+      o[k] = ok;
+    }
+  }
+  return out;
+}
+
+/// The potential alone at N error attitudes R_e [N,3,3] for explicit cones
+/// (axes [K,3] in the desired frame, half-angles [K] in deg).
+py::dict potentialBatch(const InArray& R_e, const InArray& axes, const InArray& half_deg, double alpha,
+                        const InArray& boresight, bool barrier) {
+  const py::ssize_t n = batchSize(R_e, {3, 3}, "R_e");
+  const py::ssize_t nc = batchSize(axes, {3}, "cone axes");
+  if (half_deg.ndim() != 1 || half_deg.shape(0) != nc)
+    throw py::value_error("need one half_angle_deg per cone axis");
+  if (boresight.ndim() != 1 || boresight.shape(0) != 3) throw py::value_error("boresight must have shape (3,)");
+  if (nc > kMaxCones) throw py::value_error("at most " + std::to_string(kMaxCones) + " keep-out cones are supported");
+  if (!(alpha > 0.0) || !std::isfinite(alpha)) throw py::value_error("alpha must be a finite number > 0");
+  ConeSet cones(vecAt(boresight.data()));
+  for (py::ssize_t i = 0; i < nc; ++i) {
+    const double hd = half_deg.data()[i];
+    if (!(hd > 0.0 && hd < 180.0)) throw py::value_error("half_angle_deg must be in (0, 180) deg");
+    cones.add(Cone::fromAxisAngle(vecAt(axes.data() + 3 * i), hd * kDegToRad));
+  }
+  OutArray psi = outArray(n, {}), psi_x = outArray(n, {}), psi_y = outArray(n, {}), s2 = outArray(n, {});
+  OutArray e_r = outArray(n, {3}), e_b = outArray(n, {3}), J = outArray(n, {3, 3});
+  py::array_t<std::int64_t> worst(n);
+  std::vector<DomainStatus> status(static_cast<std::size_t>(n));
+  const double* pR = R_e.data();
+  double *o_psi = psi.mutable_data(), *o_psix = psi_x.mutable_data(), *o_psiy = psi_y.mutable_data(),
+         *o_s2 = s2.mutable_data(), *o_er = e_r.mutable_data(), *o_eb = e_b.mutable_data(), *o_J = J.mutable_data();
+  std::int64_t* o_w = worst.mutable_data();
+  {
+    py::gil_scoped_release nogil;
+    for (py::ssize_t k = 0; k < n; ++k) {
+      const PotentialEval p = evaluatePotential(matAt(pR + 9 * k), cones, alpha, barrier, true);
+      status[static_cast<std::size_t>(k)] = p.status;
+      o_w[k] = p.worst_cone;
+      o_s2[k] = p.s2;
+      if (p.status == DomainStatus::Ok) {
+        o_psi[k] = p.psi;
+        o_psix[k] = p.psi_x;
+        o_psiy[k] = p.psi_y;
+        putVec(o_er + 3 * k, p.e_r);
+        putVec(o_eb + 3 * k, p.e_b);
+        putMat(o_J + 9 * k, p.J_er_wrt_dR);
+      } else {
+        o_psi[k] = o_psix[k] = o_psiy[k] = kNaN;
+        putNaN(o_er + 3 * k, 3);
+        putNaN(o_eb + 3 * k, 3);
+        putNaN(o_J + 9 * k, 9);
+      }
+    }
+  }
+  py::dict out;
+  out["status"] = statusList(status);
+  out["worst_cone"] = worst;
+  out["s2"] = s2;
+  out["psi"] = psi;
+  out["psi_x"] = psi_x;
+  out["psi_y"] = psi_y;
+  out["e_r"] = e_r;
+  out["e_b"] = e_b;
+  out["J"] = J;
+  return out;
+}
+
+// ---- SO(3) helpers, batched ------------------------------------------------------
+
+template <class F>
+OutArray mapMat(const InArray& a, std::initializer_list<py::ssize_t> in_tail, std::initializer_list<py::ssize_t> out_tail,
+                const char* what, F f) {
+  const py::ssize_t n = batchSize(a, in_tail, what);
+  py::ssize_t in_size = 1, out_size = 1;
+  for (auto s : in_tail) in_size *= s;
+  for (auto s : out_tail) out_size *= s;
+  OutArray out = outArray(n, out_tail);
+  const double* p = a.data();
+  double* o = out.mutable_data();
+  {
+    py::gil_scoped_release nogil;
+    for (py::ssize_t k = 0; k < n; ++k) f(p + in_size * k, o + out_size * k);
+  }
+  return out;
+}
+
+py::dict tolerances() {
+  py::dict d;
+  d["kSmallAngle"] = tol::kSmallAngle;
+  d["kNearPiCos"] = tol::kNearPiCos;
+  d["kMinS2"] = tol::kMinS2;
+  d["kMinMargin"] = tol::kMinMargin;
+  d["kBoundaryMargin"] = tol::kBoundaryMargin;
+  d["kAntipodeInput"] = tol::kAntipodeInput;
+  d["kRotationInput"] = tol::kRotationInput;
+  d["kUnitNorm"] = tol::kUnitNorm;
+  d["kInertiaSymmetry"] = tol::kInertiaSymmetry;
+  d["kStepCount"] = tol::kStepCount;
+  d["kTinyNorm"] = tol::kTinyNorm;
+  d["kReachTol"] = kReachTol;
+  d["kMaxCones"] = kMaxCones;
+  return d;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "keepout._core: bindings of the keepout C++ library (use the `keepout` package, not this module)";
+  m.attr("__version__") = KEEPOUT_VERSION;
+
+  // ScenarioError is a ValueError whose message is exactly what() of the C++
+  // keepout::ScenarioError, i.e. the CLI's line minus "keepout: error: ".
+  static py::exception<ScenarioError> scenario_error(m, "ScenarioError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const ScenarioError& e) {
+      scenario_error(e.what());
+    }
+  });
+
+  py::class_<CoreScenario>(m, "Scenario")
+      .def_property_readonly("name", [](const CoreScenario& c) { return c.sc.name; })
+      .def_property_readonly("source", [](const CoreScenario& c) { return c.source; })
+      .def_property_readonly("text", [](const CoreScenario& c) { return c.text; })
+      .def_property_readonly("overrides", &overrideTexts)
+      .def_property_readonly("law", [](const CoreScenario& c) { return std::string(toString(c.sc.law)); })
+      .def_property_readonly("inertia", [](const CoreScenario& c) { return matrix(c.sc.inertia_B); })
+      .def_property_readonly("boresight", [](const CoreScenario& c) { return vector3(c.sc.cones.boresight()); })
+      .def_property_readonly("cones", [](const CoreScenario& c) { return conesList(c.sc.cones); })
+      .def_property_readonly("initial_R", [](const CoreScenario& c) { return matrix(c.sc.initial.R_BN); })
+      .def_property_readonly("initial_omega", [](const CoreScenario& c) { return vector3(c.sc.initial.omega_BN_B); })
+      .def_property_readonly("desired_R", [](const CoreScenario& c) { return matrix(c.sc.R_DN0); })
+      .def_property_readonly("desired_omega", [](const CoreScenario& c) { return vector3(c.sc.omega_DN_D); })
+      .def_property_readonly("controller", &controllerDict)
+      .def_property_readonly("disturbance", &disturbanceDict)
+      .def_property_readonly("simulation", &simulationDict)
+      .def_property_readonly("max_torque", [](const CoreScenario& c) -> py::object {
+        return c.sc.actuator.enabled ? py::object(vector3(c.sc.actuator.max_torque)) : py::object(py::none());
+      })
+      .def_property_readonly("strict_assumption3", [](const CoreScenario& c) { return c.sc.strict_assumption3; })
+      .def_property_readonly("assumption3_holds", [](const CoreScenario& c) { return c.sc.assumption3_holds; })
+      .def_property_readonly("warnings", [](const CoreScenario& c) { return c.sc.warnings; })
+      .def("bounds", &boundsDict)
+      .def("reference_at", [](const CoreScenario& c, double t) {
+        const AttitudeReference ref = c.sc.referenceAt(t);
+        return py::make_tuple(matrix(ref.R_DN), vector3(ref.omega_DN_D), vector3(ref.omega_dot_DN_D));
+      });
+
+  m.def("load_file", &loadFile, py::arg("path"), py::arg("overrides"));
+  m.def("parse_text", &parseText, py::arg("text"), py::arg("source"), py::arg("overrides"));
+  m.def("with_overrides", &withOverrides, py::arg("scenario"), py::arg("overrides"));
+  m.def("parse_override", [](const std::string& arg) {
+    const Override o = parseOverride(arg);
+    return py::make_tuple(o.path, o.value);
+  });
+
+  py::class_<CoreResult>(m, "Result")
+      .def_property_readonly("n_cones", [](const CoreResult& r) { return r.n_cones; })
+      .def_property_readonly("n_rows", [](const CoreResult& r) { return r.r.samples.size(); })
+      .def_property_readonly("status", [](const CoreResult& r) { return r.r.summary.status; })
+      .def("columns", &resultColumns)
+      .def("summary_json", &summaryText)
+      .def("csv_text", [](const CoreResult& r) { return trajectoryCsv(r.r, r.n_cones); })
+      .def("write", &writeResult, py::arg("dir"));
+
+  m.def("simulate", &runSimulation, py::arg("scenario"), py::arg("keep_trajectory") = true);
+  m.def("trajectory_header", [](int n_cones) { return trajectoryHeader(n_cones); }, py::arg("n_cones"));
+
+  m.def("evaluate", &evaluateBatch, py::arg("scenario"), py::arg("R"), py::arg("omega"), py::arg("t"));
+  m.def("margins", &marginsBatch, py::arg("scenario"), py::arg("R"));
+  m.def("admissible", &admissibleBatch, py::arg("scenario"), py::arg("R"), py::arg("t"));
+  m.def("potential", &potentialBatch, py::arg("R_e"), py::arg("axes"), py::arg("half_angle_deg"), py::arg("alpha"),
+        py::arg("boresight"), py::arg("barrier"));
+
+  m.def("so3_exp", [](const InArray& a) {
+    return mapMat(a, {3}, {3, 3}, "rotvec", [](const double* p, double* o) { putMat(o, so3::exp(vecAt(p))); });
+  });
+  m.def("so3_log", [](const InArray& a) {
+    return mapMat(a, {3, 3}, {3}, "R", [](const double* p, double* o) { putVec(o, so3::log(matAt(p))); });
+  });
+  m.def("so3_angle", [](const InArray& a) {
+    return mapMat(a, {3, 3}, {}, "R", [](const double* p, double* o) { *o = so3::angle(matAt(p)); });
+  });
+  m.def("so3_project", [](const InArray& a) {
+    return mapMat(a, {3, 3}, {3, 3}, "R", [](const double* p, double* o) { putMat(o, so3::project(matAt(p))); });
+  });
+  m.def("quat_to_matrix", [](const InArray& a) {
+    return mapMat(a, {4}, {3, 3}, "q", [](const double* p, double* o) {
+      const double n = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]);
+      if (!(n > 0.0) || !std::isfinite(n)) {
+        putNaN(o, 9);
+        return;
+      }
+      putMat(o, so3::fromQuaternion(Quat(p[0], p[1], p[2], p[3])));
+    });
+  });
+  m.def("matrix_to_quat", [](const InArray& a) {
+    return mapMat(a, {3, 3}, {4}, "R", [](const double* p, double* o) {
+      const Quat q = so3::toQuaternion(matAt(p));
+      o[0] = q.w();
+      o[1] = q.x();
+      o[2] = q.y();
+      o[3] = q.z();
+    });
+  });
+  m.def("tolerances", &tolerances);
+}

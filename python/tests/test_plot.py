@@ -1,0 +1,399 @@
+"""Tests of keepout.plot (python/keepout/plot.py): the figure sheet, the animation and the CLI.
+
+The runs are real: they come from the keepout CLI (env KEEPOUT_CLI, default build/keepout
+in the repository), shortened with --set simulation.duration=40. plot.py is loaded from its
+file, so these tests do not need the compiled extension (keepout/__init__.py may import it).
+"""
+
+from __future__ import annotations
+
+import ast
+import importlib.util
+import json
+import os
+import shutil
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(os.environ.get("KEEPOUT_SOURCE_DIR", Path(__file__).resolve().parents[2]))
+PLOT_PY = REPO / "python" / "keepout" / "plot.py"
+SCENARIOS = REPO / "scenarios"
+DURATION = "simulation.duration=40"
+
+
+def _load_plot_module():
+    spec = importlib.util.spec_from_file_location("keepout_plot_under_test", PLOT_PY)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+plot = _load_plot_module()
+
+
+def _cli() -> Path:
+    env = os.environ.get("KEEPOUT_CLI")
+    p = Path(env) if env else REPO / "build" / "keepout"
+    if not p.is_file():
+        pytest.skip(f"keepout CLI not found at {p} (build it, or set KEEPOUT_CLI)")
+    return p
+
+
+def _simulate(out_dir: Path, scenario: str, *sets: str) -> Path:
+    cmd = [str(_cli()), "simulate", str(SCENARIOS / f"{scenario}.toml"), "-o", str(out_dir), "--set", DURATION]
+    for s in sets:
+        cmd += ["--set", s]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert (out_dir / "trajectory.csv").is_file() and (out_dir / "summary.json").is_file()
+    return out_dir
+
+
+def _run_plot_cli(*args, cwd=None):
+    """plot.py as a script (works whether or not the keepout package imports its extension)."""
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONDONTWRITEBYTECODE="1")
+    env.pop("DISPLAY", None)
+    return subprocess.run([sys.executable, str(PLOT_PY), *map(str, args)], capture_output=True, text=True,
+                          timeout=120, env=env, cwd=cwd)
+
+
+@pytest.fixture(scope="session")
+def runs(tmp_path_factory):
+    base = tmp_path_factory.mktemp("runs")
+    return {
+        "ex1": _simulate(base / "example1", "example1"),
+        "ex1u": _simulate(base / "example1_unconstrained", "example1_unconstrained"),
+        "ex2": _simulate(base / "example2", "example2"),
+    }
+
+
+def _png_size(path: Path):
+    with open(path, "rb") as f:
+        head = f.read(24)
+    assert head[:8] == b"\x89PNG\r\n\x1a\n"
+    assert head[12:16] == b"IHDR"
+    return struct.unpack(">II", head[16:24])
+
+
+def _joined(lines):
+    """The (m, 3) points a near/far pair of Line3D artists draws (NaN in one where the other draws)."""
+    near, far = (np.array(l.get_data_3d(), dtype=float).T for l in lines)
+    return np.where(np.isnan(near), far, near)
+
+
+# ----------------------------------------------------------------------------------------------
+# The sheet, through the command line
+# ----------------------------------------------------------------------------------------------
+
+
+def test_cli_writes_png_svg_pdf(runs, tmp_path):
+    for ext in ("png", "svg", "pdf"):
+        out = tmp_path / "sub" / f"example1.{ext}"
+        r = _run_plot_cli(runs["ex1"], runs["ex1u"], "-o", out)
+        assert r.returncode == 0, r.stderr
+        assert out.is_file() and out.stat().st_size > 10_000, ext
+        assert f"wrote {out}" in r.stdout
+    assert (tmp_path / "sub" / "example1.svg").read_text(encoding="utf-8")[:400].find("<svg") >= 0
+    assert (tmp_path / "sub" / "example1.pdf").read_bytes()[:5] == b"%PDF-"
+    # PNG pixels = figsize * dpi (16 x 12 in at 100 dpi), i.e. no tight-bbox cropping.
+    assert _png_size(tmp_path / "sub" / "example1.png") == (1600, 1200)
+
+
+def test_png_size_follows_size_and_dpi(runs, tmp_path):
+    out = tmp_path / "small.png"
+    r = _run_plot_cli(runs["ex1"], "--size", "12", "9", "--dpi", "50", "-o", out)
+    assert r.returncode == 0, r.stderr
+    assert _png_size(out) == (600, 450)
+
+
+def test_api_figure_pixels_and_panels(runs, tmp_path):
+    fig = plot.plot_runs([runs["ex1"], runs["ex1u"]], tmp_path / "api.png", dpi=80)
+    w, h = fig.get_size_inches()
+    assert _png_size(tmp_path / "api.png") == (round(w * 80), round(h * 80))
+    k = fig.keepout
+    assert k["labels"] == ["ftsmc", "ftsmc-unconstrained"]
+    assert len(k["spheres"]) == 2
+    # Both spheres share one view.
+    assert k["axes"]["sphere0"].elev == pytest.approx(k["axes"]["sphere1"].elev)
+    assert k["axes"]["sphere0"].azim == pytest.approx(k["axes"]["sphere1"].azim)
+    # Every time panel has a labelled x and y axis with a unit in brackets.
+    for name in ("trace", "ew", "psi", "margin", "S"):
+        ax = k["axes"][name]
+        assert ax.get_xlabel() == "time t [s]", name
+        assert "[" in ax.get_ylabel() and "]" in ax.get_ylabel(), name
+        assert ax.get_legend() is not None, name
+    for ax in k["axes"]["torque"]:
+        assert "N·m" in ax.get_ylabel()
+    assert k["axes"]["S"].get_yscale() == "log"
+    # The T_r bound (631 s) is beyond the 40 s axis: said so in the legend.
+    texts = [t.get_text() for t in k["axes"]["S"].get_legend().get_texts()]
+    assert any("T_r" in t and "(off axis)" in t for t in texts), texts
+    assert any("reached at" in t for t in texts), texts
+    # The title names the scenarios.
+    assert "Paper Example 1" in fig._suptitle.get_text()
+
+
+# ----------------------------------------------------------------------------------------------
+# What is drawn comes from the run files
+# ----------------------------------------------------------------------------------------------
+
+
+def test_boresight_path_is_the_b_columns(runs):
+    run = plot.load_run(runs["ex1"])
+    fig = plot.make_figure([run], max_points_3d=None)
+    sph = fig.keepout["spheres"][0]
+    b = np.column_stack([run.columns[c] for c in ("b_x", "b_y", "b_z")])
+    np.testing.assert_array_equal(sph["indices"], np.arange(run.n_rows))
+    np.testing.assert_allclose(_joined(sph["boresight"]), b, rtol=0, atol=1e-12)
+    # Decimated (the default): still the b columns at the rows used, with the smallest-margin row.
+    fig = plot.make_figure([run])
+    sph = fig.keepout["spheres"][0]
+    idx = sph["indices"]
+    assert len(idx) <= 1500 + 3
+    assert int(np.nanargmin(run.columns["margin_deg"])) in idx
+    assert idx[0] == 0 and idx[-1] == run.n_rows - 1
+    np.testing.assert_allclose(_joined(sph["boresight"]), b[idx], rtol=0, atol=1e-12)
+
+
+def test_body_axes_from_quaternion_match_boresight_column(runs):
+    # b = R g with R from the CSV quaternion (body -> inertial): the convention the x_b, y_b, z_b paths use.
+    run = plot.load_run(runs["ex2"])
+    R = plot.body_axes(run)
+    g = np.asarray(run.summary["boresight"], float)
+    b = np.column_stack([run.columns[c] for c in ("b_x", "b_y", "b_z")])
+    np.testing.assert_allclose(R @ g, b, atol=1e-9)
+    np.testing.assert_allclose(np.einsum("nij,nik->njk", R, R), np.broadcast_to(np.eye(3), R.shape), atol=1e-9)
+    fig = plot.make_figure([run], max_points_3d=None)
+    np.testing.assert_allclose(_joined(fig.keepout["spheres"][0]["axes"]["x_b"]), R[:, :, 0], atol=1e-12)
+
+
+def _angle_deg(points, axis):
+    c = np.clip(points @ (axis / np.linalg.norm(axis)), -1, 1)
+    return np.degrees(np.arccos(c))
+
+
+def test_cone_geometry_follows_summary_json(runs, tmp_path):
+    src = runs["ex1"]
+    fig = plot.plot_runs([src])
+    cone = fig.keepout["spheres"][0]["cones"][0]
+    axis0 = np.asarray(json.loads((src / "summary.json").read_text())["cones"][0]["axis"])
+    np.testing.assert_allclose(cone["geometry"]["axis"], axis0, atol=1e-12)
+    np.testing.assert_allclose(_angle_deg(_joined(cone["rim"]), axis0), 12.0, atol=1e-9)
+
+    # A copy of the run with the cone moved (and widened) in summary.json only.
+    moved = tmp_path / "moved"
+    shutil.copytree(src, moved)
+    summary = json.loads((moved / "summary.json").read_text())
+    new_axis = np.array([0.0, 0.6, 0.8])
+    summary["cones"][0] = {"axis": list(new_axis), "half_angle_deg": 25.0}
+    (moved / "summary.json").write_text(json.dumps(summary))
+    fig2 = plot.plot_runs([moved])
+    cone2 = fig2.keepout["spheres"][0]["cones"][0]
+    np.testing.assert_allclose(cone2["geometry"]["axis"], new_axis, atol=1e-12)
+    rim2 = _joined(cone2["rim"])
+    np.testing.assert_allclose(_angle_deg(rim2, new_axis), 25.0, atol=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(rim2, axis=1), 1.0, atol=1e-12)
+    # The drawn cap (the surface artist's data) lies inside the new cone, on the unit sphere.
+    X, Y, Z = cone2["geometry"]["surface"]
+    cap = np.stack([X, Y, Z], axis=-1).reshape(-1, 3)
+    assert np.all(_angle_deg(cap, new_axis) <= 25.0 + 1e-9)
+    np.testing.assert_allclose(np.linalg.norm(cap, axis=1), 1.0, atol=1e-12)
+    assert not np.allclose(_joined(cone["rim"]), rim2)
+
+
+def test_cone_moved_by_the_scenario_matches_the_margin_column(runs, tmp_path):
+    # --set keep_out.0.axis moves the cone in the simulation itself; the drawn cone must be the
+    # one the margins were computed against: margin_1 = angle(b, drawn axis) - drawn half angle.
+    moved = _simulate(tmp_path / "moved_run", "example1", "keep_out.0.axis=[0.8,0.5,0.33166247903554]",
+                      "keep_out.0.half_angle_deg=8")
+    run = plot.load_run(moved)
+    fig = plot.make_figure([run])
+    geo = fig.keepout["spheres"][0]["cones"][0]["geometry"]
+    np.testing.assert_allclose(geo["axis"], np.array([0.8, 0.5, 0.33166247903554]), atol=1e-9)
+    assert geo["half_angle_deg"] == 8.0
+    b = np.column_stack([run.columns[c] for c in ("b_x", "b_y", "b_z")])
+    np.testing.assert_allclose(_angle_deg(b, geo["axis"]) - geo["half_angle_deg"], run.columns["margin_1_deg"],
+                               atol=1e-6)
+
+
+def test_three_cones_drawn_with_their_margins(runs):
+    fig = plot.plot_runs([runs["ex2"]])
+    run = fig.keepout["runs"][0]
+    assert run.margin_columns == ["margin_1_deg", "margin_2_deg", "margin_3_deg"]
+    cones = fig.keepout["spheres"][0]["cones"]
+    assert len(cones) == 3
+    for c, (axis, half) in zip(cones, run.cones):
+        np.testing.assert_allclose(c["geometry"]["axis"], axis / np.linalg.norm(axis))
+        assert c["geometry"]["half_angle_deg"] == half
+    legend = [t.get_text() for t in fig.keepout["axes"]["margin"].get_legend().get_texts()]
+    assert ["cone 1", "cone 2", "cone 3"] == legend[:3]
+    mm = run.summary["min_margin_deg"]
+    assert any(f"min {mm:.3f}°" in t for t in legend), legend
+
+
+def test_envelope_keeps_extremes():
+    t = np.linspace(0, 200, 20001)
+    rng = np.random.default_rng(1)
+    y = rng.normal(size=t.size)
+    y[12345] = -50.0
+    y[777] = 40.0
+    td, yd = plot._envelope(t, y, 4000)
+    assert len(yd) <= 4100
+    assert yd.min() == -50.0 and yd.max() == 40.0
+    assert np.all(np.diff(td) > 0)
+    # Empty cells stay gaps.
+    y[5000:6000] = np.nan
+    _, yd = plot._envelope(t, y, 4000)
+    assert np.isnan(yd).any()
+
+
+def test_unconstrained_shows_one_potential_constrained_both(runs):
+    fig = plot.plot_runs([runs["ex1"], runs["ex1u"]])
+    texts = [t.get_text() for t in fig.keepout["axes"]["psi"].get_legend().get_texts()]
+    assert texts == [r"$\Psi$, ftsmc", r"$\Psi_x$, ftsmc", r"$\Psi = \Psi_x$, ftsmc-unconstrained"]
+
+
+def test_stopped_run_and_no_cones(tmp_path):
+    # A run that leaves the domain (psi/S cells empty on the last row) and a run without cones.
+    stopped = tmp_path / "stopped"
+    cmd = [str(_cli()), "simulate", str(SCENARIOS / "example1.toml"), "-o", str(stopped), "--set", DURATION,
+           "--set", "initial.omega=[0,0,-0.5]"]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 3, r.stderr
+    scen = tmp_path / "nocone.toml"
+    text = (SCENARIOS / "example1.toml").read_text()
+    start = text.index("[[keep_out]]")
+    end = text.index("[initial]")
+    scen.write_text(text[:start] + text[end:])
+    nocone = tmp_path / "nocone"
+    r = subprocess.run([str(_cli()), "simulate", str(scen), "-o", str(nocone), "--set", DURATION],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    run = plot.load_run(stopped)
+    assert run.status[-1] != "ok" and np.isnan(run.columns["psi"][-1])
+    out = tmp_path / "mixed.png"
+    fig = plot.plot_runs([stopped, nocone], out)
+    assert out.stat().st_size > 10_000
+    assert "stopped" in fig.keepout["axes"]["sphere0"].get_title()
+    assert fig.keepout["spheres"][1]["cones"] == []
+
+
+# ----------------------------------------------------------------------------------------------
+# Animation
+# ----------------------------------------------------------------------------------------------
+
+
+def test_frame_indices_bounded():
+    for n in (1, 2, 199, 200, 201, 4001, 20001):
+        idx = plot.frame_indices(n)
+        assert 1 <= len(idx) <= 200 and idx[0] == 0 and idx[-1] == n - 1
+        assert np.all(np.diff(idx) > 0)
+        assert len(np.unique(np.diff(idx)[:-1])) <= 1  # one time stride (the last step may be shorter)
+
+
+def test_animation_gif(runs, tmp_path):
+    from PIL import Image
+
+    out = tmp_path / "anim" / "ex1.gif"
+    r = _run_plot_cli("--animate", runs["ex1"], "-o", out, "--frames", "40", "--dpi", "50")
+    assert r.returncode == 0, r.stderr
+    with Image.open(out) as im:
+        assert im.format == "GIF"
+        assert 2 <= im.n_frames <= 40 <= 300
+        assert im.size == (320, 300)
+    # The API, with its default frame budget on a 4001-row run, stays within 200 frames.
+    frames = plot.frame_indices(plot.load_run(runs["ex1"]).n_rows)
+    assert len(frames) <= 200
+
+
+# ----------------------------------------------------------------------------------------------
+# Bad input
+# ----------------------------------------------------------------------------------------------
+
+
+def _one_line_error(r, must_name):
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert str(must_name) in lines[0], lines[0]
+    return lines[0]
+
+
+def test_missing_run_dir_exits_2(tmp_path):
+    missing = tmp_path / "no_such_run"
+    out = tmp_path / "x.png"
+    _one_line_error(_run_plot_cli(missing, "-o", out), missing)
+    assert not out.exists()
+
+
+def test_missing_summary_exits_2(runs, tmp_path):
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    shutil.copy(runs["ex1"] / "trajectory.csv", broken / "trajectory.csv")
+    out = tmp_path / "x.png"
+    _one_line_error(_run_plot_cli(runs["ex1"], broken, "-o", out), broken / "summary.json")
+    assert not out.exists()
+    # Missing trajectory.csv, too.
+    broken2 = tmp_path / "broken2"
+    broken2.mkdir()
+    shutil.copy(runs["ex1"] / "summary.json", broken2 / "summary.json")
+    _one_line_error(_run_plot_cli(broken2, "-o", out), broken2 / "trajectory.csv")
+    # Malformed JSON, and a summary without cones.
+    (broken / "summary.json").write_text("{not json")
+    _one_line_error(_run_plot_cli(broken, "-o", out), broken / "summary.json")
+    (broken / "summary.json").write_text(json.dumps({"law": "ftsmc", "scenario": "x", "status": "ok",
+                                                     "boresight": [1, 0, 0]}))
+    line = _one_line_error(_run_plot_cli(broken, "-o", out), broken / "summary.json")
+    assert "cones" in line
+    assert not out.exists()
+
+
+def test_bad_extension_and_usage_exit_2(runs, tmp_path):
+    out = tmp_path / "x.jpg"
+    _one_line_error(_run_plot_cli(runs["ex1"], "-o", out), out)
+    assert not out.exists()
+    _one_line_error(_run_plot_cli("--animate", runs["ex1"], "-o", tmp_path / "x.png"), tmp_path / "x.png")
+    r = _run_plot_cli("--animate", runs["ex1"], runs["ex1u"], "-o", tmp_path / "a.gif")
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    r = _run_plot_cli()
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+
+
+# ----------------------------------------------------------------------------------------------
+# The module itself
+# ----------------------------------------------------------------------------------------------
+
+
+def test_plot_imports_only_numpy_matplotlib_and_stdlib():
+    allowed = {"numpy", "matplotlib", "mpl_toolkits", "json", "csv", "pathlib", "argparse", "sys", "__future__"}
+    tree = ast.parse(PLOT_PY.read_text(encoding="utf-8"))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            assert node.level == 0, "no relative imports (the extension must not be pulled in)"
+            names = [node.module]
+        else:
+            continue
+        for name in names:
+            assert name.split(".")[0] in allowed, name
+
+
+def test_python_dash_m_keepout_plot(runs, tmp_path):
+    # `python3 -m keepout.plot` with the package on PYTHONPATH (build/python under ctest, else python/).
+    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
+    env.setdefault("PYTHONPATH", str(REPO / "python"))
+    probe = subprocess.run([sys.executable, "-c", "import keepout.plot"], capture_output=True, text=True, env=env)
+    if probe.returncode != 0:
+        pytest.skip("the keepout package does not import here (extension not built): " +
+                    (probe.stderr.strip().splitlines() or ["?"])[-1])
+    out = tmp_path / "m.png"
+    r = subprocess.run([sys.executable, "-m", "keepout.plot", str(runs["ex1"]), str(runs["ex1u"]), "-o", str(out),
+                        "--dpi", "40"], capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert _png_size(out) == (640, 480)
