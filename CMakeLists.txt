@@ -35,6 +35,9 @@ add_library(keepout
   src/critical_points.cpp
   src/sweep.cpp
   src/reference.cpp
+  src/kulumani_lee.cpp
+  src/geometric_pd.cpp
+  src/controllers.cpp
 )
 add_library(keepout::keepout ALIAS keepout)
 target_include_directories(keepout PUBLIC

@@ -48,9 +48,23 @@ void printBounds(const Scenario& sc, const PaperBounds& b) {
                b.T_s_lemma1, b.T_s_printed);
 }
 
+/// The baselines' gains as resolved (given or the inertia-scaled defaults).
+void printBaselineGains(const Scenario& sc) {
+  const KulumaniLeeConfig& k = sc.kulumani_lee;
+  if (sc.law == LawKind::KulumaniLee)
+    fmt::print("kulumani-lee gains: G = [{:.6g}, {:.6g}, {:.6g}], kp = {:.6g}, kv = {:.6g}, alpha = {:.6g}, "
+               "kd = {:.6g}, c = {:.6g}, adaptive = {}\n",
+               k.G.x(), k.G.y(), k.G.z(), k.kp, k.kv, k.alpha, k.kd, k.c, k.adaptive);
+  if (sc.law == LawKind::GeometricPd)
+    fmt::print("geometric-pd gains: kR = {:.6g}, kW = {:.6g}\n", sc.geometric_pd.kR, sc.geometric_pd.kW);
+  if (sc.law == LawKind::KulumaniLee || sc.law == LawKind::GeometricPd)
+    fmt::print("(lambda and the bounds below are those of the ftsmc gains)\n");
+}
+
 int runCheck(const CheckArgs& a) {
   const Scenario sc = loadScenario(a.scenario, parseOverrides(a.sets));
   fmt::print("scenario: {} ({})\nlaw: {}\n", sc.name, a.scenario, toString(sc.law));
+  printBaselineGains(sc);
   printMargins(sc);
   fmt::print("Assumption 3 (pairwise disjoint cones): {}\n", sc.assumption3_holds ? "holds" : "FAILS (warning)");
   printBounds(sc, computeBounds(sc.ftsmc, sc.cones, sc.initial.R_BN, sc.R_DN0));

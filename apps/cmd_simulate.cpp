@@ -44,6 +44,11 @@ void printSummary(const RunSummary& s, const Scenario& sc, const std::string& ou
   fmt::print("final error     {:.3e} deg, |e_w| = {:.3e} rad/s\n", s.final_err_angle_deg, s.final_ew_norm);
   fmt::print("peak torque     {:.4g} N*m per axis ({:.4g} N*m in norm), effort {:.4g} N*m*s\n", s.peak_torque_Nm,
              s.peak_torque_norm_Nm, s.effort_Nms);
+  fmt::print("chattering      {:.4g} N*m/s (total variation of the applied torque per second)\n",
+             s.chattering_Nm_per_s);
+  if (sc.law == LawKind::KulumaniLee)
+    fmt::print("final estimate  delta_hat = [{:.6g}, {:.6g}, {:.6g}] N*m{}\n", s.final_delta_hat.x(),
+               s.final_delta_hat.y(), s.final_delta_hat.z(), sc.kulumani_lee.adaptive ? "" : " (not fed back)");
   fmt::print("reach |S|<=1e-3 {} (bound T_r = {:.4g} s)\n", fmtOpt(s.reach_time_s, "s"), s.bounds.T_r);
   fmt::print("lambda          {:.6g} 1/s\n", s.lambda);
   fmt::print("wrote           {}/trajectory.csv, {}/summary.json\n", out_dir, out_dir);

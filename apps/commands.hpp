@@ -23,6 +23,7 @@ void addReportCommand(CLI::App& app, Command& run);
 void addMontecarloCommand(CLI::App& app, Command& run);
 void addCertifyCommand(CLI::App& app, Command& run);
 void addSweepCommand(CLI::App& app, Command& run);
+void addCompareCommand(CLI::App& app, Command& run);
 void addPlotCommand(CLI::App& app, Command& run);
 
 /// --set values to overrides (throws ScenarioError on a malformed one).

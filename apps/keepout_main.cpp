@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   cli::addMontecarloCommand(app, run);
   cli::addCertifyCommand(app, run);
   cli::addSweepCommand(app, run);
+  cli::addCompareCommand(app, run);
   cli::addPlotCommand(app, run);
   try {
     app.parse(argc, argv);

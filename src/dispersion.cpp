@@ -80,7 +80,7 @@ ReferenceTrajectory drawReference(const Scenario& s, RunRng& att, RunRng& rate) 
 Mat3 drawInitial(const Scenario& s, const Mat3& R_DN, RunRng& rng) {
   const DispersionSpec& d = s.montecarlo;
   for (int n = 0; n < kMaxDraws; ++n) {
-    Mat3 R;
+    Mat3 R = s.initial.R_BN;
     switch (d.initial_attitude) {
       case AttitudeDispersion::Nominal: R = s.initial.R_BN; break;
       case AttitudeDispersion::Uniform: R = rng.uniformRotation().toRotationMatrix(); break;

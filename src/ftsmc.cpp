@@ -25,6 +25,19 @@ RhoEval evaluateRho(const FtsmcConfig& c, const SlidingTerms& t, const Vec3& e_r
 
 double autoLambda(double smallest) { return std::max(kLambdaSafety * smallest, kLambdaFloor); }
 
+TrackingShift trackingShift(const PotentialEval& p, const Vec3& e_w, const Vec3& nu, const Vec3& nu_dot,
+                            const Vec3& e_r_dot, double epsilon) {
+  TrackingShift k;
+  k.sigma = nu.dot(p.e_b);
+  const Vec3 e_b_dot = p.J_eb_wrt_dR * e_w + p.J_eb_wrt_dy * nu;
+  const double sigma_dot = nu_dot.dot(p.e_b) + nu.dot(e_b_dot);
+  const double n = p.e_r.squaredNorm() + epsilon * epsilon;
+  const double n_dot = 2.0 * p.e_r.dot(e_r_dot);
+  k.kappa = (k.sigma / n) * p.e_r;
+  k.kappa_dot = (k.sigma / n) * e_r_dot + ((sigma_dot * n - k.sigma * n_dot) / (n * n)) * p.e_r;
+  return k;
+}
+
 FtsmcController::FtsmcController(const FtsmcConfig& config, const ConeSet& cones_N)
     : config_(config), cones_N_(cones_N), cones_D_(cones_N), cached_R_DN_(Mat3::Identity()) {
   inertia_inv_B_ = config_.inertia_B.inverse();
@@ -94,13 +107,24 @@ ControlOutput FtsmcController::update(const AttitudeState& x, const AttitudeRefe
     return out;
   }
 
-  const Vec3 e_r_dot = pot.J_er_wrt_dR * e_w;  // de_r/dt = J e_w (constant R_d; ERRATA E7)
+  // The paper's law: de_r/dt = J e_w and dPsi/dt = e_w . e_r, exact for a
+  // constant R_d only (ERRATA E7). ftsmc-tracking adds the moving-axes terms.
+  Vec3 e_r_dot = pot.J_er_wrt_dR * e_w;
+  double psi_dot = e_w.dot(pot.e_r);
+  TrackingShift shift;
+  if (c.tracking) {
+    const Vec3& nu = wd_B;  // R_e^T omega_d
+    e_r_dot += pot.J_er_wrt_dy * nu;
+    const Vec3 nu_dot = nu.cross(e_w) + R_e.transpose() * ref.omega_dot_DN_D;
+    shift = trackingShift(pot, e_w, nu, nu_dot, e_r_dot, c.sliding.epsilon);
+    psi_dot += shift.sigma;
+  }
   d.e_r_dot = e_r_dot;
   const SlidingTerms st = slidingTerms(pot.e_r, c.sliding, true);
-  const Vec3 S = slidingVariable(e_w, st, c.sliding);
+  const Vec3 S = slidingVariable(e_w, st, c.sliding) + shift.kappa;
   d.S = S;
 
-  const RhoEval rho = evaluateRho(c, st, pot.e_r, e_r_dot, d.h, e_w.dot(pot.e_r));
+  const RhoEval rho = evaluateRho(c, st, pot.e_r, e_r_dot, d.h, psi_dot);
   d.rho = rho.rho;
   d.rho_dot = rho.rho_dot;
   d.gamma = c.tau_bar_d + std::max(-rho.rho_dot, 0.0);  // [-rho rho_dot]_+ / rho, rho > 0
@@ -112,7 +136,8 @@ ControlOutput FtsmcController::update(const AttitudeState& x, const AttitudeRefe
 
   const Mat3& I = c.inertia_B;
   const Vec3& w = x.omega_BN_B;
-  const Vec3 sliding_rate = c.sliding.beta1 * (st.M_p * e_r_dot) + c.sliding.beta2 * (st.M_q * e_r_dot);
+  const Vec3 sliding_rate =
+      c.sliding.beta1 * (st.M_p * e_r_dot) + c.sliding.beta2 * (st.M_q * e_r_dot) + shift.kappa_dot;
   out.tau_B = w.cross(I * w) - I * e_w.cross(wd_B) + I * (R_e.transpose() * ref.omega_dot_DN_D) -
               c.beta4 * s_q1 - c.beta3 * s_p1 - d.gamma * sgn - I * sliding_rate;
   if (!out.tau_B.allFinite()) {
@@ -126,7 +151,7 @@ double FtsmcController::smallestLambda(const AttitudeState& x, const AttitudeRef
   const Mat3 R_e = ref.R_DN.transpose() * x.R_BN;
   const Vec3 e_w = x.omega_BN_B - R_e.transpose() * ref.omega_DN_D;
   const PotentialEval pot =
-      evaluatePotential(R_e, conesInDesired(ref.R_DN), config_.alpha, config_.constrained, false);
+      evaluatePotential(R_e, conesInDesired(ref.R_DN), config_.alpha, config_.constrained, config_.tracking);
   if (pot.status != DomainStatus::Ok)
     throw std::invalid_argument(std::string("initial state outside the admissible set: ") +
                                 toString(pot.status));
@@ -134,7 +159,12 @@ double FtsmcController::smallestLambda(const AttitudeState& x, const AttitudeRef
   if (!(h > 0.0)) throw std::invalid_argument("Psi(R_e(0)) >= psi_max: raise controller.psi_max");
   const SlidingGains& k = config_.sliding;
   const SlidingTerms st = slidingTerms(pot.e_r, k, false);
-  const double S = slidingVariable(e_w, st, k).norm();
+  Vec3 S_vec = slidingVariable(e_w, st, k);
+  if (config_.tracking) {
+    const Vec3 nu = R_e.transpose() * ref.omega_DN_D;
+    S_vec += trackingShift(pot, e_w, nu, Vec3::Zero(), Vec3::Zero(), k.epsilon).kappa;
+  }
+  const double S = S_vec.norm();
   const double r2e = st.r * st.r + k.epsilon * k.epsilon;
   const double rho_free = k.beta1 * std::pow(r2e, 0.5 * k.p) + k.beta2 * st.r_pow_q;
   return std::max(0.0, (S - rho_free) * std::sqrt(r2e) / h);

@@ -26,7 +26,8 @@ nlohmann::ordered_json optionalJson(const std::optional<T>& v) {
 std::string trajectoryHeader(int n_cones) {
   std::string h =
       "t,q_w,q_x,q_y,q_z,omega_x,omega_y,omega_z,tr_Re,err_angle_deg,psi,psi_x,ew_x,ew_y,ew_z,"
-      "tau_cmd_x,tau_cmd_y,tau_cmd_z,tau_x,tau_y,tau_z,taud_x,taud_y,taud_z,S_x,S_y,S_z,b_x,b_y,b_z,margin_deg";
+      "tau_cmd_x,tau_cmd_y,tau_cmd_z,tau_x,tau_y,tau_z,taud_x,taud_y,taud_z,S_x,S_y,S_z,dhat_x,dhat_y,dhat_z,"
+      "b_x,b_y,b_z,margin_deg";
   for (int i = 1; i <= n_cones; ++i) h += fmt::format(",margin_{}_deg", i);
   return h + ",status";
 }
@@ -54,6 +55,7 @@ std::string trajectoryCsv(const SimulationResult& r, int n_cones) {
       appendVec(line, s.S);
     else
       line += ",,,";
+    appendVec(line, s.delta_hat);
     appendVec(line, s.b_N);
     if (n_cones > 0)
       fmt::format_to(std::back_inserter(line), ",{}", s.min_margin_deg);
@@ -90,6 +92,8 @@ nlohmann::ordered_json summaryJson(const RunSummary& s) {
   j["peak_torque_Nm"] = s.peak_torque_Nm;
   j["peak_torque_norm_Nm"] = s.peak_torque_norm_Nm;
   j["effort_Nms"] = s.effort_Nms;
+  j["chattering_Nm_per_s"] = s.chattering_Nm_per_s;
+  j["final_delta_hat"] = nlohmann::ordered_json::array({s.final_delta_hat.x(), s.final_delta_hat.y(), s.final_delta_hat.z()});
   j["saturated_steps"] = s.saturated_steps;
   j["reach_time_s"] = optionalJson(s.reach_time_s);
   j["reach_tol"] = kReachTol;

@@ -137,17 +137,17 @@ ReferenceTrajectory ReferenceTrajectory::startingAt(const Mat3& R_DN0) const {
 std::optional<ReferenceContact> firstConeContact(const ReferenceTrajectory& ref, const ConeSet& cones_N,
                                                  double t_end, double max_step) {
   if (cones_N.empty()) return std::nullopt;
-  const double rate = ref.maxRate();
-  const double h = rate > 0.0 ? std::min(max_step, tol::kReferenceStepAngle / rate) : t_end;
-  const long n = static_cast<long>(std::ceil(t_end / h));
-  for (long k = 0; k <= n; ++k) {
-    const double t = std::min(static_cast<double>(k) * h, t_end);
-    const Mat3 R = ref.at(t).R_DN;
+  const double rate = ref.maxRate();  // bounds the boresight's angular speed
+  const double tol = tol::kReferenceStepAngle;
+  for (double t = 0.0;;) {
     int which = -1;
-    const double m = cones_N.minAngularMargin(R, &which);
-    if (m <= tol::kReferenceStepAngle) return ReferenceContact{t, which, m * 180.0 / M_PI};
+    const double m = cones_N.minAngularMargin(ref.at(t).R_DN, &which);
+    if (m <= tol) return ReferenceContact{t, which, m * 180.0 / M_PI};
+    if (t >= t_end || rate == 0.0) return std::nullopt;
+    // The margin is 1-Lipschitz in the boresight angle, which moves at most
+    // `rate` rad/s: it stays above tol for (m - tol)/rate seconds.
+    t = std::min({t + std::max(m - tol, tol) / rate, t + max_step, t_end});
   }
-  return std::nullopt;
 }
 
 }  // namespace keepout

@@ -20,6 +20,7 @@
 #include <string_view>
 #include <toml++/toml.h>
 
+#include "keepout/control/factory.hpp"
 #include "keepout/potential/potential.hpp"
 #include "keepout/scenario/loader.hpp"
 #include "keepout/tolerances.hpp"
@@ -30,8 +31,21 @@ const char* toString(LawKind k) {
   switch (k) {
     case LawKind::Ftsmc: return "ftsmc";
     case LawKind::FtsmcUnconstrained: return "ftsmc-unconstrained";
+    case LawKind::FtsmcTracking: return "ftsmc-tracking";
+    case LawKind::KulumaniLee: return "kulumani-lee";
+    case LawKind::GeometricPd: return "geometric-pd";
   }
   return "ftsmc";
+}
+
+bool lawFromString(std::string_view s, LawKind& out) {
+  for (LawKind k : {LawKind::Ftsmc, LawKind::FtsmcUnconstrained, LawKind::FtsmcTracking, LawKind::KulumaniLee,
+                    LawKind::GeometricPd})
+    if (s == toString(k)) {
+      out = k;
+      return true;
+    }
+  return false;
 }
 
 void resolveAutoLambda(Scenario& s) {
@@ -70,6 +84,9 @@ constexpr auto kSchema = std::to_array<std::string_view>({
     "controller.law", "controller.alpha", "controller.beta1", "controller.beta2", "controller.beta3",
     "controller.beta4", "controller.p", "controller.q", "controller.p1", "controller.q1",
     "controller.epsilon", "controller.lambda", "controller.psi_max", "controller.boundary_layer",
+    "controller.kulumani-lee.G", "controller.kulumani-lee.kp", "controller.kulumani-lee.kv",
+    "controller.kulumani-lee.alpha", "controller.kulumani-lee.kd", "controller.kulumani-lee.c",
+    "controller.kulumani-lee.adaptive", "controller.geometric-pd.kR", "controller.geometric-pd.kW",
     "simulation.duration", "simulation.control_period", "simulation.substeps",
     "simulation.output_every", "simulation.settle_tol_deg",
     "actuator.max_torque",
@@ -564,13 +581,37 @@ void readLambda(const Section& c, Scenario& s) {
   s.ftsmc.lambda = *x;
 }
 
+/// [controller.kulumani-lee]: defaults scale with the inertia (defaultKulumaniLeeConfig).
+KulumaniLeeConfig readKulumaniLee(const Section& k, const Mat3& inertia_B) {
+  KulumaniLeeConfig c = defaultKulumaniLeeConfig(inertia_B);
+  c.G = k.vec3("G", c.G);
+  if (!(c.G.minCoeff() > 0.0)) k.fail("G", "each entry of the diagonal must be > 0");
+  c.kp = positive(k, "kp", c.kp);
+  c.kv = positive(k, "kv", c.kv);
+  c.alpha = positive(k, "alpha", c.alpha);
+  c.kd = positive(k, "kd", c.kd);
+  c.c = positive(k, "c", c.c);
+  c.adaptive = k.boolean("adaptive", c.adaptive);
+  return c;
+}
+
+/// [controller.geometric-pd]: defaults scale with the inertia (defaultGeometricPdConfig).
+GeometricPdConfig readGeometricPd(const Section& g, const Mat3& inertia_B) {
+  GeometricPdConfig c = defaultGeometricPdConfig(inertia_B);
+  c.kR = positive(g, "kR", c.kR);
+  c.kW = positive(g, "kW", c.kW);
+  return c;
+}
+
 void readController(const Section& c, Scenario& s) {
   const std::string law = c.string("law", "ftsmc");
-  if (law == "ftsmc") s.law = LawKind::Ftsmc;
-  else if (law == "ftsmc-unconstrained") s.law = LawKind::FtsmcUnconstrained;
-  else c.fail("law", "must be one of: ftsmc, ftsmc-unconstrained");
+  if (!lawFromString(law, s.law))
+    c.fail("law", "must be one of: ftsmc, ftsmc-unconstrained, ftsmc-tracking, kulumani-lee, geometric-pd");
+  s.kulumani_lee = readKulumaniLee(c.sub("kulumani-lee"), s.inertia_B);
+  s.geometric_pd = readGeometricPd(c.sub("geometric-pd"), s.inertia_B);
   FtsmcConfig& f = s.ftsmc;
-  f.constrained = s.law == LawKind::Ftsmc;
+  f.constrained = s.law == LawKind::Ftsmc || s.law == LawKind::FtsmcTracking;
+  f.tracking = s.law == LawKind::FtsmcTracking;
   f.alpha = positive(c, "alpha", f.alpha);
   f.sliding.beta1 = positive(c, "beta1", f.sliding.beta1);
   f.sliding.beta2 = positive(c, "beta2", f.sliding.beta2);

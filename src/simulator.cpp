@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "keepout/control/factory.hpp"
 #include "keepout/dynamics/rigid_body.hpp"
 #include "keepout/simulation/rk4.hpp"
 
@@ -46,7 +47,7 @@ struct MarginTracker {
 };
 
 TrajectorySample makeSample(const Scenario& sc, double t, const RigidState& x, const Mat3& R_DN,
-                            const ControlOutput& u, const Vec3& tau, const Vec3& tau_d) {
+                            const ControlOutput& u, const Vec3& tau, const Vec3& tau_d, const Vec3& delta_hat) {
   TrajectorySample s;
   s.t = t;
   s.q_BN = so3::toQuaternion(x.R_BN);
@@ -61,6 +62,7 @@ TrajectorySample makeSample(const Scenario& sc, double t, const RigidState& x, c
   s.tau = tau;
   s.tau_d = tau_d;
   s.S = u.diag.S;
+  s.delta_hat = delta_hat;
   s.status = u.diag.status;
   s.b_N = x.R_BN * sc.cones.boresight();
   s.min_margin_deg = INFINITY;
@@ -94,8 +96,16 @@ SimulationResult simulate(const Scenario& sc, const SimulationOptions& opt) {
   sum.settle_tol_deg = sc.sim.settle_tol_deg;
 
   const RigidBody body = RigidBody::fromInertia(sc.inertia_B);
-  FtsmcController ctrl(sc.ftsmc, sc.cones);
-  ctrl.reset();
+  const std::unique_ptr<AttitudeController> ctrl = makeController(sc);
+  // The law's internal state (kulumani-lee's delta_hat) is integrated with
+  // the plant by the same RK4 stages; the torque uses its value at the
+  // control instant and is held over the period.
+  const bool has_z = ctrl->hasInternalState();
+  const auto z_rate = [&](const Mat3& R_BN, const Vec3& w_B, const Vec3& z, double ts) {
+    return ctrl->internalStateRate(AttitudeState{R_BN, w_B}, z, sc.referenceAt(ts), ts);
+  };
+  // geometric-pd has no sliding variable (S = 0): no reach time.
+  const bool has_S = sc.law != LawKind::GeometricPd;
 
   const long n_steps = sc.sim.steps();
   const double T = sc.sim.control_period;
@@ -112,21 +122,25 @@ SimulationResult simulate(const Scenario& sc, const SimulationOptions& opt) {
   long k = 0;
   ControlOutput u;
   double err_deg = 0.0;
+  Vec3 tau_prev = Vec3::Zero();  // applied torque of the previous control step
+  double torque_variation = 0.0; // sum of ||tau_k - tau_(k-1)|| [N*m]
   const long progress_every = std::max(1L, n_steps / 100);
   for (;; ++k) {
     const double t = static_cast<double>(k) * T;
     const AttitudeReference ref = sc.referenceAt(t);
-    u = ctrl.update(AttitudeState{x.R_BN, x.omega_BN_B}, ref, t);
+    u = ctrl->update(AttitudeState{x.R_BN, x.omega_BN_B}, ref, t);
+    const Vec3 z = ctrl->internalState();
     bool clipped = false;
     const Vec3 tau = saturate(u.tau_B, sc.actuator, clipped);
     const Mat3 R_e = ref.R_DN.transpose() * x.R_BN;
     err_deg = so3::angle(R_e) * kRadToDeg;
     if (err_deg > settle_tol) last_unsettled = k;
     const bool ok = u.diag.status == DomainStatus::Ok;
-    if (ok && !sum.reach_time_s && u.diag.S.norm() <= kReachTol) sum.reach_time_s = t;
+    if (ok && has_S && !sum.reach_time_s && u.diag.S.norm() <= kReachTol) sum.reach_time_s = t;
     const bool last = k == n_steps || !ok;
     if (opt.keep_trajectory && (k % sc.sim.output_every == 0 || last))
-      res.samples.push_back(makeSample(sc, t, x, ref.R_DN, u, tau, sc.disturbance.at(t)));
+      res.samples.push_back(makeSample(sc, t, x, ref.R_DN, u, tau, sc.disturbance.at(t), z));
+    sum.final_delta_hat = z;  // the last control instant's value is the final one
     if (!ok) {
       sum.status = toString(u.diag.status);
       sum.terminated_t_s = t;
@@ -141,11 +155,16 @@ SimulationResult simulate(const Scenario& sc, const SimulationOptions& opt) {
     sum.peak_torque_Nm = std::max(sum.peak_torque_Nm, tau.cwiseAbs().maxCoeff());
     sum.peak_torque_norm_Nm = std::max(sum.peak_torque_norm_Nm, tn);
     sum.effort_Nms += tn * T;
+    if (k > 0) torque_variation += (tau - tau_prev).norm();
+    tau_prev = tau;
+    Vec3 z_next = z;
     for (int j = 0; j < substeps; ++j) {
       const double ts = t + j * h;
-      x = rk4Step(body, x, tau, sc.disturbance, ts, h);
+      x = has_z ? rk4StepAugmented(body, x, tau, sc.disturbance, ts, h, z_next, z_rate)
+                : rk4Step(body, x, tau, sc.disturbance, ts, h);
       margins.observe(x.R_BN, ts + h);
     }
+    if (has_z) ctrl->setInternalState(z_next);
     if (opt.progress && k % progress_every == 0) opt.progress(static_cast<double>(k) / n_steps);
   }
   sum.steps = k;
@@ -154,6 +173,9 @@ SimulationResult simulate(const Scenario& sc, const SimulationOptions& opt) {
   sum.final_err_angle_deg = err_deg;
   sum.final_ew_norm = u.diag.e_w.norm();
   sum.final_psi = u.diag.psi;
+  // Total variation of the applied (piecewise-constant) torque over the
+  // simulated time k T, per second.
+  if (k > 0) sum.chattering_Nm_per_s = torque_variation / (static_cast<double>(k) * T);
   if (!sc.cones.empty()) {
     sum.min_margin_deg = margins.min_rad * kRadToDeg;
     sum.min_margin_t_s = margins.t_min;

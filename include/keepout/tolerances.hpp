@@ -63,10 +63,10 @@ inline constexpr double kStepCount = 1e-9;
 // real jump is a discontinuity of omega_d the law cannot follow.
 inline constexpr double kRateJump = 1e-9;
 
-// Reference validation samples R_d(t) so that the boresight moves at most
-// this angle between samples [rad]; a sampled angular margin at or below it
-// counts as touching the cone (the margin is 1-Lipschitz in the boresight
-// angle, so a contact between samples cannot be missed).
+// Reference validation: an angular margin of R_d(t) at or below this counts
+// as touching the cone [rad]. The march steps by (margin - this)/max rate,
+// so the margin is known to stay above it between samples; this is also the
+// smallest step, near a cone.
 inline constexpr double kReferenceStepAngle = 1e-5;
 
 // --- Derivative evaluation near e_r = 0 --------------------------------------

@@ -251,9 +251,18 @@ class Scenario:
         T_s_bound_s, T_s_bound_printed_s (None without cones)."""
         return self._c.bounds()
 
+    def __reduce__(self):
+        """Pickles as (text, source, overrides): unpickling re-runs the loader on them, so the copy is the
+        same scenario (a Dask worker rebuilds it without the file)."""
+        return (_rebuild, (self.text, self.source, self.overrides))
+
     def __repr__(self) -> str:
         return (f"<keepout.Scenario {self.name!r} law={self.law} cones={len(self.cones)} "
                 f"source={self.source!r} overrides={len(self.overrides)}>")
+
+
+def _rebuild(text: str, source: str, overrides: Sequence[str]) -> Scenario:
+    return Scenario(_core.parse_text(text, source, list(overrides)))
 
 
 def load_scenario(path: Union[str, "os.PathLike[str]"], overrides: Overrides = None) -> Scenario:

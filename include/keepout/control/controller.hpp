@@ -49,6 +49,21 @@ class AttitudeController {
   /// returns tau_B = 0 and diag.status != Ok.
   virtual ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) = 0;
   virtual const char* name() const = 0;
+
+  // Optional continuous internal state z (a 3-vector, e.g. an adaptive
+  // disturbance estimate) that is part of the simulated state: the simulator
+  // integrates dz/dt = internalStateRate(...) together with (R, omega) by
+  // the same RK4 step (rk4StepAugmented), evaluating the rate at every stage
+  // state and time, and writes z back with setInternalState() before the
+  // next update(). update() uses the z held at the control instant.
+  virtual bool hasInternalState() const { return false; }
+  virtual Vec3 internalState() const { return Vec3::Zero(); }
+  virtual void setInternalState(const Vec3& /*z*/) {}
+  /// dz/dt at (x, z, ref, t). Never NaN: zero outside the law's domain.
+  virtual Vec3 internalStateRate(const AttitudeState& /*x*/, const Vec3& /*z*/, const AttitudeReference& /*ref*/,
+                                 double /*t*/) const {
+    return Vec3::Zero();
+  }
 };
 
 }  // namespace keepout

@@ -11,6 +11,15 @@
 // With constrained == false this is `ftsmc-unconstrained`: Psi = Psi_x and
 // the cones are ignored (the paper's constraint-free case).
 // With boundary_layer = phi > 0, sgn(S) is replaced by sat(S/phi).
+//
+// With tracking == true this is `ftsmc-tracking` (docs/tracking.md, T22-T24):
+// for a moving reference the cone axes y_i = R_d(t)^T y'_i move, and
+//   de_r/dt = J e_w + J_y nu,   dPsi/dt = e_w . e_r + nu . e_b,   nu = R_e^T omega_d
+// (ERRATA E7). The law uses these true rates in its feed-forward and in
+// rho_dot, and shifts the sliding variable by
+//   kappa = e_r (nu . e_b) / (|e_r|^2 + eps^2)
+// so that on S = 0, dPsi/dt = -beta1 e_r.f_p - beta2 |e_r|^(q+1) + (nu . e_b) eps^2/(|e_r|^2 + eps^2).
+// With omega_d = 0 it is the paper's law exactly.
 
 #include "keepout/constraints/cone.hpp"
 #include "keepout/control/controller.hpp"
@@ -31,7 +40,21 @@ struct FtsmcConfig {
   double psi_max = 10.0;              // Psi_max [-]
   double boundary_layer = 0.0;        // phi [rad/s]; 0 = the paper's sgn
   double tau_bar_d = 0.9;             // disturbance bound used in gamma [N*m]
+  bool tracking = false;              // ftsmc-tracking: moving-axes terms and the kappa shift
 };
+
+/// The kappa shift of ftsmc-tracking and its time derivative.
+struct TrackingShift {
+  Vec3 kappa = Vec3::Zero();      // [rad/s]
+  Vec3 kappa_dot = Vec3::Zero();  // [rad/s^2]
+  double sigma = 0.0;             // nu . e_b = dPsi/dt|_y [1/s]
+};
+
+/// kappa = e_r sigma / (|e_r|^2 + eps^2), sigma = nu . e_b, and d kappa/dt along
+/// the flow. nu = R_e^T omega_d [rad/s], nu_dot = nu x e_w + R_e^T domega_d/dt,
+/// e_r_dot = the true de_r/dt. Domain: an evaluated PotentialEval with Jacobians.
+TrackingShift trackingShift(const PotentialEval& p, const Vec3& e_w, const Vec3& nu, const Vec3& nu_dot,
+                            const Vec3& e_r_dot, double epsilon);
 
 /// rho and its derivative along the closed-loop flow (constant R_d).
 struct RhoEval {
@@ -51,7 +74,9 @@ class FtsmcController final : public AttitudeController {
 
   void reset() override;
   ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) override;
-  const char* name() const override { return config_.constrained ? "ftsmc" : "ftsmc-unconstrained"; }
+  const char* name() const override {
+    return config_.tracking ? "ftsmc-tracking" : config_.constrained ? "ftsmc" : "ftsmc-unconstrained";
+  }
   const FtsmcConfig& config() const { return config_; }
 
   /// The smallest lambda [1/s] for which |S(0)| <= rho(0) at (x, ref), or 0

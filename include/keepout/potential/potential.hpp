@@ -10,7 +10,10 @@
 //   de_r/dt = J e_w,  J = a B^T + B a^T + (1 - Psi_y) J_a + Psi_x sum_i J_b,i
 //           a = v/(2s), J_a = (s^2 I + v^)/(4 s),
 //           b_i = c_i/(alpha m_i), c_i = g x w_i, w_i = R_e^T y_i,
-//           J_b,i = g^ w_i^/(alpha m_i) + c_i c_i^T/(alpha m_i^2)  docs/theory.md (T5), ERRATA E5
+//           J_b,i = g^ w_i^/(alpha m_i) + c_i c_i^T/(alpha m_i^2)  docs/theory.md (T8), ERRATA E5
+//   moving axes (E7): de_r/dt|_y = (a B^T + Psi_x sum_i J_b,i) nu,  dPsi/dt|_y = e_b . nu,
+//           nu = R_e^T omega_d                                     docs/theory.md (T21)
+//   e_b = Psi_x B: J_eb_wrt_dR = B a^T + Psi_x sum_i J_b,i, J_eb_wrt_dy = Psi_x sum_i J_b,i
 //
 // The cone axes y_i are in the desired frame (ConeSet::inFrame(R_DN)).
 // Numerics (ERRATA "numerical traps"): s^2 and d = 3 - tr R_e are formed from
@@ -54,6 +57,15 @@ struct PotentialEval {
   Vec3 e_r = Vec3::Zero();  // grad Psi, body frame [-]
   Vec3 e_b = Vec3::Zero();  // barrier part Psi_x sum b_i of e_r (ERRATA E7) [-]
   Mat3 J_er_wrt_dR = Mat3::Zero();  // d e_r = J d (body-frame perturbation) [1/rad]
+  // The part of J that comes from the cone axes w_i = R_e^T y_i alone: when
+  // the desired frame turns (axes y_i = R_d(t)^T y'_i move), dw_i = w_i x nu dt
+  // with nu = R_e^T omega_d, and  de_r/dt|_y = J_er_wrt_dy nu,
+  // dPsi/dt|_y = e_b . nu  (ERRATA E7). docs/theory.md T21. [1/rad]
+  Mat3 J_er_wrt_dy = Mat3::Zero();
+  // Jacobians of the barrier part e_b = Psi_x B: d e_b = J_eb_wrt_dR d for a
+  // body-frame perturbation, d e_b|_y = J_eb_wrt_dy nu for moving axes. [1/rad]
+  Mat3 J_eb_wrt_dR = Mat3::Zero();
+  Mat3 J_eb_wrt_dy = Mat3::Zero();
 };
 
 /// Evaluates Psi, e_r and (if with_jacobian) J at R_e.
@@ -115,7 +127,10 @@ inline PotentialEval evaluatePotential(const Mat3& R_e, const ConeSet& cones_D, 
   out.e_r = one_m_psiy * a + out.e_b;
   if (with_jacobian) {
     const Mat3 Ja = (out.s2 * Mat3::Identity() + hat(v)) / (4.0 * s);
-    out.J_er_wrt_dR = a * B.transpose() + B * a.transpose() + one_m_psiy * Ja + out.psi_x * JB;
+    out.J_eb_wrt_dy = out.psi_x * JB;
+    out.J_eb_wrt_dR = B * a.transpose() + out.J_eb_wrt_dy;
+    out.J_er_wrt_dy = a * B.transpose() + out.J_eb_wrt_dy;
+    out.J_er_wrt_dR = out.J_er_wrt_dy + B * a.transpose() + one_m_psiy * Ja;
   }
   if (!out.e_r.allFinite()) out.status = DomainStatus::NonFinite;
   return out;

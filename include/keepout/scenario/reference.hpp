@@ -74,9 +74,9 @@ struct ReferenceContact {
   double margin_deg = 0.0;  // angular margin there [deg]
 };
 
-/// Samples R_d(t) on [0, t_end] with at most tol::kReferenceStepAngle of
-/// boresight motion (and at most max_step [s]) between samples; returns the
-/// first sample whose angular margin to a cone is <= that angle.
+/// Marches R_d(t) over [0, t_end] with steps that cannot skip a contact (the
+/// margin changes at most maxRate() rad/s; steps are at most max_step [s]);
+/// returns the first time the angular margin to a cone is <= tol::kReferenceStepAngle.
 std::optional<ReferenceContact> firstConeContact(const ReferenceTrajectory& ref, const ConeSet& cones_N,
                                                  double t_end, double max_step);
 

@@ -5,11 +5,14 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "keepout/constraints/cone.hpp"
 #include "keepout/control/controller.hpp"
 #include "keepout/control/ftsmc.hpp"
+#include "keepout/control/geometric_pd.hpp"
+#include "keepout/control/kulumani_lee.hpp"
 #include "keepout/dynamics/disturbance.hpp"
 #include "keepout/scenario/reference.hpp"
 #include "keepout/simulation/dispersion.hpp"
@@ -17,8 +20,10 @@
 namespace keepout {
 
 /// Laws selectable by `controller.law`.
-enum class LawKind { Ftsmc, FtsmcUnconstrained };
+enum class LawKind { Ftsmc, FtsmcUnconstrained, FtsmcTracking, KulumaniLee, GeometricPd };
 const char* toString(LawKind k);
+/// The law named s (as toString spells it); false if there is none.
+bool lawFromString(std::string_view s, LawKind& out);
 
 struct SimulationSettings {
   double duration = 200.0;        // [s]
@@ -53,6 +58,8 @@ struct Scenario {
   FtsmcConfig ftsmc;                  // gains; inertia_B, tau_bar_d, lambda resolved
   bool lambda_auto = true;            // lambda = "auto" in the file
   double lambda_smallest = 0.0;       // smallest lambda with |S(0)| <= rho(0) [1/s]
+  KulumaniLeeConfig kulumani_lee;     // [controller.kulumani-lee]; inertia_B resolved
+  GeometricPdConfig geometric_pd;     // [controller.geometric-pd]; inertia_B resolved
 
   SimulationSettings sim;
   ActuatorLimits actuator;

@@ -6,6 +6,15 @@
 // slope of u is dexp^-1(u) omega_i, and the step ends at R exp(u_4^) with
 // u_4 = h/6 (k1 + 2 k2 + 2 k3 + k4). R therefore stays a rotation to rounding
 // error without re-orthonormalisation. The rate uses classical RK4 directly.
+//
+// rk4StepAugmented integrates a controller's internal state z (R^3, e.g. an
+// adaptive estimate) with the same stages: its slope m_i is evaluated at the
+// stage attitude R exp(u_i^), the stage rate omega_i, the stage value
+// z + c_i h m_{i-1} and the stage time t + c_i h, and z+ = z + h/6 (m1 + 2 m2 +
+// 2 m3 + m4). Both steps share one stage routine (rk4StepImpl), so the plain
+// step is the augmented one without the z slopes, bit for bit.
+
+#include <type_traits>
 
 #include "keepout/dynamics/disturbance.hpp"
 #include "keepout/dynamics/rigid_body.hpp"
@@ -17,35 +26,71 @@ struct RigidState {
   Vec3 omega_BN_B = Vec3::Zero();  // [rad/s]
 };
 
-/// One RK4 step of length h [s] from time t [s] with the control torque
-/// tau_B [N*m] held constant (zero-order hold) and the disturbance
-/// evaluated at each stage time. Domain: h > 0, finite state.
-inline RigidState rk4Step(const RigidBody& body, const RigidState& x, const Vec3& tau_B,
-                          const Disturbance& dist, double t, double h) {
+namespace detail {
+
+/// The rate functor of a step without internal state.
+struct NoInternalState {};
+
+/// The shared RK4 stages. With Rate = NoInternalState, z is not touched and
+/// no stage attitude is formed; otherwise rate(R, omega, z, t) -> dz/dt.
+template <class Rate>
+RigidState rk4StepImpl(const RigidBody& body, const RigidState& x, const Vec3& tau_B, const Disturbance& dist,
+                       double t, double h, Vec3* z, const Rate& rate) {
+  constexpr bool kAugmented = !std::is_same_v<Rate, NoInternalState>;
+  [[maybe_unused]] Vec3 z0, m1, m2, m3, m4;
   const Vec3& w0 = x.omega_BN_B;
   // stage 1
   const Vec3 k1 = w0;
   const Vec3 l1 = body.angularAcceleration(w0, tau_B + dist.at(t));
+  if constexpr (kAugmented) {
+    z0 = *z;
+    m1 = rate(x.R_BN, w0, z0, t);
+  }
   // stage 2 at t + h/2, u = h/2 k1
   const Vec3 u2 = 0.5 * h * k1;
   const Vec3 w2 = w0 + 0.5 * h * l1;
   const Vec3 k2 = so3::dexpInvRight(u2, w2);
   const Vec3 l2 = body.angularAcceleration(w2, tau_B + dist.at(t + 0.5 * h));
+  if constexpr (kAugmented) m2 = rate(x.R_BN * so3::exp(u2), w2, Vec3(z0 + 0.5 * h * m1), t + 0.5 * h);
   // stage 3 at t + h/2, u = h/2 k2
   const Vec3 u3 = 0.5 * h * k2;
   const Vec3 w3 = w0 + 0.5 * h * l2;
   const Vec3 k3 = so3::dexpInvRight(u3, w3);
   const Vec3 l3 = body.angularAcceleration(w3, tau_B + dist.at(t + 0.5 * h));
+  if constexpr (kAugmented) m3 = rate(x.R_BN * so3::exp(u3), w3, Vec3(z0 + 0.5 * h * m2), t + 0.5 * h);
   // stage 4 at t + h, u = h k3
   const Vec3 u4 = h * k3;
   const Vec3 w4 = w0 + h * l3;
   const Vec3 k4 = so3::dexpInvRight(u4, w4);
   const Vec3 l4 = body.angularAcceleration(w4, tau_B + dist.at(t + h));
+  if constexpr (kAugmented) {
+    m4 = rate(x.R_BN * so3::exp(u4), w4, Vec3(z0 + h * m3), t + h);
+    *z = z0 + (h / 6.0) * (m1 + 2.0 * m2 + 2.0 * m3 + m4);
+  }
 
   RigidState out;
   out.R_BN = x.R_BN * so3::exp((h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4));
   out.omega_BN_B = w0 + (h / 6.0) * (l1 + 2.0 * l2 + 2.0 * l3 + l4);
   return out;
+}
+
+}  // namespace detail
+
+/// One RK4 step of length h [s] from time t [s] with the control torque
+/// tau_B [N*m] held constant (zero-order hold) and the disturbance
+/// evaluated at each stage time. Domain: h > 0, finite state.
+inline RigidState rk4Step(const RigidBody& body, const RigidState& x, const Vec3& tau_B,
+                          const Disturbance& dist, double t, double h) {
+  return detail::rk4StepImpl(body, x, tau_B, dist, t, h, nullptr, detail::NoInternalState{});
+}
+
+/// rk4Step plus an internal state z integrated by the same stages:
+/// rate(const Mat3& R_BN, const Vec3& omega_B, const Vec3& z, double t) -> dz/dt.
+/// z is advanced in place. Domain: as rk4Step; rate finite along the step.
+template <class Rate>
+RigidState rk4StepAugmented(const RigidBody& body, const RigidState& x, const Vec3& tau_B, const Disturbance& dist,
+                            double t, double h, Vec3& z, const Rate& rate) {
+  return detail::rk4StepImpl(body, x, tau_B, dist, t, h, &z, rate);
 }
 
 }  // namespace keepout

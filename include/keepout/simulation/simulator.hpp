@@ -28,6 +28,7 @@ struct TrajectorySample {
   Vec3 tau = Vec3::Zero();         // applied (after saturation) [N*m]
   Vec3 tau_d = Vec3::Zero();       // disturbance at t [N*m]
   Vec3 S = Vec3::Zero();           // sliding variable [rad/s]
+  Vec3 delta_hat = Vec3::Zero();   // the law's internal state at t (kulumani-lee's estimate) [N*m]
   Vec3 b_N = Vec3::Zero();         // boresight, inertial frame [-]
   std::array<double, kMaxCones> margin_deg{};  // per-cone angular margin [deg]
   double min_margin_deg = 0.0;     // smallest over the cones [deg] (meaningless without cones)
@@ -53,8 +54,10 @@ struct RunSummary {
   double peak_torque_Nm = 0.0;          // max over t and axes of |tau_k| applied (per-axis peak) [N*m]
   double peak_torque_norm_Nm = 0.0;     // max over t of ||tau applied|| [N*m]
   double effort_Nms = 0.0;              // integral of ||tau applied|| dt [N*m*s]
+  double chattering_Nm_per_s = 0.0;     // total variation of tau applied / simulated time [N*m/s]
+  Vec3 final_delta_hat = Vec3::Zero();  // the law's internal state at the end (zero without) [N*m]
   long saturated_steps = 0;             // control steps where a limit clipped
-  std::optional<double> reach_time_s;   // first t with ||S|| <= kReachTol [s]
+  std::optional<double> reach_time_s;   // first t with ||S|| <= kReachTol [s]; none for geometric-pd
   double lambda = 0.0;                  // [1/s]
   double lambda_smallest = 0.0;         // [1/s]
   bool lambda_auto = true;

@@ -1,0 +1,210 @@
+// keepout compare SCENARIO [SCENARIO ...] --laws ftsmc,kulumani-lee,geometric-pd [--set ...] [-o DIR]
+//
+// Every law on every scenario, with the same plant, sampling and outputs:
+// DIR/<scenario stem>/<law>/{trajectory.csv,summary.json}, DIR/comparison.csv
+// and DIR/comparison.md, and with the figures tool one sheet per scenario.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <set>
+
+#include "commands.hpp"
+#include "keepout/control/factory.hpp"
+#include "keepout/scenario/output.hpp"
+#include "keepout/simulation/simulator.hpp"
+
+namespace keepout::cli {
+
+namespace {
+
+// The evaluation time: kTimingBatches batches of kTimingBatch update() calls
+// at the initial state; the median batch gives ns per call.
+constexpr int kTimingBatches = 40;
+constexpr int kTimingBatch = 50;
+
+struct CompareArgs {
+  std::vector<std::string> scenarios;
+  std::string laws = "ftsmc,kulumani-lee,geometric-pd";
+  std::vector<std::string> sets;
+  std::string out_dir;
+  bool no_figures = false;
+};
+
+struct Run {
+  std::string file, stem, law, dir;
+  Scenario sc;
+  RunSummary summary;
+  double eval_ns = 0.0;
+};
+
+std::vector<std::string> splitLaws(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t from = 0;
+  for (;;) {
+    const std::size_t comma = text.find(',', from);
+    std::string law = text.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
+    law.erase(0, law.find_first_not_of(' '));
+    law.erase(law.find_last_not_of(' ') + 1);
+    LawKind k;
+    if (!lawFromString(law, k))
+      throw ScenarioError(fmt::format("--laws {}: unknown law '{}': allowed are ftsmc, ftsmc-unconstrained, ftsmc-tracking, "
+                                      "kulumani-lee, geometric-pd",
+                                      text, law));
+    if (std::find(out.begin(), out.end(), law) != out.end())
+      throw ScenarioError(fmt::format("--laws {}: '{}' is listed twice", text, law));
+    out.push_back(law);
+    if (comma == std::string::npos) return out;
+    from = comma + 1;
+  }
+}
+
+/// Median ns per update() call at the scenario's initial state and reference.
+double evaluationNs(const Scenario& sc) {
+  const std::unique_ptr<AttitudeController> ctrl = makeController(sc);
+  const AttitudeReference ref = sc.referenceAt(0.0);
+  double sink = 0.0;
+  for (int i = 0; i < kTimingBatch; ++i) sink += ctrl->update(sc.initial, ref, 0.0).tau_B.x();  // warm-up
+  std::vector<double> per_call(kTimingBatches);
+  for (double& ns : per_call) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < kTimingBatch; ++i) sink += ctrl->update(sc.initial, ref, 0.0).tau_B.x();
+    ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / kTimingBatch;
+  }
+  volatile double keep = sink;  // the calls must not be optimised away
+  (void)keep;
+  std::nth_element(per_call.begin(), per_call.begin() + kTimingBatches / 2, per_call.end());
+  return per_call[kTimingBatches / 2];
+}
+
+std::string num(const std::optional<double>& v) { return v ? fmt::format("{}", *v) : std::string(); }
+std::string cell(const std::optional<double>& v, const char* spec) {
+  return v ? fmt::format(fmt::runtime(spec), *v) : std::string("-");
+}
+
+std::string csvText(const std::vector<Run>& runs) {
+  std::string csv =
+      "scenario,law,status,min_margin_deg,violated,settle_time_s,final_err_angle_deg,peak_torque_Nm,effort_Nms,"
+      "chattering_Nm_per_s,eval_ns,run_dir\n";
+  for (const Run& r : runs) {
+    const RunSummary& s = r.summary;
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", r.stem, r.law, s.status, num(s.min_margin_deg),
+                       s.violated ? "true" : "false", num(s.settle_time_s), s.final_err_angle_deg, s.peak_torque_Nm,
+                       s.effort_Nms, s.chattering_Nm_per_s, r.eval_ns, r.dir);
+  }
+  return csv;
+}
+
+std::string markdownTable(const std::vector<Run>& runs) {
+  std::string md =
+      "| scenario | law | status | min margin [deg] | violated | settle [s] | final error [deg] | peak torque [N*m] | "
+      "effort [N*m*s] | chattering [N*m/s] | eval [ns] |\n"
+      "| --- | --- | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const Run& r : runs) {
+    const RunSummary& s = r.summary;
+    md += fmt::format("| {} | {} | {} | {} | {} | {} | {:.3g} | {:.4g} | {:.4g} | {:.4g} | {:.0f} |\n", r.stem, r.law,
+                      s.status, cell(s.min_margin_deg, "{:.3f}"), s.violated ? "yes" : "no",
+                      cell(s.settle_time_s, "{:.2f}"), s.final_err_angle_deg, s.peak_torque_Nm, s.effort_Nms,
+                      s.chattering_Nm_per_s, r.eval_ns);
+  }
+  return md;
+}
+
+std::string shellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
+}
+
+/// One sheet per scenario with the figures tool (`keepout plot`: python3 -m
+/// keepout.plot with this build's package on PYTHONPATH), if it can be
+/// imported; otherwise the commands that draw them.
+void drawFigures(const std::vector<Run>& runs, const std::vector<std::string>& stems, const std::string& dir) {
+  std::string path = std::string(KEEPOUT_PYTHON_BUILD_DIR) + ":" + KEEPOUT_PYTHON_SOURCE_DIR;
+  if (const char* old = std::getenv("PYTHONPATH"); old && *old) path += std::string(":") + old;
+  setenv("PYTHONPATH", path.c_str(), 1);
+  const bool importable =
+      std::system(fmt::format("{} -c 'import keepout.plot' >/dev/null 2>&1", KEEPOUT_PYTHON).c_str()) == 0;
+  for (const std::string& stem : stems) {
+    std::string cmd = fmt::format("{} -m keepout.plot", KEEPOUT_PYTHON);
+    for (const Run& r : runs)
+      if (r.stem == stem) cmd += " " + shellQuote(r.dir);
+    cmd += " -o " + shellQuote((std::filesystem::path(dir) / (stem + ".png")).string());
+    if (!importable) {
+      fmt::print("figure skipped (keepout.plot cannot be imported: install python3-matplotlib): {}\n", cmd);
+      continue;
+    }
+    if (std::system((cmd + " >/dev/null").c_str()) != 0)
+      fmt::print(stderr, "keepout: warning: the figures tool failed: {}\n", cmd);
+    else
+      fmt::print("wrote {}/{}.png\n", dir, stem);
+  }
+}
+
+int runCompare(const CompareArgs& a) {
+  const std::vector<std::string> laws = splitLaws(a.laws);
+  const std::vector<Override> base = parseOverrides(a.sets);
+  const std::string dir = a.out_dir.empty() ? (std::filesystem::path("out") / "compare").string() : a.out_dir;
+
+  // Load and validate every (scenario, law) pair before anything is written.
+  std::vector<Run> runs;
+  std::vector<std::string> stems;
+  for (const std::string& file : a.scenarios) {
+    const std::string stem = std::filesystem::path(file).stem().string();
+    if (std::find(stems.begin(), stems.end(), stem) != stems.end())
+      throw ScenarioError(fmt::format("{}: two scenarios share the file stem '{}': their run directories would "
+                                      "collide (rename one)",
+                                      file, stem));
+    stems.push_back(stem);
+    for (const std::string& law : laws) {
+      std::vector<Override> o = base;
+      o.push_back({"controller.law", law});
+      Run r;
+      r.file = file;
+      r.stem = stem;
+      r.law = law;
+      r.dir = (std::filesystem::path(dir) / stem / law).string();
+      r.sc = loadScenario(file, o);
+      runs.push_back(std::move(r));
+    }
+  }
+  std::set<std::string> warned;
+  for (Run& r : runs) {
+    for (const std::string& w : r.sc.warnings)
+      if (warned.insert(w).second) fmt::print(stderr, "keepout: warning: {}\n", w);
+    fmt::print(stderr, "keepout: compare: {} / {}\n", r.stem, r.law);
+    const SimulationResult res = simulate(r.sc);
+    writeRun(r.dir, res, r.sc.cones.size());
+    r.summary = res.summary;
+    printWarnings({res.summary.warnings.begin() + static_cast<long>(r.sc.warnings.size()), res.summary.warnings.end()});
+    r.eval_ns = evaluationNs(r.sc);
+  }
+  const std::string md = markdownTable(runs);
+  writeFileAtomic(dir + "/comparison.csv", csvText(runs));
+  writeFileAtomic(dir + "/comparison.md", md);
+  fmt::print("{}", md);
+  fmt::print("wrote {}/comparison.csv, {}/comparison.md and the run directories {}/<scenario>/<law>/\n", dir, dir, dir);
+  if (!a.no_figures) drawFigures(runs, stems, dir);
+  return 0;
+}
+
+}  // namespace
+
+void addCompareCommand(CLI::App& app, Command& run) {
+  auto a = std::make_shared<CompareArgs>();
+  auto* sub = app.add_subcommand(
+      "compare", "Run several laws on several scenarios; writes DIR/comparison.csv, DIR/comparison.md and a run "
+                 "directory per scenario and law");
+  sub->add_option("scenarios", a->scenarios, "Scenario files (TOML)")->required();
+  sub->add_option("--laws", a->laws, "Comma-separated laws: ftsmc, ftsmc-unconstrained, ftsmc-tracking, kulumani-lee, geometric-pd")
+      ->capture_default_str();
+  sub->add_option("--set", a->sets, "Override a key in every run (repeatable); controller.law is set per run");
+  sub->add_option("-o,--out", a->out_dir, "Output directory (default: out/compare)");
+  sub->add_flag("--no-figures", a->no_figures, "Do not call the figures tool (python3 -m keepout.plot)");
+  sub->callback([&run, a] { run = [a] { return runCompare(*a); }; });
+}
+
+}  // namespace keepout::cli

@@ -1,0 +1,97 @@
+#pragma once
+// The constrained geometric adaptive attitude controller of S. Kulumani and
+// T. Lee, "Constrained geometric attitude control on SO(3)", IJCAS 2017, as
+// in the authors' public code. R = R_BN maps body to inertial, r is the body
+// boresight, v_i the inertial cone axes, theta_i the half-angles:
+//
+//   A      = 1/2 tr[G (I - R_d^T R)],   e_RA = 1/2 (G R_d^T R - R^T R_d G)^vee
+//   m_i    = cos theta_i - v_i^T R r                        (> 0 outside cone i)
+//   B_i    = -(1/alpha) ln(m_i / (1 + cos theta_i))         (>= 0)
+//   Psi    = A (1 + sum B_i)
+//   e_RBi  = (1/alpha) (r x R^T v_i) / m_i                  (= dB_i, body frame)
+//   e_R    = e_RA (1 + sum B_i) + A sum e_RBi               (dPsi = e_R . d, R -> R exp(d^))
+//   e_W    = Omega - R^T R_d Omega_d
+//   u      = -kp e_R - kv e_W + Omega x J Omega - J (Omega^ R^T R_d Omega_d - R^T R_d Omega_dot_d)
+//            - delta_hat                                    (W = I; the last term only if adaptive)
+//   d delta_hat/dt = kd (e_W + c e_R)
+//
+// Sign convention: the plant is J dOmega/dt = u + tau_d - Omega x J Omega,
+// so the closed loop carries tau_d - delta_hat and delta_hat -> +tau_d for a
+// constant tau_d (the authors' code: m = W delta in the dynamics, u = ... -
+// W delta_est, d delta_est/dt = kd W^T (e_W + c e_R)).
+//
+// delta_hat is the controller's internal state (AttitudeController::
+// hasInternalState): the simulator integrates it with the plant by RK4.
+// adaptive = false removes -delta_hat from u; the update law still runs and
+// is recorded, as in the authors' code, so delta_hat then shows what it would
+// have learned.
+//
+// The feed-forward term vanishes for a constant R_d (the authors' case); it
+// is Lee's tracking term (ACC 2012), so that with Omega_d != 0 the error
+// dynamics are J de_W/dt = -kp e_R - kv e_W + tau_d - delta_hat.
+//
+// Domain: every m_i > tol::kMinMargin (else InsideCone, zero torque). A and
+// e_R are finite on all of SO(3) (no antipodal singularity; e_R vanishes at
+// the critical points of Psi).
+
+#include "keepout/constraints/cone.hpp"
+#include "keepout/control/controller.hpp"
+
+namespace keepout {
+
+struct KulumaniLeeConfig {
+  Mat3 inertia_B = Mat3::Identity();     // J, the controller's model [kg*m^2]
+  Vec3 G = Vec3(0.9, 1.0, 1.1);          // diagonal of G, each > 0 [-]
+  double kp = 0.4;                       // attitude gain [N*m]
+  double kv = 0.296;                     // rate gain [N*m*s/rad]
+  double alpha = 15.0;                   // barrier weight [-]
+  double kd = 0.5;                       // adaptation gain [N*m/rad]
+  double c = 1.0;                        // e_R weight in the update law [rad/s]
+  bool adaptive = true;                  // feed delta_hat back
+};
+
+/// Psi, e_R and their parts at one state.
+struct KulumaniLeeEval {
+  DomainStatus status = DomainStatus::Ok;
+  int worst_cone = -1;       // cone of smallest m_i, -1 without cones
+  double tr_Re = 3.0;        // [-]
+  double A = 0.0;            // attractive part [-]
+  double B = 0.0;            // sum_i B_i (>= 0) [-]
+  double psi = 0.0;          // A (1 + B) [-]
+  Vec3 e_RA = Vec3::Zero();  // [-]
+  Vec3 e_RB = Vec3::Zero();  // sum_i e_RBi [-]
+  Vec3 e_R = Vec3::Zero();   // [-]
+};
+
+/// Evaluates the potential at R_BN for R_d = R_DN; cones_N in the inertial frame.
+/// Domain: R_BN, R_DN in SO(3), alpha > 0, G > 0; outside the admissible set the
+/// status says why and the numeric fields are not meaningful.
+KulumaniLeeEval evaluateKulumaniLee(const Mat3& R_BN, const Mat3& R_DN, const ConeSet& cones_N, const Vec3& G,
+                                    double alpha);
+
+class KulumaniLeeController final : public AttitudeController {
+ public:
+  /// cones_N: the keep-out cones in the inertial frame, with the boresight.
+  KulumaniLeeController(const KulumaniLeeConfig& config, const ConeSet& cones_N);
+
+  void reset() override { delta_hat_.setZero(); }
+  /// diag: psi = Psi, psi_x = A, psi_y = -sum B_i (so psi = psi_x (1 - psi_y), as for
+  /// ftsmc), e_r = e_R, e_w = e_W, S = e_W + c e_R (the update law's error).
+  ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) override;
+  const char* name() const override { return "kulumani-lee"; }
+  const KulumaniLeeConfig& config() const { return config_; }
+
+  bool hasInternalState() const override { return true; }
+  Vec3 internalState() const override { return delta_hat_; }
+  void setInternalState(const Vec3& z) override { delta_hat_ = z; }
+  /// kd (e_W + c e_R); zero outside the domain.
+  Vec3 internalStateRate(const AttitudeState& x, const Vec3& z, const AttitudeReference& ref,
+                         double t) const override;
+
+ private:
+  KulumaniLeeConfig config_;
+  ConeSet cones_N_;
+  Vec3 delta_hat_ = Vec3::Zero();  // [N*m]
+};
+
+}  // namespace keepout

@@ -1,0 +1,276 @@
+"""Monte Carlo slices from Python and campaigns on a Dask cluster.
+
+- keepout.montecarlo on a slice gives exactly the rows of the full campaign;
+- McRows pickle and merge exactly (every field, bit for bit);
+- `python3 -m keepout.dask_mc` on a LocalCluster of 2 workers on loopback
+  writes runs.csv and summary.json byte-identical to `keepout montecarlo`
+  (the binary in KEEPOUT_CLI) for the same scenario, overrides and seed;
+- its bad input is the CLI's: exit 2, one line, nothing written.
+
+The Dask tests skip (with the reason) when dask.distributed cannot start a
+LocalCluster on this machine.
+"""
+
+import logging
+import os
+import pickle
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import keepout
+from keepout import dask_mc
+
+# tornado, under distributed 2022.12, on Python 3.11
+pytestmark = pytest.mark.filterwarnings("ignore:make_current is deprecated:DeprecationWarning")
+
+SEED = 5
+# Short runs (2000 control steps) with every kind of input column dispersed.
+SETS = ["simulation.duration=20", "montecarlo.inertia_percent=10", "montecarlo.inertia_axis_deg=2",
+        "montecarlo.disturbance_scale=0.3", "montecarlo.disturbance_phase_deg=90"]
+RUNS = 24
+
+
+def same(a, b):
+    """Bitwise equality of two arrays (NaN == NaN)."""
+    a, b = np.asarray(a), np.asarray(b)
+    return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
+
+
+def same_columns(x, y):
+    cx, cy = x.columns, y.columns
+    return list(cx) == list(cy) and all(same(cx[k], cy[k]) for k in cx)
+
+
+@pytest.fixture(scope="module")
+def scenario(example1):
+    return keepout.load_scenario(example1, SETS)
+
+
+@pytest.fixture(scope="module")
+def full(scenario):
+    return keepout.montecarlo(scenario, range(0, RUNS), SEED, threads=2)
+
+
+def cli_outputs(run_cli, example1, out: Path, runs=RUNS, seed=SEED):
+    sets = [a for s in SETS for a in ("--set", s)]
+    proc = run_cli("montecarlo", example1, "--runs", runs, "--seed", seed, "--threads", 2, *sets, "-o", out)
+    assert proc.returncode == 0, proc.stderr
+    return (out / "runs.csv").read_bytes(), (out / "summary.json").read_bytes()
+
+
+def run_dask_mc(*args, cwd, env_extra=None, timeout=120):
+    """Runs `python3 -m keepout.dask_mc ARGS` with this keepout on its path."""
+    env = dict(os.environ)
+    pkg_parent = str(Path(keepout.__file__).resolve().parents[1])
+    env["PYTHONPATH"] = os.pathsep.join([pkg_parent] + [p for p in [env.get("PYTHONPATH")] if p])
+    env.update(env_extra or {})
+    return subprocess.run([sys.executable, "-m", "keepout.dask_mc", *map(str, args)], capture_output=True,
+                          text=True, cwd=cwd, env=env, timeout=timeout)
+
+
+def error_lines(proc):
+    return [ln for ln in proc.stderr.splitlines() if not ln.startswith("keepout: warning: ")]
+
+
+# ---- slices, merging, pickling (no cluster) ------------------------------------------------
+
+
+def test_slice_equals_the_full_campaign(scenario, full):
+    part = keepout.montecarlo(scenario, range(5, 9), seed=SEED, threads=1)
+    assert len(part) == 4 and list(part.runs) == [5, 6, 7, 8] and part.seed == SEED
+    assert part == full[5:9]
+    assert same_columns(part, full[5:9])
+    lines = full.to_csv().splitlines(keepends=True)
+    assert part.to_csv() == lines[0] + "".join(lines[6:10])  # the header, then rows 5..8
+    assert part[0]["run"] == 5 and part[-1]["run"] == 8 and part[-1:] == full[8:9]
+    assert part[1]["peak_torque_Nm"] == full.columns["peak_torque_Nm"][6]
+    # an int is range(N); the thread count does not matter
+    assert keepout.montecarlo(scenario, 6, SEED, threads=1) == full[:6]
+
+
+def test_merge_in_run_order(scenario, full):
+    a = keepout.montecarlo(scenario, range(0, 7), SEED, threads=1)
+    b = keepout.montecarlo(scenario, range(7, 19), SEED, threads=1)
+    c = keepout.montecarlo(scenario, range(19, RUNS), SEED, threads=1)
+    assert keepout.McRows.merge(c, a, b) == full
+    assert keepout.McRows.merge([b, c, a]) == full
+    assert b + a + c == full
+    assert full.to_csv() == keepout.McRows.merge(c, b, a).to_csv()
+    with pytest.raises(ValueError, match="run 7 appears more than once"):
+        keepout.McRows.merge(a, b, b[:1])
+    other = keepout.montecarlo(scenario, range(30, 31), SEED + 1, threads=1)
+    with pytest.raises(ValueError, match="different seeds"):
+        a + other
+    with pytest.raises(ValueError, match=f"drawn with seed {SEED}, not {SEED + 1}"):
+        full.summary(scenario, SEED + 1)
+    assert len(keepout.McRows.merge(seed=3)) == 0
+
+
+def test_pickle_round_trip_is_exact(example1, full):
+    # error rows (default inputs, a detail with ','), rows without cones (NaN margins) and normal rows
+    bad = keepout.load_scenario(example1, ["simulation.duration=20", "montecarlo.min_initial_margin_deg=179"])
+    err = keepout.montecarlo(bad, range(40, 42), SEED, threads=1)
+    assert list(err.columns["status"]) == ["error", "error"] and "," in err[0]["detail"]
+    nocone = keepout.load_scenario(example1, ["simulation.duration=20", "keep_out=[]"])
+    nan = keepout.montecarlo(nocone, range(50, 53), SEED, threads=1)
+    assert np.isnan(nan.columns["min_margin_deg"]).all()
+    rows = keepout.McRows.merge(full, err, nan)
+    for protocol in (2, pickle.HIGHEST_PROTOCOL):
+        back = pickle.loads(pickle.dumps(rows, protocol=protocol))
+        assert back == rows and back.to_bytes() == rows.to_bytes() and back.seed == SEED
+        assert same_columns(back, rows)
+        assert back.to_csv() == rows.to_csv()
+        assert back[RUNS]["detail"] == err[0]["detail"]  # the ',' survives (runs.csv shows ';')
+    assert keepout.McRows.from_bytes(rows.to_bytes()) == rows
+    data = rows.to_bytes()
+    for broken in (b"", b"not rows", data[:-1], data + b"\0"):
+        with pytest.raises(ValueError, match="not a serialised keepout McRows"):
+            keepout.McRows.from_bytes(broken)
+
+
+def test_scenario_pickles_as_its_text(scenario, full):
+    back = pickle.loads(pickle.dumps(scenario))
+    assert (back.text, back.source, back.overrides, back.name) == (scenario.text, scenario.source,
+                                                                   scenario.overrides, scenario.name)
+    assert keepout.montecarlo(back, range(3, 5), SEED, threads=1) == full[3:5]
+
+
+def test_rows_write_the_cli_bytes(tmp_path, run_cli, example1, scenario, full):
+    csv_cli, summary_cli = cli_outputs(run_cli, example1, tmp_path / "cli")
+    full.write(tmp_path / "py", scenario)
+    assert (tmp_path / "py" / "runs.csv").read_bytes() == csv_cli
+    assert (tmp_path / "py" / "summary.json").read_bytes() == summary_cli
+    assert full.to_csv().encode() == csv_cli and full.summary_json(scenario).encode() == summary_cli
+    assert full.summary(scenario)["runs"] == RUNS
+
+
+def test_bad_arguments(scenario):
+    with pytest.raises(ValueError, match="step must be 1"):
+        keepout.montecarlo(scenario, range(0, 10, 2), SEED)
+    with pytest.raises(ValueError, match="must be >= 0"):
+        keepout.montecarlo(scenario, range(-2, 3), SEED)
+    with pytest.raises(ValueError, match=r"must be in \[0, 2\*\*64 - 1\]"):
+        keepout.montecarlo(scenario, 2, -1)
+    with pytest.raises(ValueError, match="threads = 0"):
+        keepout.montecarlo(scenario, 2, SEED, threads=0)
+    with pytest.raises(TypeError):
+        keepout.montecarlo(scenario, [1, 2], SEED)
+    assert len(keepout.montecarlo(scenario, range(4, 4), SEED)) == 0
+
+
+def test_chunking():
+    assert dask_mc.chunk_ranges(range(0, 10), 4) == [range(0, 4), range(4, 8), range(8, 10)]
+    assert dask_mc.chunk_ranges(range(3, 4), 100) == [range(3, 4)]
+    assert dask_mc.default_chunk(1000, 2) == 125 and dask_mc.default_chunk(3, 8) == 1
+    assert dask_mc.default_chunk(RUNS, 2) == 3
+
+
+# ---- the command line's bad input: exit 2, one line, nothing written -----------------------
+
+
+@pytest.mark.parametrize("args", [
+    ["--runs", "4", "--set", "controller.alpah=5"],
+    ["--runs", "4", "--set", "controller.p=1.5"],
+    ["--runs", "0"],
+    ["--runs", "0", "--set", "controller.beta3=0"],  # the scenario is checked first, as by the CLI
+    ["--runs", "4", "--set", "nokey"],
+])
+def test_cli_bad_input_is_the_clis(tmp_path, run_cli, example1, args):
+    argv = [example1, *args, "-o", tmp_path / "out"]
+    proc = run_dask_mc(*argv, cwd=tmp_path)
+    ref = run_cli("montecarlo", *argv)
+    assert proc.returncode == 2 and ref.returncode == 2, proc.stderr
+    assert error_lines(proc) == error_lines(ref) and len(error_lines(proc)) == 1
+    assert not (tmp_path / "out").exists() and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--runs", "4", "--chunk", "0"], "keepout: error: --chunk = 0: must be an integer >= 1"),
+    (["--runs", "x"], "keepout: error: --runs = x: must be an integer >= 1"),
+    (["--runs", "4", "--seed", "-1"], "keepout: error: --seed = -1: must be an integer in [0, 18446744073709551615]"),
+    (["--runs", "4", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "keepout: error: --workers = 2: only"),
+    (["--runs", "4", "--bogus"], "keepout: error: unrecognized arguments: --bogus"),
+    ([], "keepout: error: the following arguments are required: --runs"),
+])
+def test_cli_own_bad_input(tmp_path, example1, args, message):
+    proc = run_dask_mc(example1, *args, "-o", tmp_path / "out", cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    lines = error_lines(proc)
+    assert len(lines) == 1 and lines[0].startswith(message), proc.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_missing_file(tmp_path, run_cli):
+    proc = run_dask_mc(tmp_path / "nope.toml", "--runs", "2", cwd=tmp_path)
+    ref = run_cli("montecarlo", tmp_path / "nope.toml", "--runs", "2")
+    expected = f"keepout: error: {tmp_path / 'nope.toml'}: cannot open file\n"
+    assert proc.returncode == 2 and proc.stderr == ref.stderr == expected
+
+
+def test_cli_unreachable_scheduler(tmp_path, example1):
+    proc = run_dask_mc(example1, "--runs", "2", "--scheduler", "tcp://127.0.0.1:1", "-o", tmp_path / "out",
+                       cwd=tmp_path, env_extra={"DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT": "1s"})
+    lines = error_lines(proc)
+    assert proc.returncode == 1 and len(lines) == 1, proc.stderr
+    assert lines[0].startswith("keepout: error: cannot connect to the Dask scheduler at tcp://127.0.0.1:1")
+    assert list(tmp_path.iterdir()) == []
+
+
+# ---- on a LocalCluster of 2 workers on loopback ------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    distributed = pytest.importorskip("distributed", reason="dask.distributed (python3-distributed) is not installed")
+    try:
+        lc = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                      dashboard_address=None, silence_logs=logging.ERROR)
+    except Exception as e:  # no /dev/shm, no loopback, sandboxed processes...
+        pytest.skip(f"dask.distributed cannot start a LocalCluster here: {type(e).__name__}: {e}")
+    client = distributed.Client(lc, set_as_default=False)
+    try:
+        client.wait_for_workers(2, timeout=60)
+    except Exception as e:
+        client.close()
+        lc.close()
+        pytest.skip(f"the LocalCluster's workers did not start: {type(e).__name__}: {e}")
+    yield lc, client
+    client.close()
+    lc.close()
+
+
+def test_dask_campaign_equals_the_local_one(cluster, scenario, full):
+    lc, client = cluster
+    assert all(addr.startswith("tcp://127.0.0.1:") for addr in client.nthreads())
+    seen = []
+    rows = dask_mc.run_campaign(scenario, RUNS, SEED, client=client, chunk=5,
+                                progress=lambda done, total, violated: seen.append(done))
+    assert rows == full and same_columns(rows, full)
+    assert seen[0] == 0 and seen[-1] == RUNS and sorted(seen) == seen and len(seen) == 1 + 5  # 5 chunks
+    # a slice, through a scheduler address
+    assert dask_mc.run_campaign(scenario, range(3, 11), SEED, client=lc.scheduler_address) == full[3:11]
+
+
+def test_dask_cli_is_byte_identical_to_keepout_montecarlo(cluster, tmp_path, run_cli, example1):
+    lc, _ = cluster
+    csv_cli, summary_cli = cli_outputs(run_cli, example1, tmp_path / "cli")
+    sets = [a for s in SETS for a in ("--set", s)]
+    # its own LocalCluster (2 workers, loopback), uneven chunks
+    proc = run_dask_mc(example1, "--runs", RUNS, "--seed", SEED, "--chunk", 7, "--workers", 2, *sets,
+                   "-o", tmp_path / "local", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "4 chunks of <= 7 runs on a LocalCluster: 2 workers, 2 threads" in proc.stdout
+    assert (tmp_path / "local" / "runs.csv").read_bytes() == csv_cli
+    assert (tmp_path / "local" / "summary.json").read_bytes() == summary_cli
+    # the running cluster, through --scheduler, default chunks (4 per worker thread)
+    proc = run_dask_mc(example1, "--runs", RUNS, "--seed", SEED, "--scheduler", lc.scheduler_address, *sets,
+                   "-o", tmp_path / "remote", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert f"8 chunks of <= 3 runs on {lc.scheduler_address}: 2 workers, 2 threads" in proc.stdout
+    assert (tmp_path / "remote" / "runs.csv").read_bytes() == csv_cli
+    assert (tmp_path / "remote" / "summary.json").read_bytes() == summary_cli
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cli", "local", "remote"]  # nothing else written here

@@ -1,0 +1,261 @@
+// Tracking a moving reference: the reference trajectories are analytic and
+// consistent (rates = derivatives of the attitude), a reference that enters a
+// cone is rejected with the time and the cone, and the dPsi/dt term that the
+// paper drops (ERRATA E7) is pinned by central differences.
+
+#include "keepout/potential/potential.hpp"
+#include "keepout/scenario/loader.hpp"
+#include "keepout/scenario/reference.hpp"
+#include "test_support.hpp"
+
+using namespace keepout;
+
+namespace {
+
+// omega_d = (R_d^T dR_d/dt)^vee and its derivative by central differences of
+// the attitude (5-point), independent of the trajectory's own rates.
+Vec3 fdRate(const ReferenceTrajectory& r, double t, double h) {
+  const auto rot = [&](double dt) { return so3::log(r.at(t).R_DN.transpose() * r.at(t + dt).R_DN); };
+  return kt::centralDiff4(rot, h);
+}
+
+void expectConsistent(const ReferenceTrajectory& r, double t_end) {
+  for (double t = 0.013; t < t_end; t += t_end / 37.0) {
+    const AttitudeReference a = r.at(t);
+    EXPECT_LT((fdRate(r, t, 1e-3) - a.omega_DN_D).norm(), 1e-9) << "t = " << t;
+    const auto w = [&](double dt) { return r.at(t + dt).omega_DN_D; };
+    EXPECT_LT((kt::centralDiff4(w, 1e-3) - a.omega_dot_DN_D).norm(), 1e-8) << "t = " << t;
+    EXPECT_LT(so3::orthogonalityError(a.R_DN), 1e-13);
+  }
+}
+
+const Mat3 kR0 = kt::expq(Vec3(0.1, -0.2, 0.3));
+const Mat3 kR1 = kt::expq(Vec3(-0.4, 0.5, 0.9));
+
+}  // namespace
+
+TEST(Tracking, SpinIsAConstantRateRotation) {
+  const Vec3 w(0.01, -0.02, 0.03);
+  const ReferenceTrajectory r = ReferenceTrajectory::constant(kR0, w);
+  expectConsistent(r, 50.0);
+  EXPECT_LT((r.at(7.0).R_DN - kR0 * kt::expq(7.0 * w)).norm(), 1e-14);
+  EXPECT_DOUBLE_EQ(r.maxRate(), w.norm());
+}
+
+TEST(Tracking, SlewIsRestToRestAndReachesTheTarget) {
+  const ReferenceTrajectory r = ReferenceTrajectory::slew(kR0, kR1, 5.0, 30.0);
+  expectConsistent(r, 45.0);
+  EXPECT_LT((r.at(0.0).R_DN - kR0).norm(), 1e-15);
+  EXPECT_LT((r.at(4.9).R_DN - kR0).norm(), 1e-15);
+  EXPECT_LT((r.at(35.0).R_DN - kR1).norm(), 1e-12);
+  EXPECT_LT((r.at(100.0).R_DN - kR1).norm(), 1e-12);
+  for (const double t : {5.0, 35.0, 100.0}) {
+    EXPECT_LT(r.at(t).omega_DN_D.norm(), 1e-15) << "zero rate at rest, t = " << t;
+    EXPECT_LT(r.at(t).omega_dot_DN_D.norm(), 1e-15) << "zero acceleration at rest, t = " << t;
+  }
+  // peak rate of the quintic: 15/8 Theta / T, at mid-slew
+  const double theta = so3::angle(kR0.transpose() * kR1);
+  EXPECT_NEAR(r.at(20.0).omega_DN_D.norm(), 1.875 * theta / 30.0, 1e-12);
+}
+
+TEST(Tracking, SequenceStartsEachSegmentWhereThePreviousEnded) {
+  ReferenceTrajectory r(kR0);
+  r.appendHold(3.0);
+  r.appendSlew(kR1, 20.0);
+  r.appendSpin(Vec3::Zero(), 5.0);
+  r.appendSlew(kR0, 10.0);
+  expectConsistent(r, 40.0);
+  EXPECT_LT((r.at(23.0).R_DN - kR1).norm(), 1e-12);
+  EXPECT_LT((r.at(38.0).R_DN - kR0).norm(), 1e-12);
+  const ReferenceTrajectory moved = r.startingAt(kR1);
+  const Mat3 Q = kR1 * kR0.transpose();
+  EXPECT_LT((moved.at(12.3).R_DN - Q * r.at(12.3).R_DN).norm(), 1e-13);
+  EXPECT_EQ(moved.at(12.3).omega_DN_D, r.at(12.3).omega_DN_D);
+}
+
+namespace {
+
+const char* kSpinThroughCone = R"(
+[spacecraft]
+inertia = [[250.0,0,0],[0,400.0,0],[0,0,300.0]]
+boresight = [1.0, 0.0, 0.0]
+[[keep_out]]
+axis = [0.0, 1.0, 0.0]
+half_angle_deg = 20.0
+[initial]
+attitude = { rotvec = [0.0, 0.0, -0.5] }
+[desired]
+model = "spin"
+omega = [0.0, 0.0, 0.02]
+)";
+
+}  // namespace
+
+// The boresight x turns about z at 0.02 rad/s and meets the 20 deg cone
+// around y when it is 70 deg from x: t = (70 pi/180)/0.02 = 61.09 s.
+TEST(Tracking, ASpinThroughAConeIsRejectedWithTimeAndCone) {
+  try {
+    parseScenario(kSpinThroughCone, "spin.toml");
+    FAIL() << "accepted a reference that enters a cone";
+  } catch (const ScenarioError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("spin.toml: desired.model"), std::string::npos) << m;
+    EXPECT_NE(m.find("keep_out 1"), std::string::npos) << m;
+    EXPECT_NE(m.find("t = 61.08"), std::string::npos) << m;
+  }
+  // 60 s is short enough: the reference stays 0.06 deg clear.
+  EXPECT_NO_THROW(parseScenario(kSpinThroughCone, "spin.toml", {{"simulation.duration", "60"}}));
+}
+
+TEST(Tracking, ARateJumpBetweenSegmentsIsRejected) {
+  const std::string seq = std::string(R"(
+[spacecraft]
+inertia = [[250.0,0,0],[0,400.0,0],[0,0,300.0]]
+boresight = [1.0, 0.0, 0.0]
+[initial]
+attitude = { rotvec = [0.0, 0.0, 0.3] }
+[desired]
+model = "sequence"
+[[desired.segment]]
+model = "spin"
+omega = [0.0, 0.0, 0.01]
+duration_s = 10.0
+[[desired.segment]]
+model = "slew"
+final_attitude = { rotvec = [0.0, 0.5, 0.0] }
+duration_s = 20.0
+)");
+  try {
+    parseScenario(seq, "seq.toml");
+    FAIL() << "accepted a rate jump";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("desired.segment.1.model"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("t = 10 s"), std::string::npos) << e.what();
+  }
+}
+
+// ERRATA E7: with a moving reference, dPsi/dt = e_w . e_r + (R_e^T omega_d) . e_b.
+// Oracle: Psi along R(t) = R exp(t w^) and R_d(t) = R_d exp(t w_d^), with the
+// axes y_i(t) = R_d(t)^T y'_i recomputed at each t, by central differences.
+TEST(Tracking, E7_PotentialRateWithAMovingReference) {
+  const kt::Example ex = kt::example2();
+  kt::Rng rng = kt::makeRng(7);
+  double worst = 0.0, worst_dropped = 0.0;
+  for (int k = 0; k < 300; ++k) {
+    const Mat3 R_d = kt::randomRotation(rng);
+    const ConeSet cones_D = ex.cones_N.inFrame(R_d);
+    const Mat3 R_e = kt::randomAdmissible(rng, cones_D, 1e-2, 1e-2);
+    const Mat3 R = R_d * R_e;
+    const Vec3 w = kt::randomInBall(rng, 0.1), w_d = kt::randomInBall(rng, 0.1);
+    const auto at = [&](double t) {
+      const Mat3 Rd_t = R_d * kt::expq(t * w_d);
+      return evaluatePotential(Rd_t.transpose() * (R * kt::expq(t * w)), ex.cones_N.inFrame(Rd_t), 20.0, true, false);
+    };
+    const PotentialEval p = evaluatePotential(R_e, cones_D, 20.0, true, true);
+    ASSERT_EQ(p.status, DomainStatus::Ok);
+    const Vec3 e_w = w - R_e.transpose() * w_d, nu = R_e.transpose() * w_d;
+    const double fd = kt::centralDiff4Scalar([&](double t) { return at(t).psi; }, 1e-4);
+    const double scale = std::max(std::abs(fd), 1e-6);
+    worst = std::max(worst, std::abs(fd - (e_w.dot(p.e_r) + nu.dot(p.e_b))) / scale);
+    worst_dropped = std::max(worst_dropped, std::abs(fd - e_w.dot(p.e_r)) / scale);
+    // and the rate of e_r itself: J e_w + J_y nu
+    const Vec3 der = kt::centralDiff4([&](double t) { return at(t).e_r; }, 1e-4);
+    ASSERT_LT(kt::relErr(p.J_er_wrt_dR * e_w + p.J_er_wrt_dy * nu, der), 1e-6) << "state " << k;
+  }
+  EXPECT_LT(worst, 1e-7);
+  EXPECT_GT(worst_dropped, 1e-2) << "the term the paper drops is not negligible";
+  kt::report("E7 dPsi/dt with the e_b term, max rel. error", worst);
+  kt::report("E7 dPsi/dt without it (as printed), max rel. error", worst_dropped);
+}
+
+namespace {
+
+// I dS/dt against the reaching law -beta4 S|S|^(q1-1) - beta3 S|S|^(p1-1) -
+// gamma sgn(S), with tau_d = 0, along the closed-loop flow and a moving
+// reference; dS/dt by central differences of the controller's own S.
+double closedLoopResidual(const FtsmcConfig& cfg, const ConeSet& cones_N, const ReferenceTrajectory& ref, double t0,
+                          const AttitudeState& x) {
+  FtsmcController ctrl(cfg, cones_N);
+  const ControlOutput u = ctrl.update(x, ref.at(t0), t0);
+  EXPECT_EQ(u.diag.status, DomainStatus::Ok);
+  const Mat3& I = cfg.inertia_B;
+  const Vec3 w_dot = I.inverse() * (u.tau_B - x.omega_BN_B.cross(I * x.omega_BN_B));
+  const auto S = [&](double h) {
+    const AttitudeState xh{x.R_BN * kt::expq(h * x.omega_BN_B + 0.5 * h * h * w_dot), x.omega_BN_B + h * w_dot};
+    return ctrl.update(xh, ref.at(t0 + h), t0 + h).diag.S;
+  };
+  const Vec3 dS = kt::centralDiff4(S, 1e-5);
+  const Vec3& s = u.diag.S;
+  const double n = s.norm();
+  const Vec3 sgn(s.x() > 0 ? 1 : -1, s.y() > 0 ? 1 : -1, s.z() > 0 ? 1 : -1);
+  const Vec3 rhs = -cfg.beta4 * std::pow(n, cfg.q1 - 1.0) * s - cfg.beta3 * std::pow(n, cfg.p1 - 1.0) * s -
+                   u.diag.gamma * sgn;
+  return kt::relErr(I * dS, rhs);
+}
+
+}  // namespace
+
+// ftsmc-tracking makes the closed-loop identity exact for a moving reference
+// with cones, where the printed law (de_r/dt = J e_w) breaks it.
+TEST(Tracking, TrackingLawKeepsTheClosedLoopIdentity) {
+  const kt::Example ex = kt::example2();
+  FtsmcConfig cfg;
+  cfg.inertia_B = ex.inertia;
+  cfg.tau_bar_d = 0.0;
+  kt::Rng rng = kt::makeRng(21);
+  double worst_tracking = 0.0, worst_printed = 0.0;
+  int n = 0;
+  for (int k = 0; k < 60; ++k) {
+    const Mat3 R_d0 = kt::randomRotation(rng);
+    // a slew (domega_d/dt != 0) evaluated mid-way, and a spin
+    const ReferenceTrajectory ref = k % 2 ? ReferenceTrajectory::slew(R_d0, kt::randomRotation(rng), 0.0, 40.0)
+                                          : ReferenceTrajectory::constant(R_d0, kt::randomInBall(rng, 0.05));
+    const double t0 = 13.0;
+    const ConeSet cones_D = ex.cones_N.inFrame(ref.at(t0).R_DN);
+    if (firstConeContact(ref, ex.cones_N, 20.0, 0.01)) continue;
+    const Mat3 R_e = kt::randomAdmissible(rng, cones_D, 5e-2, 1e-2, 0.2);
+    const AttitudeState x{ref.at(t0).R_DN * R_e, kt::randomInBall(rng, 0.05)};
+    FtsmcController probe(cfg, ex.cones_N);
+    const Vec3 S0 = probe.update(x, ref.at(t0), t0).diag.S;
+    if (S0.cwiseAbs().minCoeff() < 1e-4) continue;  // keep sgn(S) constant across the stencil
+    cfg.tracking = true;
+    worst_tracking = std::max(worst_tracking, closedLoopResidual(cfg, ex.cones_N, ref, t0, x));
+    cfg.tracking = false;
+    worst_printed = std::max(worst_printed, closedLoopResidual(cfg, ex.cones_N, ref, t0, x));
+    ++n;
+  }
+  ASSERT_GT(n, 20);
+  EXPECT_LT(worst_tracking, 1e-6);
+  EXPECT_GT(worst_printed, 1e-3) << "the printed law misses the moving-axes terms";
+  kt::report("ftsmc-tracking closed-loop identity, moving R_d, max rel. error", worst_tracking);
+  kt::report("printed law, same states", worst_printed);
+}
+
+// On S = 0 the shifted surface gives dPsi/dt = -beta1 e_r.f_p - beta2 |e_r|^(q+1)
+// + sigma eps^2/(|e_r|^2+eps^2), with the moving-axes term included.
+TEST(Tracking, OnTheShiftedSurfacePsiDecreasesDespiteTheMovingAxes) {
+  const kt::Example ex = kt::example2();
+  FtsmcConfig cfg;
+  cfg.inertia_B = ex.inertia;
+  cfg.tracking = true;
+  kt::Rng rng = kt::makeRng(22);
+  for (int k = 0; k < 200; ++k) {
+    const ReferenceTrajectory ref = ReferenceTrajectory::constant(kt::randomRotation(rng), kt::randomInBall(rng, 0.05));
+    const ConeSet cones_D = ex.cones_N.inFrame(ref.at(0.0).R_DN);
+    const Mat3 R_e = kt::randomAdmissible(rng, cones_D, 1e-2, 1e-2, 0.1);
+    const PotentialEval p = evaluatePotential(R_e, cones_D, cfg.alpha, true, true);
+    const Vec3 nu = R_e.transpose() * ref.at(0.0).omega_DN_D;
+    const SlidingTerms st = slidingTerms(p.e_r, cfg.sliding, false);
+    const TrackingShift sh = trackingShift(p, Vec3::Zero(), nu, Vec3::Zero(), Vec3::Zero(), cfg.sliding.epsilon);
+    // the rate that puts the state on S = 0
+    const Vec3 e_w = -(cfg.sliding.beta1 * st.f_p + cfg.sliding.beta2 * st.q_term + sh.kappa);
+    FtsmcController ctrl(cfg, ex.cones_N);
+    const AttitudeState x{ref.at(0.0).R_DN * R_e, e_w + nu};
+    ASSERT_LT(ctrl.update(x, ref.at(0.0), 0.0).diag.S.norm(), 1e-12);
+    const double psi_dot = e_w.dot(p.e_r) + nu.dot(p.e_b);
+    const double n = p.e_r.squaredNorm() + cfg.sliding.epsilon * cfg.sliding.epsilon;
+    const double expected = -cfg.sliding.beta1 * p.e_r.dot(st.f_p) - cfg.sliding.beta2 * st.r_pow_q * st.r +
+                            sh.sigma * cfg.sliding.epsilon * cfg.sliding.epsilon / n;
+    ASSERT_NEAR(psi_dot, expected, 1e-12 * std::max(1.0, std::abs(psi_dot)));
+  }
+}
