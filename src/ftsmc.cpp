@@ -116,7 +116,7 @@ ControlOutput FtsmcController::update(const AttitudeState& x, const AttitudeRefe
     const Vec3& nu = wd_B;  // R_e^T omega_d
     e_r_dot += pot.J_er_wrt_dy * nu;
     const Vec3 nu_dot = nu.cross(e_w) + R_e.transpose() * ref.omega_dot_DN_D;
-    shift = trackingShift(pot, e_w, nu, nu_dot, e_r_dot, c.sliding.epsilon);
+    shift = trackingShift(pot, e_w, nu, nu_dot, e_r_dot, c.tracking_epsilon);
     psi_dot += shift.sigma;
   }
   d.e_r_dot = e_r_dot;
@@ -162,7 +162,7 @@ double FtsmcController::smallestLambda(const AttitudeState& x, const AttitudeRef
   Vec3 S_vec = slidingVariable(e_w, st, k);
   if (config_.tracking) {
     const Vec3 nu = R_e.transpose() * ref.omega_DN_D;
-    S_vec += trackingShift(pot, e_w, nu, Vec3::Zero(), Vec3::Zero(), k.epsilon).kappa;
+    S_vec += trackingShift(pot, e_w, nu, Vec3::Zero(), Vec3::Zero(), config_.tracking_epsilon).kappa;
   }
   const double S = S_vec.norm();
   const double r2e = st.r * st.r + k.epsilon * k.epsilon;

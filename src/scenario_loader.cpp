@@ -83,7 +83,7 @@ constexpr auto kSchema = std::to_array<std::string_view>({
     "disturbance.frequency", "disturbance.phase",
     "controller.law", "controller.alpha", "controller.beta1", "controller.beta2", "controller.beta3",
     "controller.beta4", "controller.p", "controller.q", "controller.p1", "controller.q1",
-    "controller.epsilon", "controller.lambda", "controller.psi_max", "controller.boundary_layer",
+    "controller.epsilon", "controller.tracking_epsilon", "controller.lambda", "controller.psi_max", "controller.boundary_layer",
     "controller.kulumani-lee.G", "controller.kulumani-lee.kp", "controller.kulumani-lee.kv",
     "controller.kulumani-lee.alpha", "controller.kulumani-lee.kd", "controller.kulumani-lee.c",
     "controller.kulumani-lee.adaptive", "controller.geometric-pd.kR", "controller.geometric-pd.kW",
@@ -612,6 +612,7 @@ void readController(const Section& c, Scenario& s) {
   FtsmcConfig& f = s.ftsmc;
   f.constrained = s.law == LawKind::Ftsmc || s.law == LawKind::FtsmcTracking;
   f.tracking = s.law == LawKind::FtsmcTracking;
+  f.tracking_epsilon = positive(c, "tracking_epsilon", f.tracking_epsilon);
   f.alpha = positive(c, "alpha", f.alpha);
   f.sliding.beta1 = positive(c, "beta1", f.sliding.beta1);
   f.sliding.beta2 = positive(c, "beta2", f.sliding.beta2);
@@ -776,6 +777,11 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   s.montecarlo = readMonteCarlo(top.sub("montecarlo"));
   checkStart(top, s);
   checkReference(top.sub("desired"), s);
+  if (s.law == LawKind::Ftsmc && !s.reference.isStatic() && !s.cones.empty())
+    s.warnings.push_back(
+        "WARNING: controller.law = \"ftsmc\" with a moving reference: the paper's law drops the moving-axes term "
+        "of dPsi/dt (ERRATA E7) and enters cones in Monte Carlo campaigns (docs/tracking.md); use "
+        "law = \"ftsmc-tracking\"");
   warnLowBound(top.sub("disturbance"), s);
   resolveLambda(top.sub("controller"), s);
   return s;

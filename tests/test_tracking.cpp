@@ -246,16 +246,17 @@ TEST(Tracking, OnTheShiftedSurfacePsiDecreasesDespiteTheMovingAxes) {
     const PotentialEval p = evaluatePotential(R_e, cones_D, cfg.alpha, true, true);
     const Vec3 nu = R_e.transpose() * ref.at(0.0).omega_DN_D;
     const SlidingTerms st = slidingTerms(p.e_r, cfg.sliding, false);
-    const TrackingShift sh = trackingShift(p, Vec3::Zero(), nu, Vec3::Zero(), Vec3::Zero(), cfg.sliding.epsilon);
+    const TrackingShift sh = trackingShift(p, Vec3::Zero(), nu, Vec3::Zero(), Vec3::Zero(), cfg.tracking_epsilon);
     // the rate that puts the state on S = 0
     const Vec3 e_w = -(cfg.sliding.beta1 * st.f_p + cfg.sliding.beta2 * st.q_term + sh.kappa);
     FtsmcController ctrl(cfg, ex.cones_N);
     const AttitudeState x{ref.at(0.0).R_DN * R_e, e_w + nu};
     ASSERT_LT(ctrl.update(x, ref.at(0.0), 0.0).diag.S.norm(), 1e-12);
     const double psi_dot = e_w.dot(p.e_r) + nu.dot(p.e_b);
-    const double n = p.e_r.squaredNorm() + cfg.sliding.epsilon * cfg.sliding.epsilon;
+    const double ek2 = cfg.tracking_epsilon * cfg.tracking_epsilon;
+    const double n = p.e_r.squaredNorm() + ek2;
     const double expected = -cfg.sliding.beta1 * p.e_r.dot(st.f_p) - cfg.sliding.beta2 * st.r_pow_q * st.r +
-                            sh.sigma * cfg.sliding.epsilon * cfg.sliding.epsilon / n;
+                            sh.sigma * ek2 / n;
     ASSERT_NEAR(psi_dot, expected, 1e-12 * std::max(1.0, std::abs(psi_dot)));
   }
 }

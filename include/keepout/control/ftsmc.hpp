@@ -17,8 +17,10 @@
 //   de_r/dt = J e_w + J_y nu,   dPsi/dt = e_w . e_r + nu . e_b,   nu = R_e^T omega_d
 // (ERRATA E7). The law uses these true rates in its feed-forward and in
 // rho_dot, and shifts the sliding variable by
-//   kappa = e_r (nu . e_b) / (|e_r|^2 + eps^2)
-// so that on S = 0, dPsi/dt = -beta1 e_r.f_p - beta2 |e_r|^(q+1) + (nu . e_b) eps^2/(|e_r|^2 + eps^2).
+//   kappa = e_r (nu . e_b) / (|e_r|^2 + eps_k^2)
+// so that on S = 0, dPsi/dt = -beta1 e_r.f_p - beta2 |e_r|^(q+1) + (nu . e_b) eps_k^2/(|e_r|^2 + eps_k^2).
+// eps_k (tracking_epsilon) caps |kappa| at |nu . e_b| / (2 eps_k), which matters
+// near the E6 saddles, where e_r = 0 while e_b does not vanish.
 // With omega_d = 0 it is the paper's law exactly.
 
 #include "keepout/constraints/cone.hpp"
@@ -41,6 +43,7 @@ struct FtsmcConfig {
   double boundary_layer = 0.0;        // phi [rad/s]; 0 = the paper's sgn
   double tau_bar_d = 0.9;             // disturbance bound used in gamma [N*m]
   bool tracking = false;              // ftsmc-tracking: moving-axes terms and the kappa shift
+  double tracking_epsilon = 0.5;      // eps_k of kappa = e_r sigma/(|e_r|^2 + eps_k^2) [-]
 };
 
 /// The kappa shift of ftsmc-tracking and its time derivative.
@@ -50,7 +53,7 @@ struct TrackingShift {
   double sigma = 0.0;             // nu . e_b = dPsi/dt|_y [1/s]
 };
 
-/// kappa = e_r sigma / (|e_r|^2 + eps^2), sigma = nu . e_b, and d kappa/dt along
+/// kappa = e_r sigma / (|e_r|^2 + eps_k^2), sigma = nu . e_b, and d kappa/dt along
 /// the flow. nu = R_e^T omega_d [rad/s], nu_dot = nu x e_w + R_e^T domega_d/dt,
 /// e_r_dot = the true de_r/dt. Domain: an evaluated PotentialEval with Jacobians.
 TrackingShift trackingShift(const PotentialEval& p, const Vec3& e_w, const Vec3& nu, const Vec3& nu_dot,
