@@ -129,7 +129,7 @@ void drawFigures(const std::vector<Run>& runs, const std::vector<std::string>& s
   const bool importable =
       std::system(fmt::format("{} -c 'import keepout.plot' >/dev/null 2>&1", KEEPOUT_PYTHON).c_str()) == 0;
   for (const std::string& stem : stems) {
-    std::string cmd = fmt::format("{} -m keepout.plot", KEEPOUT_PYTHON);
+    std::string cmd = fmt::format("{} -m keepout.plot --one-sphere", KEEPOUT_PYTHON);
     for (const Run& r : runs)
       if (r.stem == stem) cmd += " " + shellQuote(r.dir);
     cmd += " -o " + shellQuote((std::filesystem::path(dir) / (stem + ".png")).string());

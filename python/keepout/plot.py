@@ -549,6 +549,55 @@ def draw_sphere(ax, run: RunData, view, max_points=1500, legend=True) -> dict:
     return out
 
 
+def draw_overlay_sphere(ax, runs, labels, view, max_points=1500) -> dict:
+    """Draw several runs on one sphere: the cones of the first run (all runs of a comparison
+    share them) and each run's boresight path b(t) in its own colour, start and end marked.
+    Body axes are left out so that the paths stay readable. Returns ``{"boresight_points": [(m, 3)
+    per run], "cones": [...], "view": (elev, azim)}``."""
+    elev, azim = view
+    view_dir = _view_direction(elev, azim)
+    ax.computed_zorder = False
+    ax.view_init(elev=elev, azim=azim)
+    _draw_sphere_frame(ax, view_dir)
+    out = {"view": (elev, azim), "cones": [], "boresight_points": []}
+    for i, (a, half) in enumerate(runs[0].cones):
+        geo = cone_cap(a, half)
+        near_cap = float(geo["axis"] @ view_dir) >= 0.0
+        colour = _cone_colour(i)
+        X, Y, Z = geo["surface"]
+        ax.plot_surface(X, Y, Z, color=_tint(colour, 0.45 if near_cap else 0.8), linewidth=0, edgecolor="none",
+                        antialiased=False, shade=False, zorder=3 if near_cap else 2)
+        _draw_path(ax, geo["rim"], view_dir, colour, 1.2, None, 3, 2)
+        tip = 1.06 * geo["axis"]
+        ax.text(tip[0], tip[1], tip[2], f"{i + 1}", color=colour, fontsize=8, fontweight="bold",
+                ha="center", va="center", zorder=6)
+        out["cones"].append(geo)
+    handles = []
+    for i, run in enumerate(runs):
+        b = run.vec("b_")
+        keep = []
+        m = run.columns["margin_deg"]
+        if np.any(np.isfinite(m)):
+            keep.append(int(np.nanargmin(m)))
+        bp = b[_path_indices(run.n_rows, max_points, keep)]
+        colour = _run_colour(i)
+        _draw_path(ax, bp, view_dir, colour, 2.2, None, 4, 2, alpha=0.8)
+        ax.scatter(*bp[0], s=40, facecolors="white", edgecolors=colour, linewidths=1.5, zorder=8, depthshade=False)
+        ax.scatter(*bp[-1], s=40, color=colour, zorder=8, depthshade=False)
+        out["boresight_points"].append(bp)
+        handles.append(Line2D([], [], color=colour, lw=2.2, label=f"boresight, {labels[i]}"))
+    bd = desired_boresight(runs[0])
+    if bd is not None:
+        ax.scatter(*bd, s=70, marker="x", color="tab:purple", linewidths=2, zorder=9, depthshade=False)
+    handles += [Line2D([], [], ls="none", marker="o", mfc="white", mec="black", label="start"),
+                Line2D([], [], ls="none", marker="o", color="black", label="end"),
+                Line2D([], [], ls="none", marker="x", color="tab:purple", mew=2, label="target $R_d g$")]
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.03), fontsize=7.5, ncol=3,
+              frameon=False, handlelength=1.5, columnspacing=1.0, labelspacing=0.3,
+              title="unit sphere; inertial frame N", title_fontsize=7.5)
+    return out
+
+
 # --------------------------------------------------------------------------------------------
 # Time panels
 # --------------------------------------------------------------------------------------------
@@ -793,7 +842,7 @@ def _panel_table(ax, runs, labels):
 
 
 def make_figure(runs, *, title=None, figsize=None, dpi=100, view=None, tmax=None,
-                max_points_3d=1500, max_points_2d=4000, sphere_legend=True) -> Figure:
+                max_points_3d=1500, max_points_2d=4000, sphere_legend=True, one_sphere=False) -> Figure:
     """Draw the comparison sheet for already loaded runs (a list of :class:`RunData`).
 
     Panels: (a)/(c) one sphere per run (same view), (b) tr(R_e), (d) e_omega, (e) Psi and
@@ -805,8 +854,11 @@ def make_figure(runs, *, title=None, figsize=None, dpi=100, view=None, tmax=None
     per drawn line (None: every row); 2-D lines use a min/max envelope and 3-D paths keep the
     smallest-margin row, so extremes are never decimated away.
 
+    With ``one_sphere`` every run's boresight path is drawn on a single sphere
+    (:func:`draw_overlay_sphere`), as `keepout compare` does for its laws.
+
     The returned figure has ``fig.keepout``: ``{"runs", "labels", "view", "spheres"`` (one
-    :func:`draw_sphere` result per run) ``, "axes"`` (name -> Axes) ``}``."""
+    :func:`draw_sphere` result per run, or the one overlay) ``, "axes"`` (name -> Axes) ``}``."""
     runs = list(runs)
     if not runs:
         raise ValueError("make_figure needs at least one run")
@@ -816,7 +868,8 @@ def make_figure(runs, *, title=None, figsize=None, dpi=100, view=None, tmax=None
     t_end = max(float(np.nanmax(r.t)) for r in runs)
     xlim = (0.0, float(tmax) if tmax is not None else (t_end if t_end > 0 else 1.0))
 
-    sphere_rows = 0 if n <= 2 else int(np.ceil(n / 3))
+    n_spheres = 1 if one_sphere else n
+    sphere_rows = 0 if n_spheres <= 2 else int(np.ceil(n_spheres / 3))
     if figsize is None:
         figsize = (16.0, 12.0 + 4.0 * sphere_rows)
     fig = Figure(figsize=figsize, dpi=dpi)
@@ -836,13 +889,13 @@ def make_figure(runs, *, title=None, figsize=None, dpi=100, view=None, tmax=None
                           hspace=0.36, wspace=0.22, height_ratios=ratios)
 
     # Sphere panel letters: the paper's (a) constrained and (c) constraint-free for a pair.
-    letters = iter(["a"] if n == 1 else ["a", "c"] if n == 2 else [f"a{i + 1}" for i in range(n)])
+    letters = iter(["a"] if n_spheres == 1 else ["a", "c"] if n_spheres == 2 else [f"a{i + 1}" for i in range(n)])
     sphere_specs = []
-    if n == 1:
+    if n_spheres == 1:
         sphere_specs = [gs[0, 0]]
         trace_spec, table_spec = gs[0, 1], gs[0, 2]
         row = 1
-    elif n == 2:
+    elif n_spheres == 2:
         sphere_specs = [gs[0, 0], gs[0, 2]]
         trace_spec, table_spec = gs[0, 1], None
         row = 1
@@ -853,6 +906,12 @@ def make_figure(runs, *, title=None, figsize=None, dpi=100, view=None, tmax=None
         trace_spec, table_spec = gs[row, 0], None
     axes = {}
     spheres = []
+    if one_sphere:
+        ax = fig.add_subplot(sphere_specs[0], projection="3d")
+        spheres.append(draw_overlay_sphere(ax, runs, labels, view, max_points=max_points_3d))
+        ax.set_title(f"({next(letters)}) boresight paths of every run\n{runs[0].scenario}", fontsize=10, y=1.1)
+        axes["sphere0"] = ax
+        sphere_specs = []
     for i, (run, spec) in enumerate(zip(runs, sphere_specs)):
         ax = fig.add_subplot(spec, projection="3d")
         spheres.append(draw_sphere(ax, run, view, max_points=max_points_3d, legend=sphere_legend))
@@ -864,7 +923,7 @@ def make_figure(runs, *, title=None, figsize=None, dpi=100, view=None, tmax=None
     ax = fig.add_subplot(trace_spec)
     _panel_trace(ax, runs, labels, xlim, max_points_2d)
     axes["trace"] = ax
-    if n <= 2:
+    if n_spheres <= 2:
         ew_spec, psi_spec, tau_spec = gs[row, 0], gs[row, 1], gs[row, 2]
         m_spec, s_spec = gs[row + 1, 0], gs[row + 1, 1]
         if table_spec is None:
@@ -1048,6 +1107,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--tmax", type=float, default=None,
                    help="end of the time axes [s]; with --animate, the last time animated (default: end of the run)")
     p.add_argument("--title", default=None, help="sheet title (default: the scenario names)")
+    p.add_argument("--one-sphere", action="store_true",
+                   help="draw every run's boresight path on one sphere (as keepout compare does)")
     p.add_argument("--frames", type=int, default=200, help="--animate: at most this many frames (default 200)")
     p.add_argument("--fps", type=float, default=20.0, help="--animate: frames per second (default 20)")
     return p
@@ -1077,7 +1138,8 @@ def main(argv=None) -> int:
             out = Path(args.out) if args.out else Path(args.run_dirs[0]) / "figure.png"
             _check_out_path(out, FIGURE_FORMATS)
             plot_runs(args.run_dirs, out, title=args.title, dpi=args.dpi or 100,
-                      figsize=tuple(args.size) if args.size else None, view=args.view, tmax=args.tmax)
+                      figsize=tuple(args.size) if args.size else None, view=args.view, tmax=args.tmax,
+                      one_sphere=args.one_sphere)
             print(f"wrote {out}")
     except PlotInputError as e:
         print(f"keepout plot: error: {e}", file=sys.stderr)

@@ -397,3 +397,18 @@ def test_python_dash_m_keepout_plot(runs, tmp_path):
                         "--dpi", "40"], capture_output=True, text=True, env=env, timeout=120)
     assert r.returncode == 0, r.stderr
     assert _png_size(out) == (640, 480)
+
+
+def test_one_sphere_overlays_every_run_from_its_data(runs, tmp_path):
+    """`keepout compare` draws all laws on one sphere: each drawn path is that run's b_* columns."""
+    dirs = [runs["ex1"], runs["ex1u"]]
+    r = _run_plot_cli(*dirs, "--one-sphere", "-o", tmp_path / "one.png", "--dpi", "40")
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "one.png").stat().st_size > 0
+    fig = plot.make_figure([plot.load_run(d) for d in dirs], one_sphere=True, dpi=40)
+    spheres = fig.keepout["spheres"]
+    assert len(spheres) == 1
+    for run_dir, drawn in zip(dirs, spheres[0]["boresight_points"]):
+        b = plot.load_run(run_dir).vec("b_")
+        for p in drawn:  # every drawn point is a row of the run's boresight columns
+            assert np.min(np.linalg.norm(b - p, axis=1)) < 1e-12
