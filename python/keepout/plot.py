@@ -477,6 +477,25 @@ def _draw_path(ax, points, view_dir, colour, lw, label, zfront, zback, alpha=1.0
     return l_near, l_far
 
 
+def _draw_cones(ax, cones, view_dir) -> list:
+    """Each keep-out cone as a shaded cap with its rim and number: far caps under the far
+    paths, near caps under the near paths. Returns ``[{"geometry", "cap", "rim"}]``."""
+    out = []
+    for i, (a, half) in enumerate(cones):
+        geo = cone_cap(a, half)
+        near_cap = float(geo["axis"] @ view_dir) >= 0.0
+        colour = _cone_colour(i)
+        X, Y, Z = geo["surface"]
+        cap = ax.plot_surface(X, Y, Z, color=_tint(colour, 0.45 if near_cap else 0.8), linewidth=0,
+                              edgecolor="none", antialiased=False, shade=False, zorder=3 if near_cap else 2)
+        rim = _draw_path(ax, geo["rim"], view_dir, colour, 1.2, None, 3, 2)
+        tip = 1.06 * geo["axis"]
+        ax.text(tip[0], tip[1], tip[2], f"{i + 1}", color=colour, fontsize=8, fontweight="bold",
+                ha="center", va="center", zorder=6)
+        out.append({"geometry": geo, "cap": cap, "rim": rim})
+    return out
+
+
 def draw_sphere(ax, run: RunData, view, max_points=1500, legend=True) -> dict:
     """Draw one run on a 3-D axes: unit sphere, keep-out caps (from summary.json cones), the
     boresight path (b_* columns), the body-axis paths (columns of R(t)), start/end markers.
@@ -492,20 +511,7 @@ def draw_sphere(ax, run: RunData, view, max_points=1500, legend=True) -> dict:
     ax.view_init(elev=elev, azim=azim)
     _draw_sphere_frame(ax, view_dir)
 
-    out = {"view": (elev, azim), "cones": [], "axes": {}}
-    # Cones: far caps under the far paths, near caps under the near paths.
-    for i, (a, half) in enumerate(run.cones):
-        geo = cone_cap(a, half)
-        near_cap = float(geo["axis"] @ view_dir) >= 0.0
-        colour = _cone_colour(i)
-        X, Y, Z = geo["surface"]
-        cap = ax.plot_surface(X, Y, Z, color=_tint(colour, 0.45 if near_cap else 0.8), linewidth=0,
-                              edgecolor="none", antialiased=False, shade=False, zorder=3 if near_cap else 2)
-        rim = _draw_path(ax, geo["rim"], view_dir, colour, 1.2, None, 3, 2)
-        tip = 1.06 * geo["axis"]
-        ax.text(tip[0], tip[1], tip[2], f"{i + 1}", color=colour, fontsize=8, fontweight="bold",
-                ha="center", va="center", zorder=6)
-        out["cones"].append({"geometry": geo, "cap": cap, "rim": rim})
+    out = {"view": (elev, azim), "cones": _draw_cones(ax, run.cones, view_dir), "axes": {}}
 
     b = run.vec("b_")
     keep = []
@@ -559,19 +565,7 @@ def draw_overlay_sphere(ax, runs, labels, view, max_points=1500) -> dict:
     ax.computed_zorder = False
     ax.view_init(elev=elev, azim=azim)
     _draw_sphere_frame(ax, view_dir)
-    out = {"view": (elev, azim), "cones": [], "boresight_points": []}
-    for i, (a, half) in enumerate(runs[0].cones):
-        geo = cone_cap(a, half)
-        near_cap = float(geo["axis"] @ view_dir) >= 0.0
-        colour = _cone_colour(i)
-        X, Y, Z = geo["surface"]
-        ax.plot_surface(X, Y, Z, color=_tint(colour, 0.45 if near_cap else 0.8), linewidth=0, edgecolor="none",
-                        antialiased=False, shade=False, zorder=3 if near_cap else 2)
-        _draw_path(ax, geo["rim"], view_dir, colour, 1.2, None, 3, 2)
-        tip = 1.06 * geo["axis"]
-        ax.text(tip[0], tip[1], tip[2], f"{i + 1}", color=colour, fontsize=8, fontweight="bold",
-                ha="center", va="center", zorder=6)
-        out["cones"].append(geo)
+    out = {"view": (elev, azim), "cones": _draw_cones(ax, runs[0].cones, view_dir), "boresight_points": []}
     handles = []
     for i, run in enumerate(runs):
         b = run.vec("b_")
