@@ -67,6 +67,9 @@ int runCheck(const CheckArgs& a) {
   printBaselineGains(sc);
   printMargins(sc);
   fmt::print("Assumption 3 (pairwise disjoint cones): {}\n", sc.assumption3_holds ? "holds" : "FAILS (warning)");
+  if (!sc.reference.isStatic())
+    fmt::print("reference: {}, |omega_d| <= {:.6g} rad/s; outside every cone over the {:.6g} s run (Assumption 2)\n",
+               sc.reference.model, sc.reference.maxRate(), sc.sim.duration);
   printBounds(sc, computeBounds(sc.ftsmc, sc.cones, sc.initial.R_BN, sc.R_DN0));
   fmt::print("warnings: {}\n", sc.warnings.size());
   for (const std::string& w : sc.warnings) fmt::print("  - {}\n", w);

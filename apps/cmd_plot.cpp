@@ -31,7 +31,8 @@ int runPlot(const std::vector<std::string>& args) {
 void addPlotCommand(CLI::App& app, Command& run) {
   auto args = std::make_shared<std::vector<std::string>>();
   auto* sub = app.add_subcommand("plot", "Draw the paper's figure panels from run directories (PNG/SVG/PDF), or "
-                                         "--animate one run to a GIF; see docs/figures.md and `keepout plot -- --help`");
+                                         "--animate one run to a GIF; `keepout plot --help` lists its options");
+  sub->set_help_flag();  // --help goes to the figures tool, which documents its own options
   sub->allow_extras();
   sub->prefix_command();
   sub->callback([&run, args, sub] {
