@@ -62,7 +62,8 @@ ReferenceTrajectory drawReference(const Scenario& s, RunRng& att, RunRng& rate) 
   for (int n = 0; n < kMaxDraws; ++n) {
     const Mat3 R0 = drawn_att ? Mat3(att.uniformRotation().toRotationMatrix()) : s.R_DN0;
     if (drawn_att && !clearOfCones(s.cones, R0, d.min_initial_margin_deg * kRadPerDeg)) continue;
-    ReferenceTrajectory ref = s.reference.startingAt(R0);
+    // Moved only when drawn: startingAt(R_DN0) would round R_DN0 R_DN0^T.
+    ReferenceTrajectory ref = drawn_att ? s.reference.startingAt(R0) : s.reference;
     if (d.desired_rate_max > 0.0) {
       Vec3 w;
       do w = Vec3(rate.uniform(-1.0, 1.0), rate.uniform(-1.0, 1.0), rate.uniform(-1.0, 1.0));

@@ -56,14 +56,13 @@ SweepPoint aggregate(const std::vector<std::string>& values, const std::vector<M
   return p;
 }
 
-// The nominal run as a campaign row: disperse() is skipped.
+// The nominal run as a campaign row: every dispersion off (the defaults of
+// DispersionSpec are off except the start attitude and the rate noise).
 McRow nominalRow(const Scenario& sc) {
   Scenario s = sc;
+  s.montecarlo = DispersionSpec{};
   s.montecarlo.initial_attitude = AttitudeDispersion::Nominal;
-  s.montecarlo.desired_attitude = AttitudeDispersion::Nominal;
   s.montecarlo.omega_sigma = 0.0;
-  s.montecarlo.inertia_percent = s.montecarlo.inertia_axis_deg = 0.0;
-  s.montecarlo.disturbance_scale = s.montecarlo.disturbance_phase_deg = 0.0;
   return monteCarloRun(s, 0, 0);
 }
 

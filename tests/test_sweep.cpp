@@ -53,3 +53,14 @@ TEST(Sweep, MonteCarloPerPoint) {
     EXPECT_EQ(p.violations, 0);
   }
 }
+
+// A scenario's [montecarlo] table must not leak into the nominal runs of a
+// sweep: tracking_spin.toml draws spin references in campaigns.
+TEST(Sweep, NominalPointsIgnoreTheMonteCarloTable) {
+  const std::string spin = std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/tracking_spin.toml";
+  const std::vector<SweepPoint> pts = runSweep(spin, {{"simulation.duration", "20"}}, {{"controller.alpha", {"20"}}}, 0, 1, 1);
+  const RunSummary s = simulate(loadScenario(spin, {{"simulation.duration", "20"}, {"controller.alpha", "20"}})).summary;
+  ASSERT_EQ(pts.size(), 1u);
+  EXPECT_EQ(pts[0].min_margin_deg, s.min_margin_deg);
+  EXPECT_EQ(pts[0].peak_torque_Nm, s.peak_torque_Nm);
+}
