@@ -71,6 +71,19 @@ std::string trajectoryCsv(const SimulationResult& r, int n_cones) {
   return out;
 }
 
+nlohmann::ordered_json boundsJson(const PaperBounds& b) {
+  const auto coneOnly = [&](double v) { return b.has_cones ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); };
+  nlohmann::ordered_json j;
+  j["delta"] = coneOnly(b.delta);
+  j["m_lemma7"] = coneOnly(b.m_lemma7);
+  j["alpha1_star"] = coneOnly(b.alpha1_star);
+  j["alpha2_star"] = coneOnly(b.alpha2_star);
+  j["T_r_bound_s"] = b.T_r;
+  j["T_s_bound_s"] = coneOnly(b.T_s_lemma1);
+  j["T_s_bound_printed_s"] = coneOnly(b.T_s_printed);
+  return j;
+}
+
 nlohmann::ordered_json summaryJson(const RunSummary& s) {
   nlohmann::ordered_json j;
   j["scenario"] = s.scenario;
@@ -100,15 +113,7 @@ nlohmann::ordered_json summaryJson(const RunSummary& s) {
   j["lambda"] = s.lambda;
   j["lambda_smallest"] = s.lambda_smallest;
   j["lambda_auto"] = s.lambda_auto;
-  const PaperBounds& b = s.bounds;
-  const auto coneOnly = [&](double v) { return b.has_cones ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); };
-  j["delta"] = coneOnly(b.delta);
-  j["m_lemma7"] = coneOnly(b.m_lemma7);
-  j["alpha1_star"] = coneOnly(b.alpha1_star);
-  j["alpha2_star"] = coneOnly(b.alpha2_star);
-  j["T_r_bound_s"] = b.T_r;
-  j["T_s_bound_s"] = coneOnly(b.T_s_lemma1);
-  j["T_s_bound_printed_s"] = coneOnly(b.T_s_printed);
+  j.update(boundsJson(s.bounds));
   j["warnings"] = s.warnings;
   const auto vec = [](const Vec3& v) { return nlohmann::ordered_json::array({v.x(), v.y(), v.z()}); };
   j["boresight"] = vec(s.cones.boresight());

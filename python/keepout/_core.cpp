@@ -243,18 +243,11 @@ py::dict simulationDict(const CoreScenario& c) {
   return d;
 }
 
+// The same keys and values as summary.json (keepout::boundsJson), plus has_cones.
 py::dict boundsDict(const CoreScenario& c) {
   const PaperBounds b = computeBounds(c.sc.ftsmc, c.sc.cones, c.sc.initial.R_BN, c.sc.R_DN0);
-  py::dict d;
-  const auto coneOnly = [&](double v) -> py::object { return b.has_cones ? py::float_(v) : py::object(py::none()); };
+  py::dict d = py::module_::import("json").attr("loads")(boundsJson(b).dump());
   d["has_cones"] = b.has_cones;
-  d["delta"] = coneOnly(b.delta);
-  d["m_lemma7"] = coneOnly(b.m_lemma7);
-  d["alpha1_star"] = coneOnly(b.alpha1_star);
-  d["alpha2_star"] = coneOnly(b.alpha2_star);
-  d["T_r_bound_s"] = b.T_r;
-  d["T_s_bound_s"] = coneOnly(b.T_s_lemma1);
-  d["T_s_bound_printed_s"] = coneOnly(b.T_s_printed);
   return d;
 }
 

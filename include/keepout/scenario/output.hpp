@@ -20,6 +20,11 @@ void writeFileAtomic(const std::string& path, const std::string& text);
 /// The summary as JSON (the summary.json content).
 nlohmann::ordered_json summaryJson(const RunSummary& s);
 
+/// The paper's bounds under their summary.json keys (null where undefined
+/// without cones): delta, m_lemma7, alpha1_star, alpha2_star, T_r_bound_s,
+/// T_s_bound_s, T_s_bound_printed_s.
+nlohmann::ordered_json boundsJson(const PaperBounds& b);
+
 /// trajectory.csv content. Numbers use the shortest round-trip form.
 std::string trajectoryCsv(const SimulationResult& r, int n_cones);
 
