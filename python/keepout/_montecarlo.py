@@ -15,6 +15,7 @@ from typing import Dict, Iterable, List, Optional, Union
 import numpy as np
 
 from . import _core
+from ._result import import_pandas
 from ._scenario import Scenario
 
 _SEED_MAX = 2**64 - 1
@@ -189,14 +190,7 @@ class McRows:
 
     def to_pandas(self):
         """The rows as a ``pandas.DataFrame`` with the :attr:`columns`; ImportError without pandas."""
-        try:
-            import pandas as pd
-        except ImportError as e:  # pragma: no cover - pandas is installed on the project's machines
-            raise ImportError(
-                "keepout.McRows.to_pandas() needs pandas, which is not installed "
-                "(Debian: apt-get install python3-pandas); McRows.columns gives the same data as numpy arrays"
-            ) from e
-        return pd.DataFrame(self.columns)
+        return import_pandas("McRows").DataFrame(self.columns)
 
     # ---- the CLI's files ----------------------------------------------------------------
     def to_csv(self) -> str:

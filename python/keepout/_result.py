@@ -12,6 +12,18 @@ from . import _core
 from ._scenario import Scenario
 
 
+
+def import_pandas(owner: str):
+    """pandas, imported on demand; ImportError naming ``owner.to_pandas()`` when it is missing."""
+    try:
+        import pandas as pd
+    except ImportError as e:  # pragma: no cover - pandas is installed on the project's machines
+        raise ImportError(
+            f"keepout.{owner}.to_pandas() needs pandas, which is not installed "
+            f"(Debian: apt-get install python3-pandas); {owner}.columns gives the same data as numpy arrays"
+        ) from e
+    return pd
+
 class Result:
     """One closed-loop run (``keepout::SimulationResult``), from :func:`simulate`.
 
@@ -101,13 +113,7 @@ class Result:
 
         Raises ImportError when pandas is not installed.
         """
-        try:
-            import pandas as pd
-        except ImportError as e:  # pragma: no cover - pandas is installed on the project's machines
-            raise ImportError(
-                "keepout.Result.to_pandas() needs pandas, which is not installed "
-                "(Debian: apt-get install python3-pandas); Result.columns gives the same data as numpy arrays"
-            ) from e
+        pd = import_pandas("Result")
         self._load_columns()
         return pd.DataFrame({n: self._columns[n] for n in self._names})
 
