@@ -21,32 +21,43 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 
-# ---- the library -------------------------------------------------------------
-add_library(keepout
-  src/ftsmc.cpp
-  src/bounds.cpp
-  src/so3.cpp
-  src/simulator.cpp
-  src/scenario_loader.cpp
-  src/output.cpp
-  src/dispersion.cpp
-  src/montecarlo.cpp
-  src/montecarlo_output.cpp
-  src/critical_points.cpp
-  src/sweep.cpp
-  src/reference.cpp
-  src/kulumani_lee.cpp
-  src/geometric_pd.cpp
-  src/controllers.cpp
-)
-add_library(keepout::keepout ALIAS keepout)
-target_include_directories(keepout PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# ---- the library: five layers and the umbrella target ------------------------
+# core:     tolerances, SO(3), cones, the potential, the random-number streams
+# control:  the laws, the sliding variable, the paper's bounds, the factory
+# sim:      dynamics, actuators, references, the integrator and the simulator
+# campaign: Monte Carlo, sweeps and certify, over problem values
+# io:       the scenario schema and loader, the CSV/JSON/table writers
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)  # tests/layering replays the layers' real compile lines
 find_package(Threads REQUIRED)
-target_link_libraries(keepout PUBLIC Eigen3::Eigen Threads::Threads PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
-target_compile_options(keepout PRIVATE -Wall -Wextra -Wpedantic)
-set_target_properties(keepout PROPERTIES POSITION_INDEPENDENT_CODE ON)
+include(cmake/KeepoutLayers.cmake)
+keepout_layer(core
+  HEADERS tolerances.hpp geometry constraints potential random
+  SOURCES src/core/so3.cpp src/core/rng.cpp
+  PUBLIC_LIBS Eigen3::Eigen)
+keepout_layer(control BELOW core
+  HEADERS control
+  SOURCES src/control/ftsmc.cpp src/control/bounds.cpp src/control/kulumani_lee.cpp src/control/geometric_pd.cpp
+          src/control/law.cpp)
+keepout_layer(sim BELOW control
+  HEADERS dynamics simulation
+  SOURCES src/sim/problem.cpp src/sim/reference.cpp src/sim/simulator.cpp
+  PRIVATE_LIBS fmt::fmt)
+keepout_layer(campaign BELOW sim
+  HEADERS campaign
+  SOURCES src/campaign/dispersion.cpp src/campaign/montecarlo.cpp src/campaign/sweep.cpp
+          src/campaign/critical_points.cpp
+  PUBLIC_LIBS Threads::Threads
+  PRIVATE_LIBS fmt::fmt)
+keepout_layer(io BELOW campaign
+  HEADERS io
+  SOURCES src/io/scenario_loader.cpp src/io/output.cpp src/io/montecarlo_output.cpp src/io/sweep_grid.cpp
+  PUBLIC_LIBS nlohmann_json::nlohmann_json
+  PRIVATE_LIBS tomlplusplus::tomlplusplus fmt::fmt)
+
+# keepout::keepout: every layer, with the whole include tree.
+add_library(keepout INTERFACE)
+add_library(keepout::keepout ALIAS keepout)
+target_link_libraries(keepout INTERFACE keepout_io)
 
 # ---- the CLI -----------------------------------------------------------------
 if(KEEPOUT_BUILD_APPS)
@@ -77,7 +88,8 @@ if(KEEPOUT_BUILD_PYTHON)
 endif()
 
 # ---- install and exported package --------------------------------------------
-install(TARGETS keepout EXPORT keepoutTargets
+list(TRANSFORM KEEPOUT_LAYERS PREPEND keepout_ OUTPUT_VARIABLE KEEPOUT_LAYER_TARGETS)
+install(TARGETS keepout ${KEEPOUT_LAYER_TARGETS} EXPORT keepoutTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/keepout DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -7,8 +7,8 @@
 
 #include "commands.hpp"
 #include "keepout/control/bounds.hpp"
-#include "keepout/potential/critical_points.hpp"
-#include "keepout/scenario/output.hpp"
+#include "keepout/campaign/critical_points.hpp"
+#include "keepout/io/output.hpp"
 
 namespace keepout::cli {
 
@@ -32,19 +32,19 @@ double chooseDelta(const CertifyArgs& a, const Scenario& sc) {
       d = std::min(d, sc.cones[i].cos_half - std::cos(sc.cones[i].half_angle + a.clearance_deg * M_PI / 180.0));
     return d;
   }
-  return computeBounds(sc.ftsmc, sc.cones, sc.initial.R_BN, sc.R_DN0).delta;
+  return computeBounds(sc.controller.ftsmc, sc.cones, sc.initial.R_NB, sc.R_ND0).delta;
 }
 
 nlohmann::ordered_json pointJson(const CriticalPoint& c, const Scenario& sc) {
-  const Quat q = so3::toQuaternion(sc.R_DN0 * c.R_e);
-  const Quat qe = so3::toQuaternion(c.R_e);
+  const Quat q = so3::toQuaternion(sc.R_ND0 * c.R_DB);
+  const Quat qe = so3::toQuaternion(c.R_DB);
   nlohmann::ordered_json margins = nlohmann::ordered_json::array();
   for (int i = 0; i < sc.cones.size(); ++i) margins.push_back(c.margin_deg[static_cast<std::size_t>(i)]);
   return {{"type", c.type},
           {"psi", c.psi},
-          {"tr_Re", c.R_e.trace()},
-          {"err_angle_deg", so3::angle(c.R_e) * 180.0 / M_PI},
-          {"q_BN", {q.w(), q.x(), q.y(), q.z()}},
+          {"tr_Re", c.R_DB.trace()},
+          {"err_angle_deg", so3::angle(c.R_DB) * 180.0 / M_PI},
+          {"q_NB", {q.w(), q.x(), q.y(), q.z()}},
           {"q_Re", {qe.w(), qe.x(), qe.y(), qe.z()}},
           {"margin_deg", margins},
           {"hessian_eigenvalues", {c.hessian_eigenvalues[0], c.hessian_eigenvalues[1], c.hessian_eigenvalues[2]}},
@@ -60,8 +60,8 @@ int runCertify(const CertifyArgs& a) {
   if (sc.cones.empty()) throw ScenarioError(a.scenario + ": keep_out: certify needs at least one cone");
   const double delta = chooseDelta(a, sc);
   const CertifyReport rep =
-      certifyCriticalPoints(sc.cones.inFrame(sc.R_DN0), sc.ftsmc.alpha, sc.ftsmc.constrained, delta, a.opt);
-  fmt::print("scenario  {}\nlaw       {} (alpha = {:.6g})\n", sc.name, toString(sc.law), sc.ftsmc.alpha);
+      certifyCriticalPoints(sc.cones.inFrame(sc.R_ND0), sc.controller.ftsmc.alpha, sc.controller.ftsmc.constrained, delta, a.opt);
+  fmt::print("scenario  {}\nlaw       {} (alpha = {:.6g})\n", sc.name, toString(sc.controller.law), sc.controller.ftsmc.alpha);
   fmt::print("starts    {} (seed {}): {} converged, {} did not\n", a.opt.starts, a.opt.seed, rep.converged, rep.failed);
   fmt::print("delta     {:.6g} (cos units); alpha_1*(delta) = {:.6g}, alpha_2*(delta) = {:.6g}\n", delta,
              alpha1Star(sc.cones, delta), alpha2Star(sc.cones, delta));
@@ -74,14 +74,14 @@ int runCertify(const CertifyArgs& a) {
     const CriticalPoint& c = rep.points[i];
     const double mm = *std::min_element(c.margin_deg.begin(), c.margin_deg.begin() + sc.cones.size());
     fmt::print("{:>3} {:<10} {:>11.6g} {:>9.5f} {:>10.4f} {:>12.5f} {:>11.4g} {:>11.4g} {:>11.4g} {:>7} {:>6}\n", i + 1,
-               c.type, c.psi, c.R_e.trace(), so3::angle(c.R_e) * 180.0 / M_PI, mm, c.hessian_eigenvalues[0],
+               c.type, c.psi, c.R_DB.trace(), so3::angle(c.R_DB) * 180.0 / M_PI, mm, c.hessian_eigenvalues[0],
                c.hessian_eigenvalues[1], c.hessian_eigenvalues[2], c.in_delta_set ? "yes" : "no", c.hits);
   }
   if (!a.out.empty()) {
     nlohmann::ordered_json j;
     j["scenario"] = sc.name;
-    j["law"] = toString(sc.law);
-    j["alpha"] = sc.ftsmc.alpha;
+    j["law"] = toString(sc.controller.law);
+    j["alpha"] = sc.controller.ftsmc.alpha;
     j["starts"] = a.opt.starts;
     j["seed"] = a.opt.seed;
     j["converged"] = rep.converged;

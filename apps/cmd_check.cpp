@@ -25,19 +25,19 @@ void printMargins(const Scenario& sc) {
              "initial_m", "desired_m");
   for (int i = 0; i < sc.cones.size(); ++i)
     fmt::print("{:>6} {:>10.4f} {:>16.6f} {:>16.6f} {:>14.6e} {:>14.6e}\n", i + 1,
-               sc.cones[i].half_angle * kRadToDeg, sc.cones.angularMargin(i, sc.initial.R_BN) * kRadToDeg,
-               sc.cones.angularMargin(i, sc.R_DN0) * kRadToDeg, sc.cones.margin(i, sc.initial.R_BN),
-               sc.cones.margin(i, sc.R_DN0));
+               sc.cones[i].half_angle * kRadToDeg, sc.cones.angularMargin(i, sc.initial.R_NB) * kRadToDeg,
+               sc.cones.angularMargin(i, sc.R_ND0) * kRadToDeg, sc.cones.margin(i, sc.initial.R_NB),
+               sc.cones.margin(i, sc.R_ND0));
 }
 
 void printBounds(const Scenario& sc, const PaperBounds& b) {
-  fmt::print("lambda = {:.6g} 1/s ({}; smallest with ||S(0)|| <= rho(0): {:.6g} 1/s)\n", sc.ftsmc.lambda,
-             sc.lambda_auto ? "auto" : "given", sc.lambda_smallest);
+  fmt::print("lambda = {:.6g} 1/s ({}; smallest with ||S(0)|| <= rho(0): {:.6g} 1/s)\n", sc.controller.ftsmc.lambda,
+             sc.controller.lambda_auto ? "auto" : "given", sc.controller.lambda_smallest);
   if (b.has_cones) {
     fmt::print("delta = {:.6g} (smallest initial/desired margin, cos units); m (Lemma 7) = {:.6g}\n", b.delta,
                b.m_lemma7);
     fmt::print("alpha_1*(delta) = {:.6g}, alpha_2*(delta) = {:.6g} (controller alpha = {:.6g})\n", b.alpha1_star,
-               b.alpha2_star, sc.ftsmc.alpha);
+               b.alpha2_star, sc.controller.ftsmc.alpha);
   } else {
     fmt::print("alpha_1*, alpha_2*: not defined without cones\n");
   }
@@ -50,27 +50,27 @@ void printBounds(const Scenario& sc, const PaperBounds& b) {
 
 /// The baselines' gains as resolved (given or the inertia-scaled defaults).
 void printBaselineGains(const Scenario& sc) {
-  const KulumaniLeeConfig& k = sc.kulumani_lee;
-  if (sc.law == LawKind::KulumaniLee)
+  const KulumaniLeeConfig& k = sc.controller.kulumani_lee;
+  if (sc.controller.law == LawKind::KulumaniLee)
     fmt::print("kulumani-lee gains: G = [{:.6g}, {:.6g}, {:.6g}], kp = {:.6g}, kv = {:.6g}, alpha = {:.6g}, "
                "kd = {:.6g}, c = {:.6g}, adaptive = {}\n",
                k.G.x(), k.G.y(), k.G.z(), k.kp, k.kv, k.alpha, k.kd, k.c, k.adaptive);
-  if (sc.law == LawKind::GeometricPd)
-    fmt::print("geometric-pd gains: kR = {:.6g}, kW = {:.6g}\n", sc.geometric_pd.kR, sc.geometric_pd.kW);
-  if (sc.law == LawKind::KulumaniLee || sc.law == LawKind::GeometricPd)
+  if (sc.controller.law == LawKind::GeometricPd)
+    fmt::print("geometric-pd gains: kR = {:.6g}, kW = {:.6g}\n", sc.controller.geometric_pd.kR, sc.controller.geometric_pd.kW);
+  if (sc.controller.law == LawKind::KulumaniLee || sc.controller.law == LawKind::GeometricPd)
     fmt::print("(lambda and the bounds below are those of the ftsmc gains)\n");
 }
 
 int runCheck(const CheckArgs& a) {
   const Scenario sc = loadScenario(a.scenario, parseOverrides(a.sets));
-  fmt::print("scenario: {} ({})\nlaw: {}\n", sc.name, a.scenario, toString(sc.law));
+  fmt::print("scenario: {} ({})\nlaw: {}\n", sc.name, a.scenario, toString(sc.controller.law));
   printBaselineGains(sc);
   printMargins(sc);
   fmt::print("Assumption 3 (pairwise disjoint cones): {}\n", sc.assumption3_holds ? "holds" : "FAILS (warning)");
   if (!sc.reference.isStatic())
     fmt::print("reference: {}, |omega_d| <= {:.6g} rad/s; outside every cone over the {:.6g} s run (Assumption 2)\n",
                sc.reference.model, sc.reference.maxRate(), sc.sim.duration);
-  printBounds(sc, computeBounds(sc.ftsmc, sc.cones, sc.initial.R_BN, sc.R_DN0));
+  printBounds(sc, computeBounds(sc.controller.ftsmc, sc.cones, sc.initial.R_NB, sc.R_ND0));
   fmt::print("warnings: {}\n", sc.warnings.size());
   for (const std::string& w : sc.warnings) fmt::print("  - {}\n", w);
   return 0;

@@ -13,8 +13,8 @@
 #include <set>
 
 #include "commands.hpp"
-#include "keepout/control/factory.hpp"
-#include "keepout/scenario/output.hpp"
+#include "keepout/control/law.hpp"
+#include "keepout/io/output.hpp"
 #include "keepout/simulation/simulator.hpp"
 
 namespace keepout::cli {
@@ -64,7 +64,7 @@ std::vector<std::string> splitLaws(const std::string& text) {
 
 /// Median ns per update() call at the scenario's initial state and reference.
 double evaluationNs(const Scenario& sc) {
-  const std::unique_ptr<AttitudeController> ctrl = makeController(sc);
+  const std::unique_ptr<AttitudeController> ctrl = makeController(sc.controller, sc.cones);
   const AttitudeReference ref = sc.referenceAt(0.0);
   double sink = 0.0;
   for (int i = 0; i < kTimingBatch; ++i) sink += ctrl->update(sc.initial, ref, 0.0).tau_B.x();  // warm-up
@@ -91,7 +91,7 @@ std::string csvText(const std::vector<Run>& runs) {
       "chattering_Nm_per_s,eval_ns,run_dir\n";
   for (const Run& r : runs) {
     const RunSummary& s = r.summary;
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", r.stem, r.law, s.status, num(s.min_margin_deg),
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", r.stem, r.law, toString(s.status), num(s.min_margin_deg),
                        s.violated ? "true" : "false", num(s.settle_time_s), s.final_err_angle_deg, s.peak_torque_Nm,
                        s.effort_Nms, s.chattering_Nm_per_s, r.eval_ns, r.dir);
   }
@@ -106,7 +106,7 @@ std::string markdownTable(const std::vector<Run>& runs) {
   for (const Run& r : runs) {
     const RunSummary& s = r.summary;
     md += fmt::format("| {} | {} | {} | {} | {} | {} | {:.3g} | {:.4g} | {:.4g} | {:.4g} | {:.0f} |\n", r.stem, r.law,
-                      s.status, cell(s.min_margin_deg, "{:.3f}"), s.violated ? "yes" : "no",
+                      toString(s.status), cell(s.min_margin_deg, "{:.3f}"), s.violated ? "yes" : "no",
                       cell(s.settle_time_s, "{:.2f}"), s.final_err_angle_deg, s.peak_torque_Nm, s.effort_Nms,
                       s.chattering_Nm_per_s, r.eval_ns);
   }
@@ -177,7 +177,7 @@ int runCompare(const CompareArgs& a) {
       if (warned.insert(w).second) fmt::print(stderr, "keepout: warning: {}\n", w);
     fmt::print(stderr, "keepout: compare: {} / {}\n", r.stem, r.law);
     const SimulationResult res = simulate(r.sc);
-    writeRun(r.dir, res, r.sc.cones.size());
+    writeRun(r.dir, r.sc, res);
     r.summary = res.summary;
     printWarnings({res.summary.warnings.begin() + static_cast<long>(r.sc.warnings.size()), res.summary.warnings.end()});
     r.eval_ns = evaluationNs(r.sc);

@@ -9,8 +9,8 @@
 #include <thread>
 
 #include "commands.hpp"
-#include "keepout/scenario/output.hpp"
-#include "keepout/simulation/montecarlo.hpp"
+#include "keepout/io/output.hpp"
+#include "keepout/campaign/montecarlo.hpp"
 
 namespace keepout::cli {
 
@@ -53,7 +53,7 @@ int runMonteCarloCmd(const McArgs& a) {
   std::function<void(const McProgress&)> progress;
   if (isatty(STDERR_FILENO)) progress = ProgressLine();
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<McRow> rows = runMonteCarlo(sc, a.seed, 0, a.runs, threads, progress);
+  const std::vector<McRow> rows = runMonteCarlo(sc, sc.montecarlo, a.seed, 0, a.runs, threads, progress);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writeMonteCarlo(dir, sc, a.seed, rows);
   const nlohmann::ordered_json j = monteCarloSummaryJson(sc, a.seed, rows);

@@ -6,8 +6,8 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "keepout/scenario/output.hpp"
-#include "keepout/simulation/dispersion.hpp"
+#include "keepout/io/output.hpp"
+#include "keepout/campaign/dispersion.hpp"
 #include "keepout/simulation/simulator.hpp"
 
 namespace keepout::cli {
@@ -34,8 +34,9 @@ void drawProgress(double f) {
   std::fflush(stderr);
 }
 
-void printSummary(const RunSummary& s, const Scenario& sc, const std::string& out_dir) {
-  fmt::print("scenario        {}\nlaw             {}\nstatus          {}\n", s.scenario, s.law, s.status);
+void printSummary(const RunSummary& s, const Problem& sc, const std::string& out_dir) {
+  fmt::print("scenario        {}\nlaw             {}\nstatus          {}\n", s.scenario, toString(s.law),
+             toString(s.status));
   fmt::print("steps           {} ({:.3f} s wall)\n", s.steps, s.wall_time_s);
   if (s.min_margin_deg)
     fmt::print("min margin      {:.4f} deg at t = {:.2f} s (cone {}){}\n", *s.min_margin_deg, *s.min_margin_t_s,
@@ -46,9 +47,9 @@ void printSummary(const RunSummary& s, const Scenario& sc, const std::string& ou
              s.peak_torque_norm_Nm, s.effort_Nms);
   fmt::print("chattering      {:.4g} N*m/s (total variation of the applied torque per second)\n",
              s.chattering_Nm_per_s);
-  if (sc.law == LawKind::KulumaniLee)
+  if (sc.controller.law == LawKind::KulumaniLee)
     fmt::print("final estimate  delta_hat = [{:.6g}, {:.6g}, {:.6g}] N*m{}\n", s.final_delta_hat.x(),
-               s.final_delta_hat.y(), s.final_delta_hat.z(), sc.kulumani_lee.adaptive ? "" : " (not fed back)");
+               s.final_delta_hat.y(), s.final_delta_hat.z(), sc.controller.kulumani_lee.adaptive ? "" : " (not fed back)");
   fmt::print("reach |S|<=1e-3 {} (bound T_r = {:.4g} s)\n", fmtOpt(s.reach_time_s, "s"), s.bounds.T_r);
   fmt::print("lambda          {:.6g} 1/s\n", s.lambda);
   fmt::print("wrote           {}/trajectory.csv, {}/summary.json\n", out_dir, out_dir);
@@ -56,18 +57,19 @@ void printSummary(const RunSummary& s, const Scenario& sc, const std::string& ou
 
 int runSimulate(const SimulateArgs& a) {
   const Scenario nominal = loadScenario(a.scenario, parseOverrides(a.sets));
-  const Scenario sc = a.mc_run >= 0 ? disperse(nominal, a.seed, a.mc_run) : nominal;
+  const Problem sc =
+      a.mc_run >= 0 ? disperse(nominal, nominal.montecarlo, a.seed, a.mc_run) : static_cast<const Problem&>(nominal);
   const std::string out_dir =
       a.out_dir.empty() ? (std::filesystem::path("out") / std::filesystem::path(a.scenario).stem()).string() : a.out_dir;
   printWarnings(sc.warnings);
   SimulationOptions opt;
   if (isatty(STDERR_FILENO)) opt.progress = drawProgress;
   const SimulationResult r = simulate(sc, opt);
-  writeRun(out_dir, r, sc.cones.size());
+  writeRun(out_dir, sc, r);
   const RunSummary& s = r.summary;
   printWarnings({s.warnings.begin() + static_cast<long>(sc.warnings.size()), s.warnings.end()});
   printSummary(s, sc, out_dir);
-  return s.status == "ok" ? 0 : kExitDomain;
+  return s.status == DomainStatus::Ok ? 0 : kExitDomain;
 }
 
 }  // namespace

@@ -6,8 +6,8 @@
 #include <thread>
 
 #include "commands.hpp"
-#include "keepout/scenario/output.hpp"
-#include "keepout/simulation/sweep.hpp"
+#include "keepout/io/output.hpp"
+#include "keepout/io/sweep_grid.hpp"
 
 namespace keepout::cli {
 
@@ -36,7 +36,7 @@ int runSweepCmd(const SweepArgs& a) {
   if (axes.empty()) throw ScenarioError("--set: give at least one key with several values, e.g. --set controller.alpha=5,10,20");
   if (a.runs < 0) throw ScenarioError(fmt::format("--runs = {}: must be >= 0", a.runs));
   const int threads = a.threads > 0 ? a.threads : std::max(1U, std::thread::hardware_concurrency());
-  const std::vector<SweepPoint> pts = runSweep(a.scenario, base, axes, a.runs, a.seed, threads);
+  const std::vector<SweepPoint> pts = runSweep(loadSweepGrid(a.scenario, base, axes), a.runs, a.seed, threads);
 
   std::string csv, md = "|";
   for (const SweepAxis& ax : axes) {

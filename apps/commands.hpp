@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "keepout/scenario/loader.hpp"
+#include "keepout/io/loader.hpp"
 
 namespace keepout::cli {
 

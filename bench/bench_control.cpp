@@ -1,10 +1,10 @@
 // Benchmarks of the control path and the simulator (docs/performance.md).
 #include <benchmark/benchmark.h>
 
-#include "keepout/scenario/loader.hpp"
+#include "keepout/io/loader.hpp"
 #include <thread>
 
-#include "keepout/simulation/montecarlo.hpp"
+#include "keepout/campaign/montecarlo.hpp"
 #include "keepout/simulation/rk4.hpp"
 #include "keepout/simulation/simulator.hpp"
 
@@ -20,14 +20,14 @@ Scenario load(const char* file, const std::vector<Override>& o = {}) {
 // about a fixed axis, so e_r, S and every barrier term are non-trivial.
 AttitudeState midState(const Scenario& sc) {
   AttitudeState x = sc.initial;
-  x.R_BN = x.R_BN * so3::exp(Vec3(0.1, -0.2, 0.2));
+  x.R_NB = x.R_NB * so3::exp(Vec3(0.1, -0.2, 0.2));
   x.omega_BN_B = Vec3(0.02, -0.01, 0.015);
   return x;
 }
 
 void BM_ControlUpdate_Example2(benchmark::State& st) {
   const Scenario sc = load("example2.toml");
-  FtsmcController ctrl(sc.ftsmc, sc.cones);
+  FtsmcController ctrl(sc.controller.ftsmc, sc.cones);
   const AttitudeState x = midState(sc);
   const AttitudeReference ref = sc.referenceAt(0.0);
   double t = 0.0;
@@ -41,10 +41,10 @@ BENCHMARK(BM_ControlUpdate_Example2);
 
 void BM_Potential_Example2(benchmark::State& st) {
   const Scenario sc = load("example2.toml");
-  const ConeSet cones_D = sc.cones.inFrame(sc.R_DN0);
-  const Mat3 R_e = sc.R_DN0.transpose() * midState(sc).R_BN;
+  const ConeSet cones_D = sc.cones.inFrame(sc.R_ND0);
+  const Mat3 R_DB = sc.R_ND0.transpose() * midState(sc).R_NB;
   for (auto _ : st) {
-    PotentialEval p = evaluatePotential(R_e, cones_D, sc.ftsmc.alpha, true, true);
+    PotentialEval p = evaluatePotential(R_DB, cones_D, sc.controller.ftsmc.alpha, true, true);
     benchmark::DoNotOptimize(p);
   }
 }
@@ -53,7 +53,7 @@ BENCHMARK(BM_Potential_Example2);
 void BM_Rk4Step(benchmark::State& st) {
   const Scenario sc = load("example1.toml");
   const RigidBody body = RigidBody::fromInertia(sc.inertia_B);
-  RigidState x{sc.initial.R_BN, sc.initial.omega_BN_B};
+  RigidState x{sc.initial.R_NB, sc.initial.omega_BN_B};
   const Vec3 tau(0.1, -0.2, 0.05);
   double t = 0.0;
   for (auto _ : st) {
@@ -104,7 +104,7 @@ void BM_MonteCarlo_Example1_1000Runs(benchmark::State& st) {
   const Scenario sc = load("example1.toml");
   const int threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   for (auto _ : st) {
-    std::vector<McRow> rows = runMonteCarlo(sc, 1, 0, 1000, threads);
+    std::vector<McRow> rows = runMonteCarlo(sc, sc.montecarlo, 1, 0, 1000, threads);
     benchmark::DoNotOptimize(rows);
   }
   st.counters["threads"] = threads;

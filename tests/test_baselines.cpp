@@ -25,10 +25,10 @@
 #include <string>
 #include <vector>
 
-#include "keepout/control/factory.hpp"
+#include "keepout/control/law.hpp"
 #include "keepout/control/geometric_error.hpp"
-#include "keepout/scenario/loader.hpp"
-#include "keepout/scenario/output.hpp"
+#include "keepout/io/loader.hpp"
+#include "keepout/io/output.hpp"
 #include "keepout/simulation/rk4.hpp"
 #include "keepout/simulation/simulator.hpp"
 #include "test_support.hpp"
@@ -105,8 +105,8 @@ TEST(KulumaniLee, AttractivePartIsAccurateNearTheIdentity) {
   const Vec3 g(0.9, 1.0, 1.1);
   for (double th : {1e-9, 1e-6, 1e-3, 0.5, 2.0, 3.0}) {
     const Vec3 u = kt::randomUnit(rng);
-    const Mat3 R_e = kt::expq(th * u);
-    const GeometricError ge = geometricError(R_e, g);
+    const Mat3 R_DB = kt::expq(th * u);
+    const GeometricError ge = geometricError(R_DB, g);
     // 1 - cos th = 2 sin^2(th/2), no cancellation
     const double exact = std::pow(std::sin(0.5 * th), 2) * (g.sum() - u.dot(g.cwiseProduct(u)));
     EXPECT_NEAR(ge.A, exact, 1e-15 * exact + 1e-300) << th;
@@ -116,7 +116,7 @@ TEST(KulumaniLee, AttractivePartIsAccurateNearTheIdentity) {
 
 TEST(KulumaniLee, InsideAConeGivesZeroTorqueAndAStatus) {
   const Scenario sc = scenario("kulumani_lee_multi.toml");
-  const std::unique_ptr<AttitudeController> ctrl = makeController(sc);
+  const std::unique_ptr<AttitudeController> ctrl = makeController(sc.controller, sc.cones);
   // Point the boresight down cone 1's axis.
   const Vec3 v = sc.cones[0].axis, r = sc.cones.boresight();
   const Vec3 k = r.cross(v);
@@ -134,19 +134,19 @@ TEST(KulumaniLee, InsideAConeGivesZeroTorqueAndAStatus) {
 
 TEST(KulumaniLee, DiagnosticsFollowTheDocumentedConvention) {
   const Scenario sc = scenario("kulumani_lee_multi_adaptive.toml");
-  const std::unique_ptr<AttitudeController> ctrl = makeController(sc);
+  const std::unique_ptr<AttitudeController> ctrl = makeController(sc.controller, sc.cones);
   ctrl->setInternalState(Vec3(0.1, -0.2, 0.3));
-  const AttitudeState x{sc.initial.R_BN, Vec3(0.01, -0.02, 0.03)};
+  const AttitudeState x{sc.initial.R_NB, Vec3(0.01, -0.02, 0.03)};
   const ControlOutput out = ctrl->update(x, sc.referenceAt(0.0), 0.0);
   ASSERT_EQ(out.diag.status, DomainStatus::Ok);
   EXPECT_NEAR(out.diag.psi, out.diag.psi_x * (1.0 - out.diag.psi_y), 1e-15);
   EXPECT_GT(out.diag.psi, out.diag.psi_x) << "the barrier raises Psi";
-  const KulumaniLeeConfig& k = sc.kulumani_lee;
+  const KulumaniLeeConfig& k = sc.controller.kulumani_lee;
   EXPECT_TRUE(out.diag.S.isApprox(out.diag.e_w + k.c * out.diag.e_r));
   EXPECT_TRUE(ctrl->internalStateRate(x, Vec3::Zero(), sc.referenceAt(0.0), 0.0).isApprox(k.kd * out.diag.S));
   // With adaptive = false the estimate is not fed back.
   const Scenario plain = scenario("kulumani_lee_multi.toml");
-  const std::unique_ptr<AttitudeController> c2 = makeController(plain);
+  const std::unique_ptr<AttitudeController> c2 = makeController(plain.controller, plain.cones);
   c2->setInternalState(Vec3(0.1, -0.2, 0.3));
   const ControlOutput o2 = c2->update(x, plain.referenceAt(0.0), 0.0);
   EXPECT_TRUE((out.tau_B - o2.tau_B).isApprox(-Vec3(0.1, -0.2, 0.3), 1e-12));
@@ -232,7 +232,7 @@ TEST(Rk4Augmented, SharesTheRigidStepAndIntegratesTheInternalState) {
   for (int k = 0; k < 200; ++k) {
     const RigidState plain = rk4Step(body, x, Vec3::Zero(), Disturbance::none(), k * h, h);
     x = rk4StepAugmented(body, x, Vec3::Zero(), Disturbance::none(), k * h, h, z, rate);
-    ASSERT_TRUE(x.R_BN == plain.R_BN && x.omega_BN_B == plain.omega_BN_B) << "bit-identical rigid part";
+    ASSERT_TRUE(x.R_NB == plain.R_NB && x.omega_BN_B == plain.omega_BN_B) << "bit-identical rigid part";
   }
   const double T = 200 * h;
   const Vec3 exact = R0 * Vec3(std::sin(w * T), 1.0 - std::cos(w * T), 0.0) / w;
@@ -266,8 +266,8 @@ struct AuthorsPoint {
 TEST(KulumaniLeeScenario, AdaptiveRunReproducesTheAuthorsResult) {
   const SimulationResult r = simulate(scenario("kulumani_lee_multi_adaptive.toml"));
   const RunSummary& s = r.summary;
-  ASSERT_EQ(s.status, "ok");
-  EXPECT_EQ(s.law, "kulumani-lee");
+  ASSERT_EQ(s.status, DomainStatus::Ok);
+  EXPECT_EQ(s.law, LawKind::KulumaniLee);
   EXPECT_FALSE(s.violated);
   for (const TrajectorySample& row : r.samples)
     for (int i = 0; i < 4; ++i) ASSERT_GT(row.margin_deg[static_cast<std::size_t>(i)], 0.0) << row.t;
@@ -292,7 +292,7 @@ TEST(KulumaniLeeScenario, AdaptiveRunReproducesTheAuthorsResult) {
 TEST(KulumaniLeeScenario, WithoutAdaptationASteadyOffsetRemains) {
   const SimulationResult r = simulate(scenario("kulumani_lee_multi.toml"));
   const RunSummary& s = r.summary;
-  ASSERT_EQ(s.status, "ok");
+  ASSERT_EQ(s.status, DomainStatus::Ok);
   EXPECT_FALSE(s.violated);
   EXPECT_GT(*s.min_margin_deg, 2.5);
   // The reference solution: Psi(10 s) = 0.34768 (no adaptation).
@@ -312,7 +312,7 @@ TEST(KulumaniLeeScenario, WithoutAdaptationASteadyOffsetRemains) {
 
 TEST(GeometricPd, CrossesExample1sCone) {
   const SimulationResult r = simulate(scenario("example1.toml", {{"controller.law", "geometric-pd"}}));
-  EXPECT_EQ(r.summary.status, "ok");
+  EXPECT_EQ(r.summary.status, DomainStatus::Ok);
   EXPECT_TRUE(r.summary.violated);
   EXPECT_LT(*r.summary.min_margin_deg, -5.0);
   EXPECT_FALSE(r.summary.reach_time_s.has_value()) << "no sliding variable";
@@ -341,12 +341,12 @@ TEST(GeometricPd, UnconstrainedSlewConvergesAtTheLinearisedRate) {
     output_every = 100
   )";
   const Scenario sc = parseScenario(toml, "slew.toml");
-  const double J1 = 250.0, kR = sc.geometric_pd.kR, kW = sc.geometric_pd.kW;
+  const double J1 = 250.0, kR = sc.controller.geometric_pd.kR, kW = sc.controller.geometric_pd.kW;
   EXPECT_DOUBLE_EQ(kR, 4.0) << "default: lambda_max(J) wn^2";
   EXPECT_DOUBLE_EQ(kW, 80.0) << "default: 2 zeta wn lambda_max(J)";
   const double lambda_slow = (kW - std::sqrt(kW * kW - 4.0 * kR * J1)) / (2.0 * J1);
   const SimulationResult r = simulate(sc);
-  ASSERT_EQ(r.summary.status, "ok");
+  ASSERT_EQ(r.summary.status, DomainStatus::Ok);
   const auto psiAt = [&](double t) -> double {
     for (const TrajectorySample& s : r.samples)
       if (std::abs(s.t - t) < 1e-9) return s.psi;
@@ -363,23 +363,23 @@ TEST(GeometricPd, UnconstrainedSlewConvergesAtTheLinearisedRate) {
 
 TEST(BaselineScenario, DefaultsScaleWithTheInertia) {
   const Scenario e1 = scenario("example1.toml");  // lambda_max(I) = 400
-  EXPECT_DOUBLE_EQ(e1.kulumani_lee.kp, 400.0 * kBaselineOmegaN * kBaselineOmegaN);
-  EXPECT_DOUBLE_EQ(e1.kulumani_lee.kv, 2.0 * kBaselineZeta * kBaselineOmegaN * 400.0);
-  EXPECT_DOUBLE_EQ(e1.kulumani_lee.c, 0.5 * kBaselineOmegaN);
-  EXPECT_DOUBLE_EQ(e1.kulumani_lee.kd, 0.4 * e1.kulumani_lee.kp);
-  EXPECT_DOUBLE_EQ(e1.kulumani_lee.alpha, 5.0);
-  EXPECT_TRUE(e1.kulumani_lee.adaptive);
-  EXPECT_TRUE(e1.kulumani_lee.G.isApprox(Vec3(0.9, 1.0, 1.1)));
-  EXPECT_TRUE(e1.kulumani_lee.inertia_B == e1.inertia_B);
-  EXPECT_DOUBLE_EQ(e1.geometric_pd.kR, 4.0);
-  EXPECT_DOUBLE_EQ(e1.geometric_pd.kW, 80.0);
+  EXPECT_DOUBLE_EQ(e1.controller.kulumani_lee.kp, 400.0 * kBaselineOmegaN * kBaselineOmegaN);
+  EXPECT_DOUBLE_EQ(e1.controller.kulumani_lee.kv, 2.0 * kBaselineZeta * kBaselineOmegaN * 400.0);
+  EXPECT_DOUBLE_EQ(e1.controller.kulumani_lee.c, 0.5 * kBaselineOmegaN);
+  EXPECT_DOUBLE_EQ(e1.controller.kulumani_lee.kd, 0.4 * e1.controller.kulumani_lee.kp);
+  EXPECT_DOUBLE_EQ(e1.controller.kulumani_lee.alpha, 5.0);
+  EXPECT_TRUE(e1.controller.kulumani_lee.adaptive);
+  EXPECT_TRUE(e1.controller.kulumani_lee.G.isApprox(Vec3(0.9, 1.0, 1.1)));
+  EXPECT_TRUE(e1.controller.kulumani_lee.inertia_B == e1.inertia_B);
+  EXPECT_DOUBLE_EQ(e1.controller.geometric_pd.kR, 4.0);
+  EXPECT_DOUBLE_EQ(e1.controller.geometric_pd.kW, 80.0);
   const Scenario kl = scenario("kulumani_lee_multi.toml");
-  EXPECT_EQ(kl.law, LawKind::KulumaniLee);
-  EXPECT_DOUBLE_EQ(kl.kulumani_lee.kp, 0.4);
-  EXPECT_DOUBLE_EQ(kl.kulumani_lee.kv, 0.296);
-  EXPECT_DOUBLE_EQ(kl.kulumani_lee.alpha, 15.0);
-  EXPECT_FALSE(kl.kulumani_lee.adaptive);
-  EXPECT_TRUE(scenario("kulumani_lee_multi_adaptive.toml").kulumani_lee.adaptive);
+  EXPECT_EQ(kl.controller.law, LawKind::KulumaniLee);
+  EXPECT_DOUBLE_EQ(kl.controller.kulumani_lee.kp, 0.4);
+  EXPECT_DOUBLE_EQ(kl.controller.kulumani_lee.kv, 0.296);
+  EXPECT_DOUBLE_EQ(kl.controller.kulumani_lee.alpha, 15.0);
+  EXPECT_FALSE(kl.controller.kulumani_lee.adaptive);
+  EXPECT_TRUE(scenario("kulumani_lee_multi_adaptive.toml").controller.kulumani_lee.adaptive);
 }
 
 TEST(BaselineScenario, KeysAreValidatedWithOneLineErrors) {
@@ -415,18 +415,18 @@ TEST(BaselineScenario, KeysAreValidatedWithOneLineErrors) {
             "'controller.geometric-pd.kR'?");
   // Quoted and bare TOML keys, and --set, reach the same table.
   const Scenario q = parseScenario(base + "[controller.\"kulumani-lee\"]\nkp = 0.7\n", "f.toml");
-  EXPECT_DOUBLE_EQ(q.kulumani_lee.kp, 0.7);
+  EXPECT_DOUBLE_EQ(q.controller.kulumani_lee.kp, 0.7);
   const Scenario s = parseScenario(base, "f.toml", {{"controller.kulumani-lee.kp", "0.5"}, {"controller.law", "kulumani-lee"}});
-  EXPECT_DOUBLE_EQ(s.kulumani_lee.kp, 0.5);
-  EXPECT_EQ(s.law, LawKind::KulumaniLee);
+  EXPECT_DOUBLE_EQ(s.controller.kulumani_lee.kp, 0.5);
+  EXPECT_EQ(s.controller.law, LawKind::KulumaniLee);
 }
 
 TEST(BaselineScenario, FactoryBuildsEveryLaw) {
   for (const char* law : {"ftsmc", "ftsmc-unconstrained", "kulumani-lee", "geometric-pd"}) {
     const Scenario sc = scenario("example1.toml", {{"controller.law", law}});
-    const std::unique_ptr<AttitudeController> c = makeController(sc);
+    const std::unique_ptr<AttitudeController> c = makeController(sc.controller, sc.cones);
     EXPECT_STREQ(c->name(), law);
-    EXPECT_STREQ(toString(sc.law), law);
+    EXPECT_STREQ(toString(sc.controller.law), law);
     EXPECT_EQ(c->hasInternalState(), std::string(law) == "kulumani-lee");
   }
 }
@@ -441,7 +441,7 @@ TEST(BaselineScenario, OutputsCarryTheEstimateAndTheChatteringIndex) {
   EXPECT_NEAR(r.summary.chattering_Nm_per_s, tv / 0.5, 1e-12 * tv);
   const std::string csv = trajectoryCsv(r, sc.cones.size());
   EXPECT_NE(csv.find(",S_z,dhat_x,dhat_y,dhat_z,b_x,"), std::string::npos);
-  const nlohmann::ordered_json j = summaryJson(r.summary);
+  const nlohmann::ordered_json j = summaryJson(sc, r.summary);
   EXPECT_EQ(j["final_delta_hat"].size(), 3u);
   EXPECT_DOUBLE_EQ(j["final_delta_hat"][0].get<double>(), r.samples.back().delta_hat.x());
   EXPECT_GT(r.samples.back().delta_hat.norm(), 0.0);

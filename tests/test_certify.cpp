@@ -1,7 +1,7 @@
 // keepout certify: the critical points of Psi for the paper's Example 1, at
 // the alphas of the ERRATA E6 table.
 
-#include "keepout/potential/critical_points.hpp"
+#include "keepout/campaign/critical_points.hpp"
 #include "test_support.hpp"
 
 using namespace keepout;
@@ -17,11 +17,11 @@ TEST(Certify, Example1HasTheMinimumAndOneSaddleAtEveryAlpha) {
     ASSERT_EQ(rep.points.size(), 2u) << "alpha " << r.alpha;
     const CriticalPoint& min = rep.points[0];
     EXPECT_EQ(min.type, "minimum");
-    EXPECT_LT(so3::angle(min.R_e), 1e-9);
+    EXPECT_LT(so3::angle(min.R_DB), 1e-9);
     EXPECT_TRUE(min.in_delta_set);
     const CriticalPoint& saddle = rep.points[1];
     EXPECT_EQ(saddle.type, "saddle-1") << "alpha " << r.alpha;
-    EXPECT_NEAR(saddle.R_e.trace(), r.tr, 0.01) << "alpha " << r.alpha;
+    EXPECT_NEAR(saddle.R_DB.trace(), r.tr, 0.01) << "alpha " << r.alpha;
     EXPECT_NEAR(saddle.margin_deg[0], r.margin_deg, 0.01) << "alpha " << r.alpha;
     EXPECT_FALSE(saddle.in_delta_set) << "the saddle lies in the gap the theorem excludes";
     EXPECT_LE(saddle.residual, opt.tolerance);
@@ -29,7 +29,7 @@ TEST(Certify, Example1HasTheMinimumAndOneSaddleAtEveryAlpha) {
     // along every body axis (central differences)
     for (int j = 0; j < 3; ++j) {
       const auto psi = [&](double h) {
-        return evaluatePotential(saddle.R_e * kt::expq(h * Vec3::Unit(j)), ex.cones_D, r.alpha, true, false).psi;
+        return evaluatePotential(saddle.R_DB * kt::expq(h * Vec3::Unit(j)), ex.cones_D, r.alpha, true, false).psi;
       };
       EXPECT_LT(std::abs(kt::centralDiff4Scalar(psi, 1e-6)), 1e-8);  // h well below the 0.03 deg margin at alpha = 500
     }

@@ -36,7 +36,7 @@ FtsmcConfig makeConfig(const Mat3& I, bool constrained) {
 
 AttitudeReference fixedRef(const Mat3& R_d) {
   AttitudeReference r;
-  r.R_DN = R_d;
+  r.R_ND = R_d;
   return r;
 }
 
@@ -93,17 +93,17 @@ IdentityCheck closedLoopResidual(const FtsmcConfig& c, const ConeSet& cones_N, c
   // R(t) = R exp(t w^), w(t) = w + t dw/dt, R_d(t) = R_d exp(t w_d^), w_d(t) = w_d + t dw_d/dt
   auto S = [&](double t) {
     AttitudeState xt;
-    xt.R_BN = x.R_BN * kt::expq(t * x.omega_BN_B);
+    xt.R_NB = x.R_NB * kt::expq(t * x.omega_BN_B);
     xt.omega_BN_B = x.omega_BN_B + t * wdot;
     AttitudeReference rt = ref0;
-    rt.R_DN = ref0.R_DN * kt::expq(t * ref0.omega_DN_D);
+    rt.R_ND = ref0.R_ND * kt::expq(t * ref0.omega_DN_D);
     rt.omega_DN_D = ref0.omega_DN_D + t * ref0.omega_dot_DN_D;
     const ControlOutput o = ctrl.update(xt, rt, t);
     EXPECT_EQ(o.diag.status, DomainStatus::Ok);
     return o.diag.S;
   };
   const double speed = x.omega_BN_B.norm() + wdot.norm() + ref0.omega_DN_D.norm() + 1e-3;
-  const double m = c.constrained && !cones_N.empty() ? kt::minMarginOf(cones_N, x.R_BN) : 1.0;
+  const double m = c.constrained && !cones_N.empty() ? kt::minMarginOf(cones_N, x.R_NB) : 1.0;
   const double h = fdStep(m, out.diag.e_r.norm(), speed);
   const Vec3 dS = kt::centralDiff4(S, h);
   const Vec3 lhs = c.inertia_B * dS;
@@ -133,7 +133,7 @@ TEST(ControlRho, MatchesDefinitionAndItsDerivativeAlongTheFlow) {
         for (int k = 0; k < 150; ++k) {
           const Mat3 Re = randomError(rng, ex.cones_D, k % 3 == 0 ? 1 : 0);
           AttitudeState x;
-          x.R_BN = ex.R_d * Re;
+          x.R_NB = ex.R_d * Re;
           x.omega_BN_B = kt::uniform(rng, 0.01, 1.0) * kt::randomUnit(rng);
           const ControlOutput out = ctrl.update(x, ref, 0.0);
           ASSERT_EQ(out.diag.status, DomainStatus::Ok);
@@ -143,7 +143,7 @@ TEST(ControlRho, MatchesDefinitionAndItsDerivativeAlongTheFlow) {
           // rho and e_r along R(t) = R exp(t e_w^), e_w held fixed
           auto at = [&](double t) {
             AttitudeState xt = x;
-            xt.R_BN = x.R_BN * kt::expq(t * x.omega_BN_B);
+            xt.R_NB = x.R_NB * kt::expq(t * x.omega_BN_B);
             return ctrl.update(xt, ref, t).diag;
           };
           const double m = constrained ? kt::minMarginOf(ex.cones_D, Re) : 1.0;
@@ -187,7 +187,7 @@ TEST(ControlClosedLoop, ReachingLawIdentityConstrainedFixedReference) {
     const FtsmcConfig c = makeConfig(kt::fullInertia(), true);
     for (int k = 0; k < 300; ++k) {
       AttitudeState x;
-      x.R_BN = ex.R_d * randomError(rng, ex.cones_D, k % 3 == 0 ? 1 : 0);
+      x.R_NB = ex.R_d * randomError(rng, ex.cones_D, k % 3 == 0 ? 1 : 0);
       x.omega_BN_B = kt::uniform(rng, 0.0, 1.0) * kt::randomUnit(rng);
       const IdentityCheck r = closedLoopResidual(c, ex.cones_N, x, fixedRef(ex.R_d));
       if (!r.valid) continue;
@@ -208,11 +208,11 @@ TEST(ControlClosedLoop, ReachingLawIdentityUnconstrainedMovingReference) {
   const FtsmcConfig c = makeConfig(kt::fullInertia(), false);
   for (int k = 0; k < 600; ++k) {
     AttitudeReference ref;
-    ref.R_DN = kt::randomRotation(rng);
+    ref.R_ND = kt::randomRotation(rng);
     ref.omega_DN_D = kt::uniform(rng, 0.05, 0.5) * kt::randomUnit(rng);
     ref.omega_dot_DN_D = k % 2 ? Vec3(kt::uniform(rng, 0.0, 0.1) * kt::randomUnit(rng)) : Vec3::Zero();
     AttitudeState x;
-    x.R_BN = ref.R_DN * randomError(rng, ConeSet(Vec3::UnitX()), k % 3 == 0 ? 1 : 0);
+    x.R_NB = ref.R_ND * randomError(rng, ConeSet(Vec3::UnitX()), k % 3 == 0 ? 1 : 0);
     x.omega_BN_B = kt::uniform(rng, 0.0, 1.0) * kt::randomUnit(rng);
     const IdentityCheck r = closedLoopResidual(c, ex.cones_N, x, ref);
     if (!r.valid) continue;
@@ -233,7 +233,7 @@ TEST(ControlClosedLoop, ConstrainedLawWithMovingReferenceViolatesTheIdentityE7) 
     AttitudeReference ref = fixedRef(ex.R_d);
     ref.omega_DN_D = 0.3 * kt::randomUnit(rng);
     AttitudeState x;
-    x.R_BN = ex.R_d * kt::randomAdmissible(rng, ex.cones_D, 1e-2, 1e-1);
+    x.R_NB = ex.R_d * kt::randomAdmissible(rng, ex.cones_D, 1e-2, 1e-1);
     x.omega_BN_B = kt::uniform(rng, 0.0, 1.0) * kt::randomUnit(rng);
     const IdentityCheck r = closedLoopResidual(c, ex.cones_N, x, ref);
     if (r.valid) worst = std::max(worst, r.residual);
@@ -264,7 +264,7 @@ TEST(ControlRobustness, FiniteTorqueOnAdmissibleStates) {
   // generic admissible states
   for (int k = 0; k < 100000; ++k) {
     AttitudeState x;
-    x.R_BN = ex.R_d * kt::randomAdmissible(rng, ex.cones_D, 0.0, 0.0);
+    x.R_NB = ex.R_d * kt::randomAdmissible(rng, ex.cones_D, 0.0, 0.0);
     x.omega_BN_B = kt::randomInBall(rng, 1.0);
     check(x, ref, k % 2 ? ctrl : free_ctrl);
   }
@@ -275,8 +275,8 @@ TEST(ControlRobustness, FiniteTorqueOnAdmissibleStates) {
     const double m = std::pow(10.0, kt::uniform(rng, -10.0, -8.0));
     const Mat3 Re = kt::placeAtMargin(kt::randomAdmissible(rng, ex.cones_D, 1e-2, 1e-2), ex.cones_D, i, m);
     AttitudeState x;
-    x.R_BN = ex.R_d * Re;
-    if (kt::minMarginOf(ex.cones_N, x.R_BN) < 0.5e-10) continue;  // another cone in the way
+    x.R_NB = ex.R_d * Re;
+    if (kt::minMarginOf(ex.cones_N, x.R_NB) < 0.5e-10) continue;  // another cone in the way
     x.omega_BN_B = kt::randomInBall(rng, 1.0);
     check(x, ref, ctrl);
     ++near;
@@ -285,11 +285,11 @@ TEST(ControlRobustness, FiniteTorqueOnAdmissibleStates) {
   // ||e_r|| < epsilon
   for (int k = 0; k < 3000; ++k) {
     AttitudeState x;
-    x.R_BN = ex.R_d * randomError(rng, ex.cones_D, 1);
+    x.R_NB = ex.R_d * randomError(rng, ex.cones_D, 1);
     x.omega_BN_B = kt::randomInBall(rng, 1.0);
     check(x, ref, ctrl);
   }
-  // e_r exactly 0 (R_BN = R_DN = I) and S exactly 0 (omega = omega_d)
+  // e_r exactly 0 (R_NB = R_ND = I) and S exactly 0 (omega = omega_d)
   const kt::Example e1 = kt::example1();
   FtsmcController ctrl1(makeConfig(e1.inertia, true), e1.cones_N);
   for (int k = 0; k < 100; ++k) {
@@ -304,7 +304,7 @@ TEST(ControlRobustness, FiniteTorqueOnAdmissibleStates) {
       EXPECT_EQ(o.tau_B, Vec3::Zero());  // at rest at the target, no sgn term: zero torque
     }
     AttitudeState xd;
-    xd.R_BN = ex.R_d;  // e_r ~ 1e-16
+    xd.R_NB = ex.R_d;  // e_r ~ 1e-16
     xd.omega_BN_B = x.omega_BN_B;
     check(xd, ref, ctrl);
   }
@@ -326,28 +326,28 @@ TEST(ControlRobustness, InadmissibleInputsGiveStatusAndZeroTorque) {
     const Vec3 w = kt::randomInBall(rng, 1.0);
     // inside a cone
     AttitudeState in;
-    in.R_BN = ex.R_d * kt::placeAtMargin(kt::randomAdmissible(rng, ex.cones_D, 1e-2, 1e-2), ex.cones_D, k % 3,
+    in.R_NB = ex.R_d * kt::placeAtMargin(kt::randomAdmissible(rng, ex.cones_D, 1e-2, 1e-2), ex.cones_D, k % 3,
                                          -kt::uniform(rng, 0.0, 0.05));
     in.omega_BN_B = w;
-    if (kt::onePlusTrace(ex.R_d.transpose() * in.R_BN) > 1e-3)
+    if (kt::onePlusTrace(ex.R_d.transpose() * in.R_NB) > 1e-3)
       expectRejected(ctrl.update(in, ref, 0.0), DomainStatus::InsideCone);
     // the antipode of the desired attitude (constrained and not)
     const Vec3 u = kt::randomUnit(rng);
     AttitudeState anti;
-    anti.R_BN = ex.R_d * (2.0 * u * u.transpose() - Mat3::Identity());
+    anti.R_NB = ex.R_d * (2.0 * u * u.transpose() - Mat3::Identity());
     anti.omega_BN_B = w;
     expectRejected(ctrl.update(anti, ref, 0.0), DomainStatus::Antipodal);
     FtsmcController free_ctrl(makeConfig(ex.inertia, false), ex.cones_N);
     expectRejected(free_ctrl.update(anti, ref, 0.0), DomainStatus::Antipodal);
     // non-finite inputs
     AttitudeState nan = in;
-    nan.R_BN = ex.R_d;
+    nan.R_NB = ex.R_d;
     nan.omega_BN_B = Vec3(w.x(), NAN, w.z());
     expectRejected(ctrl.update(nan, ref, 0.0), DomainStatus::NonFinite);
     nan.omega_BN_B = Vec3(INFINITY, 0.0, 0.0);
     expectRejected(ctrl.update(nan, ref, 0.0), DomainStatus::NonFinite);
     AttitudeState rnan;
-    rnan.R_BN(1, 2) = NAN;
+    rnan.R_NB(1, 2) = NAN;
     expectRejected(ctrl.update(rnan, ref, 0.0), DomainStatus::NonFinite);
     AttitudeReference badref = ref;
     badref.omega_dot_DN_D = Vec3(0.0, NAN, 0.0);
@@ -382,7 +382,7 @@ TEST(ControlBoundaryLayer, SaturationReplacesSignExactly) {
     FtsmcController sat_ctrl(c, ex.cones_N);
     for (int k = 0; k < 300; ++k) {
       AttitudeState x;
-      x.R_BN = ex.R_d * kt::randomAdmissible(rng, ex.cones_D, 1e-3, 1e-2);
+      x.R_NB = ex.R_d * kt::randomAdmissible(rng, ex.cones_D, 1e-3, 1e-2);
       x.omega_BN_B = kt::randomInBall(rng, 0.5);
       const ControlOutput a = sign_ctrl.update(x, fixedRef(ex.R_d), 0.0);
       const ControlOutput b = sat_ctrl.update(x, fixedRef(ex.R_d), 0.0);
@@ -419,10 +419,10 @@ TEST(ControlLambda, AutoLambdaGivesSInsideRhoAtTheStart) {
     const FtsmcConfig base = makeConfig(ex.inertia, true);
     for (int k = 0; k < 300; ++k) {
       AttitudeState x;
-      x.R_BN = ex.R_d * kt::randomAdmissible(rng, ex.cones_D, 1e-3, 1e-2);
+      x.R_NB = ex.R_d * kt::randomAdmissible(rng, ex.cones_D, 1e-3, 1e-2);
       if (k % 5 == 0) {
         // on the sliding surface: S = 0, so every lambda >= 0 works
-        const SlidingTerms t = slidingTerms(evaluatePotential(ex.R_d.transpose() * x.R_BN, ex.cones_D, 20.0, true, false).e_r,
+        const SlidingTerms t = slidingTerms(evaluatePotential(ex.R_d.transpose() * x.R_NB, ex.cones_D, 20.0, true, false).e_r,
                                             base.sliding, false);
         x.omega_BN_B = -base.sliding.beta1 * t.f_p - base.sliding.beta2 * t.q_term;
       } else {
@@ -456,13 +456,13 @@ TEST(ControlLambda, AutoLambdaGivesSInsideRhoAtTheStart) {
     // outside the domain it refuses rather than guessing
     FtsmcController probe(base, ex.cones_N);
     AttitudeState bad;
-    bad.R_BN = ex.R_d * kt::placeAtMargin(kt::randomAdmissible(rng, ex.cones_D, 1e-2, 1e-2), ex.cones_D, 0, -0.01);
+    bad.R_NB = ex.R_d * kt::placeAtMargin(kt::randomAdmissible(rng, ex.cones_D, 1e-2, 1e-2), ex.cones_D, 0, -0.01);
     EXPECT_THROW(probe.smallestLambda(bad, ref), std::invalid_argument);
     FtsmcConfig tiny = base;
     tiny.psi_max = 1e-12;
     FtsmcController capped(tiny, ex.cones_N);
     AttitudeState far;
-    far.R_BN = ex.R_d * kt::randomAdmissible(rng, ex.cones_D, 1e-2, 1e-2, 0.5);
+    far.R_NB = ex.R_d * kt::randomAdmissible(rng, ex.cones_D, 1e-2, 1e-2, 0.5);
     EXPECT_THROW(capped.smallestLambda(far, ref), std::invalid_argument);
   }
   EXPECT_GE(positive, 100);

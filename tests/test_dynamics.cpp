@@ -78,14 +78,14 @@ TEST(DynamicsConservation, TorqueFreeMomentumAndEnergy) {
   double worst_H = 0.0, worst_E = 0.0;
   for (int run = 0; run < 3; ++run) {
     RigidState x;
-    x.R_BN = kt::randomRotation(rng);
+    x.R_NB = kt::randomRotation(rng);
     x.omega_BN_B = 0.5 * kt::randomUnit(rng);
-    const Vec3 H0 = body.momentumInertial(x.R_BN, x.omega_BN_B);
+    const Vec3 H0 = body.momentumInertial(x.R_NB, x.omega_BN_B);
     const double E0 = body.energy(x.omega_BN_B);
     const double dt = 1e-3;
     for (int k = 0; k < 10000; ++k) {  // 10 s
       x = rk4Step(body, x, Vec3::Zero(), Disturbance::none(), k * dt, dt);
-      worst_H = std::max(worst_H, (body.momentumInertial(x.R_BN, x.omega_BN_B) - H0).norm() / H0.norm());
+      worst_H = std::max(worst_H, (body.momentumInertial(x.R_NB, x.omega_BN_B) - H0).norm() / H0.norm());
       worst_E = std::max(worst_E, std::abs(body.energy(x.omega_BN_B) - E0) / E0);
     }
   }
@@ -118,14 +118,14 @@ TEST(DynamicsAxisymmetric, ClosedFormTorqueFreePrecession) {
     }
 
     RigidState x;
-    x.R_BN = cf.R0;
+    x.R_NB = cf.R0;
     x.omega_BN_B = cf.w0;
     const double dt = 1e-3;
     for (int k = 1; k <= 10000; ++k) {
       x = rk4Step(body, x, Vec3::Zero(), Disturbance::none(), (k - 1) * dt, dt);
       if (k % 100 == 0) {
         const double t = k * dt;
-        worst_R = std::max(worst_R, (x.R_BN - cf.R(t)).norm());
+        worst_R = std::max(worst_R, (x.R_NB - cf.R(t)).norm());
         worst_w = std::max(worst_w, (x.omega_BN_B - cf.omega(t)).norm());
         EXPECT_NEAR(x.omega_BN_B.z(), cf.w0.z(), 1e-13);
       }
@@ -142,7 +142,7 @@ TEST(DynamicsAxisymmetric, ClosedFormTorqueFreePrecession) {
 TEST(DynamicsRk4, StaysOrthogonalOverAMillionSteps) {
   const RigidBody body = RigidBody::fromInertia(kt::fullInertia());
   RigidState x;
-  x.R_BN = kt::expq(Vec3(0.4, -1.2, 2.0));
+  x.R_NB = kt::expq(Vec3(0.4, -1.2, 2.0));
   x.omega_BN_B = Vec3(1.0, -0.5, 0.8);  // tumbling
   const Disturbance dist = Disturbance::paper();
   const Vec3 tau(0.05, -0.02, 0.03);
@@ -151,14 +151,14 @@ TEST(DynamicsRk4, StaysOrthogonalOverAMillionSteps) {
   const double dt = 1e-3;
   for (long k = 0; k < 1000000; ++k) {
     x = rk4Step(body, x, tau - 0.01 * x.omega_BN_B, dist, k * dt, dt);
-    if (k % 1000 == 999) worst = std::max(worst, so3::orthogonalityError(x.R_BN));
+    if (k % 1000 == 999) worst = std::max(worst, so3::orthogonalityError(x.R_NB));
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   kt::report("||R^T R - I|| over 1e6 RK4 steps", worst);
   kt::report("runtime of 1e6 RK4 steps [s]", secs);
   EXPECT_GT(x.omega_BN_B.norm(), 0.1);  // still tumbling
   EXPECT_LE(worst, 1e-12);
-  EXPECT_NEAR(x.R_BN.determinant(), 1.0, 1e-12);
+  EXPECT_NEAR(x.R_NB.determinant(), 1.0, 1e-12);
 }
 
 TEST(DynamicsRk4, FourthOrderConvergence) {
@@ -166,14 +166,14 @@ TEST(DynamicsRk4, FourthOrderConvergence) {
   // a smooth time-varying torque, applied as the "disturbance" (stage-time sampled)
   const Disturbance torque = Disturbance::sinusoid(Vec3(2.0, -1.5, 1.0), Vec3(1.3, 0.7, 2.1), Vec3(0.2, 1.0, -0.5));
   RigidState x0;
-  x0.R_BN = kt::expq(Vec3(0.3, 0.2, -0.9));
+  x0.R_NB = kt::expq(Vec3(0.3, 0.2, -0.9));
   x0.omega_BN_B = Vec3(0.8, -0.5, 0.6);
   const double T = 4.0, dt0 = 0.1;
   const RigidState ref = integrate(body, x0, torque, T, dt0 / 64.0);  // (dt0/4)/16
   double eR[3], ew[3];
   for (int i = 0; i < 3; ++i) {
     const RigidState x = integrate(body, x0, torque, T, dt0 / std::ldexp(1.0, i));
-    eR[i] = (x.R_BN - ref.R_BN).norm();
+    eR[i] = (x.R_NB - ref.R_NB).norm();
     ew[i] = (x.omega_BN_B - ref.omega_BN_B).norm();
   }
   for (int i = 0; i < 2; ++i) {

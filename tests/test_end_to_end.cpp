@@ -8,8 +8,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "keepout/scenario/loader.hpp"
-#include "keepout/scenario/output.hpp"
+#include "keepout/io/loader.hpp"
+#include "keepout/io/output.hpp"
 #include "keepout/simulation/simulator.hpp"
 
 using namespace keepout;
@@ -44,7 +44,7 @@ double maxAbsTorque(const SimulationResult& r) {
 
 TEST(EndToEnd, Example1ConstrainedNeverEntersTheConeAndSettles) {
   const SimulationResult r = simulate(scenario("example1.toml"));
-  EXPECT_EQ(r.summary.status, "ok");
+  EXPECT_EQ(r.summary.status, DomainStatus::Ok);
   EXPECT_FALSE(r.summary.violated);
   ASSERT_TRUE(r.summary.min_margin_deg.has_value());
   EXPECT_GT(*r.summary.min_margin_deg, 0.0);
@@ -55,7 +55,7 @@ TEST(EndToEnd, Example1ConstrainedNeverEntersTheConeAndSettles) {
 
 TEST(EndToEnd, Example1UnconstrainedEntersTheConeAndSettles) {
   const SimulationResult r = simulate(scenario("example1_unconstrained.toml"));
-  EXPECT_EQ(r.summary.status, "ok");
+  EXPECT_EQ(r.summary.status, DomainStatus::Ok);
   EXPECT_TRUE(r.summary.violated);
   EXPECT_LT(*r.summary.min_margin_deg, 0.0);
   EXPECT_TRUE(r.summary.settle_time_s.has_value());
@@ -67,7 +67,7 @@ TEST(EndToEnd, Example2ConstrainedKeepsEveryMarginPositive) {
   const Scenario sc = scenario("example2.toml");
   EXPECT_FALSE(sc.assumption3_holds) << "ERRATA E9";
   const SimulationResult r = simulate(sc);
-  EXPECT_EQ(r.summary.status, "ok");
+  EXPECT_EQ(r.summary.status, DomainStatus::Ok);
   EXPECT_FALSE(r.summary.violated);
   for (const TrajectorySample& s : r.samples)
     for (int i = 0; i < 3; ++i) ASSERT_GT(s.margin_deg[static_cast<std::size_t>(i)], 0.0) << "cone " << i + 1;
@@ -95,7 +95,7 @@ TEST(EndToEnd, DeterministicOutputs) {
   const Scenario sc = scenario("example2.toml", {{"simulation.duration", "20"}});
   const SimulationResult a = simulate(sc), b = simulate(sc);
   EXPECT_EQ(trajectoryCsv(a, 3), trajectoryCsv(b, 3));
-  nlohmann::ordered_json ja = summaryJson(a.summary), jb = summaryJson(b.summary);
+  nlohmann::ordered_json ja = summaryJson(sc, a.summary), jb = summaryJson(sc, b.summary);
   ja.erase("wall_time_s");
   jb.erase("wall_time_s");
   EXPECT_EQ(ja.dump(), jb.dump());
@@ -106,7 +106,7 @@ TEST(EndToEnd, WritesTrajectoryAndSummary) {
   const SimulationResult r = simulate(sc);
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "keepout_e2e_write";
   std::filesystem::remove_all(dir);
-  writeRun(dir.string(), r, 3);
+  writeRun(dir.string(), sc, r);
   std::ifstream csv(dir / "trajectory.csv");
   std::string header;
   std::getline(csv, header);
@@ -144,7 +144,7 @@ TEST(EndToEnd, ActuatorLimitClipsTheAppliedTorqueOnly) {
 TEST(EndToEnd, LeavingTheDomainStopsTheRunWithAStatus) {
   const SimulationResult r = simulate(scenario(
       "example1.toml", {{"initial.omega", "[0.0, 0.0, -0.05]"}, {"actuator.max_torque", "[0.01, 0.01, 0.01]"}}));
-  EXPECT_EQ(r.summary.status, "inside_cone");
+  EXPECT_EQ(r.summary.status, DomainStatus::InsideCone);
   ASSERT_TRUE(r.summary.terminated_t_s.has_value());
   EXPECT_TRUE(r.summary.violated);
   EXPECT_FALSE(r.summary.settle_time_s.has_value());

@@ -5,10 +5,10 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "keepout/scenario/loader.hpp"
-#include "keepout/scenario/output.hpp"
-#include "keepout/simulation/dispersion.hpp"
-#include "keepout/simulation/montecarlo.hpp"
+#include "keepout/io/loader.hpp"
+#include "keepout/io/output.hpp"
+#include "keepout/campaign/dispersion.hpp"
+#include "keepout/campaign/montecarlo.hpp"
 #include "keepout/simulation/simulator.hpp"
 
 using namespace keepout;
@@ -27,31 +27,31 @@ TEST(MonteCarlo, ThreadCountDoesNotChangeTheRows) {
                                                  {"montecarlo.inertia_axis_deg", "2"},
                                                  {"montecarlo.disturbance_scale", "0.2"},
                                                  {"montecarlo.disturbance_phase_deg", "30"}});
-  const std::string one = monteCarloCsv(runMonteCarlo(sc, 42, 0, 24, 1));
-  const std::string two = monteCarloCsv(runMonteCarlo(sc, 42, 0, 24, 2));
-  const std::string four = monteCarloCsv(runMonteCarlo(sc, 42, 0, 24, 4));
+  const std::string one = monteCarloCsv(runMonteCarlo(sc, sc.montecarlo, 42, 0, 24, 1));
+  const std::string two = monteCarloCsv(runMonteCarlo(sc, sc.montecarlo, 42, 0, 24, 2));
+  const std::string four = monteCarloCsv(runMonteCarlo(sc, sc.montecarlo, 42, 0, 24, 4));
   EXPECT_EQ(one, two);
   EXPECT_EQ(one, four);
-  EXPECT_NE(one, monteCarloCsv(runMonteCarlo(sc, 43, 0, 24, 2))) << "the seed matters";
+  EXPECT_NE(one, monteCarloCsv(runMonteCarlo(sc, sc.montecarlo, 43, 0, 24, 2))) << "the seed matters";
 }
 
 TEST(MonteCarlo, ARunDependsOnlyOnSeedAndIndex) {
   const Scenario sc = scenario("example1.toml");
-  const std::vector<McRow> all = runMonteCarlo(sc, 9, 0, 12, 2);
-  const std::vector<McRow> slice = runMonteCarlo(sc, 9, 7, 12, 2);
+  const std::vector<McRow> all = runMonteCarlo(sc, sc.montecarlo, 9, 0, 12, 2);
+  const std::vector<McRow> slice = runMonteCarlo(sc, sc.montecarlo, 9, 7, 12, 2);
   ASSERT_EQ(slice.size(), 5u);
   EXPECT_EQ(monteCarloCsv(slice), monteCarloCsv({all.begin() + 7, all.end()}));
 }
 
 TEST(MonteCarlo, ReplayReproducesTheRow) {
   const Scenario sc = scenario("example1.toml", {{"montecarlo.inertia_percent", "5"}});
-  const McRow row = monteCarloRun(sc, 5, 3);
-  const SimulationResult r = simulate(disperse(sc, 5, 3));  // with its full trajectory
+  const McRow row = monteCarloRun(sc, sc.montecarlo, 5, 3);
+  const SimulationResult r = simulate(disperse(sc, sc.montecarlo, 5, 3));  // with its full trajectory
   EXPECT_EQ(r.summary.min_margin_deg, row.min_margin_deg);
   EXPECT_EQ(r.summary.peak_torque_Nm, row.peak_torque_Nm);
   EXPECT_EQ(r.summary.effort_Nms, row.effort_Nms);
   EXPECT_EQ(r.summary.final_err_angle_deg, row.final_err_angle_deg);
-  EXPECT_EQ(so3::toQuaternion(r.samples.front().q_BN.toRotationMatrix()).coeffs(), row.q0_BN.coeffs());
+  EXPECT_EQ(so3::toQuaternion(r.samples.front().q_NB.toRotationMatrix()).coeffs(), row.q0_NB.coeffs());
 }
 
 TEST(MonteCarlo, DrawnStartsRespectTheRejectionRules) {
@@ -59,13 +59,13 @@ TEST(MonteCarlo, DrawnStartsRespectTheRejectionRules) {
                                            {"montecarlo.tr_margin", "0.5"},
                                            {"montecarlo.desired_attitude", "uniform"}});
   for (long k = 0; k < 300; ++k) {
-    const Scenario d = disperse(sc, 11, k);
+    const Problem d = disperse(sc, sc.montecarlo, 11, k);
     for (int i = 0; i < d.cones.size(); ++i) {
-      ASSERT_GE(d.cones.angularMargin(i, d.initial.R_BN) * 180.0 / M_PI, 5.0);
-      ASSERT_GE(d.cones.angularMargin(i, d.R_DN0) * 180.0 / M_PI, 5.0);
+      ASSERT_GE(d.cones.angularMargin(i, d.initial.R_NB) * 180.0 / M_PI, 5.0);
+      ASSERT_GE(d.cones.angularMargin(i, d.R_ND0) * 180.0 / M_PI, 5.0);
     }
-    ASSERT_GE((d.R_DN0.transpose() * d.initial.R_BN).trace(), -1.0 + 0.5);
-    ASSERT_LT(so3::orthogonalityError(d.initial.R_BN), 1e-14);
+    ASSERT_GE((d.R_ND0.transpose() * d.initial.R_NB).trace(), -1.0 + 0.5);
+    ASSERT_LT(so3::orthogonalityError(d.initial.R_NB), 1e-14);
   }
 }
 
@@ -74,13 +74,13 @@ TEST(MonteCarlo, DispersedInertiaIsPhysical) {
                                                  {"montecarlo.inertia_axis_deg", "5"}});
   const Vec3 nominal(250.0, 300.0, 400.0);  // sorted principal moments
   for (long k = 0; k < 300; ++k) {
-    const Mat3 I = disperse(sc, 3, k).inertia_B;
+    const Mat3 I = disperse(sc, sc.montecarlo, 3, k).inertia_B;
     ASSERT_EQ(I, I.transpose());
     const Vec3 lam = Eigen::SelfAdjointEigenSolver<Mat3>(I).eigenvalues();
     ASSERT_GT(lam.minCoeff(), 0.0);
     ASSERT_LE(lam[2], lam[0] + lam[1]) << "triangle inequality";
     for (int i = 0; i < 3; ++i) ASSERT_LE(std::abs(lam[i] / nominal[i] - 1.0), 0.3 + 1e-9);
-    ASSERT_EQ(disperse(sc, 3, k).ftsmc.inertia_B, sc.inertia_B) << "the controller keeps the nominal inertia";
+    ASSERT_EQ(disperse(sc, sc.montecarlo, 3, k).controller.ftsmc.inertia_B, sc.inertia_B) << "the controller keeps the nominal inertia";
   }
 }
 
@@ -134,7 +134,7 @@ TEST(MonteCarlo, NearestRankPercentiles) {
 
 TEST(MonteCarlo, ImpossibleDispersionIsAnErrorRowNotACrash) {
   const Scenario sc = scenario("example1.toml", {{"montecarlo.min_initial_margin_deg", "179"}});
-  const McRow row = monteCarloRun(sc, 1, 0);
-  EXPECT_EQ(row.status, "error");
+  const McRow row = monteCarloRun(sc, sc.montecarlo, 1, 0);
+  EXPECT_EQ(row.status, McOutcome::Error);
   EXPECT_NE(row.detail.find("min_initial_margin_deg"), std::string::npos);
 }

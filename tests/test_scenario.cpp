@@ -10,7 +10,7 @@
 
 #include "keepout/control/ftsmc.hpp"
 #include "keepout/potential/potential.hpp"
-#include "keepout/scenario/loader.hpp"
+#include "keepout/io/loader.hpp"
 
 namespace keepout {
 namespace {
@@ -111,28 +111,28 @@ TEST(ScenarioParse, FullExample) {
   EXPECT_EQ(s.name, "Paper Example 1: one keep-out cone");
   EXPECT_EQ(s.source, kFile);
   EXPECT_EQ(s.inertia_B, Vec3(250.0, 400.0, 300.0).asDiagonal().toDenseMatrix());
-  EXPECT_EQ(s.ftsmc.inertia_B, s.inertia_B);
+  EXPECT_EQ(s.controller.ftsmc.inertia_B, s.inertia_B);
   EXPECT_EQ(s.cones.boresight(), Vec3::UnitX());
   ASSERT_EQ(s.cones.size(), 1);
   const Vec3 axis(0.9276, 0.3736, 0.0);
   EXPECT_NEAR(s.cones[0].axis.norm(), 1.0, 1e-15);
   EXPECT_TRUE(s.cones[0].axis.isApprox(axis / axis.norm(), 1e-15));
   EXPECT_DOUBLE_EQ(s.cones[0].half_angle, 12.0 * kDeg);
-  EXPECT_TRUE(s.initial.R_BN.isApprox(so3::exp(Vec3(0.0, 0.0, M_PI / 3.0)), 1e-15));
+  EXPECT_TRUE(s.initial.R_NB.isApprox(so3::exp(Vec3(0.0, 0.0, M_PI / 3.0)), 1e-15));
   EXPECT_EQ(s.initial.omega_BN_B, Vec3::Constant(0.01));
-  EXPECT_TRUE(s.R_DN0.isApprox(Mat3::Identity(), 1e-15));
+  EXPECT_TRUE(s.R_ND0.isApprox(Mat3::Identity(), 1e-15));
   EXPECT_EQ(s.omega_DN_D, Vec3::Zero());
   EXPECT_EQ(s.disturbance.kind, DisturbanceKind::Paper);
   EXPECT_EQ(s.disturbance_bound, 0.9);
-  EXPECT_EQ(s.ftsmc.tau_bar_d, 0.9);
-  EXPECT_EQ(s.law, LawKind::Ftsmc);
-  EXPECT_TRUE(s.ftsmc.constrained);
-  EXPECT_EQ(s.ftsmc.alpha, 20.0);
-  EXPECT_EQ(s.ftsmc.sliding.beta1, 0.05);
-  EXPECT_EQ(s.ftsmc.beta4, 2.0);
-  EXPECT_EQ(s.ftsmc.q1, 1.4);
-  EXPECT_EQ(s.ftsmc.psi_max, 10.0);
-  EXPECT_TRUE(s.lambda_auto);
+  EXPECT_EQ(s.controller.ftsmc.tau_bar_d, 0.9);
+  EXPECT_EQ(s.controller.law, LawKind::Ftsmc);
+  EXPECT_TRUE(s.controller.ftsmc.constrained);
+  EXPECT_EQ(s.controller.ftsmc.alpha, 20.0);
+  EXPECT_EQ(s.controller.ftsmc.sliding.beta1, 0.05);
+  EXPECT_EQ(s.controller.ftsmc.beta4, 2.0);
+  EXPECT_EQ(s.controller.ftsmc.q1, 1.4);
+  EXPECT_EQ(s.controller.ftsmc.psi_max, 10.0);
+  EXPECT_TRUE(s.controller.lambda_auto);
   EXPECT_EQ(s.sim.duration, 20.0);
   EXPECT_EQ(s.sim.steps(), 2000);
   EXPECT_TRUE(s.actuator.enabled);
@@ -149,14 +149,14 @@ TEST(ScenarioParse, AttitudeFormsAgree) {
   const std::string quat = "attitude = { quaternion = [0.8660254037844387, 0, 0, 0.5] }";
   const std::string matrix =
       "attitude = { matrix = [[0.5, -0.8660254037844386, 0], [0.8660254037844386, 0.5, 0], [0, 0, 1]] }";
-  EXPECT_TRUE(loadOk(replaced(kExample1, rotvec, quat)).initial.R_BN.isApprox(R, 1e-14));
-  EXPECT_TRUE(loadOk(replaced(kExample1, rotvec, matrix)).initial.R_BN.isApprox(R, 1e-14));
+  EXPECT_TRUE(loadOk(replaced(kExample1, rotvec, quat)).initial.R_NB.isApprox(R, 1e-14));
+  EXPECT_TRUE(loadOk(replaced(kExample1, rotvec, matrix)).initial.R_NB.isApprox(R, 1e-14));
 }
 
 TEST(ScenarioParse, QuaternionIsNormalisedWithWarning) {
   const Scenario s = loadOk(replaced(kExample1, "attitude = { rotvec = [0.0, 0.0, 1.0471975511965976] }",
                                      "attitude = { quaternion = [1.7320508075688772, 0, 0, 1.0] }"));
-  EXPECT_TRUE(s.initial.R_BN.isApprox(so3::exp(Vec3(0.0, 0.0, M_PI / 3.0)), 1e-14));
+  EXPECT_TRUE(s.initial.R_NB.isApprox(so3::exp(Vec3(0.0, 0.0, M_PI / 3.0)), 1e-14));
   EXPECT_TRUE(hasWarning(s, "initial.attitude.quaternion"));
 }
 
@@ -166,25 +166,25 @@ TEST(ScenarioParse, Defaults) {
   EXPECT_EQ(s.name, "example1");
   EXPECT_TRUE(s.cones.empty());
   EXPECT_EQ(s.initial.omega_BN_B, Vec3::Zero());
-  EXPECT_EQ(s.R_DN0, Mat3::Identity());
+  EXPECT_EQ(s.R_ND0, Mat3::Identity());
   EXPECT_EQ(s.omega_DN_D, Vec3::Zero());
   EXPECT_EQ(s.disturbance.kind, DisturbanceKind::None);
   EXPECT_EQ(s.disturbance_bound, 0.0);
-  EXPECT_EQ(s.law, LawKind::Ftsmc);
-  EXPECT_EQ(s.ftsmc.alpha, 20.0);
-  EXPECT_EQ(s.ftsmc.sliding.beta1, 0.05);
-  EXPECT_EQ(s.ftsmc.sliding.beta2, 0.05);
-  EXPECT_EQ(s.ftsmc.beta3, 2.0);
-  EXPECT_EQ(s.ftsmc.beta4, 2.0);
-  EXPECT_EQ(s.ftsmc.sliding.p, 0.6);
-  EXPECT_EQ(s.ftsmc.sliding.q, 1.4);
-  EXPECT_EQ(s.ftsmc.p1, 0.6);
-  EXPECT_EQ(s.ftsmc.q1, 1.4);
-  EXPECT_EQ(s.ftsmc.sliding.epsilon, 0.01);
-  EXPECT_EQ(s.ftsmc.psi_max, 10.0);
-  EXPECT_EQ(s.ftsmc.boundary_layer, 0.0);
-  EXPECT_EQ(s.ftsmc.alpha, d.alpha);
-  EXPECT_TRUE(s.lambda_auto);
+  EXPECT_EQ(s.controller.law, LawKind::Ftsmc);
+  EXPECT_EQ(s.controller.ftsmc.alpha, 20.0);
+  EXPECT_EQ(s.controller.ftsmc.sliding.beta1, 0.05);
+  EXPECT_EQ(s.controller.ftsmc.sliding.beta2, 0.05);
+  EXPECT_EQ(s.controller.ftsmc.beta3, 2.0);
+  EXPECT_EQ(s.controller.ftsmc.beta4, 2.0);
+  EXPECT_EQ(s.controller.ftsmc.sliding.p, 0.6);
+  EXPECT_EQ(s.controller.ftsmc.sliding.q, 1.4);
+  EXPECT_EQ(s.controller.ftsmc.p1, 0.6);
+  EXPECT_EQ(s.controller.ftsmc.q1, 1.4);
+  EXPECT_EQ(s.controller.ftsmc.sliding.epsilon, 0.01);
+  EXPECT_EQ(s.controller.ftsmc.psi_max, 10.0);
+  EXPECT_EQ(s.controller.ftsmc.boundary_layer, 0.0);
+  EXPECT_EQ(s.controller.ftsmc.alpha, d.alpha);
+  EXPECT_TRUE(s.controller.lambda_auto);
   EXPECT_EQ(s.sim.duration, 200.0);
   EXPECT_EQ(s.sim.control_period, 0.01);
   EXPECT_EQ(s.sim.substeps, 1);
@@ -199,7 +199,7 @@ TEST(ScenarioParse, Defaults) {
 TEST(ScenarioParse, BoundDefaultsToAmplitudeBound) {
   const Scenario s = loadOk(kMinimal + "[disturbance]\nmodel = \"paper\"\n");
   EXPECT_DOUBLE_EQ(s.disturbance_bound, 0.5 * std::sqrt(3.0));
-  EXPECT_EQ(s.ftsmc.tau_bar_d, s.disturbance_bound);
+  EXPECT_EQ(s.controller.ftsmc.tau_bar_d, s.disturbance_bound);
   EXPECT_TRUE(s.warnings.empty());
   const Scenario c = loadOk(kMinimal + "[disturbance]\nmodel = \"sinusoid\"\namplitude = [0.3, 0, 0.4]\n"
                                        "frequency = [1, 2, 3]\n");
@@ -210,7 +210,7 @@ TEST(ScenarioParse, BoundDefaultsToAmplitudeBound) {
 TEST(ScenarioParse, ReferenceAtRotatesAtConstantRate) {
   const Scenario s = loadOk(kMinimal + "[desired]\nattitude = { rotvec = [0, 0.2, 0] }\nomega = [0.01, 0, 0.02]\n");
   const AttitudeReference r = s.referenceAt(3.0);
-  EXPECT_TRUE(r.R_DN.isApprox(so3::exp(Vec3(0, 0.2, 0)) * so3::exp(3.0 * Vec3(0.01, 0, 0.02)), 1e-15));
+  EXPECT_TRUE(r.R_ND.isApprox(so3::exp(Vec3(0, 0.2, 0)) * so3::exp(3.0 * Vec3(0.01, 0, 0.02)), 1e-15));
   EXPECT_EQ(r.omega_DN_D, Vec3(0.01, 0, 0.02));
   EXPECT_EQ(r.omega_dot_DN_D, Vec3::Zero());
 }
@@ -228,8 +228,8 @@ TEST(ScenarioParse, ThinRodAndFlatPlateInertiaAccepted) {
 
 TEST(ScenarioParse, UnconstrainedLawChecksPsiMaxAgainstPsiX) {
   const Scenario s = loadOk(kExample1);
-  const Mat3 R_e = s.R_DN0.transpose() * s.initial.R_BN;
-  const PotentialEval pot = evaluatePotential(R_e, s.cones.inFrame(s.R_DN0), 20.0, true, false);
+  const Mat3 R_DB = s.R_ND0.transpose() * s.initial.R_NB;
+  const PotentialEval pot = evaluatePotential(R_DB, s.cones.inFrame(s.R_ND0), 20.0, true, false);
   ASSERT_GT(pot.psi, pot.psi_x);
   const std::string between = fmt::format("psi_max = {:.17g}", 0.5 * (pot.psi + pot.psi_x));
   const std::string text = replaced(kExample1, "psi_max = 10.0", between);
@@ -386,11 +386,11 @@ TEST(ScenarioOverride, ScalarArrayStringAndIndexed) {
                              parseOverride("controller.lambda=auto"),
                              parseOverride("controller.law=ftsmc-unconstrained"),
                              parseOverride("keep_out.0.half_angle_deg=10")});
-  EXPECT_EQ(s.ftsmc.alpha, 5.0);
+  EXPECT_EQ(s.controller.ftsmc.alpha, 5.0);
   EXPECT_EQ(s.initial.omega_BN_B, Vec3(0.1, 0.2, 0.3));
-  EXPECT_TRUE(s.lambda_auto);
-  EXPECT_EQ(s.law, LawKind::FtsmcUnconstrained);
-  EXPECT_FALSE(s.ftsmc.constrained);
+  EXPECT_TRUE(s.controller.lambda_auto);
+  EXPECT_EQ(s.controller.law, LawKind::FtsmcUnconstrained);
+  EXPECT_FALSE(s.controller.ftsmc.constrained);
   EXPECT_DOUBLE_EQ(s.cones[0].half_angle, 10.0 * kDeg);
 }
 
@@ -461,7 +461,7 @@ TEST(ScenarioWarnings, NonUnitDirections) {
 // ---- lambda ---------------------------------------------------------------------
 
 bool startsInsideRho(const Scenario& s) {
-  FtsmcController ctrl(s.ftsmc, s.cones);
+  FtsmcController ctrl(s.controller.ftsmc, s.cones);
   const ControlDiagnostics d = ctrl.update(s.initial, s.referenceAt(0.0), 0.0).diag;
   EXPECT_EQ(d.status, DomainStatus::Ok);
   return d.S.norm() <= d.rho;
@@ -470,20 +470,20 @@ bool startsInsideRho(const Scenario& s) {
 TEST(ScenarioLambda, AutoSatisfiesRhoBarrier) {
   for (const char* omega : {"omega = [0.01, 0.01, 0.01]", "omega = [0.3, -0.2, 0.4]"}) {
     const Scenario s = loadOk(replaced(kExample1, "omega = [0.01, 0.01, 0.01]", omega));
-    EXPECT_GE(s.ftsmc.lambda, s.lambda_smallest);
-    EXPECT_GT(s.ftsmc.lambda, 0.0);
+    EXPECT_GE(s.controller.ftsmc.lambda, s.controller.lambda_smallest);
+    EXPECT_GT(s.controller.ftsmc.lambda, 0.0);
     EXPECT_TRUE(startsInsideRho(s)) << omega;
   }
 }
 
 TEST(ScenarioLambda, NumericBelowSmallestWarns) {
   const std::string fast = replaced(kExample1, "omega = [0.01, 0.01, 0.01]", "omega = [0.3, -0.2, 0.4]");
-  const double smallest = loadOk(fast).lambda_smallest;
+  const double smallest = loadOk(fast).controller.lambda_smallest;
   ASSERT_GT(smallest, 0.0);
   const Scenario low = loadOk(fast, {parseOverride(fmt::format("controller.lambda={:.17g}", 0.5 * smallest))});
-  EXPECT_FALSE(low.lambda_auto);
-  EXPECT_EQ(low.ftsmc.lambda, 0.5 * smallest);
-  EXPECT_EQ(low.lambda_smallest, smallest);
+  EXPECT_FALSE(low.controller.lambda_auto);
+  EXPECT_EQ(low.controller.ftsmc.lambda, 0.5 * smallest);
+  EXPECT_EQ(low.controller.lambda_smallest, smallest);
   EXPECT_TRUE(hasWarning(low, "the rho barrier starts violated"));
   EXPECT_FALSE(startsInsideRho(low));
   const Scenario high = loadOk(fast, {parseOverride(fmt::format("controller.lambda={:.17g}", 2.0 * smallest))});

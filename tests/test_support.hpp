@@ -242,7 +242,7 @@ inline double deg(double d) { return d * M_PI / 180.0; }
 
 struct Example {
   ConeSet cones_N;  // axes in the inertial frame
-  Mat3 R_d;         // desired attitude R_DN
+  Mat3 R_d;         // desired attitude R_ND
   ConeSet cones_D;  // axes in the desired frame, cones_N.inFrame(R_d)
   Mat3 inertia;     // [kg m^2]
 };

@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "keepout/simulation/simulator.hpp"
-#include "keepout/simulation/sweep.hpp"
+#include "keepout/io/sweep_grid.hpp"
 
 using namespace keepout;
 
@@ -26,7 +26,7 @@ TEST(Sweep, SplitsValuesOutsideBrackets) {
 TEST(Sweep, GridOrderAndAgreementWithSingleRuns) {
   const std::vector<Override> base = {{"simulation.duration", "30"}};
   const std::vector<SweepAxis> axes = {{"controller.alpha", {"5", "20"}}, {"controller.beta1", {"0.05", "0.1"}}};
-  const std::vector<SweepPoint> pts = runSweep(kExample1, base, axes, 0, 1, 2);
+  const std::vector<SweepPoint> pts = runSweep(loadSweepGrid(kExample1, base, axes), 0, 1, 2);
   ASSERT_EQ(pts.size(), 4u);
   EXPECT_EQ(pts[1].values, (std::vector<std::string>{"5", "0.1"})) << "last axis fastest";
   for (const SweepPoint& p : pts) {
@@ -40,13 +40,13 @@ TEST(Sweep, GridOrderAndAgreementWithSingleRuns) {
   }
 }
 
-TEST(Sweep, ABadGridValueFailsBeforeAnyRun) {
-  EXPECT_THROW(runSweep(kExample1, {}, {{"controller.p", {"0.5", "1.5"}}}, 0, 1, 2), ScenarioError);
+TEST(Sweep, ABadGridValueFailsWhileLoadingTheGrid) {
+  EXPECT_THROW(loadSweepGrid(kExample1, {}, {{"controller.p", {"0.5", "1.5"}}}), ScenarioError);
 }
 
 TEST(Sweep, MonteCarloPerPoint) {
   const std::vector<SweepPoint> pts =
-      runSweep(kExample1, {{"simulation.duration", "20"}}, {{"controller.alpha", {"10", "20"}}}, 6, 3, 2);
+      runSweep(loadSweepGrid(kExample1, {{"simulation.duration", "20"}}, {{"controller.alpha", {"10", "20"}}}), 6, 3, 2);
   ASSERT_EQ(pts.size(), 2u);
   for (const SweepPoint& p : pts) {
     EXPECT_EQ(p.runs, 6);
@@ -58,7 +58,7 @@ TEST(Sweep, MonteCarloPerPoint) {
 // sweep: tracking_spin.toml draws spin references in campaigns.
 TEST(Sweep, NominalPointsIgnoreTheMonteCarloTable) {
   const std::string spin = std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/tracking_spin.toml";
-  const std::vector<SweepPoint> pts = runSweep(spin, {{"simulation.duration", "20"}}, {{"controller.alpha", {"20"}}}, 0, 1, 1);
+  const std::vector<SweepPoint> pts = runSweep(loadSweepGrid(spin, {{"simulation.duration", "20"}}, {{"controller.alpha", {"20"}}}), 0, 1, 1);
   const RunSummary s = simulate(loadScenario(spin, {{"simulation.duration", "20"}, {"controller.alpha", "20"}})).summary;
   ASSERT_EQ(pts.size(), 1u);
   EXPECT_EQ(pts[0].min_margin_deg, s.min_margin_deg);

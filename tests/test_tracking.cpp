@@ -4,8 +4,8 @@
 // paper drops (ERRATA E7) is pinned by central differences.
 
 #include "keepout/potential/potential.hpp"
-#include "keepout/scenario/loader.hpp"
-#include "keepout/scenario/reference.hpp"
+#include "keepout/io/loader.hpp"
+#include "keepout/simulation/reference.hpp"
 #include "test_support.hpp"
 
 using namespace keepout;
@@ -15,7 +15,7 @@ namespace {
 // omega_d = (R_d^T dR_d/dt)^vee and its derivative by central differences of
 // the attitude (5-point), independent of the trajectory's own rates.
 Vec3 fdRate(const ReferenceTrajectory& r, double t, double h) {
-  const auto rot = [&](double dt) { return so3::log(r.at(t).R_DN.transpose() * r.at(t + dt).R_DN); };
+  const auto rot = [&](double dt) { return so3::log(r.at(t).R_ND.transpose() * r.at(t + dt).R_ND); };
   return kt::centralDiff4(rot, h);
 }
 
@@ -25,7 +25,7 @@ void expectConsistent(const ReferenceTrajectory& r, double t_end) {
     EXPECT_LT((fdRate(r, t, 1e-3) - a.omega_DN_D).norm(), 1e-9) << "t = " << t;
     const auto w = [&](double dt) { return r.at(t + dt).omega_DN_D; };
     EXPECT_LT((kt::centralDiff4(w, 1e-3) - a.omega_dot_DN_D).norm(), 1e-8) << "t = " << t;
-    EXPECT_LT(so3::orthogonalityError(a.R_DN), 1e-13);
+    EXPECT_LT(so3::orthogonalityError(a.R_ND), 1e-13);
   }
 }
 
@@ -38,17 +38,17 @@ TEST(Tracking, SpinIsAConstantRateRotation) {
   const Vec3 w(0.01, -0.02, 0.03);
   const ReferenceTrajectory r = ReferenceTrajectory::constant(kR0, w);
   expectConsistent(r, 50.0);
-  EXPECT_LT((r.at(7.0).R_DN - kR0 * kt::expq(7.0 * w)).norm(), 1e-14);
+  EXPECT_LT((r.at(7.0).R_ND - kR0 * kt::expq(7.0 * w)).norm(), 1e-14);
   EXPECT_DOUBLE_EQ(r.maxRate(), w.norm());
 }
 
 TEST(Tracking, SlewIsRestToRestAndReachesTheTarget) {
   const ReferenceTrajectory r = ReferenceTrajectory::slew(kR0, kR1, 5.0, 30.0);
   expectConsistent(r, 45.0);
-  EXPECT_LT((r.at(0.0).R_DN - kR0).norm(), 1e-15);
-  EXPECT_LT((r.at(4.9).R_DN - kR0).norm(), 1e-15);
-  EXPECT_LT((r.at(35.0).R_DN - kR1).norm(), 1e-12);
-  EXPECT_LT((r.at(100.0).R_DN - kR1).norm(), 1e-12);
+  EXPECT_LT((r.at(0.0).R_ND - kR0).norm(), 1e-15);
+  EXPECT_LT((r.at(4.9).R_ND - kR0).norm(), 1e-15);
+  EXPECT_LT((r.at(35.0).R_ND - kR1).norm(), 1e-12);
+  EXPECT_LT((r.at(100.0).R_ND - kR1).norm(), 1e-12);
   for (const double t : {5.0, 35.0, 100.0}) {
     EXPECT_LT(r.at(t).omega_DN_D.norm(), 1e-15) << "zero rate at rest, t = " << t;
     EXPECT_LT(r.at(t).omega_dot_DN_D.norm(), 1e-15) << "zero acceleration at rest, t = " << t;
@@ -65,11 +65,11 @@ TEST(Tracking, SequenceStartsEachSegmentWhereThePreviousEnded) {
   r.appendSpin(Vec3::Zero(), 5.0);
   r.appendSlew(kR0, 10.0);
   expectConsistent(r, 40.0);
-  EXPECT_LT((r.at(23.0).R_DN - kR1).norm(), 1e-12);
-  EXPECT_LT((r.at(38.0).R_DN - kR0).norm(), 1e-12);
+  EXPECT_LT((r.at(23.0).R_ND - kR1).norm(), 1e-12);
+  EXPECT_LT((r.at(38.0).R_ND - kR0).norm(), 1e-12);
   const ReferenceTrajectory moved = r.startingAt(kR1);
   const Mat3 Q = kR1 * kR0.transpose();
-  EXPECT_LT((moved.at(12.3).R_DN - Q * r.at(12.3).R_DN).norm(), 1e-13);
+  EXPECT_LT((moved.at(12.3).R_ND - Q * r.at(12.3).R_ND).norm(), 1e-13);
   EXPECT_EQ(moved.at(12.3).omega_DN_D, r.at(12.3).omega_DN_D);
 }
 
@@ -144,16 +144,16 @@ TEST(Tracking, E7_PotentialRateWithAMovingReference) {
   for (int k = 0; k < 300; ++k) {
     const Mat3 R_d = kt::randomRotation(rng);
     const ConeSet cones_D = ex.cones_N.inFrame(R_d);
-    const Mat3 R_e = kt::randomAdmissible(rng, cones_D, 1e-2, 1e-2);
-    const Mat3 R = R_d * R_e;
+    const Mat3 R_DB = kt::randomAdmissible(rng, cones_D, 1e-2, 1e-2);
+    const Mat3 R = R_d * R_DB;
     const Vec3 w = kt::randomInBall(rng, 0.1), w_d = kt::randomInBall(rng, 0.1);
     const auto at = [&](double t) {
       const Mat3 Rd_t = R_d * kt::expq(t * w_d);
       return evaluatePotential(Rd_t.transpose() * (R * kt::expq(t * w)), ex.cones_N.inFrame(Rd_t), 20.0, true, false);
     };
-    const PotentialEval p = evaluatePotential(R_e, cones_D, 20.0, true, true);
+    const PotentialEval p = evaluatePotential(R_DB, cones_D, 20.0, true, true);
     ASSERT_EQ(p.status, DomainStatus::Ok);
-    const Vec3 e_w = w - R_e.transpose() * w_d, nu = R_e.transpose() * w_d;
+    const Vec3 e_w = w - R_DB.transpose() * w_d, nu = R_DB.transpose() * w_d;
     const double fd = kt::centralDiff4Scalar([&](double t) { return at(t).psi; }, 1e-4);
     const double scale = std::max(std::abs(fd), 1e-6);
     worst = std::max(worst, std::abs(fd - (e_w.dot(p.e_r) + nu.dot(p.e_b))) / scale);
@@ -181,7 +181,7 @@ double closedLoopResidual(const FtsmcConfig& cfg, const ConeSet& cones_N, const 
   const Mat3& I = cfg.inertia_B;
   const Vec3 w_dot = I.inverse() * (u.tau_B - x.omega_BN_B.cross(I * x.omega_BN_B));
   const auto S = [&](double h) {
-    const AttitudeState xh{x.R_BN * kt::expq(h * x.omega_BN_B + 0.5 * h * h * w_dot), x.omega_BN_B + h * w_dot};
+    const AttitudeState xh{x.R_NB * kt::expq(h * x.omega_BN_B + 0.5 * h * h * w_dot), x.omega_BN_B + h * w_dot};
     return ctrl.update(xh, ref.at(t0 + h), t0 + h).diag.S;
   };
   const Vec3 dS = kt::centralDiff4(S, 1e-5);
@@ -211,10 +211,10 @@ TEST(Tracking, TrackingLawKeepsTheClosedLoopIdentity) {
     const ReferenceTrajectory ref = k % 2 ? ReferenceTrajectory::slew(R_d0, kt::randomRotation(rng), 0.0, 40.0)
                                           : ReferenceTrajectory::constant(R_d0, kt::randomInBall(rng, 0.05));
     const double t0 = 13.0;
-    const ConeSet cones_D = ex.cones_N.inFrame(ref.at(t0).R_DN);
+    const ConeSet cones_D = ex.cones_N.inFrame(ref.at(t0).R_ND);
     if (firstConeContact(ref, ex.cones_N, 20.0, 0.01)) continue;
-    const Mat3 R_e = kt::randomAdmissible(rng, cones_D, 5e-2, 1e-2, 0.2);
-    const AttitudeState x{ref.at(t0).R_DN * R_e, kt::randomInBall(rng, 0.05)};
+    const Mat3 R_DB = kt::randomAdmissible(rng, cones_D, 5e-2, 1e-2, 0.2);
+    const AttitudeState x{ref.at(t0).R_ND * R_DB, kt::randomInBall(rng, 0.05)};
     FtsmcController probe(cfg, ex.cones_N);
     const Vec3 S0 = probe.update(x, ref.at(t0), t0).diag.S;
     if (S0.cwiseAbs().minCoeff() < 1e-4) continue;  // keep sgn(S) constant across the stencil
@@ -241,16 +241,16 @@ TEST(Tracking, OnTheShiftedSurfacePsiDecreasesDespiteTheMovingAxes) {
   kt::Rng rng = kt::makeRng(22);
   for (int k = 0; k < 200; ++k) {
     const ReferenceTrajectory ref = ReferenceTrajectory::constant(kt::randomRotation(rng), kt::randomInBall(rng, 0.05));
-    const ConeSet cones_D = ex.cones_N.inFrame(ref.at(0.0).R_DN);
-    const Mat3 R_e = kt::randomAdmissible(rng, cones_D, 1e-2, 1e-2, 0.1);
-    const PotentialEval p = evaluatePotential(R_e, cones_D, cfg.alpha, true, true);
-    const Vec3 nu = R_e.transpose() * ref.at(0.0).omega_DN_D;
+    const ConeSet cones_D = ex.cones_N.inFrame(ref.at(0.0).R_ND);
+    const Mat3 R_DB = kt::randomAdmissible(rng, cones_D, 1e-2, 1e-2, 0.1);
+    const PotentialEval p = evaluatePotential(R_DB, cones_D, cfg.alpha, true, true);
+    const Vec3 nu = R_DB.transpose() * ref.at(0.0).omega_DN_D;
     const SlidingTerms st = slidingTerms(p.e_r, cfg.sliding, false);
     const TrackingShift sh = trackingShift(p, Vec3::Zero(), nu, Vec3::Zero(), Vec3::Zero(), cfg.tracking_epsilon);
     // the rate that puts the state on S = 0
     const Vec3 e_w = -(cfg.sliding.beta1 * st.f_p + cfg.sliding.beta2 * st.q_term + sh.kappa);
     FtsmcController ctrl(cfg, ex.cones_N);
-    const AttitudeState x{ref.at(0.0).R_DN * R_e, e_w + nu};
+    const AttitudeState x{ref.at(0.0).R_ND * R_DB, e_w + nu};
     ASSERT_LT(ctrl.update(x, ref.at(0.0), 0.0).diag.S.norm(), 1e-12);
     const double psi_dot = e_w.dot(p.e_r) + nu.dot(p.e_b);
     const double ek2 = cfg.tracking_epsilon * cfg.tracking_epsilon;

@@ -69,16 +69,16 @@ def evaluate(scenario: Scenario, R: ArrayLike, omega: ArrayLike, t: ArrayLike = 
     scenario's law, gains and cones, plus the Jacobian of e_r.
 
     Inputs (broadcast over leading dimensions):
-      - ``R``: attitude R_BN, body -> inertial, shape (..., 3, 3); a rotation
+      - ``R``: attitude R_NB, body -> inertial, shape (..., 3, 3); a rotation
         (not checked; see :func:`keepout.so3.project`);
       - ``omega``: body rate w.r.t. inertial, body frame [rad/s], (..., 3);
-      - ``t``: time [s] of the reference R_DN(t) = R_DN0 exp(t omega_d^), (...).
+      - ``t``: time [s] of the reference R_ND(t) = R_ND0 exp(t omega_d^), (...).
 
     Returns a dict; for one state scalars are floats, for a batch every
     entry has the leading shape:
       - ``status`` (str): ok | antipodal | inside_cone | psi_max_reached | non_finite;
       - ``cone`` (int): the cone with the smallest margin (0-based; -1 none);
-      - ``tr_Re``: tr(R_e), R_e = R_DN(t)^T R (body -> desired);
+      - ``tr_Re``: tr(R_e), R_e = R_ND(t)^T R (body -> desired);
       - ``psi``, ``psi_x``, ``psi_y``: Psi of the law, its attractive part and barrier sum [-];
       - ``e_r`` (3,): attitude error vector = grad Psi, body frame [-];
       - ``J`` (3, 3): d e_r = J d for body-frame perturbations R -> R exp(d^) [1/rad];
@@ -101,7 +101,7 @@ def evaluate(scenario: Scenario, R: ArrayLike, omega: ArrayLike, t: ArrayLike = 
 
 
 def margins(scenario: Scenario, R: ArrayLike) -> Dict[str, Any]:
-    """Per-cone admissibility margins at attitude R (R_BN, body -> inertial, shape (..., 3, 3)).
+    """Per-cone admissibility margins at attitude R (R_NB, body -> inertial, shape (..., 3, 3)).
 
     Returns ``{"deg": (..., K), "cos": (..., K), "min_deg": (...)}`` for the
     scenario's K cones (index i = "keep_out i+1"):
@@ -118,10 +118,10 @@ def margins(scenario: Scenario, R: ArrayLike) -> Dict[str, Any]:
 
 
 def is_admissible(scenario: Scenario, R: ArrayLike, t: ArrayLike = 0.0) -> Union[bool, np.ndarray]:
-    """Whether attitude R (R_BN, (..., 3, 3)) is in the admissible set.
+    """Whether attitude R (R_NB, (..., 3, 3)) is in the admissible set.
 
     Admissible means: every cone margin ``margins(...)["cos"]`` is > 0, and
-    R_e = R_DN(t)^T R is not antipodal (1 + tr R_e > ``tol kMinS2`` = 1e-24,
+    R_e = R_ND(t)^T R is not antipodal (1 + tr R_e > ``tol kMinS2`` = 1e-24,
     the law's guard), with the desired attitude at time t [s] (default 0).
     Non-finite R is not admissible. Returns a bool for one attitude, else a
     bool array of the leading shape.
@@ -158,8 +158,8 @@ def potential(R_e: ArrayLike, cones: Sequence[ConeSpec] = (), alpha: float = 20.
     ``evaluatePotential`` of the C++ library, for explicit cones:
       - ``R_e``: error attitude R_d^T R, body -> desired, (..., 3, 3);
       - ``cones``: ``[{"axis": (3,), "half_angle_deg": float}]`` or ``[(axis, half_angle_deg)]``
-        with the axes **in the desired frame** (y_i = R_DN^T y'_i; equal to the
-        inertial axes of ``Scenario.cones`` when R_DN = I); axes are normalised;
+        with the axes **in the desired frame** (y_i = R_ND^T y'_i; equal to the
+        inertial axes of ``Scenario.cones`` when R_ND = I); axes are normalised;
       - ``alpha``: barrier weight (> 0); ``boresight``: g, body frame (normalised);
       - ``barrier=False`` (or no cones) gives Psi = Psi_x.
 

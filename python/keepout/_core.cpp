@@ -38,9 +38,9 @@
 #include "keepout/control/ftsmc.hpp"
 #include "keepout/geometry/so3.hpp"
 #include "keepout/potential/potential.hpp"
-#include "keepout/scenario/loader.hpp"
-#include "keepout/scenario/output.hpp"
-#include "keepout/simulation/montecarlo.hpp"
+#include "keepout/io/loader.hpp"
+#include "keepout/io/output.hpp"
+#include "keepout/campaign/montecarlo.hpp"
 #include "keepout/simulation/simulator.hpp"
 #include "keepout/tolerances.hpp"
 
@@ -194,9 +194,9 @@ py::list conesList(const ConeSet& cones) {
 }
 
 py::dict controllerDict(const CoreScenario& c) {
-  const FtsmcConfig& f = c.sc.ftsmc;
+  const FtsmcConfig& f = c.sc.controller.ftsmc;
   py::dict d;
-  d["law"] = toString(c.sc.law);
+  d["law"] = toString(c.sc.controller.law);
   d["alpha"] = f.alpha;
   d["beta1"] = f.sliding.beta1;
   d["beta2"] = f.sliding.beta2;
@@ -208,8 +208,8 @@ py::dict controllerDict(const CoreScenario& c) {
   d["q1"] = f.q1;
   d["epsilon"] = f.sliding.epsilon;
   d["lambda"] = f.lambda;
-  d["lambda_auto"] = c.sc.lambda_auto;
-  d["lambda_smallest"] = c.sc.lambda_smallest;
+  d["lambda_auto"] = c.sc.controller.lambda_auto;
+  d["lambda_smallest"] = c.sc.controller.lambda_smallest;
   d["psi_max"] = f.psi_max;
   d["boundary_layer"] = f.boundary_layer;
   d["tau_bar_d"] = f.tau_bar_d;
@@ -245,7 +245,7 @@ py::dict simulationDict(const CoreScenario& c) {
 
 // The same keys and values as summary.json (keepout::boundsJson), plus has_cones.
 py::dict boundsDict(const CoreScenario& c) {
-  const PaperBounds b = computeBounds(c.sc.ftsmc, c.sc.cones, c.sc.initial.R_BN, c.sc.R_DN0);
+  const PaperBounds b = computeBounds(c.sc.controller.ftsmc, c.sc.cones, c.sc.initial.R_NB, c.sc.R_ND0);
   py::dict d = py::module_::import("json").attr("loads")(boundsJson(b).dump());
   d["has_cones"] = b.has_cones;
   return d;
@@ -260,12 +260,14 @@ std::vector<std::string> overrideTexts(const CoreScenario& c) {
 // ---- runs -----------------------------------------------------------------------
 
 struct CoreResult {
+  Problem problem;  // what ran: the writers take its geometry and settings
   SimulationResult r;
   int n_cones = 0;
 };
 
 CoreResult runSimulation(const CoreScenario& c, bool keep_trajectory) {
   CoreResult out;
+  out.problem = c.sc;
   out.n_cones = c.sc.cones.size();
   SimulationOptions opt;
   opt.keep_trajectory = keep_trajectory;
@@ -291,10 +293,10 @@ std::vector<std::pair<std::string, Getter>> numericColumns(int n_cones) {
   };
   const auto okOr = [](const TrajectorySample& s, double v) { return s.status == DomainStatus::Ok ? v : kNaN; };
   add("t", [](const TrajectorySample& s) { return s.t; });
-  add("q_w", [](const TrajectorySample& s) { return s.q_BN.w(); });
-  add("q_x", [](const TrajectorySample& s) { return s.q_BN.x(); });
-  add("q_y", [](const TrajectorySample& s) { return s.q_BN.y(); });
-  add("q_z", [](const TrajectorySample& s) { return s.q_BN.z(); });
+  add("q_w", [](const TrajectorySample& s) { return s.q_NB.w(); });
+  add("q_x", [](const TrajectorySample& s) { return s.q_NB.x(); });
+  add("q_y", [](const TrajectorySample& s) { return s.q_NB.y(); });
+  add("q_z", [](const TrajectorySample& s) { return s.q_NB.z(); });
   add3("omega", [](const TrajectorySample& s) -> const Vec3& { return s.omega_B; }, false);
   add("tr_Re", [](const TrajectorySample& s) { return s.tr_Re; });
   add("err_angle_deg", [](const TrajectorySample& s) { return s.err_angle_deg; });
@@ -341,11 +343,11 @@ py::tuple resultColumns(const CoreResult& res) {
   return py::make_tuple(names, arrays, status);
 }
 
-std::string summaryText(const CoreResult& res) { return summaryJson(res.r.summary).dump(); }
+std::string summaryText(const CoreResult& res) { return summaryJson(res.problem, res.r.summary).dump(); }
 
 void writeResult(const CoreResult& res, const std::string& dir) {
   py::gil_scoped_release nogil;
-  writeRun(dir, res.r, res.n_cones);
+  writeRun(dir, res.problem, res.r);
 }
 
 // ---- Monte Carlo campaigns ---------------------------------------------------------
@@ -364,7 +366,7 @@ CoreMcRows runMonteCarloSlice(const CoreScenario& c, long first, long last, std:
   CoreMcRows out;
   out.seed = seed;
   py::gil_scoped_release nogil;
-  out.rows = runMonteCarlo(c.sc, seed, first, last, threads);
+  out.rows = runMonteCarlo(c.sc, c.sc.montecarlo, seed, first, last, threads);
   return out;
 }
 
@@ -479,11 +481,11 @@ py::bytes mcRowsToBytes(const CoreMcRows& m) {
   w.u64(m.rows.size());
   for (const McRow& r : m.rows) {
     w.u64(static_cast<std::uint64_t>(static_cast<std::int64_t>(r.run)));
-    w.str(r.status);
+    w.str(toString(r.status));
     w.str(r.detail);
-    for (double d : {r.q0_BN.w(), r.q0_BN.x(), r.q0_BN.y(), r.q0_BN.z()}) w.f64(d);
+    for (double d : {r.q0_NB.w(), r.q0_NB.x(), r.q0_NB.y(), r.q0_NB.z()}) w.f64(d);
     for (int k = 0; k < 3; ++k) w.f64(r.omega0_B[k]);
-    for (double d : {r.qd_DN.w(), r.qd_DN.x(), r.qd_DN.y(), r.qd_DN.z()}) w.f64(d);
+    for (double d : {r.qd_ND.w(), r.qd_ND.x(), r.qd_ND.y(), r.qd_ND.z()}) w.f64(d);
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) w.f64(r.inertia_B(i, j));
     for (int k = 0; k < 3; ++k) w.f64(r.dist_amplitude[k]);
@@ -512,14 +514,14 @@ CoreMcRows mcRowsFromBytes(const py::bytes& data) {
   m.rows.resize(static_cast<std::size_t>(n));
   for (McRow& row : m.rows) {
     row.run = static_cast<long>(static_cast<std::int64_t>(r.u64()));
-    row.status = r.str();
+    if (!mcOutcomeFromString(r.str(), row.status)) ByteReader::fail("bad run status");
     row.detail = r.str();
     double q[4];
     for (double& d : q) d = r.f64();
-    row.q0_BN = Quat(q[0], q[1], q[2], q[3]);  // Eigen's (w, x, y, z) constructor: stored as given
+    row.q0_NB = Quat(q[0], q[1], q[2], q[3]);  // Eigen's (w, x, y, z) constructor: stored as given
     for (int k = 0; k < 3; ++k) row.omega0_B[k] = r.f64();
     for (double& d : q) d = r.f64();
-    row.qd_DN = Quat(q[0], q[1], q[2], q[3]);
+    row.qd_ND = Quat(q[0], q[1], q[2], q[3]);
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) row.inertia_B(i, j) = r.f64();
     for (int k = 0; k < 3; ++k) row.dist_amplitude[k] = r.f64();
@@ -589,17 +591,17 @@ std::vector<std::pair<std::string, McGetter>> mcNumericColumns() {
   std::vector<std::pair<std::string, McGetter>> cols;
   const auto add = [&](std::string name, McGetter g) { cols.emplace_back(std::move(name), std::move(g)); };
   const auto opt = [](const std::optional<double>& v) { return v ? *v : kNaN; };
-  add("q0_w", [](const McRow& r) { return r.q0_BN.w(); });
-  add("q0_x", [](const McRow& r) { return r.q0_BN.x(); });
-  add("q0_y", [](const McRow& r) { return r.q0_BN.y(); });
-  add("q0_z", [](const McRow& r) { return r.q0_BN.z(); });
+  add("q0_w", [](const McRow& r) { return r.q0_NB.w(); });
+  add("q0_x", [](const McRow& r) { return r.q0_NB.x(); });
+  add("q0_y", [](const McRow& r) { return r.q0_NB.y(); });
+  add("q0_z", [](const McRow& r) { return r.q0_NB.z(); });
   add("omega0_x", [](const McRow& r) { return r.omega0_B.x(); });
   add("omega0_y", [](const McRow& r) { return r.omega0_B.y(); });
   add("omega0_z", [](const McRow& r) { return r.omega0_B.z(); });
-  add("qd_w", [](const McRow& r) { return r.qd_DN.w(); });
-  add("qd_x", [](const McRow& r) { return r.qd_DN.x(); });
-  add("qd_y", [](const McRow& r) { return r.qd_DN.y(); });
-  add("qd_z", [](const McRow& r) { return r.qd_DN.z(); });
+  add("qd_w", [](const McRow& r) { return r.qd_ND.w(); });
+  add("qd_x", [](const McRow& r) { return r.qd_ND.x(); });
+  add("qd_y", [](const McRow& r) { return r.qd_ND.y(); });
+  add("qd_z", [](const McRow& r) { return r.qd_ND.z(); });
   add("I_xx", [](const McRow& r) { return r.inertia_B(0, 0); });
   add("I_yy", [](const McRow& r) { return r.inertia_B(1, 1); });
   add("I_zz", [](const McRow& r) { return r.inertia_B(2, 2); });
@@ -669,7 +671,7 @@ py::tuple mcColumns(const CoreMcRows& m) {
   fill(after);
   py::list status, detail;
   for (const McRow& r : m.rows) {
-    status.append(r.status);
+    status.append(toString(r.status));
     detail.append(r.detail);
   }
   arrays["status"] = status;
@@ -696,7 +698,7 @@ void mcWrite(const CoreMcRows& m, const std::string& dir, const CoreScenario& c,
 
 // ---- the law at given states ---------------------------------------------------------
 
-/// The scenario's law at N states (R_BN [N,3,3], omega_BN_B [N,3]) with the
+/// The scenario's law at N states (R_NB [N,3,3], omega_BN_B [N,3]) with the
 /// reference at t [N]: FtsmcController::update plus the Jacobian J of e_r.
 /// Law quantities are NaN where the status is not "ok"; the torque is then
 /// zero (what the controller commands).
@@ -720,7 +722,7 @@ py::dict evaluateBatch(const CoreScenario& c, const InArray& R, const InArray& o
   {
     py::gil_scoped_release nogil;
     const Scenario& sc = c.sc;
-    FtsmcController ctrl(sc.ftsmc, sc.cones);
+    FtsmcController ctrl(sc.controller.ftsmc, sc.cones);
     ctrl.reset();
     for (py::ssize_t k = 0; k < n; ++k) {
       const AttitudeState x{matAt(pR + 9 * k), vecAt(pw + 3 * k)};
@@ -737,9 +739,9 @@ py::dict evaluateBatch(const CoreScenario& c, const InArray& R, const InArray& o
         for (int a = 0; a < 3; ++a) applied[a] = std::clamp(applied[a], -sc.actuator.max_torque[a], sc.actuator.max_torque[a]);
       putVec(o_taua + 3 * k, applied);
       if (d.status == DomainStatus::Ok) {
-        const Mat3 R_e = ref.R_DN.transpose() * x.R_BN;
+        const Mat3 R_DB = ref.R_ND.transpose() * x.R_NB;
         const PotentialEval pot =
-            evaluatePotential(R_e, sc.cones.inFrame(ref.R_DN), sc.ftsmc.alpha, sc.ftsmc.constrained, true);
+            evaluatePotential(R_DB, sc.cones.inFrame(ref.R_ND), sc.controller.ftsmc.alpha, sc.controller.ftsmc.constrained, true);
         o_psi[k] = d.psi;
         o_psix[k] = d.psi_x;
         o_psiy[k] = d.psi_y;
@@ -781,7 +783,7 @@ py::dict evaluateBatch(const CoreScenario& c, const InArray& R, const InArray& o
   return out;
 }
 
-/// Per-cone margins at N attitudes R_BN [N,3,3]: angular [deg] and cos units.
+/// Per-cone margins at N attitudes R_NB [N,3,3]: angular [deg] and cos units.
 py::dict marginsBatch(const CoreScenario& c, const InArray& R) {
   const py::ssize_t n = batchSize(R, {3, 3}, "R");
   const ConeSet& cones = c.sc.cones;
@@ -811,7 +813,7 @@ py::dict marginsBatch(const CoreScenario& c, const InArray& R) {
 }
 
 /// Admissible: every cone margin m_i > 0 (cos units, the numbers of
-/// marginsBatch) and R_e = R_DN(t)^T R not antipodal (s^2 > tol::kMinS2).
+/// marginsBatch) and R_e = R_ND(t)^T R not antipodal (s^2 > tol::kMinS2).
 py::array_t<bool> admissibleBatch(const CoreScenario& c, const InArray& R, const InArray& t) {
   const py::ssize_t n = batchSize(R, {3, 3}, "R");
   if (t.ndim() != 1 || t.shape(0) != n) throw py::value_error("t must have shape (N,)");
@@ -826,8 +828,8 @@ py::array_t<bool> admissibleBatch(const CoreScenario& c, const InArray& R, const
       bool ok = Rk.allFinite();
       for (int i = 0; ok && i < sc.cones.size(); ++i) ok = sc.cones.margin(i, Rk) > 0.0;
       if (ok) {
-        const Mat3 R_e = sc.referenceAt(pt[k]).R_DN.transpose() * Rk;
-        ok = evaluatePotential(R_e, ConeSet(), sc.ftsmc.alpha, false, false).s2 > tol::kMinS2;
+        const Mat3 R_DB = sc.referenceAt(pt[k]).R_ND.transpose() * Rk;
+        ok = evaluatePotential(R_DB, ConeSet(), sc.controller.ftsmc.alpha, false, false).s2 > tol::kMinS2;
       }
       o[k] = ok;
     }
@@ -837,9 +839,9 @@ py::array_t<bool> admissibleBatch(const CoreScenario& c, const InArray& R, const
 
 /// The potential alone at N error attitudes R_e [N,3,3] for explicit cones
 /// (axes [K,3] in the desired frame, half-angles [K] in deg).
-py::dict potentialBatch(const InArray& R_e, const InArray& axes, const InArray& half_deg, double alpha,
+py::dict potentialBatch(const InArray& R_DB, const InArray& axes, const InArray& half_deg, double alpha,
                         const InArray& boresight, bool barrier) {
-  const py::ssize_t n = batchSize(R_e, {3, 3}, "R_e");
+  const py::ssize_t n = batchSize(R_DB, {3, 3}, "R_e");
   const py::ssize_t nc = batchSize(axes, {3}, "cone axes");
   if (half_deg.ndim() != 1 || half_deg.shape(0) != nc)
     throw py::value_error("need one half_angle_deg per cone axis");
@@ -856,7 +858,7 @@ py::dict potentialBatch(const InArray& R_e, const InArray& axes, const InArray& 
   OutArray e_r = outArray(n, {3}), e_b = outArray(n, {3}), J = outArray(n, {3, 3});
   py::array_t<std::int64_t> worst(n);
   std::vector<DomainStatus> status(static_cast<std::size_t>(n));
-  const double* pR = R_e.data();
+  const double* pR = R_DB.data();
   double *o_psi = psi.mutable_data(), *o_psix = psi_x.mutable_data(), *o_psiy = psi_y.mutable_data(),
          *o_s2 = s2.mutable_data(), *o_er = e_r.mutable_data(), *o_eb = e_b.mutable_data(), *o_J = J.mutable_data();
   std::int64_t* o_w = worst.mutable_data();
@@ -954,13 +956,13 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("source", [](const CoreScenario& c) { return c.source; })
       .def_property_readonly("text", [](const CoreScenario& c) { return c.text; })
       .def_property_readonly("overrides", &overrideTexts)
-      .def_property_readonly("law", [](const CoreScenario& c) { return std::string(toString(c.sc.law)); })
+      .def_property_readonly("law", [](const CoreScenario& c) { return std::string(toString(c.sc.controller.law)); })
       .def_property_readonly("inertia", [](const CoreScenario& c) { return matrix(c.sc.inertia_B); })
       .def_property_readonly("boresight", [](const CoreScenario& c) { return vector3(c.sc.cones.boresight()); })
       .def_property_readonly("cones", [](const CoreScenario& c) { return conesList(c.sc.cones); })
-      .def_property_readonly("initial_R", [](const CoreScenario& c) { return matrix(c.sc.initial.R_BN); })
+      .def_property_readonly("initial_R", [](const CoreScenario& c) { return matrix(c.sc.initial.R_NB); })
       .def_property_readonly("initial_omega", [](const CoreScenario& c) { return vector3(c.sc.initial.omega_BN_B); })
-      .def_property_readonly("desired_R", [](const CoreScenario& c) { return matrix(c.sc.R_DN0); })
+      .def_property_readonly("desired_R", [](const CoreScenario& c) { return matrix(c.sc.R_ND0); })
       .def_property_readonly("desired_omega", [](const CoreScenario& c) { return vector3(c.sc.omega_DN_D); })
       .def_property_readonly("controller", &controllerDict)
       .def_property_readonly("disturbance", &disturbanceDict)
@@ -974,7 +976,7 @@ PYBIND11_MODULE(_core, m) {
       .def("bounds", &boundsDict)
       .def("reference_at", [](const CoreScenario& c, double t) {
         const AttitudeReference ref = c.sc.referenceAt(t);
-        return py::make_tuple(matrix(ref.R_DN), vector3(ref.omega_DN_D), vector3(ref.omega_dot_DN_D));
+        return py::make_tuple(matrix(ref.R_ND), vector3(ref.omega_DN_D), vector3(ref.omega_dot_DN_D));
       });
 
   m.def("load_file", &loadFile, py::arg("path"), py::arg("overrides"));
@@ -988,7 +990,7 @@ PYBIND11_MODULE(_core, m) {
   py::class_<CoreResult>(m, "Result")
       .def_property_readonly("n_cones", [](const CoreResult& r) { return r.n_cones; })
       .def_property_readonly("n_rows", [](const CoreResult& r) { return r.r.samples.size(); })
-      .def_property_readonly("status", [](const CoreResult& r) { return r.r.summary.status; })
+      .def_property_readonly("status", [](const CoreResult& r) { return std::string(toString(r.r.summary.status)); })
       .def("columns", &resultColumns)
       .def("summary_json", &summaryText)
       .def("csv_text", [](const CoreResult& r) { return trajectoryCsv(r.r, r.n_cones); })

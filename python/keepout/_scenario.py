@@ -48,7 +48,7 @@ class Scenario:
     new scenario. Every array property returns a fresh float64 copy.
 
     Units are SI (kg m^2, rad, rad/s, N m, s) except keys ending in ``_deg``.
-    Frames: ``R`` maps body vectors to inertial ones (``R_BN``); ``omega`` is
+    Frames: ``R`` maps body vectors to inertial ones (``R_NB``); ``omega`` is
     the body rate w.r.t. inertial in the body frame; the desired rate is in
     the desired frame; cone axes are inertial.
     """
@@ -151,7 +151,7 @@ class Scenario:
     # ---- states ---------------------------------------------------------------------
     @property
     def initial_R(self) -> np.ndarray:
-        """Initial attitude R_BN(0), (3, 3), body -> inertial."""
+        """Initial attitude R_NB(0), (3, 3), body -> inertial."""
         return self._c.initial_R
 
     @property
@@ -161,7 +161,7 @@ class Scenario:
 
     @property
     def desired_R(self) -> np.ndarray:
-        """Desired attitude at t = 0, R_DN0, (3, 3), desired -> inertial."""
+        """Desired attitude at t = 0, R_ND0, (3, 3), desired -> inertial."""
         return self._c.desired_R
 
     @property
@@ -170,7 +170,7 @@ class Scenario:
         return self._c.desired_omega
 
     def reference_at(self, t: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The reference at time t [s]: (R_DN(t) = R_DN0 exp(t omega_d^), omega_d [rad/s], d omega_d/dt = 0 [rad/s^2])."""
+        """The reference at time t [s]: (R_ND(t) = R_ND0 exp(t omega_d^), omega_d [rad/s], d omega_d/dt = 0 [rad/s^2])."""
         return self._c.reference_at(float(t))
 
     # ---- controller -------------------------------------------------------------------

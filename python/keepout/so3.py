@@ -49,7 +49,7 @@ def project(A: ArrayLike) -> np.ndarray:
 def from_quaternion(q: ArrayLike) -> np.ndarray:
     """Rotation matrix of the quaternion [w, x, y, z] (normalised first; NaN for q = 0), (..., 4) -> (..., 3, 3).
 
-    With the quaternion columns of trajectory.csv this gives R_BN (body -> inertial).
+    With the quaternion columns of trajectory.csv this gives R_NB (body -> inertial).
     """
     return _map(_core.quat_to_matrix, q, (4,), "q")
 

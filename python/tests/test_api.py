@@ -362,7 +362,7 @@ def test_margins_and_admissible_batch(example1, source_dir):
 def test_potential_matches_evaluate_and_gradient(example1):
     sc = keepout.load_scenario(example1)
     R, omega, _ = batch_states(sc, n=10)
-    ev = keepout.evaluate(sc, R, omega)       # R_DN = I: R_e = R, desired-frame axes = inertial axes
+    ev = keepout.evaluate(sc, R, omega)       # R_ND = I: R_e = R, desired-frame axes = inertial axes
     pot = keepout.potential(R, sc.cones, alpha=sc.alpha, boresight=sc.boresight)
     assert list(pot["status"]) == list(ev["status"])
     ok = ev["status"] == "ok"

@@ -370,18 +370,39 @@ def test_bad_extension_and_usage_exit_2(runs, tmp_path):
 
 
 def test_plot_imports_only_numpy_matplotlib_and_stdlib():
-    allowed = {"numpy", "matplotlib", "mpl_toolkits", "json", "csv", "pathlib", "argparse", "sys", "__future__"}
-    tree = ast.parse(PLOT_PY.read_text(encoding="utf-8"))
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            names = [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom):
-            assert node.level == 0, "no relative imports (the extension must not be pulled in)"
-            names = [node.module]
-        else:
-            continue
-        for name in names:
-            assert name.split(".")[0] in allowed, name
+    # plot.py and its _plot_*.py modules import the standard library, numpy, matplotlib and each
+    # other, never the rest of the package (the extension must not be pulled in).
+    allowed = {"numpy", "matplotlib", "mpl_toolkits", "json", "csv", "pathlib", "argparse", "sys", "importlib",
+               "__future__"}
+    files = [PLOT_PY, *sorted(PLOT_PY.parent.glob("_plot_*.py"))]
+    siblings = {p.stem for p in files[1:]}
+    assert siblings, "plot.py's modules _plot_*.py are missing"
+    for path in files:
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level:
+                names = [node.module] if node.module else [a.name for a in node.names]
+                assert node.level == 1 and set(names) <= siblings, (path.name, names)
+                continue
+            elif isinstance(node, ast.ImportFrom):
+                names = [node.module]
+            else:
+                continue
+            for name in names:
+                assert name.split(".")[0] in allowed, (path.name, name)
+
+
+def test_plot_py_by_path_does_not_import_the_package():
+    # Loaded from its file, plot.py imports its _plot_*.py siblings without keepout/__init__.py.
+    code = ("import importlib.util, sys; s = importlib.util.spec_from_file_location('p', sys.argv[1]); "
+            "s.loader.exec_module(importlib.util.module_from_spec(s)); "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'keepout'))")
+    r = subprocess.run([sys.executable, "-c", code, str(PLOT_PY)], capture_output=True, text=True, timeout=60,
+                       env=dict(os.environ, PYTHONDONTWRITEBYTECODE="1"))
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "[]"
 
 
 def test_python_dash_m_keepout_plot(runs, tmp_path):

@@ -67,11 +67,11 @@ class ConeSet {
   const Cone& operator[](int i) const { return cones_[static_cast<std::size_t>(i)]; }
   const Vec3& boresight() const { return g_B_; }  // g, body frame, unit [-]
 
-  /// The same cones with their axes expressed in frame D: y_i = R_DN^T y'_i.
-  /// Domain: R_DN in SO(3).
-  ConeSet inFrame(const Mat3& R_DN) const {
+  /// The same cones with their axes expressed in frame D: y_i = R_ND^T y'_i.
+  /// Domain: R_ND in SO(3).
+  ConeSet inFrame(const Mat3& R_ND) const {
     ConeSet out = *this;
-    for (int i = 0; i < n_; ++i) out.cones_[static_cast<std::size_t>(i)].axis = R_DN.transpose() * cones_[static_cast<std::size_t>(i)].axis;
+    for (int i = 0; i < n_; ++i) out.cones_[static_cast<std::size_t>(i)].axis = R_ND.transpose() * cones_[static_cast<std::size_t>(i)].axis;
     return out;
   }
 

@@ -36,8 +36,8 @@ double alpha1Star(const ConeSet& cones, double delta);
 double alpha2Star(const ConeSet& cones, double delta);
 
 /// All bounds for a scenario's initial and desired attitude.
-/// cones_N in the inertial frame; R_BN0 the initial attitude, R_DN the desired one.
+/// cones_N in the inertial frame; R_NB0 the initial attitude, R_ND the desired one.
 /// Domain: both attitudes admissible (every margin > 0).
-PaperBounds computeBounds(const FtsmcConfig& c, const ConeSet& cones_N, const Mat3& R_BN0, const Mat3& R_DN);
+PaperBounds computeBounds(const FtsmcConfig& c, const ConeSet& cones_N, const Mat3& R_NB0, const Mat3& R_ND);
 
 }  // namespace keepout

@@ -8,12 +8,12 @@
 namespace keepout {
 
 struct AttitudeState {
-  Mat3 R_BN = Mat3::Identity();      // body -> inertial [-]
+  Mat3 R_NB = Mat3::Identity();      // body -> inertial [-]
   Vec3 omega_BN_B = Vec3::Zero();    // body rate w.r.t. inertial, body frame [rad/s]
 };
 
 struct AttitudeReference {
-  Mat3 R_DN = Mat3::Identity();          // desired -> inertial [-]
+  Mat3 R_ND = Mat3::Identity();          // desired -> inertial [-]
   Vec3 omega_DN_D = Vec3::Zero();        // omega_d, desired frame [rad/s]
   Vec3 omega_dot_DN_D = Vec3::Zero();    // d(omega_d)/dt, desired frame [rad/s^2]
 };

@@ -88,12 +88,12 @@ class FtsmcController final : public AttitudeController {
   double smallestLambda(const AttitudeState& x, const AttitudeReference& ref);
 
  private:
-  const ConeSet& conesInDesired(const Mat3& R_DN);
+  const ConeSet& conesInDesired(const Mat3& R_ND);
 
   FtsmcConfig config_;
   ConeSet cones_N_;
-  ConeSet cones_D_;           // cache: cones_N_ expressed in the last R_DN
-  Mat3 cached_R_DN_;
+  ConeSet cones_D_;           // cache: cones_N_ expressed in the last R_ND
+  Mat3 cached_R_ND_;
   bool cache_valid_ = false;
   Mat3 inertia_inv_B_;
 };

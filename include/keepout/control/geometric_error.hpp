@@ -23,17 +23,17 @@ struct GeometricError {
 };
 
 /// Domain: R_e in SO(3), g > 0 componentwise.
-inline GeometricError geometricError(const Mat3& R_e, const Vec3& g) {
+inline GeometricError geometricError(const Mat3& R_DB, const Vec3& g) {
   GeometricError out;
-  out.tr = R_e.trace();
-  const Mat3 GR = g.asDiagonal() * R_e;
+  out.tr = R_DB.trace();
+  const Mat3 GR = g.asDiagonal() * R_DB;
   out.e_RA = 0.5 * veeAntisym(GR);  // (G R_e)^T = R_e^T G
   if (out.tr >= 0.0) {
-    const Vec3 v = veeAntisym(R_e);
+    const Vec3 v = veeAntisym(R_DB);
     const double trG = g.sum();
     out.A = (trG * v.squaredNorm() - v.dot(g.cwiseProduct(v))) / (4.0 * (1.0 + out.tr));
   } else {
-    out.A = 0.5 * (g.x() * (1.0 - R_e(0, 0)) + g.y() * (1.0 - R_e(1, 1)) + g.z() * (1.0 - R_e(2, 2)));
+    out.A = 0.5 * (g.x() * (1.0 - R_DB(0, 0)) + g.y() * (1.0 - R_DB(1, 1)) + g.z() * (1.0 - R_DB(2, 2)));
   }
   return out;
 }
@@ -41,9 +41,9 @@ inline GeometricError geometricError(const Mat3& R_e, const Vec3& g) {
 /// The tracking feed-forward of the geometric laws (Lee, ACC 2012):
 /// -J (Omega^ R_e^T Omega_d - R_e^T Omega_d_dot) [N*m], with Omega_d,
 /// Omega_d_dot in the desired frame. Zero for a constant R_d.
-inline Vec3 trackingFeedForward(const Mat3& J, const Vec3& omega_B, const Mat3& R_e, const Vec3& omega_d_D,
+inline Vec3 trackingFeedForward(const Mat3& J, const Vec3& omega_B, const Mat3& R_DB, const Vec3& omega_d_D,
                                 const Vec3& omega_dot_d_D) {
-  return -J * (omega_B.cross(R_e.transpose() * omega_d_D) - R_e.transpose() * omega_dot_d_D);
+  return -J * (omega_B.cross(R_DB.transpose() * omega_d_D) - R_DB.transpose() * omega_dot_d_D);
 }
 
 }  // namespace keepout

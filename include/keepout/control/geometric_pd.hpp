@@ -1,7 +1,7 @@
 #pragma once
 // The unconstrained geometric PD tracking law of T. Lee, "Exponential
 // stability of an attitude tracking control system on SO(3) for large-angle
-// rotational maneuvers", ACC 2012 (with R = R_BN, body to inertial):
+// rotational maneuvers", ACC 2012 (with R = R_NB, body to inertial):
 //
 //   R_e = R_d^T R,  e_R = 1/2 (R_e - R_e^T)^vee,  e_W = Omega - R_e^T Omega_d
 //   u   = -kR e_R - kW e_W + Omega x J Omega - J (Omega^ R_e^T Omega_d - R_e^T Omega_dot_d)

@@ -1,7 +1,7 @@
 #pragma once
 // The constrained geometric adaptive attitude controller of S. Kulumani and
 // T. Lee, "Constrained geometric attitude control on SO(3)", IJCAS 2017, as
-// in the authors' public code. R = R_BN maps body to inertial, r is the body
+// in the authors' public code. R = R_NB maps body to inertial, r is the body
 // boresight, v_i the inertial cone axes, theta_i the half-angles:
 //
 //   A      = 1/2 tr[G (I - R_d^T R)],   e_RA = 1/2 (G R_d^T R - R^T R_d G)^vee
@@ -63,10 +63,10 @@ struct KulumaniLeeEval {
   Vec3 e_R = Vec3::Zero();   // [-]
 };
 
-/// Evaluates the potential at R_BN for R_d = R_DN; cones_N in the inertial frame.
-/// Domain: R_BN, R_DN in SO(3), alpha > 0, G > 0; outside the admissible set the
+/// Evaluates the potential at R_NB for R_d = R_ND; cones_N in the inertial frame.
+/// Domain: R_NB, R_ND in SO(3), alpha > 0, G > 0; outside the admissible set the
 /// status says why and the numeric fields are not meaningful.
-KulumaniLeeEval evaluateKulumaniLee(const Mat3& R_BN, const Mat3& R_DN, const ConeSet& cones_N, const Vec3& G,
+KulumaniLeeEval evaluateKulumaniLee(const Mat3& R_NB, const Mat3& R_ND, const ConeSet& cones_N, const Vec3& G,
                                     double alpha);
 
 class KulumaniLeeController final : public AttitudeController {

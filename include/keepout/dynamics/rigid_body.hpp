@@ -33,7 +33,7 @@ class RigidBody {
   }
 
   /// Angular momentum in the inertial frame, R I omega [N*m*s].
-  Vec3 momentumInertial(const Mat3& R_BN, const Vec3& omega_B) const { return R_BN * (I_B_ * omega_B); }
+  Vec3 momentumInertial(const Mat3& R_NB, const Vec3& omega_B) const { return R_NB * (I_B_ * omega_B); }
   /// Rotational kinetic energy, omega^T I omega / 2 [J].
   double energy(const Vec3& omega_B) const { return 0.5 * omega_B.dot(I_B_ * omega_B); }
 

@@ -15,7 +15,7 @@
 //           nu = R_e^T omega_d                                     docs/theory.md (T21)
 //   e_b = Psi_x B: J_eb_wrt_dR = B a^T + Psi_x sum_i J_b,i, J_eb_wrt_dy = Psi_x sum_i J_b,i
 //
-// The cone axes y_i are in the desired frame (ConeSet::inFrame(R_DN)).
+// The cone axes y_i are in the desired frame (ConeSet::inFrame(R_ND)).
 // Numerics (ERRATA "numerical traps"): s^2 and d = 3 - tr R_e are formed from
 // |v|^2 so that both stay accurate near the identity and near the antipode
 // (s^2 d = |v|^2); Psi_x = d / (2 + s).
@@ -74,12 +74,12 @@ struct PotentialEval {
 /// Domain: R_e in SO(3), alpha > 0. Outside the admissible set the status
 /// says why and the numeric fields are not meaningful (never NaN-propagated
 /// into a torque: callers check status).
-inline PotentialEval evaluatePotential(const Mat3& R_e, const ConeSet& cones_D, double alpha,
+inline PotentialEval evaluatePotential(const Mat3& R_DB, const ConeSet& cones_D, double alpha,
                                        bool barrier, bool with_jacobian) {
   PotentialEval out;
-  const Vec3 v = veeAntisym(R_e);
+  const Vec3 v = veeAntisym(R_DB);
   const double v2 = v.squaredNorm();
-  const double tr = R_e.trace();
+  const double tr = R_DB.trace();
   if (tr >= 0.0) {
     out.s2 = 1.0 + tr;
     out.d = v2 / out.s2;
@@ -103,7 +103,7 @@ inline PotentialEval evaluatePotential(const Mat3& R_e, const ConeSet& cones_D, 
     double worst = INFINITY;
     for (int i = 0; i < cones_D.size(); ++i) {
       const Cone& c = cones_D[i];
-      const Vec3 w = R_e.transpose() * c.axis;  // y_i in the body frame
+      const Vec3 w = R_DB.transpose() * c.axis;  // y_i in the body frame
       const double m = c.cos_half - g.dot(w);
       if (m < worst) {
         worst = m;

@@ -22,7 +22,7 @@
 namespace keepout {
 
 struct RigidState {
-  Mat3 R_BN = Mat3::Identity();    // body -> inertial [-]
+  Mat3 R_NB = Mat3::Identity();    // body -> inertial [-]
   Vec3 omega_BN_B = Vec3::Zero();  // [rad/s]
 };
 
@@ -44,32 +44,32 @@ RigidState rk4StepImpl(const RigidBody& body, const RigidState& x, const Vec3& t
   const Vec3 l1 = body.angularAcceleration(w0, tau_B + dist.at(t));
   if constexpr (kAugmented) {
     z0 = *z;
-    m1 = rate(x.R_BN, w0, z0, t);
+    m1 = rate(x.R_NB, w0, z0, t);
   }
   // stage 2 at t + h/2, u = h/2 k1
   const Vec3 u2 = 0.5 * h * k1;
   const Vec3 w2 = w0 + 0.5 * h * l1;
   const Vec3 k2 = so3::dexpInvRight(u2, w2);
   const Vec3 l2 = body.angularAcceleration(w2, tau_B + dist.at(t + 0.5 * h));
-  if constexpr (kAugmented) m2 = rate(x.R_BN * so3::exp(u2), w2, Vec3(z0 + 0.5 * h * m1), t + 0.5 * h);
+  if constexpr (kAugmented) m2 = rate(x.R_NB * so3::exp(u2), w2, Vec3(z0 + 0.5 * h * m1), t + 0.5 * h);
   // stage 3 at t + h/2, u = h/2 k2
   const Vec3 u3 = 0.5 * h * k2;
   const Vec3 w3 = w0 + 0.5 * h * l2;
   const Vec3 k3 = so3::dexpInvRight(u3, w3);
   const Vec3 l3 = body.angularAcceleration(w3, tau_B + dist.at(t + 0.5 * h));
-  if constexpr (kAugmented) m3 = rate(x.R_BN * so3::exp(u3), w3, Vec3(z0 + 0.5 * h * m2), t + 0.5 * h);
+  if constexpr (kAugmented) m3 = rate(x.R_NB * so3::exp(u3), w3, Vec3(z0 + 0.5 * h * m2), t + 0.5 * h);
   // stage 4 at t + h, u = h k3
   const Vec3 u4 = h * k3;
   const Vec3 w4 = w0 + h * l3;
   const Vec3 k4 = so3::dexpInvRight(u4, w4);
   const Vec3 l4 = body.angularAcceleration(w4, tau_B + dist.at(t + h));
   if constexpr (kAugmented) {
-    m4 = rate(x.R_BN * so3::exp(u4), w4, Vec3(z0 + h * m3), t + h);
+    m4 = rate(x.R_NB * so3::exp(u4), w4, Vec3(z0 + h * m3), t + h);
     *z = z0 + (h / 6.0) * (m1 + 2.0 * m2 + 2.0 * m3 + m4);
   }
 
   RigidState out;
-  out.R_BN = x.R_BN * so3::exp((h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4));
+  out.R_NB = x.R_NB * so3::exp((h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4));
   out.omega_BN_B = w0 + (h / 6.0) * (l1 + 2.0 * l2 + 2.0 * l3 + l4);
   return out;
 }
@@ -85,7 +85,7 @@ inline RigidState rk4Step(const RigidBody& body, const RigidState& x, const Vec3
 }
 
 /// rk4Step plus an internal state z integrated by the same stages:
-/// rate(const Mat3& R_BN, const Vec3& omega_B, const Vec3& z, double t) -> dz/dt.
+/// rate(const Mat3& R_NB, const Vec3& omega_B, const Vec3& z, double t) -> dz/dt.
 /// z is advanced in place. Domain: as rk4Step; rate finite along the step.
 template <class Rate>
 RigidState rk4StepAugmented(const RigidBody& body, const RigidState& x, const Vec3& tau_B, const Disturbance& dist,

@@ -1,6 +1,7 @@
 #pragma once
 // The closed-loop simulator: sampled control (zero-order hold), RK4 substeps,
-// optional actuator saturation, and the run metrics of summary.json.
+// optional actuator saturation, and the run metrics of summary.json. The
+// run's geometry and settings stay in the Problem; writers take both.
 
 #include <array>
 #include <functional>
@@ -9,7 +10,7 @@
 #include <vector>
 
 #include "keepout/control/bounds.hpp"
-#include "keepout/scenario/scenario.hpp"
+#include "keepout/simulation/problem.hpp"
 
 namespace keepout {
 
@@ -17,7 +18,7 @@ namespace keepout {
 /// the control evaluated at t and held over [t, t + control_period).
 struct TrajectorySample {
   double t = 0.0;                  // [s]
-  Quat q_BN;                       // attitude, body -> inertial, w >= 0
+  Quat q_NB;                       // attitude, body -> inertial, w >= 0
   Vec3 omega_B = Vec3::Zero();     // [rad/s]
   double tr_Re = 3.0;              // [-]
   double err_angle_deg = 0.0;      // rotation angle of R_e [deg]
@@ -36,10 +37,11 @@ struct TrajectorySample {
 };
 
 struct RunSummary {
-  std::string scenario, law;
+  std::string scenario;                 // the problem's name
+  LawKind law = LawKind::Ftsmc;
   long steps = 0;                       // control steps executed
   double wall_time_s = 0.0;             // [s] (the only non-deterministic field)
-  std::string status = "ok";            // ok | antipodal | inside_cone | psi_max_reached | non_finite
+  DomainStatus status = DomainStatus::Ok;  // Ok, or why the run stopped: the law's domain status there
   std::optional<double> terminated_t_s; // time the run stopped early [s]
   int n_cones = 0;
   std::optional<double> min_margin_deg; // over every RK4 step [deg]; none without cones
@@ -63,14 +65,6 @@ struct RunSummary {
   bool lambda_auto = true;
   PaperBounds bounds;
   std::vector<std::string> warnings;
-  // The run's geometry and settings, so that tools (plots) read them from the
-  // run instead of from the scenario file.
-  ConeSet cones;                        // inertial axes, half-angles, body boresight
-  Mat3 R_DN0 = Mat3::Identity();        // desired attitude at t = 0
-  Vec3 omega_DN_D = Vec3::Zero();       // [rad/s]
-  double control_period = 0.0;          // [s]
-  double duration = 0.0;                // [s]
-  double settle_tol_deg = 0.0;          // [deg]
 };
 
 /// ||S|| at or below this [rad/s] counts as reached in reach_time_s.
@@ -86,8 +80,8 @@ struct SimulationResult {
   RunSummary summary;
 };
 
-/// Runs a validated scenario. Deterministic: the same scenario gives
+/// Runs a validated problem. Deterministic: the same problem gives
 /// bit-identical samples and summary (except wall_time_s).
-SimulationResult simulate(const Scenario& sc, const SimulationOptions& opt = {});
+SimulationResult simulate(const Problem& sc, const SimulationOptions& opt = {});
 
 }  // namespace keepout

@@ -1,0 +1,70 @@
+#pragma once
+// Monte Carlo campaigns: run k of a campaign is simulate(disperse(nominal,
+// dispersion, seed, k)) with no trajectory kept. Runs are distributed over threads by an
+// atomic counter and stored by index, so the rows depend only on
+// (scenario, seed, k), never on the thread count or scheduling.
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "keepout/campaign/dispersion.hpp"
+
+namespace keepout {
+
+/// What a campaign run came to, worst first: a cone was entered, the run
+/// could not be set up or left the law's domain, it did not settle, or it did.
+enum class McOutcome { Ok, Violated, NotSettled, Error };
+/// runs.csv's spelling: ok | violated | not_settled | error.
+const char* toString(McOutcome o);
+/// The outcome spelled s; false if there is none.
+bool mcOutcomeFromString(std::string_view s, McOutcome& out);
+
+/// One runs.csv row: the run's initial conditions and its results.
+struct McRow {
+  long run = 0;
+  McOutcome status = McOutcome::Ok;
+  std::string detail;        // the simulator's status, or the dispersion error
+  // inputs
+  Quat q0_NB = Quat::Identity();     // initial attitude
+  Vec3 omega0_B = Vec3::Zero();      // [rad/s]
+  Quat qd_ND = Quat::Identity();     // desired attitude
+  Mat3 inertia_B = Mat3::Identity(); // plant inertia [kg*m^2]
+  Vec3 dist_amplitude = Vec3::Zero();  // per-axis amplitude (or constant vector) [N*m]
+  Vec3 dist_phase = Vec3::Zero();      // per-axis phase [rad] (sinusoid models)
+  double lambda = 0.0;               // [1/s]
+  // results
+  std::optional<double> min_margin_deg, min_margin_t_s;  // none without cones
+  bool violated = false;
+  std::optional<double> settle_time_s, reach_time_s;
+  double final_err_angle_deg = 0.0, peak_torque_Nm = 0.0, effort_Nms = 0.0;
+};
+
+/// The row of run k. Never throws for a bad draw: status McOutcome::Error.
+McRow monteCarloRun(const Problem& nominal, const DispersionSpec& d, std::uint64_t seed, long k);
+
+struct McProgress {
+  long done = 0, total = 0, violated = 0;
+};
+
+/// Runs k = first .. last-1 on `threads` threads (>= 1). progress, if set, is
+/// called from the calling thread about ten times a second.
+std::vector<McRow> runMonteCarlo(const Problem& nominal, const DispersionSpec& d, std::uint64_t seed, long first,
+                                 long last, int threads,
+                                 const std::function<void(const McProgress&)>& progress = {});
+
+/// Order statistics of one metric over the runs that have it.
+struct MetricStats {
+  long n = 0;
+  double min = 0, p50 = 0, p95 = 0, p99 = 0, max = 0;
+  long worst_run = -1;       // the run with the worst value (smallest margin, largest otherwise)
+};
+
+/// Nearest-rank percentiles (value at rank ceil(p/100 n) of the sorted values).
+MetricStats metricStats(const std::vector<McRow>& rows, const std::function<std::optional<double>(const McRow&)>& get,
+                        bool smaller_is_worse);
+
+}  // namespace keepout

@@ -1,0 +1,49 @@
+#pragma once
+// Run outputs: trajectory.csv and summary.json, written atomically
+// (temporary file in the same directory, then rename).
+
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "keepout/campaign/montecarlo.hpp"
+#include "keepout/io/scenario.hpp"
+#include "keepout/simulation/simulator.hpp"
+
+namespace keepout {
+
+/// The CSV header columns, in order, for a run with n_cones cones.
+std::string trajectoryHeader(int n_cones);
+
+/// Writes text to path atomically. Throws std::runtime_error on I/O failure.
+void writeFileAtomic(const std::string& path, const std::string& text);
+
+/// The summary.json content: the run's results (s) and the geometry and
+/// settings of the problem p that ran (cones, desired attitude, periods).
+nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s);
+
+/// The paper's bounds under their summary.json keys (null where undefined
+/// without cones): delta, m_lemma7, alpha1_star, alpha2_star, T_r_bound_s,
+/// T_s_bound_s, T_s_bound_printed_s.
+nlohmann::ordered_json boundsJson(const PaperBounds& b);
+
+/// trajectory.csv content. Numbers use the shortest round-trip form.
+std::string trajectoryCsv(const SimulationResult& r, int n_cones);
+
+/// Creates dir (and parents) and writes dir/trajectory.csv and dir/summary.json
+/// of the run r of problem p.
+void writeRun(const std::string& dir, const Problem& p, const SimulationResult& r);
+
+/// runs.csv of a Monte Carlo campaign, rows in run order.
+std::string monteCarloCsv(const std::vector<McRow>& rows);
+
+/// The campaign's summary.json: status counts, p50/p95/p99/max and the worst
+/// run of every metric, the dispersion settings. Deterministic: no wall time.
+nlohmann::ordered_json monteCarloSummaryJson(const Scenario& nominal, std::uint64_t seed,
+                                             const std::vector<McRow>& rows);
+
+/// Creates dir and writes dir/runs.csv and dir/summary.json.
+void writeMonteCarlo(const std::string& dir, const Scenario& nominal, std::uint64_t seed,
+                     const std::vector<McRow>& rows);
+
+}  // namespace keepout

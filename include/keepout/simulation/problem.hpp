@@ -1,0 +1,62 @@
+#pragma once
+// A validated problem: everything one closed-loop run needs, in SI units and
+// the library's types (plant, constraints, reference, law, settings). The io
+// layer builds one from a scenario file (io/loader.hpp); code can build one
+// directly. Nothing here knows where it came from.
+
+#include <string>
+#include <vector>
+
+#include "keepout/constraints/cone.hpp"
+#include "keepout/control/law.hpp"
+#include "keepout/dynamics/disturbance.hpp"
+#include "keepout/simulation/reference.hpp"
+
+namespace keepout {
+
+struct SimulationSettings {
+  double duration = 200.0;        // [s]
+  double control_period = 0.01;   // [s], zero-order hold
+  int substeps = 1;               // RK4 steps per control period
+  int output_every = 1;           // write every N-th control step
+  double settle_tol_deg = 0.5;    // settled when the error angle stays below [deg]
+  /// Control steps of a run: duration / control_period, rounded. Domain:
+  /// settings validated so that the ratio is integral (the loader checks).
+  long steps() const;
+};
+
+struct ActuatorLimits {
+  bool enabled = false;
+  Vec3 max_torque = Vec3::Zero();  // per-axis saturation [N*m]
+};
+
+struct Problem {
+  std::string name;                   // a label for reports
+
+  Mat3 inertia_B = Mat3::Identity();  // plant inertia, body frame [kg*m^2]
+  ConeSet cones;                      // inertial axes + body boresight (unit)
+
+  AttitudeState initial;              // R_NB(0), omega_BN_B(0)
+  ReferenceTrajectory reference{Mat3::Identity()};  // R_ND(t)
+  Mat3 R_ND0 = Mat3::Identity();      // desired attitude at t = 0 (= reference.at(0))
+  Vec3 omega_DN_D = Vec3::Zero();     // desired rate at t = 0, desired frame [rad/s]
+
+  Disturbance disturbance;            // tau_d(t) acting on the plant
+  double disturbance_bound = 0.0;     // tau_bar_d given to the controller [N*m]
+
+  ControllerSpec controller;          // law and gains (inertia_B, tau_bar_d, lambda resolved)
+  SimulationSettings sim;
+  ActuatorLimits actuator;
+
+  bool assumption3_holds = true;      // cones pairwise disjoint (Assumption 3)
+  std::vector<std::string> warnings;  // raised while validating; copied into the run summary
+
+  /// The reference at time t (reference.at(t)).
+  AttitudeReference referenceAt(double t) const { return reference.at(t); }
+};
+
+/// resolveAutoLambda for the problem's start: the initial state and the
+/// reference at t = 0. Domain: an admissible start with Psi(R_e(0)) < psi_max.
+void resolveAutoLambda(Problem& p);
+
+}  // namespace keepout

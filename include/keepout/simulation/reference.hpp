@@ -1,0 +1,83 @@
+#pragma once
+// Reference trajectories R_d(t), omega_d(t), domega_d/dt(t), all analytic
+// (nothing is differentiated numerically). A trajectory is a list of
+// segments, each starting where the previous one ended:
+//   spin: R_d(t) = R_s exp((t - t_s) w^), w constant in the desired frame
+//   slew: R_d(t) = R_s exp(theta(t) u^), theta = Theta s(tau), tau = (t - t_s)/T,
+//         s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 (zero rate and acceleration
+//         at both ends), omega_d = theta_dot u, domega_d/dt = theta_ddot u
+//   hold: R_d(t) = R_s, zero rate
+// After the last segment a spin keeps spinning and a slew or hold holds.
+
+#include <string>
+#include <vector>
+
+#include <optional>
+
+#include "keepout/constraints/cone.hpp"
+#include "keepout/control/controller.hpp"
+
+namespace keepout {
+
+class ReferenceTrajectory {
+ public:
+  enum class Kind { Spin, Slew, Hold };
+  struct Segment {
+    Kind kind = Kind::Hold;
+    double t_start = 0.0;            // [s]
+    double duration = 0.0;           // [s] (ignored for the last segment's extension)
+    Mat3 R_start = Mat3::Identity(); // R_d at t_start
+    Vec3 omega_D = Vec3::Zero();     // spin rate, desired frame [rad/s]
+    Vec3 axis = Vec3::UnitX();       // slew axis (unit), desired frame
+    double angle = 0.0;              // slew angle Theta [rad]
+  };
+
+  /// A fixed attitude, or with omega_D != 0 a constant-rate spin from t = 0.
+  static ReferenceTrajectory constant(const Mat3& R_ND0, const Vec3& omega_D);
+  /// Rest-to-rest eigenaxis slew from R0 to R1 over [t_start, t_start + duration],
+  /// holding before and after. Domain: duration > 0, t_start >= 0.
+  static ReferenceTrajectory slew(const Mat3& R0, const Mat3& R1, double t_start, double duration);
+
+  /// Builds a sequence segment by segment from R_ND0 at t = 0.
+  explicit ReferenceTrajectory(const Mat3& R_ND0);
+  void appendSpin(const Vec3& omega_D, double duration);
+  void appendSlew(const Mat3& R_target, double duration);
+  void appendHold(double duration);
+
+  /// The reference at time t >= 0. Allocation-free.
+  AttitudeReference at(double t) const;
+  /// omega_d at the end of segment i and at the start of segment i + 1 (for the
+  /// rate-continuity check) [rad/s].
+  Vec3 rateAtEnd(std::size_t i) const;
+  Vec3 rateAtStart(std::size_t i) const;
+  /// An upper bound of |omega_d(t)| over all t [rad/s].
+  double maxRate() const;
+  /// The same trajectory moved rigidly in the inertial frame so that it starts
+  /// at R_ND0: R_d'(t) = R_ND0 R_d(0)^T R_d(t); omega_d is unchanged.
+  ReferenceTrajectory startingAt(const Mat3& R_ND0) const;
+
+  const std::vector<Segment>& segments() const { return segs_; }
+  bool isStatic() const { return maxRate() == 0.0; }
+  std::string model;  // the [desired] model it came from, for reports
+
+ private:
+  Mat3 endAttitude() const;
+  double endTime() const;
+  std::vector<Segment> segs_;
+  Mat3 R0_ = Mat3::Identity();
+};
+
+/// Where a reference first enters or touches a cone (Assumption 2 fails).
+struct ReferenceContact {
+  double t = 0.0;           // [s]
+  int cone = -1;            // 0-based
+  double margin_deg = 0.0;  // angular margin there [deg]
+};
+
+/// Marches R_d(t) over [0, t_end] with steps that cannot skip a contact (the
+/// margin changes at most maxRate() rad/s; steps are at most max_step [s]);
+/// returns the first time the angular margin to a cone is <= tol::kReferenceStepAngle.
+std::optional<ReferenceContact> firstConeContact(const ReferenceTrajectory& ref, const ConeSet& cones_N,
+                                                 double t_end, double max_step);
+
+}  // namespace keepout

@@ -1,0 +1,240 @@
+"""Run directories for keepout.plot: reading and checking them, and what the figures derive per run.
+
+A run directory is what ``keepout simulate SCENARIO -o DIR`` writes: ``DIR/trajectory.csv`` and
+``DIR/summary.json``. Bad input raises :class:`PlotInputError`, whose one-line message names the file.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+FIGURE_FORMATS = (".png", ".svg", ".pdf")
+ANIMATION_FORMATS = (".gif",)
+
+REQUIRED_COLUMNS = (
+    "t", "q_w", "q_x", "q_y", "q_z", "tr_Re", "err_angle_deg", "psi", "psi_x",
+    "ew_x", "ew_y", "ew_z", "tau_x", "tau_y", "tau_z", "S_x", "S_y", "S_z",
+    "b_x", "b_y", "b_z", "margin_deg", "status",
+)
+REQUIRED_SUMMARY_KEYS = ("law", "scenario", "status", "boresight", "cones")
+
+
+class PlotInputError(ValueError):
+    """Bad input: a missing or malformed run file. The message is one line and names the file."""
+
+
+# --------------------------------------------------------------------------------------------
+# Reading run directories; checking output paths
+# --------------------------------------------------------------------------------------------
+
+
+class RunData:
+    """One run directory: ``summary`` (the parsed summary.json), ``columns`` (name -> float
+    array, empty cells as NaN), ``status`` (the CSV status column, str array) and ``path``."""
+
+    def __init__(self, path: Path, summary: dict, columns: dict, status: np.ndarray):
+        self.path = Path(path)
+        self.summary = summary
+        self.columns = columns
+        self.status = status
+
+    # Convenience accessors -------------------------------------------------------------------
+    @property
+    def t(self) -> np.ndarray:
+        return self.columns["t"]
+
+    @property
+    def n_rows(self) -> int:
+        return int(self.t.shape[0])
+
+    def vec(self, prefix: str) -> np.ndarray:
+        """The (n, 3) array of columns ``prefix + x|y|z`` (for example ``vec("b_")``)."""
+        return np.column_stack([self.columns[prefix + c] for c in "xyz"])
+
+    @property
+    def law(self) -> str:
+        return str(self.summary.get("law", "?"))
+
+    @property
+    def scenario(self) -> str:
+        return str(self.summary.get("scenario", self.path.name))
+
+    @property
+    def cones(self) -> list:
+        """[(unit axis (3,), half angle in deg), ...] from summary.json."""
+        return [(np.asarray(c["axis"], float), float(c["half_angle_deg"])) for c in self.summary["cones"]]
+
+    @property
+    def margin_columns(self) -> list:
+        """Names of the per-cone margin columns, in cone order (margin_1_deg, ...)."""
+        names = [k for k in self.columns if k.startswith("margin_") and k != "margin_deg"]
+        return sorted(names, key=lambda k: int(k.split("_")[1]))
+
+    @property
+    def unconstrained(self) -> bool:
+        """True when the law ignores the cones (Psi == Psi_x)."""
+        if self.law.endswith("unconstrained"):
+            return True
+        psi, psi_x = self.columns["psi"], self.columns["psi_x"]
+        return bool(np.allclose(psi, psi_x, rtol=1e-12, atol=0.0, equal_nan=True))
+
+    def __repr__(self) -> str:
+        return f"RunData({str(self.path)!r}, law={self.law!r}, rows={self.n_rows})"
+
+
+def _load_summary(path: Path) -> dict:
+    if not path.is_file():
+        raise PlotInputError(f"{path}: not found (a run directory holds summary.json and trajectory.csv "
+                             f"written by `keepout simulate`)")
+    try:
+        summary = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as e:
+        raise PlotInputError(f"{path}: invalid JSON: {e.msg} at line {e.lineno} column {e.colno}") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise PlotInputError(f"{path}: cannot read: {e}") from None
+    if not isinstance(summary, dict):
+        raise PlotInputError(f"{path}: expected a JSON object")
+    for key in REQUIRED_SUMMARY_KEYS:
+        if key not in summary:
+            raise PlotInputError(f"{path}: missing key '{key}'")
+    try:
+        g = np.asarray(summary["boresight"], float)
+        if g.shape != (3,):
+            raise ValueError
+    except (TypeError, ValueError):
+        raise PlotInputError(f"{path}: 'boresight' must be a list of 3 numbers") from None
+    if not isinstance(summary["cones"], list):
+        raise PlotInputError(f"{path}: 'cones' must be a list")
+    for i, c in enumerate(summary["cones"]):
+        try:
+            a = np.asarray(c["axis"], float)
+            h = float(c["half_angle_deg"])
+            if a.shape != (3,) or not np.all(np.isfinite(a)) or np.linalg.norm(a) == 0 or not np.isfinite(h):
+                raise ValueError
+        except (TypeError, ValueError, KeyError):
+            raise PlotInputError(f"{path}: cones[{i}] must be {{\"axis\": [x, y, z] (nonzero), "
+                                 f"\"half_angle_deg\": number}}") from None
+        c["axis"] = list(a / np.linalg.norm(a))
+    q = summary.get("desired_quaternion")
+    if q is not None:
+        try:
+            if np.asarray(q, float).shape != (4,):
+                raise ValueError
+        except (TypeError, ValueError):
+            raise PlotInputError(f"{path}: 'desired_quaternion' must be [w, x, y, z]") from None
+    return summary
+
+
+def _float_or_nan(cell: str) -> float:
+    cell = cell.strip()
+    return float(cell) if cell else np.nan
+
+
+def _load_trajectory(path: Path):
+    if not path.is_file():
+        raise PlotInputError(f"{path}: not found (a run directory holds summary.json and trajectory.csv "
+                             f"written by `keepout simulate`)")
+    try:
+        with path.open("r", encoding="utf-8") as f:
+            header = f.readline().strip().split(",")
+    except (OSError, UnicodeDecodeError) as e:
+        raise PlotInputError(f"{path}: cannot read: {e}") from None
+    if header == [""]:
+        raise PlotInputError(f"{path}: empty file (no header)")
+    for name in REQUIRED_COLUMNS:
+        if name not in header:
+            raise PlotInputError(f"{path}: missing column '{name}'")
+    if header[-1] != "status":
+        raise PlotInputError(f"{path}: the last column must be 'status'")
+    n = len(header)
+    try:
+        # numpy's C reader; empty cells (undefined psi/S, no cones) become NaN.
+        values = np.loadtxt(path, delimiter=",", skiprows=1, usecols=range(n - 1), ndmin=2,
+                            converters=_float_or_nan, dtype=float, encoding="utf-8")
+        status = np.loadtxt(path, delimiter=",", skiprows=1, usecols=[n - 1], ndmin=1,
+                            dtype=str, encoding="utf-8")
+    except ValueError as e:
+        msg = str(e).strip().splitlines()[0] if str(e).strip() else "malformed row"
+        raise PlotInputError(f"{path}: cannot parse: {msg}") from None
+    if values.shape[0] == 0:
+        raise PlotInputError(f"{path}: no data rows")
+    columns = {name: values[:, i] for i, name in enumerate(header[:-1])}
+    return columns, np.asarray(status, dtype=str)
+
+
+def load_run(run_dir) -> RunData:
+    """Read ``run_dir/summary.json`` and ``run_dir/trajectory.csv``.
+
+    Raises :class:`PlotInputError` (one-line message naming the file) when the directory or a
+    file is missing or malformed."""
+    p = Path(run_dir)
+    if not p.exists():
+        raise PlotInputError(f"{p}: run directory not found")
+    if not p.is_dir():
+        raise PlotInputError(f"{p}: not a directory (expected a run directory written by `keepout simulate`)")
+    summary = _load_summary(p / "summary.json")
+    columns, status = _load_trajectory(p / "trajectory.csv")
+    return RunData(p, summary, columns, status)
+
+
+def check_out_path(out_path, formats) -> Path:
+    """``out_path`` as a Path; :class:`PlotInputError` unless its extension is one of ``formats``."""
+    p = Path(out_path)
+    if p.suffix.lower() not in formats:
+        raise PlotInputError(f"{p}: unsupported extension '{p.suffix}' (use " + ", ".join(formats) + ")")
+    return p
+
+
+# --------------------------------------------------------------------------------------------
+# Rotations and labels
+# --------------------------------------------------------------------------------------------
+
+
+def quat_to_matrix(q: np.ndarray) -> np.ndarray:
+    """Rotation matrices (n, 3, 3) from unit quaternions (n, 4) [w, x, y, z] (body -> inertial)."""
+    q = np.atleast_2d(np.asarray(q, float))
+    q = q / np.linalg.norm(q, axis=1, keepdims=True)
+    w, x, y, z = q.T
+    R = np.empty((q.shape[0], 3, 3))
+    R[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    R[:, 0, 1] = 2 * (x * y - w * z)
+    R[:, 0, 2] = 2 * (x * z + w * y)
+    R[:, 1, 0] = 2 * (x * y + w * z)
+    R[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    R[:, 1, 2] = 2 * (y * z - w * x)
+    R[:, 2, 0] = 2 * (x * z - w * y)
+    R[:, 2, 1] = 2 * (y * z + w * x)
+    R[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    return R
+
+
+def body_axes(run: RunData) -> np.ndarray:
+    """(n, 3, 3): ``[:, :, k]`` is body axis k (x_b, y_b, z_b) in the inertial frame, i.e. the
+    columns of R(t) from the CSV quaternion."""
+    q = np.column_stack([run.columns[k] for k in ("q_w", "q_x", "q_y", "q_z")])
+    return quat_to_matrix(q)
+
+
+def desired_boresight(run: RunData):
+    """R_d g in the inertial frame (from summary desired_quaternion and boresight), or None."""
+    q = run.summary.get("desired_quaternion")
+    if q is None:
+        return None
+    g = np.asarray(run.summary["boresight"], float)
+    g = g / np.linalg.norm(g)
+    return quat_to_matrix(np.asarray(q, float))[0] @ g
+
+
+def run_labels(runs) -> list:
+    """Legend label per run: the law, plus the directory name when two runs share a law."""
+    laws = [r.law for r in runs]
+    labels = []
+    for r in runs:
+        if laws.count(r.law) > 1:
+            labels.append(f"{r.law} ({r.path.name})")
+        else:
+            labels.append(r.law)
+    return labels

@@ -1,0 +1,138 @@
+#include "keepout/campaign/montecarlo.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "keepout/simulation/simulator.hpp"
+
+namespace keepout {
+
+namespace {
+
+void fillInputs(McRow& row, const Problem& s) {
+  row.q0_NB = so3::toQuaternion(s.initial.R_NB);
+  row.omega0_B = s.initial.omega_BN_B;
+  row.qd_ND = so3::toQuaternion(s.R_ND0);
+  row.inertia_B = s.inertia_B;
+  row.dist_amplitude = s.disturbance.kind == DisturbanceKind::Constant ? s.disturbance.vector
+                       : s.disturbance.kind == DisturbanceKind::Paper  ? Vec3::Constant(0.5)
+                                                                        : s.disturbance.amplitude;
+  row.dist_phase = s.disturbance.kind == DisturbanceKind::Paper ? Vec3(0.0, M_PI / 2.0, 0.0) : s.disturbance.phase;
+  row.lambda = s.controller.ftsmc.lambda;
+}
+
+}  // namespace
+
+const char* toString(McOutcome o) {
+  switch (o) {
+    case McOutcome::Ok: return "ok";
+    case McOutcome::Violated: return "violated";
+    case McOutcome::NotSettled: return "not_settled";
+    case McOutcome::Error: return "error";
+  }
+  return "unknown";
+}
+
+bool mcOutcomeFromString(std::string_view s, McOutcome& out) {
+  for (McOutcome o : {McOutcome::Ok, McOutcome::Violated, McOutcome::NotSettled, McOutcome::Error})
+    if (s == toString(o)) {
+      out = o;
+      return true;
+    }
+  return false;
+}
+
+McRow monteCarloRun(const Problem& nominal, const DispersionSpec& d, std::uint64_t seed, long k) {
+  McRow row;
+  row.run = k;
+  Problem s;
+  try {
+    s = disperse(nominal, d, seed, k);
+  } catch (const std::exception& e) {
+    row.status = McOutcome::Error;
+    row.detail = e.what();
+    return row;
+  }
+  fillInputs(row, s);
+  SimulationOptions opt;
+  opt.keep_trajectory = false;
+  const RunSummary r = simulate(s, opt).summary;
+  row.min_margin_deg = r.min_margin_deg;
+  row.min_margin_t_s = r.min_margin_t_s;
+  row.violated = r.violated;
+  row.settle_time_s = r.settle_time_s;
+  row.reach_time_s = r.reach_time_s;
+  row.final_err_angle_deg = r.final_err_angle_deg;
+  row.peak_torque_Nm = r.peak_torque_Nm;
+  row.effort_Nms = r.effort_Nms;
+  row.detail = toString(r.status);
+  if (r.violated || r.status == DomainStatus::InsideCone) row.status = McOutcome::Violated;
+  else if (r.status != DomainStatus::Ok) row.status = McOutcome::Error;
+  else if (!r.settle_time_s) row.status = McOutcome::NotSettled;
+  else row.status = McOutcome::Ok;
+  return row;
+}
+
+std::vector<McRow> runMonteCarlo(const Problem& nominal, const DispersionSpec& d, std::uint64_t seed, long first,
+                                 long last, int threads,
+                                 const std::function<void(const McProgress&)>& progress) {
+  const long n = std::max(0L, last - first);
+  std::vector<McRow> rows(static_cast<std::size_t>(n));
+  std::atomic<long> next{0}, done{0}, violated{0};
+  const auto worker = [&] {
+    for (long i; (i = next.fetch_add(1)) < n;) {
+      rows[static_cast<std::size_t>(i)] = monteCarloRun(nominal, d, seed, first + i);
+      if (rows[static_cast<std::size_t>(i)].status == McOutcome::Violated) violated.fetch_add(1);
+      done.fetch_add(1);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(worker);
+  if (progress) {
+    // The caller's thread reports; the workers compute.
+    std::thread last_worker(worker);
+    while (done.load() < n) {
+      progress({done.load(), n, violated.load()});
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    last_worker.join();
+    progress({n, n, violated.load()});
+  } else {
+    worker();
+  }
+  for (std::thread& t : pool) t.join();
+  return rows;
+}
+
+MetricStats metricStats(const std::vector<McRow>& rows, const std::function<std::optional<double>(const McRow&)>& get,
+                        bool smaller_is_worse) {
+  std::vector<std::pair<double, long>> v;
+  for (const McRow& r : rows)
+    if (const auto x = get(r)) v.emplace_back(*x, r.run);
+  MetricStats s;
+  s.n = static_cast<long>(v.size());
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());  // ties broken by run index: deterministic
+  const auto rank = [&](double p) {
+    const long r = static_cast<long>(std::ceil(p / 100.0 * static_cast<double>(s.n)));
+    return v[static_cast<std::size_t>(std::clamp(r, 1L, s.n) - 1)].first;
+  };
+  s.min = v.front().first;
+  s.max = v.back().first;
+  s.p50 = rank(50.0);
+  s.p95 = rank(95.0);
+  s.p99 = rank(99.0);
+  if (smaller_is_worse) {
+    s.worst_run = v.front().second;
+  } else {
+    // the largest value; among equal largest values, the smallest run index
+    const double worst = v.back().first;
+    s.worst_run = std::find_if(v.begin(), v.end(), [&](const auto& e) { return e.first == worst; })->second;
+  }
+  return s;
+}
+
+}  // namespace keepout

@@ -1,0 +1,84 @@
+#include <Eigen/Eigenvalues>
+#include <stdexcept>
+#include <string>
+
+#include "keepout/control/law.hpp"
+
+namespace keepout {
+
+namespace {
+
+double largestMoment(const Mat3& J) {
+  return Eigen::SelfAdjointEigenSolver<Mat3>(J, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
+}
+
+}  // namespace
+
+KulumaniLeeConfig defaultKulumaniLeeConfig(const Mat3& inertia_B) {
+  const double Jm = largestMoment(inertia_B);
+  const double wn = kBaselineOmegaN;
+  KulumaniLeeConfig c;
+  c.inertia_B = inertia_B;
+  c.G = Vec3(0.9, 1.0, 1.1);
+  c.kp = Jm * wn * wn;
+  c.kv = 2.0 * kBaselineZeta * wn * Jm;
+  c.alpha = 5.0;
+  c.c = 0.5 * wn;
+  c.kd = 0.4 * c.kp;
+  c.adaptive = true;
+  return c;
+}
+
+GeometricPdConfig defaultGeometricPdConfig(const Mat3& inertia_B) {
+  const double Jm = largestMoment(inertia_B);
+  GeometricPdConfig c;
+  c.inertia_B = inertia_B;
+  c.kR = Jm * kBaselineOmegaN * kBaselineOmegaN;
+  c.kW = 2.0 * kBaselineZeta * kBaselineOmegaN * Jm;
+  return c;
+}
+
+const char* toString(LawKind k) {
+  switch (k) {
+    case LawKind::Ftsmc: return "ftsmc";
+    case LawKind::FtsmcUnconstrained: return "ftsmc-unconstrained";
+    case LawKind::FtsmcTracking: return "ftsmc-tracking";
+    case LawKind::KulumaniLee: return "kulumani-lee";
+    case LawKind::GeometricPd: return "geometric-pd";
+  }
+  return "unknown";
+}
+
+bool lawFromString(std::string_view s, LawKind& out) {
+  for (LawKind k : kAllLaws)
+    if (s == toString(k)) {
+      out = k;
+      return true;
+    }
+  return false;
+}
+
+std::unique_ptr<AttitudeController> makeController(const ControllerSpec& spec, const ConeSet& cones_N) {
+  std::unique_ptr<AttitudeController> c;
+  switch (spec.law) {
+    case LawKind::Ftsmc:
+    case LawKind::FtsmcUnconstrained:
+    case LawKind::FtsmcTracking: c = std::make_unique<FtsmcController>(spec.ftsmc, cones_N); break;
+    case LawKind::KulumaniLee: c = std::make_unique<KulumaniLeeController>(spec.kulumani_lee, cones_N); break;
+    case LawKind::GeometricPd: c = std::make_unique<GeometricPdController>(spec.geometric_pd); break;
+  }
+  // A LawKind outside the enumerators (a cast from a bad integer) is a
+  // caller's bug at the boundary, not a null law to dereference later.
+  if (!c) throw std::invalid_argument("makeController: unknown LawKind " + std::to_string(static_cast<int>(spec.law)));
+  c->reset();
+  return c;
+}
+
+void resolveAutoLambda(ControllerSpec& spec, const ConeSet& cones_N, const AttitudeState& x0,
+                       const AttitudeReference& ref0) {
+  FtsmcController ctrl(spec.ftsmc, cones_N);
+  spec.lambda_smallest = ctrl.smallestLambda(x0, ref0);
+  if (spec.lambda_auto) spec.ftsmc.lambda = autoLambda(spec.lambda_smallest);
+}
+
+}  // namespace keepout

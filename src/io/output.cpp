@@ -1,0 +1,156 @@
+#include "keepout/io/output.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+namespace keepout {
+
+namespace {
+
+void appendVec(std::string& line, const Vec3& v) {
+  for (int k = 0; k < 3; ++k) fmt::format_to(std::back_inserter(line), ",{}", v[k]);
+}
+
+template <class T>
+nlohmann::ordered_json optionalJson(const std::optional<T>& v) {
+  return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
+}
+
+}  // namespace
+
+std::string trajectoryHeader(int n_cones) {
+  std::string h =
+      "t,q_w,q_x,q_y,q_z,omega_x,omega_y,omega_z,tr_Re,err_angle_deg,psi,psi_x,ew_x,ew_y,ew_z,"
+      "tau_cmd_x,tau_cmd_y,tau_cmd_z,tau_x,tau_y,tau_z,taud_x,taud_y,taud_z,S_x,S_y,S_z,dhat_x,dhat_y,dhat_z,"
+      "b_x,b_y,b_z,margin_deg";
+  for (int i = 1; i <= n_cones; ++i) h += fmt::format(",margin_{}_deg", i);
+  return h + ",status";
+}
+
+std::string trajectoryCsv(const SimulationResult& r, int n_cones) {
+  std::string out = trajectoryHeader(n_cones);
+  out += '\n';
+  out.reserve(out.size() + r.samples.size() * (40 + n_cones) * 20);
+  for (const TrajectorySample& s : r.samples) {
+    std::string line = fmt::format("{},{},{},{},{}", s.t, s.q_NB.w(), s.q_NB.x(), s.q_NB.y(), s.q_NB.z());
+    appendVec(line, s.omega_B);
+    // Outside the law's domain Psi and S are undefined: empty cells, and the
+    // status column says why.
+    const bool ok = s.status == DomainStatus::Ok;
+    fmt::format_to(std::back_inserter(line), ",{},{}", s.tr_Re, s.err_angle_deg);
+    if (ok)
+      fmt::format_to(std::back_inserter(line), ",{},{}", s.psi, s.psi_x);
+    else
+      line += ",,";
+    appendVec(line, s.e_w);
+    appendVec(line, s.tau_cmd);
+    appendVec(line, s.tau);
+    appendVec(line, s.tau_d);
+    if (ok)
+      appendVec(line, s.S);
+    else
+      line += ",,,";
+    appendVec(line, s.delta_hat);
+    appendVec(line, s.b_N);
+    if (n_cones > 0)
+      fmt::format_to(std::back_inserter(line), ",{}", s.min_margin_deg);
+    else
+      line += ',';
+    for (int i = 0; i < n_cones; ++i)
+      fmt::format_to(std::back_inserter(line), ",{}", s.margin_deg[static_cast<std::size_t>(i)]);
+    line += ',';
+    line += toString(s.status);
+    out += line;
+    out += '\n';
+  }
+  return out;
+}
+
+nlohmann::ordered_json boundsJson(const PaperBounds& b) {
+  const auto coneOnly = [&](double v) { return b.has_cones ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); };
+  nlohmann::ordered_json j;
+  j["delta"] = coneOnly(b.delta);
+  j["m_lemma7"] = coneOnly(b.m_lemma7);
+  j["alpha1_star"] = coneOnly(b.alpha1_star);
+  j["alpha2_star"] = coneOnly(b.alpha2_star);
+  j["T_r_bound_s"] = b.T_r;
+  j["T_s_bound_s"] = coneOnly(b.T_s_lemma1);
+  j["T_s_bound_printed_s"] = coneOnly(b.T_s_printed);
+  return j;
+}
+
+nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s) {
+  nlohmann::ordered_json j;
+  j["scenario"] = s.scenario;
+  j["law"] = toString(s.law);
+  j["steps"] = s.steps;
+  j["wall_time_s"] = s.wall_time_s;
+  j["status"] = toString(s.status);
+  j["terminated_t_s"] = optionalJson(s.terminated_t_s);
+  j["n_cones"] = s.n_cones;
+  j["min_margin_deg"] = optionalJson(s.min_margin_deg);
+  j["min_margin_t_s"] = optionalJson(s.min_margin_t_s);
+  j["min_margin_cone"] = s.min_margin_cone >= 0 ? nlohmann::ordered_json(s.min_margin_cone + 1) : nlohmann::ordered_json(nullptr);
+  j["violated"] = s.violated;
+  j["assumption3_holds"] = s.assumption3_holds;
+  j["settle_time_s"] = optionalJson(s.settle_time_s);
+  j["final_err_angle_deg"] = s.final_err_angle_deg;
+  j["final_ew_norm"] = s.final_ew_norm;
+  j["final_psi"] = s.final_psi;
+  j["peak_torque_Nm"] = s.peak_torque_Nm;
+  j["peak_torque_norm_Nm"] = s.peak_torque_norm_Nm;
+  j["effort_Nms"] = s.effort_Nms;
+  j["chattering_Nm_per_s"] = s.chattering_Nm_per_s;
+  j["final_delta_hat"] = nlohmann::ordered_json::array({s.final_delta_hat.x(), s.final_delta_hat.y(), s.final_delta_hat.z()});
+  j["saturated_steps"] = s.saturated_steps;
+  j["reach_time_s"] = optionalJson(s.reach_time_s);
+  j["reach_tol"] = kReachTol;
+  j["lambda"] = s.lambda;
+  j["lambda_smallest"] = s.lambda_smallest;
+  j["lambda_auto"] = s.lambda_auto;
+  j.update(boundsJson(s.bounds));
+  j["warnings"] = s.warnings;
+  const auto vec = [](const Vec3& v) { return nlohmann::ordered_json::array({v.x(), v.y(), v.z()}); };
+  j["boresight"] = vec(p.cones.boresight());
+  nlohmann::ordered_json cones = nlohmann::ordered_json::array();
+  for (int i = 0; i < p.cones.size(); ++i)
+    cones.push_back({{"axis", vec(p.cones[i].axis)}, {"half_angle_deg", p.cones[i].half_angle * 180.0 / M_PI}});
+  j["cones"] = cones;
+  const Quat qd = so3::toQuaternion(p.R_ND0);
+  j["desired_quaternion"] = {qd.w(), qd.x(), qd.y(), qd.z()};
+  j["desired_omega"] = vec(p.omega_DN_D);
+  j["control_period_s"] = p.sim.control_period;
+  j["duration_s"] = p.sim.duration;
+  j["settle_tol_deg"] = p.sim.settle_tol_deg;
+  return j;
+}
+
+void writeFileAtomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+    f.write(text.data(), static_cast<std::streamsize>(text.size()));
+    f.flush();
+    if (!f) throw std::runtime_error("write failed: " + tmp);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp);
+    throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + ec.message());
+  }
+}
+
+void writeRun(const std::string& dir, const Problem& p, const SimulationResult& r) {
+  std::filesystem::create_directories(dir);
+  writeFileAtomic(dir + "/trajectory.csv", trajectoryCsv(r, p.cones.size()));
+  writeFileAtomic(dir + "/summary.json", summaryJson(p, r.summary).dump(2) + "\n");
+}
+
+}  // namespace keepout

@@ -1,0 +1,153 @@
+#include "keepout/simulation/reference.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "keepout/tolerances.hpp"
+
+namespace keepout {
+
+namespace {
+
+// The quintic s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 and its first two
+// derivatives with respect to tau; s(0) = 0, s(1) = 1, s', s'' = 0 at both ends.
+struct Quintic {
+  double s, ds, dds;
+};
+Quintic quintic(double tau) {
+  const double t2 = tau * tau, t3 = t2 * tau;
+  return {t3 * (10.0 - 15.0 * tau + 6.0 * t2), 30.0 * t2 * (1.0 - tau) * (1.0 - tau), 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)};
+}
+
+// The segment's reference at local time s in [0, duration] (or beyond, for
+// the last segment's extension).
+AttitudeReference evalSegment(const ReferenceTrajectory::Segment& g, double s, bool last) {
+  AttitudeReference r;
+  switch (g.kind) {
+    case ReferenceTrajectory::Kind::Spin:
+      r.R_ND = g.R_start * so3::exp(s * g.omega_D);
+      r.omega_DN_D = g.omega_D;
+      break;
+    case ReferenceTrajectory::Kind::Slew: {
+      const double tau = std::clamp(s / g.duration, 0.0, 1.0);
+      const Quintic q = quintic(tau);
+      r.R_ND = g.R_start * so3::exp((g.angle * q.s) * g.axis);
+      const bool moving = s < g.duration || !last;
+      r.omega_DN_D = moving ? Vec3((g.angle * q.ds / g.duration) * g.axis) : Vec3::Zero();
+      r.omega_dot_DN_D = moving ? Vec3((g.angle * q.dds / (g.duration * g.duration)) * g.axis) : Vec3::Zero();
+      break;
+    }
+    case ReferenceTrajectory::Kind::Hold: r.R_ND = g.R_start; break;
+  }
+  return r;
+}
+
+Mat3 segmentEnd(const ReferenceTrajectory::Segment& g) { return evalSegment(g, g.duration, false).R_ND; }
+
+}  // namespace
+
+ReferenceTrajectory::ReferenceTrajectory(const Mat3& R_ND0) : R0_(R_ND0) {}
+
+ReferenceTrajectory ReferenceTrajectory::constant(const Mat3& R_ND0, const Vec3& omega_D) {
+  ReferenceTrajectory r(R_ND0);
+  r.model = omega_D.isZero(0.0) ? "constant" : "spin";
+  r.appendSpin(omega_D, std::numeric_limits<double>::infinity());
+  return r;
+}
+
+ReferenceTrajectory ReferenceTrajectory::slew(const Mat3& R0, const Mat3& R1, double t_start, double duration) {
+  ReferenceTrajectory r(R0);
+  r.model = "slew";
+  if (t_start > 0.0) r.appendHold(t_start);
+  r.appendSlew(R1, duration);
+  return r;
+}
+
+Mat3 ReferenceTrajectory::endAttitude() const { return segs_.empty() ? R0_ : segmentEnd(segs_.back()); }
+
+double ReferenceTrajectory::endTime() const {
+  return segs_.empty() ? 0.0 : segs_.back().t_start + segs_.back().duration;
+}
+
+void ReferenceTrajectory::appendSpin(const Vec3& omega_D, double duration) {
+  Segment g;
+  g.kind = Kind::Spin;
+  g.t_start = endTime();
+  g.duration = duration;
+  g.R_start = endAttitude();
+  g.omega_D = omega_D;
+  segs_.push_back(g);
+}
+
+void ReferenceTrajectory::appendSlew(const Mat3& R_target, double duration) {
+  Segment g;
+  g.kind = Kind::Slew;
+  g.t_start = endTime();
+  g.duration = duration;
+  g.R_start = endAttitude();
+  const Vec3 phi = so3::log(g.R_start.transpose() * R_target);
+  g.angle = phi.norm();
+  g.axis = g.angle > 0.0 ? Vec3(phi / g.angle) : Vec3::UnitX();
+  segs_.push_back(g);
+}
+
+void ReferenceTrajectory::appendHold(double duration) {
+  Segment g;
+  g.kind = Kind::Hold;
+  g.t_start = endTime();
+  g.duration = duration;
+  g.R_start = endAttitude();
+  segs_.push_back(g);
+}
+
+AttitudeReference ReferenceTrajectory::at(double t) const {
+  if (segs_.empty()) {
+    AttitudeReference r;
+    r.R_ND = R0_;
+    return r;
+  }
+  std::size_t i = 0;
+  while (i + 1 < segs_.size() && t >= segs_[i + 1].t_start) ++i;
+  return evalSegment(segs_[i], std::max(0.0, t - segs_[i].t_start), i + 1 == segs_.size());
+}
+
+Vec3 ReferenceTrajectory::rateAtEnd(std::size_t i) const {
+  return evalSegment(segs_[i], segs_[i].duration, false).omega_DN_D;
+}
+
+Vec3 ReferenceTrajectory::rateAtStart(std::size_t i) const { return evalSegment(segs_[i], 0.0, false).omega_DN_D; }
+
+double ReferenceTrajectory::maxRate() const {
+  double m = 0.0;
+  for (const Segment& g : segs_) {
+    if (g.kind == Kind::Spin) m = std::max(m, g.omega_D.norm());
+    if (g.kind == Kind::Slew) m = std::max(m, 1.875 * g.angle / g.duration);  // max s' = 15/8 at tau = 1/2
+  }
+  return m;
+}
+
+ReferenceTrajectory ReferenceTrajectory::startingAt(const Mat3& R_ND0) const {
+  const Mat3 Q = R_ND0 * R0_.transpose();
+  ReferenceTrajectory r = *this;
+  r.R0_ = R_ND0;
+  for (Segment& g : r.segs_) g.R_start = Q * g.R_start;
+  return r;
+}
+
+std::optional<ReferenceContact> firstConeContact(const ReferenceTrajectory& ref, const ConeSet& cones_N,
+                                                 double t_end, double max_step) {
+  if (cones_N.empty()) return std::nullopt;
+  const double rate = ref.maxRate();  // bounds the boresight's angular speed
+  const double tol = tol::kReferenceStepAngle;
+  for (double t = 0.0;;) {
+    int which = -1;
+    const double m = cones_N.minAngularMargin(ref.at(t).R_ND, &which);
+    if (m <= tol) return ReferenceContact{t, which, m * 180.0 / M_PI};
+    if (t >= t_end || rate == 0.0) return std::nullopt;
+    // The margin is 1-Lipschitz in the boresight angle, which moves at most
+    // `rate` rad/s: it stays above tol for (m - tol)/rate seconds.
+    t = std::min({t + std::max(m - tol, tol) / rate, t + max_step, t_end});
+  }
+}
+
+}  // namespace keepout

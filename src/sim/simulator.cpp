@@ -1,0 +1,187 @@
+#include "keepout/simulation/simulator.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "keepout/control/law.hpp"
+#include "keepout/dynamics/rigid_body.hpp"
+#include "keepout/simulation/rk4.hpp"
+
+namespace keepout {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+Vec3 saturate(const Vec3& tau, const ActuatorLimits& lim, bool& clipped) {
+  clipped = false;
+  if (!lim.enabled) return tau;
+  Vec3 out = tau;
+  for (int k = 0; k < 3; ++k) {
+    const double m = lim.max_torque[k];
+    if (out[k] > m || out[k] < -m) {
+      out[k] = std::clamp(out[k], -m, m);
+      clipped = true;
+    }
+  }
+  return out;
+}
+
+// Tracks the smallest angular margin over every RK4 step.
+struct MarginTracker {
+  const ConeSet& cones;
+  double min_rad = INFINITY;
+  double t_min = 0.0;
+  int cone = -1;
+  void observe(const Mat3& R_NB, double t) {
+    int which = -1;
+    const double m = cones.minAngularMargin(R_NB, &which);
+    if (m < min_rad) {
+      min_rad = m;
+      t_min = t;
+      cone = which;
+    }
+  }
+};
+
+TrajectorySample makeSample(const Problem& sc, double t, const RigidState& x, const Mat3& R_ND,
+                            const ControlOutput& u, const Vec3& tau, const Vec3& tau_d, const Vec3& delta_hat) {
+  TrajectorySample s;
+  s.t = t;
+  s.q_NB = so3::toQuaternion(x.R_NB);
+  s.omega_B = x.omega_BN_B;
+  const Mat3 R_DB = R_ND.transpose() * x.R_NB;
+  s.tr_Re = R_DB.trace();
+  s.err_angle_deg = so3::angle(R_DB) * kRadToDeg;
+  s.psi = u.diag.psi;
+  s.psi_x = u.diag.psi_x;
+  s.e_w = u.diag.e_w;
+  s.tau_cmd = u.tau_B;
+  s.tau = tau;
+  s.tau_d = tau_d;
+  s.S = u.diag.S;
+  s.delta_hat = delta_hat;
+  s.status = u.diag.status;
+  s.b_N = x.R_NB * sc.cones.boresight();
+  s.min_margin_deg = INFINITY;
+  for (int i = 0; i < sc.cones.size(); ++i) {
+    s.margin_deg[static_cast<std::size_t>(i)] = sc.cones.angularMargin(i, x.R_NB) * kRadToDeg;
+    s.min_margin_deg = std::min(s.min_margin_deg, s.margin_deg[static_cast<std::size_t>(i)]);
+  }
+  return s;
+}
+
+}  // namespace
+
+SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  SimulationResult res;
+  RunSummary& sum = res.summary;
+  sum.scenario = sc.name;
+  sum.law = sc.controller.law;
+  sum.n_cones = sc.cones.size();
+  sum.assumption3_holds = sc.assumption3_holds;
+  sum.lambda = sc.controller.ftsmc.lambda;
+  sum.lambda_smallest = sc.controller.lambda_smallest;
+  sum.lambda_auto = sc.controller.lambda_auto;
+  sum.bounds = computeBounds(sc.controller.ftsmc, sc.cones, sc.initial.R_NB, sc.R_ND0);
+  sum.warnings = sc.warnings;
+
+  const RigidBody body = RigidBody::fromInertia(sc.inertia_B);
+  const std::unique_ptr<AttitudeController> ctrl = makeController(sc.controller, sc.cones);
+  // The law's internal state (kulumani-lee's delta_hat) is integrated with
+  // the plant by the same RK4 stages; the torque uses its value at the
+  // control instant and is held over the period.
+  const bool has_z = ctrl->hasInternalState();
+  const auto z_rate = [&](const Mat3& R_NB, const Vec3& w_B, const Vec3& z, double ts) {
+    return ctrl->internalStateRate(AttitudeState{R_NB, w_B}, z, sc.referenceAt(ts), ts);
+  };
+  // geometric-pd has no sliding variable (S = 0): no reach time.
+  const bool has_S = sc.controller.law != LawKind::GeometricPd;
+
+  const long n_steps = sc.sim.steps();
+  const double T = sc.sim.control_period;
+  const int substeps = sc.sim.substeps;
+  const double h = T / substeps;
+  const double settle_tol = sc.sim.settle_tol_deg;
+  if (opt.keep_trajectory) res.samples.reserve(static_cast<std::size_t>(n_steps / sc.sim.output_every + 2));
+
+  RigidState x{sc.initial.R_NB, sc.initial.omega_BN_B};
+  MarginTracker margins{sc.cones};
+  margins.observe(x.R_NB, 0.0);
+
+  long last_unsettled = -1;  // last control step with error angle > settle_tol
+  long k = 0;
+  ControlOutput u;
+  double err_deg = 0.0;
+  Vec3 tau_prev = Vec3::Zero();  // applied torque of the previous control step
+  double torque_variation = 0.0; // sum of ||tau_k - tau_(k-1)|| [N*m]
+  const long progress_every = std::max(1L, n_steps / 100);
+  for (;; ++k) {
+    const double t = static_cast<double>(k) * T;
+    const AttitudeReference ref = sc.referenceAt(t);
+    u = ctrl->update(AttitudeState{x.R_NB, x.omega_BN_B}, ref, t);
+    const Vec3 z = ctrl->internalState();
+    bool clipped = false;
+    const Vec3 tau = saturate(u.tau_B, sc.actuator, clipped);
+    const Mat3 R_DB = ref.R_ND.transpose() * x.R_NB;
+    err_deg = so3::angle(R_DB) * kRadToDeg;
+    if (err_deg > settle_tol) last_unsettled = k;
+    const bool ok = u.diag.status == DomainStatus::Ok;
+    if (ok && has_S && !sum.reach_time_s && u.diag.S.norm() <= kReachTol) sum.reach_time_s = t;
+    const bool last = k == n_steps || !ok;
+    if (opt.keep_trajectory && (k % sc.sim.output_every == 0 || last))
+      res.samples.push_back(makeSample(sc, t, x, ref.R_ND, u, tau, sc.disturbance.at(t), z));
+    sum.final_delta_hat = z;  // the last control instant's value is the final one
+    if (!ok) {
+      sum.status = u.diag.status;
+      sum.terminated_t_s = t;
+      std::string where = u.diag.cone >= 0 ? " (keep_out " + std::to_string(u.diag.cone + 1) + ")" : "";
+      sum.warnings.push_back(fmt::format("run stopped at t = {:.6g} s: the state left the domain of {}: {}{}", t,
+                                         toString(sum.law), toString(sum.status), where));
+      break;
+    }
+    if (last) break;
+    if (clipped) ++sum.saturated_steps;
+    const double tn = tau.norm();
+    sum.peak_torque_Nm = std::max(sum.peak_torque_Nm, tau.cwiseAbs().maxCoeff());
+    sum.peak_torque_norm_Nm = std::max(sum.peak_torque_norm_Nm, tn);
+    sum.effort_Nms += tn * T;
+    if (k > 0) torque_variation += (tau - tau_prev).norm();
+    tau_prev = tau;
+    Vec3 z_next = z;
+    for (int j = 0; j < substeps; ++j) {
+      const double ts = t + j * h;
+      x = has_z ? rk4StepAugmented(body, x, tau, sc.disturbance, ts, h, z_next, z_rate)
+                : rk4Step(body, x, tau, sc.disturbance, ts, h);
+      margins.observe(x.R_NB, ts + h);
+    }
+    if (has_z) ctrl->setInternalState(z_next);
+    if (opt.progress && k % progress_every == 0) opt.progress(static_cast<double>(k) / n_steps);
+  }
+  sum.steps = k;
+  if (sum.status == DomainStatus::Ok && last_unsettled < n_steps)
+    sum.settle_time_s = static_cast<double>(last_unsettled + 1) * T;
+  sum.final_err_angle_deg = err_deg;
+  sum.final_ew_norm = u.diag.e_w.norm();
+  sum.final_psi = u.diag.psi;
+  // Total variation of the applied (piecewise-constant) torque over the
+  // simulated time k T, per second.
+  if (k > 0) sum.chattering_Nm_per_s = torque_variation / (static_cast<double>(k) * T);
+  if (!sc.cones.empty()) {
+    sum.min_margin_deg = margins.min_rad * kRadToDeg;
+    sum.min_margin_t_s = margins.t_min;
+    sum.min_margin_cone = margins.cone;
+    sum.violated = margins.min_rad <= 0.0;
+  }
+  if (sum.saturated_steps > 0)
+    sum.warnings.push_back("actuator limit clipped the torque on " + std::to_string(sum.saturated_steps) +
+                           " control steps");
+  if (opt.progress) opt.progress(1.0);
+  sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace keepout
