@@ -49,3 +49,12 @@ install: build
 
 clean:
 	@rm -rf $(BUILD) out
+
+# golden: refresh tests/golden/<scenario>.summary.json from the demo runs (test_golden.cpp; review the diff).
+.PHONY: golden
+golden: build
+	@for s in $(DEMO_SCENARIOS); do \
+	  echo "== keepout simulate scenarios/$$s.toml -o $(BUILD)/golden/$$s"; \
+	  $(KEEPOUT) simulate scenarios/$$s.toml -o $(BUILD)/golden/$$s || exit 1; \
+	  cp $(BUILD)/golden/$$s/summary.json tests/golden/$$s.summary.json || exit 1; \
+	done
