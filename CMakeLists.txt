@@ -51,6 +51,10 @@ keepout_layer(campaign BELOW sim
 keepout_layer(io BELOW campaign
   HEADERS io
   SOURCES src/io/scenario_loader.cpp src/io/output.cpp src/io/montecarlo_output.cpp src/io/sweep_grid.cpp
+          src/io/reports.cpp
+          src/io/schema.cpp src/io/schema_docs.cpp src/io/toml_section.cpp src/io/key_check.cpp src/io/overrides.cpp
+          src/io/read_geometry.cpp src/io/read_reference.cpp src/io/read_controller.cpp src/io/read_settings.cpp
+          src/io/columns.cpp
   PUBLIC_LIBS nlohmann_json::nlohmann_json
   PRIVATE_LIBS tomlplusplus::tomlplusplus fmt::fmt)
 
@@ -67,11 +71,11 @@ if(KEEPOUT_BUILD_APPS)
   set_target_properties(keepout_cli PROPERTIES OUTPUT_NAME keepout)
   target_link_libraries(keepout_cli PRIVATE keepout CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
   target_compile_options(keepout_cli PRIVATE -Wall -Wextra)
-  # `keepout plot` runs the figures tool from this build's Python package.
-  target_compile_definitions(keepout_cli PRIVATE
-    KEEPOUT_PYTHON="/usr/bin/python3"
-    KEEPOUT_PYTHON_BUILD_DIR="${PROJECT_BINARY_DIR}/python"
-    KEEPOUT_PYTHON_SOURCE_DIR="${PROJECT_SOURCE_DIR}/python")
+  # `keepout plot` finds the figures tool next to itself (apps/figures_tool.hpp):
+  # only the install layout's relative path is compiled in, no build-tree path.
+  file(RELATIVE_PATH KEEPOUT_PYTHON_REL_INSTALL
+    ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/keepout/python)
+  target_compile_definitions(keepout_cli PRIVATE KEEPOUT_PYTHON_REL_INSTALL="${KEEPOUT_PYTHON_REL_INSTALL}")
   install(TARGETS keepout_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 

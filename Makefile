@@ -58,3 +58,9 @@ golden: build
 	  $(KEEPOUT) simulate scenarios/$$s.toml -o $(BUILD)/golden/$$s || exit 1; \
 	  cp $(BUILD)/golden/$$s/summary.json tests/golden/$$s.summary.json || exit 1; \
 	done
+
+# docs-schema: regenerate the key tables of docs/scenario.md from the schema (src/io/schema.cpp; test_schema.cpp).
+.PHONY: docs-schema
+docs-schema: configure
+	@cmake --build $(BUILD) -j$(JOBS) --target keepout_gen_schema_docs
+	@$(BUILD)/tests/keepout_gen_schema_docs docs/scenario.md

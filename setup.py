@@ -76,7 +76,7 @@ setup(
     packages=["keepout"],
     package_dir={"keepout": "python/keepout"},
     package_data={"keepout": ["*.pyi", "py.typed"]},
-    exclude_package_data={"keepout": ["*.cpp"]},
+    exclude_package_data={"keepout": ["*.cpp", "*.hpp"]},
     ext_modules=[Extension("keepout._core", sources=[])],
     cmdclass={"build_ext": CMakeBuild},
     zip_safe=False,

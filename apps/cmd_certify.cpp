@@ -3,12 +3,12 @@
 
 #include <filesystem>
 #include <memory>
-#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "keepout/control/bounds.hpp"
 #include "keepout/campaign/critical_points.hpp"
 #include "keepout/io/output.hpp"
+#include "keepout/io/reports.hpp"
 
 namespace keepout::cli {
 
@@ -35,25 +35,6 @@ double chooseDelta(const CertifyArgs& a, const Scenario& sc) {
   return computeBounds(sc.controller.ftsmc, sc.cones, sc.initial.R_NB, sc.R_ND0).delta;
 }
 
-nlohmann::ordered_json pointJson(const CriticalPoint& c, const Scenario& sc) {
-  const Quat q = so3::toQuaternion(sc.R_ND0 * c.R_DB);
-  const Quat qe = so3::toQuaternion(c.R_DB);
-  nlohmann::ordered_json margins = nlohmann::ordered_json::array();
-  for (int i = 0; i < sc.cones.size(); ++i) margins.push_back(c.margin_deg[static_cast<std::size_t>(i)]);
-  return {{"type", c.type},
-          {"psi", c.psi},
-          {"tr_Re", c.R_DB.trace()},
-          {"err_angle_deg", so3::angle(c.R_DB) * 180.0 / M_PI},
-          {"q_NB", {q.w(), q.x(), q.y(), q.z()}},
-          {"q_Re", {qe.w(), qe.x(), qe.y(), qe.z()}},
-          {"margin_deg", margins},
-          {"hessian_eigenvalues", {c.hessian_eigenvalues[0], c.hessian_eigenvalues[1], c.hessian_eigenvalues[2]}},
-          {"index", c.index},
-          {"in_delta_set", c.in_delta_set},
-          {"residual", c.residual},
-          {"hits", c.hits}};
-}
-
 int runCertify(const CertifyArgs& a) {
   const Scenario sc = loadScenario(a.scenario, parseOverrides(a.sets));
   if (a.opt.starts < 1) throw ScenarioError(fmt::format("--starts = {}: must be >= 1", a.opt.starts));
@@ -61,40 +42,12 @@ int runCertify(const CertifyArgs& a) {
   const double delta = chooseDelta(a, sc);
   const CertifyReport rep =
       certifyCriticalPoints(sc.cones.inFrame(sc.R_ND0), sc.controller.ftsmc.alpha, sc.controller.ftsmc.constrained, delta, a.opt);
-  fmt::print("scenario  {}\nlaw       {} (alpha = {:.6g})\n", sc.name, toString(sc.controller.law), sc.controller.ftsmc.alpha);
-  fmt::print("starts    {} (seed {}): {} converged, {} did not\n", a.opt.starts, a.opt.seed, rep.converged, rep.failed);
-  fmt::print("delta     {:.6g} (cos units); alpha_1*(delta) = {:.6g}, alpha_2*(delta) = {:.6g}\n", delta,
-             alpha1Star(sc.cones, delta), alpha2Star(sc.cones, delta));
-  fmt::print("Hessian at the identity: eigenvalues {:.6g}, {:.6g}, {:.6g} (smallest {:.6g})\n",
-             rep.hessian_at_identity[0], rep.hessian_at_identity[1], rep.hessian_at_identity[2],
-             rep.hessian_at_identity[0]);
-  fmt::print("{:>3} {:<10} {:>11} {:>9} {:>10} {:>12} {:>36} {:>7} {:>6}\n", "#", "type", "Psi", "tr_Re", "angle_deg",
-             "min_marg_deg", "Hessian eigenvalues", "in_set", "hits");
-  for (std::size_t i = 0; i < rep.points.size(); ++i) {
-    const CriticalPoint& c = rep.points[i];
-    const double mm = *std::min_element(c.margin_deg.begin(), c.margin_deg.begin() + sc.cones.size());
-    fmt::print("{:>3} {:<10} {:>11.6g} {:>9.5f} {:>10.4f} {:>12.5f} {:>11.4g} {:>11.4g} {:>11.4g} {:>7} {:>6}\n", i + 1,
-               c.type, c.psi, c.R_DB.trace(), so3::angle(c.R_DB) * 180.0 / M_PI, mm, c.hessian_eigenvalues[0],
-               c.hessian_eigenvalues[1], c.hessian_eigenvalues[2], c.in_delta_set ? "yes" : "no", c.hits);
-  }
+  const CertifyRun run{sc.name, sc.controller.law, sc.controller.ftsmc.alpha, delta, a.opt};
+  fmt::print("{}", certifyText(run, sc.cones, rep));
   if (!a.out.empty()) {
-    nlohmann::ordered_json j;
-    j["scenario"] = sc.name;
-    j["law"] = toString(sc.controller.law);
-    j["alpha"] = sc.controller.ftsmc.alpha;
-    j["starts"] = a.opt.starts;
-    j["seed"] = a.opt.seed;
-    j["converged"] = rep.converged;
-    j["failed"] = rep.failed;
-    j["delta"] = delta;
-    j["alpha1_star"] = alpha1Star(sc.cones, delta);
-    j["alpha2_star"] = alpha2Star(sc.cones, delta);
-    j["hessian_at_identity"] = {rep.hessian_at_identity[0], rep.hessian_at_identity[1], rep.hessian_at_identity[2]};
-    j["points"] = nlohmann::ordered_json::array();
-    for (const CriticalPoint& c : rep.points) j["points"].push_back(pointJson(c, sc));
     const std::filesystem::path p(a.out);
     if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
-    writeFileAtomic(a.out, j.dump(2) + "\n");
+    writeFileAtomic(a.out, certifyJson(run, sc.cones, sc.R_ND0, rep).dump(2) + "\n");
     fmt::print("wrote     {}\n", a.out);
   }
   return 0;

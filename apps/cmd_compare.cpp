@@ -13,8 +13,10 @@
 #include <set>
 
 #include "commands.hpp"
+#include "figures_tool.hpp"
 #include "keepout/control/law.hpp"
 #include "keepout/io/output.hpp"
+#include "keepout/io/reports.hpp"
 #include "keepout/simulation/simulator.hpp"
 
 namespace keepout::cli {
@@ -80,39 +82,6 @@ double evaluationNs(const Scenario& sc) {
   return per_call[kTimingBatches / 2];
 }
 
-std::string num(const std::optional<double>& v) { return v ? fmt::format("{}", *v) : std::string(); }
-std::string cell(const std::optional<double>& v, const char* spec) {
-  return v ? fmt::format(fmt::runtime(spec), *v) : std::string("-");
-}
-
-std::string csvText(const std::vector<Run>& runs) {
-  std::string csv =
-      "scenario,law,status,min_margin_deg,violated,settle_time_s,final_err_angle_deg,peak_torque_Nm,effort_Nms,"
-      "chattering_Nm_per_s,eval_ns,run_dir\n";
-  for (const Run& r : runs) {
-    const RunSummary& s = r.summary;
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", r.stem, r.law, toString(s.status), num(s.min_margin_deg),
-                       s.violated ? "true" : "false", num(s.settle_time_s), s.final_err_angle_deg, s.peak_torque_Nm,
-                       s.effort_Nms, s.chattering_Nm_per_s, r.eval_ns, r.dir);
-  }
-  return csv;
-}
-
-std::string markdownTable(const std::vector<Run>& runs) {
-  std::string md =
-      "| scenario | law | status | min margin [deg] | violated | settle [s] | final error [deg] | peak torque [N*m] | "
-      "effort [N*m*s] | chattering [N*m/s] | eval [ns] |\n"
-      "| --- | --- | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: |\n";
-  for (const Run& r : runs) {
-    const RunSummary& s = r.summary;
-    md += fmt::format("| {} | {} | {} | {} | {} | {} | {:.3g} | {:.4g} | {:.4g} | {:.4g} | {:.0f} |\n", r.stem, r.law,
-                      toString(s.status), cell(s.min_margin_deg, "{:.3f}"), s.violated ? "yes" : "no",
-                      cell(s.settle_time_s, "{:.2f}"), s.final_err_angle_deg, s.peak_torque_Nm, s.effort_Nms,
-                      s.chattering_Nm_per_s, r.eval_ns);
-  }
-  return md;
-}
-
 std::string shellQuote(const std::string& s) {
   std::string q = "'";
   for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
@@ -120,16 +89,14 @@ std::string shellQuote(const std::string& s) {
 }
 
 /// One sheet per scenario with the figures tool (`keepout plot`: python3 -m
-/// keepout.plot with this build's package on PYTHONPATH), if it can be
-/// imported; otherwise the commands that draw them.
+/// keepout.plot, found by locateFiguresTool()), if it can be imported;
+/// otherwise the commands that draw them.
 void drawFigures(const std::vector<Run>& runs, const std::vector<std::string>& stems, const std::string& dir) {
-  std::string path = std::string(KEEPOUT_PYTHON_BUILD_DIR) + ":" + KEEPOUT_PYTHON_SOURCE_DIR;
-  if (const char* old = std::getenv("PYTHONPATH"); old && *old) path += std::string(":") + old;
-  setenv("PYTHONPATH", path.c_str(), 1);
+  const FiguresTool tool = locateFiguresTool();
   const bool importable =
-      std::system(fmt::format("{} -c 'import keepout.plot' >/dev/null 2>&1", KEEPOUT_PYTHON).c_str()) == 0;
+      std::system(fmt::format("{} -c 'import keepout.plot' >/dev/null 2>&1", shellQuote(tool.python)).c_str()) == 0;
   for (const std::string& stem : stems) {
-    std::string cmd = fmt::format("{} -m keepout.plot --one-sphere", KEEPOUT_PYTHON);
+    std::string cmd = fmt::format("{} -m keepout.plot --one-sphere", shellQuote(tool.python));
     for (const Run& r : runs)
       if (r.stem == stem) cmd += " " + shellQuote(r.dir);
     cmd += " -o " + shellQuote((std::filesystem::path(dir) / (stem + ".png")).string());
@@ -182,8 +149,10 @@ int runCompare(const CompareArgs& a) {
     printWarnings({res.summary.warnings.begin() + static_cast<long>(r.sc.warnings.size()), res.summary.warnings.end()});
     r.eval_ns = evaluationNs(r.sc);
   }
-  const std::string md = markdownTable(runs);
-  writeFileAtomic(dir + "/comparison.csv", csvText(runs));
+  std::vector<CompareRow> rows;
+  for (const Run& r : runs) rows.push_back({r.stem, r.law, r.dir, r.summary, r.eval_ns});
+  const std::string md = compareMarkdown(rows);
+  writeFileAtomic(dir + "/comparison.csv", compareCsv(rows));
   writeFileAtomic(dir + "/comparison.md", md);
   fmt::print("{}", md);
   fmt::print("wrote {}/comparison.csv, {}/comparison.md and the run directories {}/<scenario>/<law>/\n", dir, dir, dir);

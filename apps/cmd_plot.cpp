@@ -1,29 +1,29 @@
 // keepout plot RUN_DIR [RUN_DIR ...] -o FIGURE | keepout plot --animate RUN_DIR -o FILE.gif
-// Runs the figures tool, `/usr/bin/python3 -m keepout.plot` (python/keepout/plot.py),
-// with the package of this build on PYTHONPATH; its exit code is passed through.
+// Runs the figures tool, `python3 -m keepout.plot` (python/keepout/plot.py),
+// found by locateFiguresTool(); its exit code is passed through.
 #include <unistd.h>
 
-#include <cstdlib>
 #include <fmt/format.h>
 #include <memory>
 
 #include "commands.hpp"
+#include "figures_tool.hpp"
 
 namespace keepout::cli {
 
 namespace {
 
 int runPlot(const std::vector<std::string>& args) {
-  std::string path = std::string(KEEPOUT_PYTHON_BUILD_DIR) + ":" + KEEPOUT_PYTHON_SOURCE_DIR;
-  if (const char* old = std::getenv("PYTHONPATH"); old && *old) path += std::string(":") + old;
-  setenv("PYTHONPATH", path.c_str(), 1);
-  std::vector<std::string> argv = {KEEPOUT_PYTHON, "-m", "keepout.plot"};
+  const FiguresTool tool = locateFiguresTool();
+  std::vector<std::string> argv = {tool.python, "-m", "keepout.plot"};
   argv.insert(argv.end(), args.begin(), args.end());
   std::vector<char*> cargv;
   for (std::string& a : argv) cargv.push_back(a.data());
   cargv.push_back(nullptr);
   execv(cargv[0], cargv.data());
-  throw std::runtime_error(fmt::format("cannot run {}: install python3-matplotlib (make deps)", KEEPOUT_PYTHON));
+  throw std::runtime_error(fmt::format("cannot run {}: set KEEPOUT_PYTHON to a Python 3 with numpy and matplotlib "
+                                      "(make deps installs Debian's)",
+                                      tool.python));
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "keepout/io/output.hpp"
+#include "keepout/io/reports.hpp"
 #include "keepout/io/sweep_grid.hpp"
 
 namespace keepout::cli {
@@ -21,10 +22,6 @@ struct SweepArgs {
   int threads = 0;
 };
 
-std::string cell(const std::optional<double>& v, const char* spec) {
-  return v ? fmt::format(fmt::runtime(spec), *v) : std::string("-");
-}
-
 int runSweepCmd(const SweepArgs& a) {
   std::vector<Override> base;
   std::vector<SweepAxis> axes;
@@ -38,35 +35,14 @@ int runSweepCmd(const SweepArgs& a) {
   const int threads = a.threads > 0 ? a.threads : std::max(1U, std::thread::hardware_concurrency());
   const std::vector<SweepPoint> pts = runSweep(loadSweepGrid(a.scenario, base, axes), a.runs, a.seed, threads);
 
-  std::string csv, md = "|";
-  for (const SweepAxis& ax : axes) {
-    csv += ax.key + ",";
-    md += " " + ax.key + " |";
-  }
-  csv += "runs,min_margin_deg,settle_time_s,final_err_angle_deg,peak_torque_Nm,effort_Nms,violations,not_settled,errors\n";
-  md += " runs | min margin [deg] | settle [s] | final error [deg] | peak torque [N*m] | effort [N*m*s] | violations | "
-        "not settled |\n|";
-  for (std::size_t i = 0; i < axes.size() + 8; ++i) md += " --- |";
-  md += "\n";
-  for (const SweepPoint& p : pts) {
-    std::string keys, mdkeys;
-    for (const std::string& v : p.values) {
-      keys += (v.find(',') != std::string::npos ? "\"" + v + "\"" : v) + ",";
-      mdkeys += " " + v + " |";
-    }
-    csv += fmt::format("{}{},{},{},{},{},{},{},{},{}\n", keys, p.runs,
-                       p.min_margin_deg ? fmt::format("{}", *p.min_margin_deg) : "",
-                       p.settle_time_s ? fmt::format("{}", *p.settle_time_s) : "", p.final_err_angle_deg,
-                       p.peak_torque_Nm, p.effort_Nms, p.violations, p.not_settled, p.errors);
-    md += fmt::format("|{} {} | {} | {} | {:.3g} | {:.3f} | {:.1f} | {} | {} |\n", mdkeys, p.runs,
-                      cell(p.min_margin_deg, "{:.3f}"), cell(p.settle_time_s, "{:.2f}"), p.final_err_angle_deg,
-                      p.peak_torque_Nm, p.effort_Nms, p.violations, p.not_settled);
-  }
+  std::vector<std::string> keys;
+  for (const SweepAxis& ax : axes) keys.push_back(ax.key);
+  const std::string md = sweepMarkdown(keys, pts);
   const std::string dir = a.out_dir.empty()
                               ? (std::filesystem::path("out") / (std::filesystem::path(a.scenario).stem().string() + "_sweep")).string()
                               : a.out_dir;
   std::filesystem::create_directories(dir);
-  writeFileAtomic(dir + "/sweep.csv", csv);
+  writeFileAtomic(dir + "/sweep.csv", sweepCsv(keys, pts));
   writeFileAtomic(dir + "/sweep.md", md);
   fmt::print("{}", md);
   fmt::print("wrote {}/sweep.csv, {}/sweep.md ({} per point: {})\n", dir, dir, a.runs > 0 ? "Monte Carlo runs" : "run",

@@ -30,7 +30,8 @@ add_custom_target(keepout_python_files ALL DEPENDS ${KEEPOUT_PY_COPIES})
 # ---- the extension module ----------------------------------------------------
 # NO_EXTRAS: no LTO and no strip, so the module runs the very same object code
 # of libkeepout as the CLI (bit-identical results) and builds fast.
-pybind11_add_module(_core MODULE NO_EXTRAS keepout/_core.cpp)
+pybind11_add_module(_core MODULE NO_EXTRAS keepout/_core.cpp keepout/_bind_scenario.cpp keepout/_bind_run.cpp
+  keepout/_bind_montecarlo.cpp keepout/_bind_evaluate.cpp keepout/_bind_so3.cpp)
 target_link_libraries(_core PRIVATE keepout nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_options(_core PRIVATE -Wall -Wextra)
 target_compile_definitions(_core PRIVATE KEEPOUT_VERSION="${PROJECT_VERSION}")
@@ -50,3 +51,9 @@ if(KEEPOUT_BUILD_TESTS AND TARGET keepout_cli)
     TIMEOUT 300
     ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${PROJECT_BINARY_DIR}/python;KEEPOUT_CLI=$<TARGET_FILE:keepout_cli>;KEEPOUT_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
+
+# ---- install: the package next to the installed CLI ----------------------------
+# `keepout plot` finds it at <bindir>/../lib/keepout/python (apps/figures_tool.hpp);
+# Python users point PYTHONPATH there (docs/python.md).
+install(DIRECTORY ${KEEPOUT_PY_OUT} DESTINATION ${CMAKE_INSTALL_LIBDIR}/keepout/python
+  PATTERN "__pycache__" EXCLUDE)

@@ -15,3 +15,12 @@ foreach(t ${KEEPOUT_SHELL_TESTS})
 endforeach()
 add_test(NAME package.find_package
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/find_package.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+# The layers: each header builds against the layers below alone, and an
+# upward include fails to build, on the layers' real compile lines.
+add_test(NAME layering.check
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_BINARY_DIR} ${KEEPOUT_LAYERS})
+set_tests_properties(layering.check PROPERTIES TIMEOUT 600)
+# `make docs-schema`: rewrites the key tables of docs/scenario.md from the
+# schema (src/io/schema.cpp); test_schema.cpp fails while they are stale.
+add_executable(keepout_gen_schema_docs gen_schema_docs.cpp)
+target_link_libraries(keepout_gen_schema_docs PRIVATE keepout)

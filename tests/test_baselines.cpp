@@ -401,12 +401,12 @@ TEST(BaselineScenario, KeysAreValidatedWithOneLineErrors) {
   EXPECT_EQ(error("[controller]\nlaw = \"kulumani\"\n"),
             "f.toml: controller.law = \"kulumani\": must be one of: ftsmc, ftsmc-unconstrained, ftsmc-tracking, kulumani-lee, "
             "geometric-pd");
-  EXPECT_EQ(error("", {{"controller.kulumani-lee.kp", "-1"}}), "f.toml: controller.kulumani-lee.kp = -1: must be > 0");
+  EXPECT_EQ(error("", {{"controller.kulumani-lee.kp", "-1"}}), "f.toml: controller.kulumani-lee.kp = -1: must be > 0 [N m]");
   EXPECT_EQ(error("[controller.kulumani-lee]\nG = [1, 0, 1]\n"),
-            "f.toml: controller.kulumani-lee.G = [1, 0, 1]: each entry of the diagonal must be > 0");
+            "f.toml: controller.kulumani-lee.G = [1, 0, 1]: each component must be > 0");
   EXPECT_EQ(error("[controller.kulumani-lee]\nadaptive = 1\n"),
             "f.toml: controller.kulumani-lee.adaptive = 1: must be true or false");
-  EXPECT_EQ(error("[controller.geometric-pd]\nkW = 0\n"), "f.toml: controller.geometric-pd.kW = 0: must be > 0");
+  EXPECT_EQ(error("[controller.geometric-pd]\nkW = 0\n"), "f.toml: controller.geometric-pd.kW = 0: must be > 0 [N m s/rad]");
   EXPECT_EQ(error("[controller.kulumani-lee]\nkpp = 1\n"),
             "f.toml: unknown key 'controller.kulumani-lee.kpp'; did you mean 'controller.kulumani-lee.kp'?");
   EXPECT_EQ(error("[controller]\nkR = 1\n"), "f.toml: unknown key 'controller.kR'; did you mean 'controller.geometric-pd.kR'?");

@@ -65,31 +65,46 @@ def _scenario(s: Any) -> "_core.Scenario":
 def evaluate(scenario: Scenario, R: ArrayLike, omega: ArrayLike, t: ArrayLike = 0.0) -> Dict[str, Any]:
     """The scenario's control law at the state (R, omega) with the reference at time t.
 
-    This is ``FtsmcController::update`` (the code the simulator runs) for the
-    scenario's law, gains and cones, plus the Jacobian of e_r.
+    This is the law the simulator runs: ``keepout::makeController`` over the
+    scenario's ``[controller]`` (its law, gains and cones), then
+    ``AttitudeController::update``, for every law (ftsmc,
+    ftsmc-unconstrained, ftsmc-tracking, kulumani-lee, geometric-pd). At the
+    initial state and t = 0, ``tau`` is bit for bit the simulation's step-0
+    ``tau_cmd``. A law with an internal state is evaluated at its reset
+    value: kulumani-lee's disturbance estimate delta_hat = 0 (the
+    trajectory's ``dhat`` at t = 0), whatever t is.
 
     Inputs (broadcast over leading dimensions):
       - ``R``: attitude R_NB, body -> inertial, shape (..., 3, 3); a rotation
         (not checked; see :func:`keepout.so3.project`);
       - ``omega``: body rate w.r.t. inertial, body frame [rad/s], (..., 3);
-      - ``t``: time [s] of the reference R_ND(t) = R_ND0 exp(t omega_d^), (...).
+      - ``t``: time [s] of the reference R_ND(t), (...).
 
     Returns a dict; for one state scalars are floats, for a batch every
     entry has the leading shape:
       - ``status`` (str): ok | antipodal | inside_cone | psi_max_reached | non_finite;
-      - ``cone`` (int): the cone with the smallest margin (0-based; -1 none);
+      - ``cone`` (int): the cone with the smallest margin (0-based; -1 none,
+        and always -1 for geometric-pd, which ignores the cones);
       - ``tr_Re``: tr(R_e), R_e = R_ND(t)^T R (body -> desired);
-      - ``psi``, ``psi_x``, ``psi_y``: Psi of the law, its attractive part and barrier sum [-];
-      - ``e_r`` (3,): attitude error vector = grad Psi, body frame [-];
+      - ``psi``, ``psi_x``, ``psi_y``: Psi of the law, its attractive part and
+        barrier sum [-] (kulumani-lee: A (1 + B), A, -B; geometric-pd:
+        1 - cos(angle), the same, 0);
+      - ``e_r`` (3,): the law's attitude error vector (grad Psi), body frame [-];
       - ``J`` (3, 3): d e_r = J d for body-frame perturbations R -> R exp(d^) [1/rad];
-      - ``e_r_dot`` (3,): J e_w [1/s];  ``e_w`` (3,): omega - R_e^T omega_d, body [rad/s];
-      - ``S`` (3,): sliding variable [rad/s];
+      - ``e_r_dot`` (3,): de_r/dt [1/s];  ``e_w`` (3,): omega - R_e^T omega_d, body [rad/s];
+      - ``S`` (3,): sliding variable [rad/s] (kulumani-lee: its update law's
+        error e_W + c e_R);
       - ``rho`` [rad/s], ``rho_dot`` [rad/s^2], ``gamma`` [N m], ``h`` = psi_max - Psi [-];
       - ``tau`` (3,): commanded torque, body frame [N m] (zero when status != ok);
       - ``tau_applied`` (3,): after the actuator's per-axis saturation (= tau without ``[actuator]``).
 
-    Where ``status != "ok"`` the law's quantities (psi .. h, e_r, J, S) are NaN;
-    ``e_w``, ``tr_Re`` and the (zero) torque are still given.
+    NaN marks what is undefined, never 0:
+      - ``J``, ``e_r_dot``, ``rho``, ``rho_dot``, ``gamma`` and ``h`` belong
+        to the ftsmc laws and are NaN for kulumani-lee and geometric-pd;
+      - ``S`` is NaN for geometric-pd, which has no sliding variable (the
+        CSV's ``S_*`` columns write it as 0);
+      - where ``status != "ok"`` every law quantity (psi .. h, e_r, J, S) is
+        NaN; ``e_w``, ``tr_Re`` and the (zero) torque are still given.
     """
     c = _scenario(scenario)
     R = _f64(R, "R")

@@ -1,4 +1,4 @@
-"""Type stubs of keepout._core, the pybind11 extension (python/keepout/_core.cpp).
+"""Type stubs of keepout._core, the pybind11 extension (python/keepout/_core.cpp and _bind_*.cpp).
 
 Use the `keepout` package; these are its building blocks. Batch functions
 take C-contiguous float64 arrays with a leading batch dimension N and return
@@ -78,6 +78,8 @@ class Result:
 
 def simulate(scenario: Scenario, keep_trajectory: bool = True) -> Result: ...
 def trajectory_header(n_cones: int) -> str: ...
+def trajectory_columns(n_cones: int) -> List[Dict[str, str]]:
+    """trajectory.csv's column table (keepout::trajectoryColumns): name, unit, description, empty_when, kind."""
 class McRows:
     def __len__(self) -> int: ...
     @property
@@ -95,6 +97,8 @@ class McRows:
 
 def montecarlo(scenario: Scenario, first: int, last: int, seed: int, threads: int) -> McRows: ...
 def hardware_threads() -> int: ...
+def montecarlo_columns() -> List[Dict[str, str]]:
+    """runs.csv's column table (keepout::monteCarloColumns): name, unit, description, empty_when, kind."""
 def evaluate(
     scenario: Scenario, R: npt.NDArray[np.float64], omega: npt.NDArray[np.float64], t: npt.NDArray[np.float64]
 ) -> Dict[str, Any]: ...

@@ -176,8 +176,9 @@ class Scenario:
     # ---- controller -------------------------------------------------------------------
     @property
     def controller(self) -> dict:
-        """The resolved gains: law, alpha, beta1..beta4, p, q, p1, q1, epsilon, lambda [1/s], lambda_auto,
-        lambda_smallest [1/s], psi_max, boundary_layer [rad/s], tau_bar_d [N m], constrained."""
+        """Every ``[controller]`` key as the run uses it (schema order, with the nested ``kulumani-lee`` and
+        ``geometric-pd`` tables), ``lambda`` [1/s] resolved when ``"auto"``, plus lambda_auto,
+        lambda_smallest [1/s], tau_bar_d [N m] and constrained."""
         return self._c.controller
 
     @property

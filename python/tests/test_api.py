@@ -217,7 +217,7 @@ def test_from_dict_errors_match_cli(example1, run_cli, tmp_path):
     with pytest.raises(ValueError) as ei:
         keepout.Scenario.from_dict(d)
     assert str(ei.value) == want.replace(str(f), "<dict>", 1)
-    assert str(ei.value) == "<dict>: controller.beta3 = 0: must be > 0"
+    assert str(ei.value) == "<dict>: controller.beta3 = 0: must be > 0 [N m/(rad/s)^p1]"
     d["controller"]["beta3"] = float("inf")
     with pytest.raises(ValueError, match=r"controller\.beta3 = inf: must be finite"):
         keepout.Scenario.from_dict(d)

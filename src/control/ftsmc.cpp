@@ -76,11 +76,10 @@ double switching(double s, double phi) {
 
 }  // namespace
 
-ControlOutput FtsmcController::update(const AttitudeState& x, const AttitudeReference& ref, double /*t*/) {
+ControlOutput FtsmcController::update(const AttitudeState& x, const AttitudeReference& ref, double t) {
   ControlOutput out;
   ControlDiagnostics& d = out.diag;
-  if (!x.R_NB.allFinite() || !x.omega_BN_B.allFinite() || !ref.R_ND.allFinite() ||
-      !ref.omega_DN_D.allFinite() || !ref.omega_dot_DN_D.allFinite()) {
+  if (!finiteInputs(x, ref, t)) {
     d.status = DomainStatus::NonFinite;
     return out;
   }

@@ -6,15 +6,6 @@
 
 namespace keepout {
 
-namespace {
-
-bool finiteInputs(const AttitudeState& x, const AttitudeReference& ref) {
-  return x.R_NB.allFinite() && x.omega_BN_B.allFinite() && ref.R_ND.allFinite() && ref.omega_DN_D.allFinite() &&
-         ref.omega_dot_DN_D.allFinite();
-}
-
-}  // namespace
-
 KulumaniLeeEval evaluateKulumaniLee(const Mat3& R_NB, const Mat3& R_ND, const ConeSet& cones_N, const Vec3& G,
                                     double alpha) {
   KulumaniLeeEval out;
@@ -54,10 +45,10 @@ KulumaniLeeEval evaluateKulumaniLee(const Mat3& R_NB, const Mat3& R_ND, const Co
 KulumaniLeeController::KulumaniLeeController(const KulumaniLeeConfig& config, const ConeSet& cones_N)
     : config_(config), cones_N_(cones_N) {}
 
-ControlOutput KulumaniLeeController::update(const AttitudeState& x, const AttitudeReference& ref, double /*t*/) {
+ControlOutput KulumaniLeeController::update(const AttitudeState& x, const AttitudeReference& ref, double t) {
   ControlOutput out;
   ControlDiagnostics& d = out.diag;
-  if (!finiteInputs(x, ref) || !delta_hat_.allFinite()) {
+  if (!finiteInputs(x, ref, t) || !delta_hat_.allFinite()) {
     d.status = DomainStatus::NonFinite;
     return out;
   }
@@ -91,8 +82,8 @@ ControlOutput KulumaniLeeController::update(const AttitudeState& x, const Attitu
 }
 
 Vec3 KulumaniLeeController::internalStateRate(const AttitudeState& x, const Vec3& /*z*/, const AttitudeReference& ref,
-                                              double /*t*/) const {
-  if (!finiteInputs(x, ref)) return Vec3::Zero();
+                                              double t) const {
+  if (!finiteInputs(x, ref, t)) return Vec3::Zero();
   const KulumaniLeeEval ev = evaluateKulumaniLee(x.R_NB, ref.R_ND, cones_N_, config_.G, config_.alpha);
   if (ev.status != DomainStatus::Ok) return Vec3::Zero();
   const Mat3 R_DB = ref.R_ND.transpose() * x.R_NB;

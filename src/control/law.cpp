@@ -63,7 +63,15 @@ std::unique_ptr<AttitudeController> makeController(const ControllerSpec& spec, c
   switch (spec.law) {
     case LawKind::Ftsmc:
     case LawKind::FtsmcUnconstrained:
-    case LawKind::FtsmcTracking: c = std::make_unique<FtsmcController>(spec.ftsmc, cones_N); break;
+    case LawKind::FtsmcTracking: {
+      // The variant is the law's, not the config's: a hand-built spec with
+      // law = FtsmcUnconstrained runs the unconstrained law whatever its flags.
+      FtsmcConfig f = spec.ftsmc;
+      f.constrained = spec.law != LawKind::FtsmcUnconstrained;
+      f.tracking = spec.law == LawKind::FtsmcTracking;
+      c = std::make_unique<FtsmcController>(f, cones_N);
+      break;
+    }
     case LawKind::KulumaniLee: c = std::make_unique<KulumaniLeeController>(spec.kulumani_lee, cones_N); break;
     case LawKind::GeometricPd: c = std::make_unique<GeometricPdController>(spec.geometric_pd); break;
   }

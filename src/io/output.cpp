@@ -1,20 +1,16 @@
 #include "keepout/io/output.hpp"
 
-#include <fmt/format.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "keepout/io/columns.hpp"
+
 namespace keepout {
 
 namespace {
-
-void appendVec(std::string& line, const Vec3& v) {
-  for (int k = 0; k < 3; ++k) fmt::format_to(std::back_inserter(line), ",{}", v[k]);
-}
 
 template <class T>
 nlohmann::ordered_json optionalJson(const std::optional<T>& v) {
@@ -23,52 +19,10 @@ nlohmann::ordered_json optionalJson(const std::optional<T>& v) {
 
 }  // namespace
 
-std::string trajectoryHeader(int n_cones) {
-  std::string h =
-      "t,q_w,q_x,q_y,q_z,omega_x,omega_y,omega_z,tr_Re,err_angle_deg,psi,psi_x,ew_x,ew_y,ew_z,"
-      "tau_cmd_x,tau_cmd_y,tau_cmd_z,tau_x,tau_y,tau_z,taud_x,taud_y,taud_z,S_x,S_y,S_z,dhat_x,dhat_y,dhat_z,"
-      "b_x,b_y,b_z,margin_deg";
-  for (int i = 1; i <= n_cones; ++i) h += fmt::format(",margin_{}_deg", i);
-  return h + ",status";
-}
+std::string trajectoryHeader(int n_cones) { return csvHeader(trajectoryColumns(n_cones)); }
 
 std::string trajectoryCsv(const SimulationResult& r, int n_cones) {
-  std::string out = trajectoryHeader(n_cones);
-  out += '\n';
-  out.reserve(out.size() + r.samples.size() * (40 + n_cones) * 20);
-  for (const TrajectorySample& s : r.samples) {
-    std::string line = fmt::format("{},{},{},{},{}", s.t, s.q_NB.w(), s.q_NB.x(), s.q_NB.y(), s.q_NB.z());
-    appendVec(line, s.omega_B);
-    // Outside the law's domain Psi and S are undefined: empty cells, and the
-    // status column says why.
-    const bool ok = s.status == DomainStatus::Ok;
-    fmt::format_to(std::back_inserter(line), ",{},{}", s.tr_Re, s.err_angle_deg);
-    if (ok)
-      fmt::format_to(std::back_inserter(line), ",{},{}", s.psi, s.psi_x);
-    else
-      line += ",,";
-    appendVec(line, s.e_w);
-    appendVec(line, s.tau_cmd);
-    appendVec(line, s.tau);
-    appendVec(line, s.tau_d);
-    if (ok)
-      appendVec(line, s.S);
-    else
-      line += ",,,";
-    appendVec(line, s.delta_hat);
-    appendVec(line, s.b_N);
-    if (n_cones > 0)
-      fmt::format_to(std::back_inserter(line), ",{}", s.min_margin_deg);
-    else
-      line += ',';
-    for (int i = 0; i < n_cones; ++i)
-      fmt::format_to(std::back_inserter(line), ",{}", s.margin_deg[static_cast<std::size_t>(i)]);
-    line += ',';
-    line += toString(s.status);
-    out += line;
-    out += '\n';
-  }
-  return out;
+  return csvText(trajectoryColumns(n_cones), r.samples);
 }
 
 nlohmann::ordered_json boundsJson(const PaperBounds& b) {

@@ -15,20 +15,6 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-Vec3 saturate(const Vec3& tau, const ActuatorLimits& lim, bool& clipped) {
-  clipped = false;
-  if (!lim.enabled) return tau;
-  Vec3 out = tau;
-  for (int k = 0; k < 3; ++k) {
-    const double m = lim.max_torque[k];
-    if (out[k] > m || out[k] < -m) {
-      out[k] = std::clamp(out[k], -m, m);
-      clipped = true;
-    }
-  }
-  return out;
-}
-
 // Tracks the smallest angular margin over every RK4 step.
 struct MarginTracker {
   const ConeSet& cones;

@@ -9,3 +9,24 @@ cmake --install "$build" --prefix "$tmp/prefix" > /dev/null
 cmake -S "$src/tests/package/consumer" -B "$tmp/build" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$tmp/build" > /dev/null
 "$tmp/build/consumer"
+
+# The installed CLI carries no path of the build or source tree, and finds the
+# figures tool where it was installed (no PYTHONPATH, no KEEPOUT_PYTHONPATH).
+cli="$tmp/prefix/bin/keepout"
+for tree in "$(cd "$build" && pwd)" "$(cd "$src" && pwd)"; do
+  if grep -aq -- "$tree" "$cli"; then
+    echo "FAIL: the installed keepout contains the path $tree" >&2
+    exit 1
+  fi
+done
+if [ -e "$tmp/prefix/lib/keepout/python/keepout/plot.py" ]; then
+  out=$(cd "$tmp" && env -u PYTHONPATH -u KEEPOUT_PYTHONPATH "$cli" plot --help 2>&1) || {
+    echo "FAIL: the installed 'keepout plot --help' failed: $out" >&2
+    exit 1
+  }
+  case "$out" in
+    *usage:*) ;;
+    *) echo "FAIL: the installed 'keepout plot --help' printed no usage: $out" >&2; exit 1 ;;
+  esac
+fi
+echo "installed CLI: no build-tree path; figures tool found in the install"

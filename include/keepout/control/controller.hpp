@@ -2,6 +2,8 @@
 // The controller lifecycle shared by every law: a config struct, reset(),
 // and update(state, reference, t) returning the torque and diagnostics.
 
+#include <cmath>
+
 #include "keepout/geometry/so3.hpp"
 #include "keepout/potential/potential.hpp"
 
@@ -17,6 +19,13 @@ struct AttitudeReference {
   Vec3 omega_DN_D = Vec3::Zero();        // omega_d, desired frame [rad/s]
   Vec3 omega_dot_DN_D = Vec3::Zero();    // d(omega_d)/dt, desired frame [rad/s^2]
 };
+
+/// Every input of an update is finite: the state, the reference and the time.
+/// A law returns DomainStatus::NonFinite and zero torque otherwise.
+inline bool finiteInputs(const AttitudeState& x, const AttitudeReference& ref, double t) {
+  return x.R_NB.allFinite() && x.omega_BN_B.allFinite() && ref.R_ND.allFinite() && ref.omega_DN_D.allFinite() &&
+         ref.omega_dot_DN_D.allFinite() && std::isfinite(t);
+}
 
 struct ControlDiagnostics {
   DomainStatus status = DomainStatus::Ok;
@@ -46,7 +55,8 @@ class AttitudeController {
   /// Clears any internal state (caches, estimates) to the initial condition.
   virtual void reset() = 0;
   /// Torque at time t [s]. Never NaN: a state outside the law's domain
-  /// returns tau_B = 0 and diag.status != Ok.
+  /// returns tau_B = 0 and diag.status != Ok; a non-finite state, reference
+  /// or t gives DomainStatus::NonFinite.
   virtual ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) = 0;
   virtual const char* name() const = 0;
 

@@ -2,6 +2,9 @@
 // Scenario files (TOML): parsing, `--set` overrides and validation.
 // Every rejection is a ScenarioError whose what() is one line:
 //   "<file>: <key> = <value>: <what is allowed>"
+// The keys, their defaults and ranges are the schema (io/schema.hpp); the
+// loader reads every key through it and records what it read in
+// Scenario::settings (settingsJson).
 
 #include <stdexcept>
 #include <string>

@@ -12,7 +12,8 @@
 
 namespace keepout {
 
-/// The CSV header columns, in order, for a run with n_cones cones.
+/// trajectory.csv's header line (no newline) for a run with n_cones cones:
+/// the names of trajectoryColumns(n_cones) (keepout/io/columns.hpp).
 std::string trajectoryHeader(int n_cones);
 
 /// Writes text to path atomically. Throws std::runtime_error on I/O failure.
@@ -27,14 +28,16 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s);
 /// T_s_bound_s, T_s_bound_printed_s.
 nlohmann::ordered_json boundsJson(const PaperBounds& b);
 
-/// trajectory.csv content. Numbers use the shortest round-trip form.
+/// trajectory.csv content, cell by cell from trajectoryColumns(n_cones).
+/// Numbers use the shortest round-trip form.
 std::string trajectoryCsv(const SimulationResult& r, int n_cones);
 
 /// Creates dir (and parents) and writes dir/trajectory.csv and dir/summary.json
 /// of the run r of problem p.
 void writeRun(const std::string& dir, const Problem& p, const SimulationResult& r);
 
-/// runs.csv of a Monte Carlo campaign, rows in run order.
+/// runs.csv of a Monte Carlo campaign, rows in run order, cell by cell from
+/// monteCarloColumns() (keepout/io/columns.hpp).
 std::string monteCarloCsv(const std::vector<McRow>& rows);
 
 /// The campaign's summary.json: status counts, p50/p95/p99/max and the worst

@@ -6,6 +6,8 @@
 
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "keepout/campaign/dispersion.hpp"
 #include "keepout/simulation/problem.hpp"
 
@@ -17,6 +19,7 @@ struct Scenario : Problem {
   std::string source;                 // file path it was loaded from ("" if built in code)
   DispersionSpec montecarlo;          // [montecarlo]: used by `keepout montecarlo` and sweeps
   bool strict_assumption3 = false;    // `constraints.strict_assumption3`: overlap is an error
+  nlohmann::ordered_json settings = nlohmann::ordered_json::object();  // every key as read (io/schema.hpp, settingsJson)
 };
 
 }  // namespace keepout

@@ -9,6 +9,7 @@
 
 #include "keepout/constraints/cone.hpp"
 #include "keepout/control/law.hpp"
+#include "keepout/dynamics/actuator.hpp"
 #include "keepout/dynamics/disturbance.hpp"
 #include "keepout/simulation/reference.hpp"
 
@@ -23,11 +24,6 @@ struct SimulationSettings {
   /// Control steps of a run: duration / control_period, rounded. Domain:
   /// settings validated so that the ratio is integral (the loader checks).
   long steps() const;
-};
-
-struct ActuatorLimits {
-  bool enabled = false;
-  Vec3 max_torque = Vec3::Zero();  // per-axis saturation [N*m]
 };
 
 struct Problem {

@@ -1,0 +1,66 @@
+#pragma once
+// The columns of the two CSV files keepout writes: trajectory.csv (one row
+// per TrajectorySample) and runs.csv (one row per McRow). One table per file
+// kind holds, for each column, its name, unit, a one-line description and
+// how its cell is read from a row. The CSV writers (trajectoryCsv,
+// monteCarloCsv) and the Python package's column arrays all walk these
+// tables, so a file's header, its cells and the arrays cannot drift apart.
+//
+// Cells, by kind:
+//   Real     a double in the shortest round-trip form (fmt "{}"), or
+//            undefined (std::nullopt): an empty CSV cell, NaN in Python;
+//            Column::empty_when says when;
+//   Integer  a long, "{}" (int64 in Python);
+//   Flag     0 or 1 (bool in Python);
+//   Text     the string with every ',' written as ';', so that it stays one
+//            CSV field (Python gets the string as it is).
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "keepout/campaign/montecarlo.hpp"
+#include "keepout/simulation/simulator.hpp"
+
+namespace keepout {
+
+enum class CellKind { Real, Integer, Flag, Text };
+
+template <class Row>
+struct Column {
+  std::string name;
+  std::string unit;         // "s", "rad/s", "N*m", "deg", "-" (dimensionless); "" for Integer/Flag/Text
+  std::string description;  // one line
+  std::string empty_when;   // when a Real cell is undefined; "" if never
+  CellKind kind = CellKind::Real;
+  // The getter of the column's kind (the others stay empty).
+  std::function<std::optional<double>(const Row&)> real;  // Real: nullopt = undefined
+  std::function<long(const Row&)> integer;                // Integer; Flag (0 or 1)
+  std::function<std::string(const Row&)> text;            // Text
+};
+
+using TrajectoryColumn = Column<TrajectorySample>;
+using McColumn = Column<McRow>;
+
+/// trajectory.csv's columns, in order, for a run with n_cones cones
+/// (margin_<i>_deg for i = 1 .. n_cones).
+std::vector<TrajectoryColumn> trajectoryColumns(int n_cones);
+
+/// runs.csv's columns, in order.
+const std::vector<McColumn>& monteCarloColumns();
+
+/// The header line (no newline): the names joined by ','.
+template <class Row>
+std::string csvHeader(const std::vector<Column<Row>>& cols);
+
+/// The header line, then one line per row, each ending in '\n'.
+template <class Row>
+std::string csvText(const std::vector<Column<Row>>& cols, const std::vector<Row>& rows);
+
+extern template std::string csvHeader(const std::vector<TrajectoryColumn>&);
+extern template std::string csvHeader(const std::vector<McColumn>&);
+extern template std::string csvText(const std::vector<TrajectoryColumn>&, const std::vector<TrajectorySample>&);
+extern template std::string csvText(const std::vector<McColumn>&, const std::vector<McRow>&);
+
+}  // namespace keepout

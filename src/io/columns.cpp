@@ -1,0 +1,189 @@
+#include "keepout/io/columns.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <iterator>
+
+namespace keepout {
+
+namespace {
+
+/// Builds a column table in order.
+template <class Row>
+class Table {
+ public:
+  using Real = std::function<std::optional<double>(const Row&)>;
+  using Defined = std::function<bool(const Row&)>;
+
+  void real(std::string name, std::string unit, std::string description, Real get, std::string empty_when = {}) {
+    Column<Row>& c = add(std::move(name), std::move(unit), std::move(description), CellKind::Real);
+    c.empty_when = std::move(empty_when);
+    c.real = std::move(get);
+  }
+  void number(std::string name, std::string unit, std::string description, double Row::*m) {
+    real(std::move(name), std::move(unit), std::move(description), [m](const Row& r) { return r.*m; });
+  }
+  void optional(std::string name, std::string unit, std::string description, std::optional<double> Row::*m,
+                std::string empty_when) {
+    real(std::move(name), std::move(unit), std::move(description), [m](const Row& r) { return r.*m; },
+         std::move(empty_when));
+  }
+  /// stem_x, stem_y, stem_z; undefined where `defined` is set and false.
+  void vec3(const std::string& stem, const std::string& unit, const std::string& description, Vec3 Row::*m,
+            Defined defined = {}, const std::string& empty_when = {}) {
+    static constexpr const char* kAxes[] = {"x", "y", "z"};
+    for (int k = 0; k < 3; ++k)
+      real(stem + "_" + kAxes[k], unit, description + ", " + kAxes[k],
+           [m, k, defined](const Row& r) -> std::optional<double> {
+             if (defined && !defined(r)) return std::nullopt;
+             return (r.*m)[k];
+           },
+           empty_when);
+  }
+  /// stem_w, stem_x, stem_y, stem_z (Hamilton, scalar first).
+  void quat(const std::string& stem, const std::string& description, Quat Row::*m) {
+    real(stem + "_w", "-", description + ", w", [m](const Row& r) { return (r.*m).w(); });
+    real(stem + "_x", "-", description + ", x", [m](const Row& r) { return (r.*m).x(); });
+    real(stem + "_y", "-", description + ", y", [m](const Row& r) { return (r.*m).y(); });
+    real(stem + "_z", "-", description + ", z", [m](const Row& r) { return (r.*m).z(); });
+  }
+  void integer(std::string name, std::string description, CellKind kind, std::function<long(const Row&)> get) {
+    add(std::move(name), "", std::move(description), kind).integer = std::move(get);
+  }
+  void text(std::string name, std::string description, std::function<std::string(const Row&)> get) {
+    add(std::move(name), "", std::move(description), CellKind::Text).text = std::move(get);
+  }
+  std::vector<Column<Row>> take() { return std::move(cols_); }
+
+ private:
+  Column<Row>& add(std::string name, std::string unit, std::string description, CellKind kind) {
+    Column<Row>& c = cols_.emplace_back();
+    c.name = std::move(name);
+    c.unit = std::move(unit);
+    c.description = std::move(description);
+    c.kind = kind;
+    return c;
+  }
+  std::vector<Column<Row>> cols_;
+};
+
+template <class Row>
+void appendCell(std::string& out, const Column<Row>& c, const Row& r) {
+  switch (c.kind) {
+    case CellKind::Real:
+      if (const std::optional<double> v = c.real(r)) fmt::format_to(std::back_inserter(out), "{}", *v);
+      break;
+    case CellKind::Integer:
+    case CellKind::Flag: fmt::format_to(std::back_inserter(out), "{}", c.integer(r)); break;
+    case CellKind::Text: {
+      std::string s = c.text(r);
+      std::replace(s.begin(), s.end(), ',', ';');
+      out += s;
+      break;
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<TrajectoryColumn> trajectoryColumns(int n_cones) {
+  using S = TrajectorySample;
+  const auto ok = [](const S& s) { return s.status == DomainStatus::Ok; };
+  const std::string not_ok = "the status is not ok (Psi and S are undefined outside the law's domain)";
+  Table<S> t;
+  t.number("t", "s", "time of the control instant", &S::t);
+  t.quat("q", "attitude q_NB, body to inertial, w >= 0", &S::q_NB);
+  t.vec3("omega", "rad/s", "body rate w.r.t. inertial, body frame", &S::omega_B);
+  t.number("tr_Re", "-", "tr R_e, R_e = R_ND^T R_NB (body to desired)", &S::tr_Re);
+  t.number("err_angle_deg", "deg", "rotation angle of R_e", &S::err_angle_deg);
+  t.real("psi", "-", "Psi of the law that ran", [ok](const S& s) { return ok(s) ? std::optional(s.psi) : std::nullopt; },
+         not_ok);
+  t.real("psi_x", "-", "the attractive part Psi_x",
+         [ok](const S& s) { return ok(s) ? std::optional(s.psi_x) : std::nullopt; }, not_ok);
+  t.vec3("ew", "rad/s", "rate error e_w = omega - R_e^T omega_d, body frame", &S::e_w);
+  t.vec3("tau_cmd", "N*m", "commanded torque, body frame", &S::tau_cmd);
+  t.vec3("tau", "N*m", "applied torque (after the actuator's saturation), body frame", &S::tau);
+  t.vec3("taud", "N*m", "disturbance torque at t, body frame", &S::tau_d);
+  t.vec3("S", "rad/s", "sliding variable (zero for geometric-pd)", &S::S, ok, not_ok);
+  t.vec3("dhat", "N*m", "the law's internal state (kulumani-lee's estimate; zero without)", &S::delta_hat);
+  t.vec3("b", "-", "boresight, inertial frame", &S::b_N);
+  t.real("margin_deg", "deg", "smallest angular margin over the cones",
+         [n_cones](const S& s) { return n_cones > 0 ? std::optional(s.min_margin_deg) : std::nullopt; },
+         "the scenario has no cones");
+  for (int i = 0; i < n_cones; ++i)
+    t.real(fmt::format("margin_{}_deg", i + 1), "deg", fmt::format("angular margin to keep_out {}", i + 1),
+           [i](const S& s) { return s.margin_deg[static_cast<std::size_t>(i)]; });
+  t.text("status", "the law's domain status: ok, or why the run stopped (the last row)",
+         [](const S& s) { return std::string(toString(s.status)); });
+  return t.take();
+}
+
+const std::vector<McColumn>& monteCarloColumns() {
+  static const std::vector<McColumn> cols = [] {
+    using R = McRow;
+    Table<R> t;
+    t.integer("run", "run index k", CellKind::Integer, [](const R& r) { return r.run; });
+    t.quat("q0", "initial attitude q_NB, body to inertial", &R::q0_NB);
+    t.vec3("omega0", "rad/s", "initial body rate, body frame", &R::omega0_B);
+    t.quat("qd", "desired attitude q_ND, desired to inertial", &R::qd_ND);
+    static constexpr int kInertia[][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+    for (const auto& ij : kInertia) {
+      const int i = ij[0], j = ij[1];
+      t.real(fmt::format("I_{}{}", "xyz"[i], "xyz"[j]), "kg*m^2", "plant inertia, body frame",
+             [i, j](const R& r) { return r.inertia_B(i, j); });
+    }
+    t.vec3("taud_amp", "N*m", "disturbance amplitude per axis (the constant model's vector)", &R::dist_amplitude);
+    t.vec3("taud_phase", "rad", "disturbance phase per axis (sinusoid models)", &R::dist_phase);
+    t.number("lambda", "1/s", "the law's lambda", &R::lambda);
+    t.optional("min_margin_deg", "deg", "smallest angular margin over every RK4 step", &R::min_margin_deg,
+               "there are no cones, or the run could not be set up");
+    t.optional("min_margin_t_s", "s", "time of the smallest margin", &R::min_margin_t_s,
+               "there are no cones, or the run could not be set up");
+    t.integer("violated", "1 if some margin <= 0 at some RK4 step", CellKind::Flag,
+              [](const R& r) { return r.violated ? 1L : 0L; });
+    t.optional("settle_time_s", "s", "first t after which the error angle stays <= settle_tol_deg", &R::settle_time_s,
+               "the run did not settle");
+    t.optional("reach_time_s", "s", "first t with ||S|| <= kReachTol", &R::reach_time_s,
+               "||S|| never reached kReachTol (always for geometric-pd)");
+    t.number("final_err_angle_deg", "deg", "error angle at the end", &R::final_err_angle_deg);
+    t.number("peak_torque_Nm", "N*m", "per-axis peak of the applied torque", &R::peak_torque_Nm);
+    t.number("effort_Nms", "N*m*s", "integral of ||tau applied|| dt", &R::effort_Nms);
+    t.text("status", "ok | violated | not_settled | error", [](const R& r) { return std::string(toString(r.status)); });
+    t.text("detail", "the simulator's status, or the dispersion error", [](const R& r) { return r.detail; });
+    return t.take();
+  }();
+  return cols;
+}
+
+template <class Row>
+std::string csvHeader(const std::vector<Column<Row>>& cols) {
+  std::string h;
+  for (const Column<Row>& c : cols) {
+    if (!h.empty()) h += ',';
+    h += c.name;
+  }
+  return h;
+}
+
+template <class Row>
+std::string csvText(const std::vector<Column<Row>>& cols, const std::vector<Row>& rows) {
+  std::string out = csvHeader(cols);
+  out += '\n';
+  out.reserve(out.size() + rows.size() * cols.size() * 20);
+  for (const Row& r : rows) {
+    for (std::size_t i = 0; i < cols.size(); ++i) {
+      if (i > 0) out += ',';
+      appendCell(out, cols[i], r);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+template std::string csvHeader(const std::vector<TrajectoryColumn>&);
+template std::string csvHeader(const std::vector<McColumn>&);
+template std::string csvText(const std::vector<TrajectoryColumn>&, const std::vector<TrajectorySample>&);
+template std::string csvText(const std::vector<McColumn>&, const std::vector<McRow>&);
+
+}  // namespace keepout

@@ -1,0 +1,53 @@
+#pragma once
+// Private to src/io: the parts of the scenario loader (scenario_loader.cpp
+// runs them in order). Each reader takes its section of the file through
+// the schema (toml_section.hpp) and fills its part of the Scenario.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "toml_section.hpp"
+
+namespace keepout::detail {
+
+// ---- key_check.cpp: unknown keys, against the schema's leaves ----------------
+bool isLeaf(std::string_view pattern);
+/// A leaf, or a table that has leaves below it.
+bool isKnown(std::string_view pattern);
+/// "unknown key 'a.b'; did you mean 'a.c'?": a key that exists in another
+/// section is pointed there, otherwise the nearest sibling is suggested.
+std::string unknownKeyText(std::string_view pattern_prefix, std::string_view display_prefix, std::string_view key);
+/// Rejects every key of table t (at schema pattern / file path display) not in the schema.
+void checkKeys(const Source& src, const toml::table& t, const std::string& pattern, const std::string& display);
+/// node sits at the (known, non-leaf) pattern: a table, or an array of tables.
+void checkChildren(const Source& src, const toml::node& node, const std::string& pattern, const std::string& display);
+
+// ---- overrides.cpp -------------------------------------------------------------
+/// Applies one `--set` to the parsed file; errors in the override itself name it.
+void applyOverride(toml::table& root, const Override& o);
+
+// ---- read_geometry.cpp: spacecraft, cones, attitudes ----------------------------
+Mat3 readInertia(const Section& spacecraft);
+/// A required direction: finite, non-zero; normalised, with a warning when it was not unit.
+Vec3 readDirection(const Section& s, std::string_view k, std::vector<std::string>& warnings);
+ConeSet readCones(const Section& top, const Vec3& boresight_B, std::vector<std::string>& warnings);
+/// Overlapping cones break Assumption 3 (ERRATA E9): a warning, or an error in strict mode.
+void checkOverlaps(const Section& constraints, Scenario& s);
+/// parent.<key>: a table with exactly one of rotvec, quaternion, matrix;
+/// the identity when absent and the key has a default.
+Mat3 readAttitude(const Section& parent, std::vector<std::string>& warnings, std::string_view key = "attitude");
+
+// ---- read_reference.cpp: [initial], [desired] -----------------------------------
+void readStates(const Section& top, Scenario& s);
+
+// ---- read_controller.cpp: [controller] and the baselines' tables ----------------
+void readController(const Section& controller, Scenario& s);
+
+// ---- read_settings.cpp: [disturbance], [simulation], [actuator], [montecarlo] ---
+void readDisturbance(const Section& d, Scenario& s);
+SimulationSettings readSimulation(const Section& m);
+ActuatorLimits readActuator(const Section& a);
+DispersionSpec readMonteCarlo(const Section& m);
+
+}  // namespace keepout::detail

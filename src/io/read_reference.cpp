@@ -1,0 +1,61 @@
+// The loader's states: [initial] and the reference trajectory of [desired]
+// with its [[desired.segment]] tables (docs/scenario.md, tracking.md).
+
+#include "loader_parts.hpp"
+#include "keepout/tolerances.hpp"
+
+namespace keepout::detail {
+
+namespace {
+
+/// One [[desired.segment]]: spin (omega, duration_s), slew (final_attitude,
+/// duration_s) or hold (duration_s). Rate continuity with the previous
+/// segment is required.
+void appendSegment(const Section& g, ReferenceTrajectory& r, std::vector<std::string>& warnings) {
+  const std::string model = g.choice("model");
+  g.rejectUnused(model);
+  if (model == "spin") r.appendSpin(g.vec3("omega"), g.number("duration_s"));
+  else if (model == "slew") r.appendSlew(readAttitude(g, warnings, "final_attitude"), g.number("duration_s"));
+  else r.appendHold(g.number("duration_s"));
+  const std::size_t i = r.segments().size() - 1;
+  if (i == 0) return;
+  const Vec3 before = r.rateAtEnd(i - 1), after = r.rateAtStart(i);
+  if ((before - after).norm() > tol::kRateJump)
+    g.fail("model", fmt::format("omega_d jumps from [{:.6g}, {:.6g}, {:.6g}] to [{:.6g}, {:.6g}, {:.6g}] rad/s at "
+                                "t = {:.6g} s: a segment must start with the rate the previous one ends with",
+                                before.x(), before.y(), before.z(), after.x(), after.y(), after.z(),
+                                r.segments()[i].t_start));
+}
+
+/// [desired]: the reference trajectory.
+void readReference(const Section& d, Scenario& s) {
+  const std::string model = d.choice("model");
+  d.rejectUnused(model);
+  const Mat3 R0 = readAttitude(d, s.warnings);
+  if (model == "constant" || model == "spin") {
+    if (model == "spin" && !d.has("omega"))
+      d.fail("omega", fmt::format("required for model = \"spin\" [{}, desired frame]", d.entry("omega").unit));
+    s.reference = ReferenceTrajectory::constant(R0, d.vec3("omega"));
+  } else if (model == "slew") {
+    const double t0 = d.number("start_s");
+    s.reference = ReferenceTrajectory::slew(R0, readAttitude(d, s.warnings, "final_attitude"), t0, d.number("duration_s"));
+  } else {  // sequence
+    const std::size_t n = d.tableCount("segment");
+    s.reference = ReferenceTrajectory(R0);
+    for (std::size_t i = 0; i < n; ++i) appendSegment(d.subAt("segment", i), s.reference, s.warnings);
+  }
+  s.reference.model = model;
+  s.R_ND0 = R0;
+  s.omega_DN_D = s.reference.at(0.0).omega_DN_D;
+}
+
+}  // namespace
+
+void readStates(const Section& top, Scenario& s) {
+  const Section initial = top.sub("initial");
+  s.initial.R_NB = readAttitude(initial, s.warnings);
+  s.initial.omega_BN_B = initial.vec3("omega");
+  readReference(top.sub("desired"), s);
+}
+
+}  // namespace keepout::detail

@@ -1,0 +1,69 @@
+// The loader's run settings: [disturbance], [simulation], [actuator] and the
+// dispersions of [montecarlo] (docs/scenario.md, docs/montecarlo.md).
+
+#include "loader_parts.hpp"
+#include "keepout/tolerances.hpp"
+
+namespace keepout::detail {
+
+void readDisturbance(const Section& d, Scenario& s) {
+  const std::string model = d.choice("model");
+  d.rejectUnused(model);
+  if (model == "none") s.disturbance = Disturbance::none();
+  else if (model == "paper") s.disturbance = Disturbance::paper();
+  else if (model == "constant") s.disturbance = Disturbance::constant(d.vec3("vector"));
+  else s.disturbance = Disturbance::sinusoid(d.vec3("amplitude"), d.vec3("frequency"), d.vec3("phase"));
+  s.disturbance_bound = d.number("bound", s.disturbance.amplitudeBound());
+}
+
+SimulationSettings readSimulation(const Section& m) {
+  SimulationSettings sim;
+  sim.duration = m.number("duration");
+  sim.control_period = m.number("control_period");
+  sim.substeps = m.integer("substeps");
+  sim.output_every = m.integer("output_every");
+  sim.settle_tol_deg = m.number("settle_tol_deg");
+  const double ratio = sim.duration / sim.control_period;
+  const double n = std::round(ratio);
+  if (!(n >= 1.0 && std::abs(n - ratio) <= tol::kStepCount * ratio))
+    m.failAs("duration", fmt::format("{:.6g}", sim.duration),
+             fmt::format("must be an integer multiple of simulation.control_period = {:.6g} s (ratio {:.10g})",
+                         sim.control_period, ratio));
+  return sim;
+}
+
+ActuatorLimits readActuator(const Section& a) {
+  ActuatorLimits lim;
+  if (!a.present()) return lim;
+  lim.enabled = true;
+  lim.max_torque = a.vec3("max_torque");
+  return lim;
+}
+
+namespace {
+
+AttitudeDispersion dispersionNamed(const std::string& name) {
+  for (AttitudeDispersion d : {AttitudeDispersion::Nominal, AttitudeDispersion::Uniform, AttitudeDispersion::Gaussian})
+    if (name == toString(d)) return d;
+  return AttitudeDispersion::Nominal;  // unreachable: the schema's choices are toString's names
+}
+
+}  // namespace
+
+DispersionSpec readMonteCarlo(const Section& m) {
+  DispersionSpec d;
+  d.initial_attitude = dispersionNamed(m.choice("initial_attitude"));
+  d.desired_attitude = dispersionNamed(m.choice("desired_attitude"));
+  d.sigma_deg = m.number("sigma_deg");
+  d.min_initial_margin_deg = m.number("min_initial_margin_deg");
+  d.tr_margin = m.number("tr_margin");
+  d.omega_sigma = m.number("omega_sigma");
+  d.inertia_percent = m.number("inertia_percent");
+  d.inertia_axis_deg = m.number("inertia_axis_deg");
+  d.disturbance_scale = m.number("disturbance_scale");
+  d.disturbance_phase_deg = m.number("disturbance_phase_deg");
+  d.desired_rate_max = m.number("desired_rate_max");
+  return d;
+}
+
+}  // namespace keepout::detail

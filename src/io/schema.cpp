@@ -1,0 +1,380 @@
+// The scenario schema (io/schema.hpp): the one table of every key, and the
+// texts derived from an entry. The loader, the settings echo and the docs
+// all read this table; nothing else lists keys, defaults or ranges.
+
+#include "keepout/io/schema.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <climits>
+#include <nlohmann/json.hpp>
+
+#include "keepout/constraints/cone.hpp"
+
+namespace keepout {
+
+namespace {
+
+using T = ValueType;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+constexpr Range gt(double lo) { return {lo, kInf, false, false}; }
+constexpr Range ge(double lo) { return {lo, kInf, true, false}; }
+constexpr Range open(double lo, double hi) { return {lo, hi, false, false}; }
+constexpr Range closedOpen(double lo, double hi) { return {lo, hi, true, false}; }
+constexpr Range closed(double lo, double hi) { return {lo, hi, true, true}; }
+
+constexpr Default required(std::string_view doc = {}) { return {DefaultKind::Required, 0.0, {}, doc}; }
+constexpr Default value(double x, std::string_view doc = {}) { return {DefaultKind::Value, x, {}, doc}; }
+constexpr Default text(std::string_view t) { return {DefaultKind::Value, 0.0, t, {}}; }
+constexpr Default computed(std::string_view doc) { return {DefaultKind::Computed, 0.0, {}, doc}; }
+
+constexpr std::string_view kUnitNote = "normalised, with a warning when its norm is not 1 to within `tol::kUnitNorm` (1e-9)";
+
+// The order is the docs' and the did-you-mean's (ties go to the first).
+constexpr auto kSchema = std::to_array<SchemaKey>({
+    {.path = "name", .type = T::String,
+     .def = computed("the file name without its directory and extension (`examples/ex1.toml` → `ex1`)"),
+     .description = "a label for reports"},
+    {.path = "spacecraft.inertia", .type = T::Mat3, .def = required(), .unit = "kg m^2",
+     .also = "must meet all four conditions below",
+     .description = "the inertia matrix, body frame, by rows; the loader uses its symmetric part"},
+    {.path = "spacecraft.boresight", .type = T::Vec3, .def = required(), .also = "non-zero",
+     .description = "the sensor axis g, body frame; normalised, with a warning when its norm is not 1 to within "
+                    "`tol::kUnitNorm` (1e-9)"},
+    {.path = "keep_out", .type = T::TableArray, .range = closed(0, kMaxCones),
+     .description = "the keep-out cones, one `[[keep_out]]` table each (`kMaxCones` = 16 at most)"},
+    {.path = "keep_out.#.axis", .type = T::Vec3, .def = required(), .also = "non-zero",
+     .description = "the cone axis y', inertial frame; normalised, with a warning when its norm is not 1 to within "
+                    "1e-9"},
+    {.path = "keep_out.#.half_angle_deg", .type = T::Number, .def = required(), .range = open(0, 180), .unit = "deg",
+     .description = "the half-angle theta: the boresight must stay this far from the axis"},
+    {.path = "initial.attitude", .type = T::Attitude, .def = required(),
+     .description = "`R_NB(0)`, body to inertial; see \"Attitudes\" below"},
+    {.path = "initial.omega", .type = T::Vec3, .def = value(0), .unit = "rad/s",
+     .description = "`omega_BN_B(0)`, body frame"},
+    {.path = "desired.attitude", .type = T::Attitude, .def = value(0, "identity"),
+     .description = "`R_ND0`, the reference at t = 0; see \"Attitudes\" below"},
+    {.path = "desired.omega", .type = T::Vec3, .def = value(0, "`[0, 0, 0]`; **required** for `spin`"),
+     .unit = "rad/s", .used_with = "constant spin",
+     .description = "desired frame: the reference is the constant-rate spin `R_ND0 exp(t omega^)`"},
+    {.path = "desired.model", .type = T::Enum, .choices = "constant spin slew sequence", .def = text("constant"),
+     .description = "the reference `R_ND(t)`: analytic, see below and [tracking.md](tracking.md)"},
+    {.path = "desired.final_attitude", .type = T::Attitude, .def = required(), .used_with = "slew",
+     .description = "the slew's target"},
+    {.path = "desired.start_s", .type = T::Number, .def = value(0), .range = ge(0), .unit = "s", .used_with = "slew",
+     .description = "the reference holds `R_ND0` until then"},
+    {.path = "desired.duration_s", .type = T::Number, .def = required(), .range = gt(0), .unit = "s",
+     .used_with = "slew", .description = "the slew's duration"},
+    {.path = "desired.segment", .type = T::TableArray, .def = required(), .range = ge(1), .used_with = "sequence",
+     .description = "the segments in order, each a `[[desired.segment]]` table (below)"},
+    {.path = "desired.segment.#.model", .type = T::Enum, .choices = "spin slew hold", .def = required(),
+     .description = "spin at `omega`, slew to `final_attitude`, or hold the attitude"},
+    {.path = "desired.segment.#.omega", .type = T::Vec3, .def = required(), .unit = "rad/s", .used_with = "spin",
+     .description = "the spin rate, desired frame"},
+    {.path = "desired.segment.#.duration_s", .type = T::Number, .def = required(), .range = gt(0), .unit = "s",
+     .description = "the segment's duration"},
+    {.path = "desired.segment.#.final_attitude", .type = T::Attitude, .def = required(), .used_with = "slew",
+     .description = "the slew's target"},
+    {.path = "disturbance.model", .type = T::Enum, .choices = "none paper constant sinusoid", .def = text("none"),
+     .description = "the disturbance `tau_d(t)` acting on the plant; the models are below"},
+    {.path = "disturbance.bound", .type = T::Number, .def = computed("the model's `amplitudeBound()`"),
+     .range = ge(0), .unit = "N m",
+     .description = "`tau_bar_d` in the controller's gamma; a loud warning when below the model's peak over the run"},
+    {.path = "disturbance.vector", .type = T::Vec3, .def = required(), .unit = "N m", .used_with = "constant",
+     .description = "`tau_d = vector`"},
+    {.path = "disturbance.amplitude", .type = T::Vec3, .def = required(), .unit = "N m", .used_with = "sinusoid",
+     .description = "`a` in `tau_k = a_k sin(w_k t + phi_k)`"},
+    {.path = "disturbance.frequency", .type = T::Vec3, .def = required(), .unit = "rad/s", .used_with = "sinusoid",
+     .description = "`w` in `tau_k = a_k sin(w_k t + phi_k)`"},
+    {.path = "disturbance.phase", .type = T::Vec3, .def = value(0), .unit = "rad", .used_with = "sinusoid",
+     .description = "`phi` in `tau_k = a_k sin(w_k t + phi_k)`"},
+    {.path = "controller.law", .type = T::Enum,
+     .choices = "ftsmc ftsmc-unconstrained ftsmc-tracking kulumani-lee geometric-pd", .def = text("ftsmc"),
+     .description = "`ftsmc`: the paper's law; `ftsmc-unconstrained`: Psi = Psi_x, cones ignored by the law; "
+                    "`ftsmc-tracking`: the paper's law compensated for a moving reference ([tracking.md](tracking.md)); "
+                    "`kulumani-lee`, `geometric-pd`: the baselines ([theory.md](theory.md), \"Baseline laws\")"},
+    {.path = "controller.alpha", .type = T::Number, .def = value(20), .range = gt(0), .description = "barrier weight"},
+    {.path = "controller.beta1", .type = T::Number, .def = value(0.05), .range = gt(0), .unit = "rad/s",
+     .description = "sliding surface gain of the p-term"},
+    {.path = "controller.beta2", .type = T::Number, .def = value(0.05), .range = gt(0), .unit = "rad/s",
+     .description = "sliding surface gain of the q-term"},
+    {.path = "controller.beta3", .type = T::Number, .def = value(2), .range = gt(0), .unit = "N m/(rad/s)^p1",
+     .description = "reaching-law gain of the p1-term"},
+    {.path = "controller.beta4", .type = T::Number, .def = value(2), .range = gt(0), .unit = "N m/(rad/s)^q1",
+     .description = "reaching-law gain of the q1-term"},
+    {.path = "controller.p", .type = T::Number, .def = value(0.6), .range = open(0, 1),
+     .description = "sliding surface exponent: 0 < p < 1 < q"},
+    {.path = "controller.q", .type = T::Number, .def = value(1.4), .range = gt(1),
+     .description = "sliding surface exponent"},
+    {.path = "controller.p1", .type = T::Number, .def = value(0.6), .range = open(0, 1),
+     .description = "reaching-law exponent: 0 < p1 < 1 < q1"},
+    {.path = "controller.q1", .type = T::Number, .def = value(1.4), .range = gt(1),
+     .description = "reaching-law exponent"},
+    {.path = "controller.epsilon", .type = T::Number, .def = value(0.01), .range = gt(0),
+     .description = "regularisation radius of f_p"},
+    {.path = "controller.tracking_epsilon", .type = T::Number, .def = value(0.5), .range = gt(0),
+     .description = "`eps_k` of the `ftsmc-tracking` shift `kappa = e_r (nu·e_b)/(|e_r|^2 + eps_k^2)`"},
+    {.path = "controller.lambda", .type = T::NumberOrAuto, .def = text("auto"), .range = gt(0), .unit = "1/s",
+     .description = "`\"auto\"`: the smallest value with `‖S(0)‖ <= rho(0)`, plus 5 % (below)"},
+    {.path = "controller.psi_max", .type = T::Number, .def = value(10), .range = gt(0),
+     .also = "and > Psi(R_e(0)) of the chosen law", .description = "`Psi_max` of the rho barrier"},
+    {.path = "controller.boundary_layer", .type = T::Number, .def = value(0), .range = ge(0), .unit = "rad/s",
+     .description = "0 keeps the paper's `sgn(S)`; phi > 0 uses `sat(S/phi)`"},
+    {.path = "controller.kulumani-lee.G", .type = T::Vec3, .def = computed("`[0.9, 1.0, 1.1]` (the authors')"),
+     .range = gt(0), .description = "the diagonal of G in `A = 1/2 tr[G (I - R_d^T R)]`"},
+    {.path = "controller.kulumani-lee.kp", .type = T::Number, .def = computed("`Jm wn^2` [4]"), .range = gt(0),
+     .unit = "N m", .description = "attitude gain"},
+    {.path = "controller.kulumani-lee.kv", .type = T::Number, .def = computed("`2 zeta wn Jm` [80]"),
+     .range = gt(0), .unit = "N m s/rad", .description = "rate gain"},
+    {.path = "controller.kulumani-lee.alpha", .type = T::Number, .def = value(5), .range = gt(0),
+     .description = "barrier weight, `B_i = -(1/alpha) ln(m_i / (1 + cos theta_i))`"},
+    {.path = "controller.kulumani-lee.kd", .type = T::Number, .def = computed("`0.4 kp` per rad [1.6]"),
+     .range = gt(0), .unit = "N m/rad", .description = "estimate gain: `d delta_hat/dt = kd (e_W + c e_R)`"},
+    {.path = "controller.kulumani-lee.c", .type = T::Number, .def = computed("`wn / 2` [0.05]"), .range = gt(0),
+     .unit = "rad/s", .description = "the weight of `e_R` in the estimate's update"},
+    {.path = "controller.kulumani-lee.adaptive", .type = T::Boolean, .def = value(1),
+     .description = "`false`: `delta_hat` is not fed back (it is still integrated and recorded)"},
+    {.path = "controller.geometric-pd.kR", .type = T::Number, .def = computed("`Jm wn^2` [4]"), .range = gt(0),
+     .unit = "N m", .description = "attitude gain"},
+    {.path = "controller.geometric-pd.kW", .type = T::Number, .def = computed("`2 zeta wn Jm` [80]"),
+     .range = gt(0), .unit = "N m s/rad", .description = "rate gain"},
+    {.path = "simulation.duration", .type = T::Number, .def = value(200), .range = gt(0), .unit = "s",
+     .also = "and an integer multiple of `control_period` (relative tolerance `tol::kStepCount` = 1e-9)",
+     .description = "the run's length"},
+    {.path = "simulation.control_period", .type = T::Number, .def = value(0.01), .range = gt(0), .unit = "s",
+     .description = "the torque is held constant (zero-order hold) over each period"},
+    {.path = "simulation.substeps", .type = T::Integer, .def = value(1), .range = closed(1, INT_MAX),
+     .description = "RK4 steps per control period"},
+    {.path = "simulation.output_every", .type = T::Integer, .def = value(1), .range = closed(1, INT_MAX),
+     .description = "write every N-th control step"},
+    {.path = "simulation.settle_tol_deg", .type = T::Number, .def = value(0.5), .range = gt(0), .unit = "deg",
+     .description = "the error angle that counts as settled"},
+    {.path = "actuator.max_torque", .type = T::Vec3, .def = required("**required** when `[actuator]` is present"),
+     .range = gt(0), .unit = "N m", .description = "the saturation of the applied torque, per body axis"},
+    {.path = "constraints.strict_assumption3", .type = T::Boolean, .def = value(0),
+     .description = "`true`: overlapping cones are an error instead of a warning"},
+    {.path = "montecarlo.initial_attitude", .type = T::Enum, .choices = "nominal uniform gaussian",
+     .def = text("uniform"),
+     .description = "`uniform`: Shoemake's uniform sampling over SO(3). `gaussian`: `R(0) exp(d^)` with "
+                    "`d_k ~ N(0, sigma_deg)`."},
+    {.path = "montecarlo.sigma_deg", .type = T::Number, .def = value(5), .range = gt(0), .unit = "deg",
+     .description = "the `gaussian` perturbation, per axis"},
+    {.path = "montecarlo.min_initial_margin_deg", .type = T::Number, .def = value(1), .range = closedOpen(0, 180),
+     .unit = "deg", .description = "a drawn start (and a drawn target) closer than this to any cone is redrawn"},
+    {.path = "montecarlo.tr_margin", .type = T::Number, .def = value(0.1), .range = closedOpen(0, 4),
+     .description = "a start with `tr R_e(0) < -1 + tr_margin` is redrawn (the antipode of the target)"},
+    {.path = "montecarlo.desired_attitude", .type = T::Enum, .choices = "nominal uniform", .def = text("nominal"),
+     .description = "`uniform`: Shoemake's sampling, with the same cone rejection; a moving reference is moved "
+                    "rigidly to the drawn start"},
+    {.path = "montecarlo.omega_sigma", .type = T::Number, .def = value(0.01), .range = ge(0), .unit = "rad/s",
+     .description = "per-axis Gaussian added to `initial.omega`"},
+    {.path = "montecarlo.inertia_percent", .type = T::Number, .def = value(0), .range = closedOpen(0, 100),
+     .unit = "%", .description = "each principal moment scaled by `1 + U(-p, p)/100`"},
+    {.path = "montecarlo.inertia_axis_deg", .type = T::Number, .def = value(0), .range = ge(0), .unit = "deg",
+     .description = "the principal axes rotated by `exp(d^)`, `d_k ~ N(0, sigma)`"},
+    {.path = "montecarlo.disturbance_scale", .type = T::Number, .def = value(0), .range = closed(0, 1),
+     .description = "each axis amplitude (or constant component) scaled by `1 + U(-s, s)`"},
+    {.path = "montecarlo.disturbance_phase_deg", .type = T::Number, .def = value(0), .range = ge(0), .unit = "deg",
+     .description = "each axis phase shifted by `U(-p, p)` (sinusoid and paper models)"},
+    {.path = "montecarlo.desired_rate_max", .type = T::Number, .def = value(0), .range = ge(0), .unit = "rad/s",
+     .description = "> 0: the reference becomes a spin from the (drawn) start, with a rate uniform in the ball of "
+                    "this radius; redrawn until `R_d(t)` stays outside every cone for the whole run "
+                    "([tracking.md](tracking.md))"},
+});
+
+constexpr auto kAttitudeForms = std::to_array<SchemaKey>({
+    {.path = "rotvec", .type = T::Vec3, .unit = "rad",
+     .description = "`R = exp(rotvec^)`, the literal matrix exponential. The vector is not normalised, so the "
+                    "rotation angle is its norm."},
+    {.path = "quaternion", .type = T::Quaternion, .also = "non-zero",
+     .description = "scalar first; normalised, with a warning when its norm is not 1 to within 1e-9"},
+    {.path = "matrix", .type = T::Mat3,
+     .also = "a rotation: `‖R^T R - I‖_F <= tol::kRotationInput` and `|det R - 1| <= tol::kRotationInput` (1e-6)",
+     .description = "by rows; projected onto SO(3) (`so3::project`). Anything else, such as a reflection, is an "
+                    "error."},
+});
+
+constexpr bool contains(std::string_view list, std::string_view word) {
+  for (std::size_t from = 0; from <= list.size();) {
+    const std::size_t end = std::min(list.find(' ', from), list.size());
+    if (list.substr(from, end - from) == word) return true;
+    from = end + 1;
+  }
+  return false;
+}
+
+// The table's own consistency, proven at compile time.
+constexpr bool pathsUnique() {
+  for (std::size_t i = 0; i < kSchema.size(); ++i)
+    for (std::size_t j = i + 1; j < kSchema.size(); ++j)
+      if (kSchema[i].path == kSchema[j].path) return false;
+  return true;
+}
+constexpr bool defaultsAllowed() {
+  for (const SchemaKey& k : kSchema) {
+    if (k.def.kind != DefaultKind::Value) continue;
+    if (k.type == T::Enum && !contains(k.choices, k.def.text)) return false;
+    if ((k.type == T::Number || k.type == T::Integer || k.type == T::Vec3) && !k.range.contains(k.def.number))
+      return false;
+  }
+  return true;
+}
+static_assert(pathsUnique(), "two schema entries share a path");
+static_assert(defaultsAllowed(), "a schema default is outside its own range or choices");
+
+std::string num(double x) { return fmt::format("{}", x); }
+
+std::string rangeText(const Range& r) {
+  const bool lo = r.lo != -kInf, hi = r.hi != kInf;
+  if (lo && hi)
+    return fmt::format("in {}{}, {}{}", r.lo_closed ? '[' : '(', num(r.lo), num(r.hi), r.hi_closed ? ']' : ')');
+  if (lo) return fmt::format("{} {}", r.lo_closed ? ">=" : ">", num(r.lo));
+  return fmt::format("{} {}", r.hi_closed ? "<=" : "<", num(r.hi));
+}
+
+/// A table count: "at most 16", "one or more", "at least 2", "2 to 5".
+std::string countText(const Range& r) {
+  const double least = r.lo_closed ? r.lo : r.lo + 1;
+  if (r.hi == kInf) return least == 1 ? std::string("one or more") : fmt::format("at least {}", num(least));
+  if (r.lo <= 0) return fmt::format("at most {}", num(r.hi_closed ? r.hi : r.hi - 1));
+  return fmt::format("{} to {}", num(r.lo), num(r.hi));
+}
+
+/// The words, each in quotes, joined by sep: listed({"a", "b"}, "`", ", ") = "`a`, `b`".
+std::string listed(const std::vector<std::string_view>& ws, std::string_view quote, std::string_view sep) {
+  std::string s;
+  for (std::string_view w : ws) s += fmt::format("{}{}{}{}", s.empty() ? "" : sep, quote, w, quote);
+  return s;
+}
+
+std::vector<std::string_view> formNames() {
+  std::vector<std::string_view> out;
+  for (const SchemaKey& f : kAttitudeForms) out.push_back(f.path);
+  return out;
+}
+
+/// "model = \"slew\"" or "model = \"constant\" or \"spin\"".
+std::string modelsText(std::string_view used_with) { return "model = " + listed(schemaWords(used_with), "\"", " or "); }
+
+std::string unitSuffix(const SchemaKey& k) { return k.unit.empty() ? "" : fmt::format(" [{}]", k.unit); }
+
+bool isForm(const SchemaKey& k) { return &k >= kAttitudeForms.data() && &k < kAttitudeForms.data() + kAttitudeForms.size(); }
+
+}  // namespace
+
+std::span<const SchemaKey> schemaKeys() { return kSchema; }
+std::span<const SchemaKey> attitudeForms() { return kAttitudeForms; }
+
+const SchemaKey* findSchemaKey(std::string_view path) {
+  for (const SchemaKey& k : kSchema)
+    if (k.path == path) return &k;
+  const std::size_t dot = path.rfind('.');
+  if (dot == std::string_view::npos) return nullptr;
+  const SchemaKey* parent = findSchemaKey(path.substr(0, dot));
+  if (!parent || parent->type != T::Attitude) return nullptr;
+  for (const SchemaKey& f : kAttitudeForms)
+    if (f.path == path.substr(dot + 1)) return &f;
+  return nullptr;
+}
+
+std::string_view schemaTableOf(const SchemaKey& k) {
+  if (isForm(k)) return "attitude";
+  const std::size_t dot = k.path.rfind('.');
+  std::string_view table = dot == std::string_view::npos ? std::string_view() : k.path.substr(0, dot);
+  if (table.ends_with(".#")) table.remove_suffix(2);
+  return table;
+}
+
+std::vector<std::string> schemaTables() {
+  std::vector<std::string> out;
+  for (const SchemaKey& k : kSchema)
+    if (std::find(out.begin(), out.end(), schemaTableOf(k)) == out.end()) out.emplace_back(schemaTableOf(k));
+  out.emplace_back("attitude");
+  return out;
+}
+
+const std::vector<std::string>& schemaLeaves() {
+  static const std::vector<std::string> leaves = [] {
+    std::vector<std::string> out;
+    for (const SchemaKey& k : kSchema) {
+      if (k.type == T::Attitude)
+        for (const SchemaKey& f : kAttitudeForms) out.push_back(fmt::format("{}.{}", k.path, f.path));
+      else if (k.type != T::TableArray)
+        out.emplace_back(k.path);
+    }
+    return out;
+  }();
+  return leaves;
+}
+
+std::vector<std::string_view> schemaWords(std::string_view list) {
+  std::vector<std::string_view> out;
+  for (std::size_t from = 0; from < list.size();) {
+    const std::size_t end = std::min(list.find(' ', from), list.size());
+    out.push_back(list.substr(from, end - from));
+    from = end + 1;
+  }
+  return out;
+}
+
+std::string allowedText(const SchemaKey& k) {
+  switch (k.type) {
+    case T::Enum: return listed(schemaWords(k.choices), "`", ", ");
+    case T::NumberOrAuto: return fmt::format("`\"auto\"`, or a number {}", rangeText(k.range));
+    case T::TableArray: return k.range.any() ? "" : countText(k.range) + " tables";
+    case T::Boolean: return "`true` or `false`";
+    case T::Attitude: return "exactly one of " + listed(formNames(), "`", ", ");
+    case T::Integer: return "integer " + rangeText(k.range);
+    case T::Vec3:
+    case T::Quaternion: return k.range.any() ? "" : "each component " + rangeText(k.range);
+    default: return k.range.any() ? "" : rangeText(k.range);
+  }
+}
+
+std::string mustText(const SchemaKey& k) {
+  switch (k.type) {
+    case T::Enum: return "must be one of: " + listed(schemaWords(k.choices), "", ", ");
+    case T::NumberOrAuto: return fmt::format("must be \"auto\" or a number {}{}", rangeText(k.range), unitSuffix(k));
+    case T::TableArray: return fmt::format("must be {} [[{}]] tables", countText(k.range), k.path);
+    case T::Integer: return fmt::format("must be an integer {}{}", rangeText(k.range), unitSuffix(k));
+    case T::Vec3:
+    case T::Quaternion: return fmt::format("each component must be {}{}", rangeText(k.range), unitSuffix(k));
+    default: return fmt::format("must be {}{}", rangeText(k.range), unitSuffix(k));
+  }
+}
+
+std::string requiredText(const SchemaKey& k) {
+  std::string s = "required";
+  if (!k.used_with.empty()) s += " for " + modelsText(k.used_with);
+  if (k.type == T::Attitude) return s + ": give exactly one of " + listed(formNames(), "", ", ");
+  if (k.type == T::Enum || !k.range.any()) return s + ": " + mustText(k);
+  return s + unitSuffix(k);
+}
+
+bool isChoice(const SchemaKey& k, std::string_view value) { return contains(k.choices, value); }
+
+bool usedWith(const SchemaKey& k, std::string_view model) { return k.used_with.empty() || contains(k.used_with, model); }
+
+std::string unusedText(const SchemaKey& k, std::string_view model) {
+  return fmt::format("not used with model = \"{}\" (only with {})", model, modelsText(k.used_with));
+}
+
+nlohmann::ordered_json settingsJson(const Scenario& sc, std::string_view table) {
+  const nlohmann::ordered_json* at = &sc.settings;
+  for (std::size_t from = 0; !table.empty() && from <= table.size();) {
+    const std::size_t end = std::min(table.find('.', from), table.size());
+    const std::string seg(table.substr(from, end - from));
+    if (!at->is_object() || !at->contains(seg)) {
+      const SchemaKey* k = findSchemaKey(table);
+      return k && k->type == T::TableArray ? nlohmann::ordered_json::array() : nlohmann::ordered_json::object();
+    }
+    at = &(*at)[seg];
+    from = end + 1;
+  }
+  return *at;
+}
+
+}  // namespace keepout
