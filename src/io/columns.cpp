@@ -93,7 +93,7 @@ std::vector<TrajectoryColumn> trajectoryColumns(int n_cones) {
   const std::string not_ok = "the status is not ok (Psi and S are undefined outside the law's domain)";
   Table<S> t;
   t.number("t", "s", "time of the control instant", &S::t);
-  t.quat("q", "attitude q_NB, body to inertial, w >= 0", &S::q_NB);
+  t.quat("q", "attitude q_NB (Hamilton, scalar first), body to inertial, w >= 0", &S::q_NB);
   t.vec3("omega", "rad/s", "body rate w.r.t. inertial, body frame", &S::omega_B);
   t.number("tr_Re", "-", "tr R_e, R_e = R_ND^T R_NB (body to desired)", &S::tr_Re);
   t.number("err_angle_deg", "deg", "rotation angle of R_e", &S::err_angle_deg);
@@ -124,9 +124,9 @@ const std::vector<McColumn>& monteCarloColumns() {
     using R = McRow;
     Table<R> t;
     t.integer("run", "run index k", CellKind::Integer, [](const R& r) { return r.run; });
-    t.quat("q0", "initial attitude q_NB, body to inertial", &R::q0_NB);
+    t.quat("q0", "initial attitude q_NB (Hamilton, scalar first), body to inertial", &R::q0_NB);
     t.vec3("omega0", "rad/s", "initial body rate, body frame", &R::omega0_B);
-    t.quat("qd", "desired attitude q_ND, desired to inertial", &R::qd_ND);
+    t.quat("qd", "desired attitude q_ND (Hamilton, scalar first), desired to inertial", &R::qd_ND);
     static constexpr int kInertia[][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
     for (const auto& ij : kInertia) {
       const int i = ij[0], j = ij[1];
