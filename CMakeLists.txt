@@ -75,7 +75,8 @@ if(KEEPOUT_BUILD_APPS)
   # only the install layout's relative path is compiled in, no build-tree path.
   file(RELATIVE_PATH KEEPOUT_PYTHON_REL_INSTALL
     ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/keepout/python)
-  target_compile_definitions(keepout_cli PRIVATE KEEPOUT_PYTHON_REL_INSTALL="${KEEPOUT_PYTHON_REL_INSTALL}")
+  target_compile_definitions(keepout_cli PRIVATE KEEPOUT_PYTHON_REL_INSTALL="${KEEPOUT_PYTHON_REL_INSTALL}"
+    KEEPOUT_VERSION="${PROJECT_VERSION}")
   install(TARGETS keepout_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 

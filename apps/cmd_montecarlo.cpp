@@ -22,6 +22,7 @@ struct McArgs {
   long runs = 0;
   std::uint64_t seed = 1;
   int threads = 0;
+  bool fail_on_violation = false;  // exit kExitViolation when a run entered a cone
 };
 
 // Redraws "[####   ]  45% 450/1000 runs, 0 violated, ETA 5 s" in place.
@@ -75,6 +76,11 @@ int runMonteCarloCmd(const McArgs& a) {
   line("effort_Nms", "N*m*s");
   fmt::print("wrote           {}/runs.csv, {}/summary.json\n", dir, dir);
   fmt::print("replay run K    keepout simulate {} --mc-run K --seed {}\n", a.scenario, a.seed);
+  const long violated = c["violated"].get<long>();
+  if (a.fail_on_violation && violated > 0) {
+    fmt::print(stderr, "keepout: montecarlo: {} of {} runs entered a cone (--fail-on-violation)\n", violated, a.runs);
+    return kExitViolation;
+  }
   return 0;
 }
 
@@ -90,6 +96,9 @@ void addMontecarloCommand(CLI::App& app, Command& run) {
   sub->add_option("--threads", a->threads, "Worker threads (default: the machine's core count)");
   sub->add_option("-o,--out", a->out_dir, "Output directory (default: out/<scenario stem>_mc)");
   sub->add_option("--set", a->sets, "Override a key (repeatable)");
+  sub->add_flag("--fail-on-violation", a->fail_on_violation,
+                "Exit with code 4 when any run entered a cone (the outputs are written first), so a CI job can gate "
+                "on a campaign");
   sub->callback([&run, a] { run = [a] { return runMonteCarloCmd(*a); }; });
 }
 

@@ -16,6 +16,7 @@ using Command = std::function<int()>;
 
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitDomain = 3;
+inline constexpr int kExitViolation = 4;  // montecarlo --fail-on-violation
 
 void addSimulateCommand(CLI::App& app, Command& run);
 void addCheckCommand(CLI::App& app, Command& run);

@@ -1,6 +1,7 @@
 // keepout: the command-line program. Subcommands live in apps/cmd_*.cpp.
 // Exit codes: 0 success; 2 bad input (one line on stderr, nothing written);
-// 3 the run stopped because the state left the law's domain; 1 other failures.
+// 3 the run stopped because the state left the law's domain; 4 a campaign
+// run with --fail-on-violation entered a cone; 1 other failures.
 
 #include <fmt/format.h>
 
@@ -11,9 +12,11 @@ using namespace keepout;
 int main(int argc, char** argv) {
   CLI::App app{"keepout: constrained fixed-time sliding-mode attitude control on SO(3) -- simulator and tools"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", "keepout " KEEPOUT_VERSION);
   app.footer(
       "Exit codes: 0 success, 2 bad input (one-line error, nothing written), 3 run stopped because the state\n"
-      "left the law's domain (outputs written), 1 other failure. Theory: docs/theory.md; schema: docs/scenario.md.");
+      "left the law's domain (outputs written), 4 montecarlo --fail-on-violation saw a violation (outputs\n"
+      "written), 1 other failure. Theory: docs/theory.md; schema: docs/scenario.md.");
   cli::Command run;
   cli::addSimulateCommand(app, run);
   cli::addCheckCommand(app, run);

@@ -447,9 +447,9 @@ TEST(ScenarioWarnings, OverlappingCones) {
 
 TEST(ScenarioWarnings, LowDisturbanceBound) {
   const Scenario s = loadOk(replaced(kExample1, "bound = 0.9", "bound = 0.5"));
-  ASSERT_TRUE(hasWarning(s, "WARNING: disturbance.bound"));
+  ASSERT_TRUE(hasWarning(s, "disturbance.bound = 0.5 N m is below the peak disturbance"));
   EXPECT_TRUE(hasWarning(s, "gamma may not dominate"));
-  EXPECT_FALSE(hasWarning(loadOk(kExample1), "WARNING"));
+  EXPECT_FALSE(hasWarning(loadOk(kExample1), "below the peak disturbance"));
 }
 
 TEST(ScenarioWarnings, NonUnitDirections) {

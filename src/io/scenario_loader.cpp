@@ -76,7 +76,7 @@ void warnLowBound(const Section& d, Scenario& s) {
   const double peak = s.disturbance.sampledBound(s.sim.duration, dt);
   if (s.disturbance_bound < peak)
     s.warnings.push_back(fmt::format(
-        "WARNING: {} = {:.6g} N m is below the peak disturbance {:.6g} N m over the run: the controller's gamma "
+        "{} = {:.6g} N m is below the peak disturbance {:.6g} N m over the run: the controller's gamma "
         "may not dominate the disturbance (raise it to at least {:.6g})",
         d.key("bound"), s.disturbance_bound, peak, peak));
 }
@@ -115,7 +115,7 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   checkReference(top.sub("desired"), s);
   if (s.controller.law == LawKind::Ftsmc && !s.reference.isStatic() && !s.cones.empty())
     s.warnings.push_back(
-        "WARNING: controller.law = \"ftsmc\" with a moving reference: the paper's law drops the moving-axes term "
+        "controller.law = \"ftsmc\" with a moving reference: the paper's law drops the moving-axes term "
         "of dPsi/dt (ERRATA E7) and enters cones in Monte Carlo campaigns (docs/tracking.md); use "
         "law = \"ftsmc-tracking\"");
   warnLowBound(top.sub("disturbance"), s);

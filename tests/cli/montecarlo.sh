@@ -22,5 +22,16 @@ desc="replay of run 11 matches its row ($row vs $rep)"
 check /usr/bin/python3 -c "import sys; a=[float(x) for x in sys.argv[1].split(',')]; b=[float(x) for x in sys.argv[2].split(',')]; sys.exit(a != b)" "$row" "$rep"
 "$bin" montecarlo "$sc" --runs 0 -o "$tmp/bad" > /dev/null 2> "$tmp/err"; rc=$?
 desc="--runs 0 is bad input (exit 2, nothing written)"; check test "$rc" -eq 2 -a ! -e "$tmp/bad"
+# --fail-on-violation: exit 4 when a run enters a cone, outputs written; 0 when none does.
+"$bin" montecarlo "$src/scenarios/example1_unconstrained.toml" --runs 1 --set simulation.duration=100 \
+  --set montecarlo.initial_attitude=nominal --set montecarlo.omega_sigma=0 \
+  --fail-on-violation -o "$tmp/viol" > /dev/null 2>&1; rc=$?
+desc="--fail-on-violation exits 4 on a violated campaign, with its outputs written (rc $rc)"
+check test "$rc" -eq 4 -a -s "$tmp/viol/runs.csv" -a -s "$tmp/viol/summary.json"
+"$bin" montecarlo "$sc" --runs 2 --seed 5 --set simulation.duration=30 --fail-on-violation -o "$tmp/clean" \
+  > /dev/null 2>&1; rc=$?
+desc="--fail-on-violation exits 0 when no run is violated (rc $rc)"; check test "$rc" -eq 0
+ver=$("$bin" --version 2>&1); rc=$?
+desc="--version prints 'keepout <version>' and exits 0 ($ver)"; check test "$rc" -eq 0 -a "${ver#keepout }" != "$ver"
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
