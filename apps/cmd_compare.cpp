@@ -36,13 +36,6 @@ struct CompareArgs {
   bool no_figures = false;
 };
 
-struct Run {
-  std::string file, stem, law, dir;
-  Scenario sc;
-  RunSummary summary;
-  double eval_ns = 0.0;
-};
-
 std::vector<std::string> splitLaws(const std::string& text) {
   std::vector<std::string> out;
   std::size_t from = 0;
@@ -91,14 +84,14 @@ std::string shellQuote(const std::string& s) {
 /// One sheet per scenario with the figures tool (`keepout plot`: python3 -m
 /// keepout.plot, found by locateFiguresTool()), if it can be imported;
 /// otherwise the commands that draw them.
-void drawFigures(const std::vector<Run>& runs, const std::vector<std::string>& stems, const std::string& dir) {
+void drawFigures(const std::vector<CompareRow>& runs, const std::vector<std::string>& stems, const std::string& dir) {
   const FiguresTool tool = locateFiguresTool();
   const bool importable =
       std::system(fmt::format("{} -c 'import keepout.plot' >/dev/null 2>&1", shellQuote(tool.python)).c_str()) == 0;
   for (const std::string& stem : stems) {
     std::string cmd = fmt::format("{} -m keepout.plot --one-sphere", shellQuote(tool.python));
-    for (const Run& r : runs)
-      if (r.stem == stem) cmd += " " + shellQuote(r.dir);
+    for (const CompareRow& r : runs)
+      if (r.scenario == stem) cmd += " " + shellQuote(r.run_dir);
     cmd += " -o " + shellQuote((std::filesystem::path(dir) / (stem + ".png")).string());
     if (!importable) {
       fmt::print("figure skipped (keepout.plot cannot be imported: install python3-matplotlib): {}\n", cmd);
@@ -117,7 +110,9 @@ int runCompare(const CompareArgs& a) {
   const std::string dir = a.out_dir.empty() ? (std::filesystem::path("out") / "compare").string() : a.out_dir;
 
   // Load and validate every (scenario, law) pair before anything is written.
-  std::vector<Run> runs;
+  // rows[i] reports the run of scenarios[i].
+  std::vector<Scenario> scenarios;
+  std::vector<CompareRow> rows;
   std::vector<std::string> stems;
   for (const std::string& file : a.scenarios) {
     const std::string stem = std::filesystem::path(file).stem().string();
@@ -129,34 +124,29 @@ int runCompare(const CompareArgs& a) {
     for (const std::string& law : laws) {
       std::vector<Override> o = base;
       o.push_back({"controller.law", law});
-      Run r;
-      r.file = file;
-      r.stem = stem;
-      r.law = law;
-      r.dir = (std::filesystem::path(dir) / stem / law).string();
-      r.sc = loadScenario(file, o);
-      runs.push_back(std::move(r));
+      scenarios.push_back(loadScenario(file, o));
+      rows.push_back({stem, law, (std::filesystem::path(dir) / stem / law).string(), {}, 0.0});
     }
   }
   std::set<std::string> warned;
-  for (Run& r : runs) {
-    for (const std::string& w : r.sc.warnings)
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Scenario& sc = scenarios[i];
+    CompareRow& r = rows[i];
+    for (const std::string& w : sc.warnings)
       if (warned.insert(w).second) fmt::print(stderr, "keepout: warning: {}\n", w);
-    fmt::print(stderr, "keepout: compare: {} / {}\n", r.stem, r.law);
-    const SimulationResult res = simulate(r.sc);
-    writeRun(r.dir, r.sc, res);
+    fmt::print(stderr, "keepout: compare: {} / {}\n", r.scenario, r.law);
+    const SimulationResult res = simulate(sc);
+    writeRun(r.run_dir, sc, res);
     r.summary = res.summary;
-    printWarnings({res.summary.warnings.begin() + static_cast<long>(r.sc.warnings.size()), res.summary.warnings.end()});
-    r.eval_ns = evaluationNs(r.sc);
+    printWarnings({res.summary.warnings.begin() + static_cast<long>(sc.warnings.size()), res.summary.warnings.end()});
+    r.eval_ns = evaluationNs(sc);
   }
-  std::vector<CompareRow> rows;
-  for (const Run& r : runs) rows.push_back({r.stem, r.law, r.dir, r.summary, r.eval_ns});
   const std::string md = compareMarkdown(rows);
   writeFileAtomic(dir + "/comparison.csv", compareCsv(rows));
   writeFileAtomic(dir + "/comparison.md", md);
   fmt::print("{}", md);
   fmt::print("wrote {}/comparison.csv, {}/comparison.md and the run directories {}/<scenario>/<law>/\n", dir, dir, dir);
-  if (!a.no_figures) drawFigures(runs, stems, dir);
+  if (!a.no_figures) drawFigures(rows, stems, dir);
   return 0;
 }
 

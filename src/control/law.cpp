@@ -58,20 +58,22 @@ bool lawFromString(std::string_view s, LawKind& out) {
   return false;
 }
 
+FtsmcConfig withFtsmcVariant(FtsmcConfig f, LawKind law) {
+  f.constrained = law == LawKind::Ftsmc || law == LawKind::FtsmcTracking;
+  f.tracking = law == LawKind::FtsmcTracking;
+  return f;
+}
+
 std::unique_ptr<AttitudeController> makeController(const ControllerSpec& spec, const ConeSet& cones_N) {
   std::unique_ptr<AttitudeController> c;
   switch (spec.law) {
     case LawKind::Ftsmc:
     case LawKind::FtsmcUnconstrained:
-    case LawKind::FtsmcTracking: {
+    case LawKind::FtsmcTracking:
       // The variant is the law's, not the config's: a hand-built spec with
       // law = FtsmcUnconstrained runs the unconstrained law whatever its flags.
-      FtsmcConfig f = spec.ftsmc;
-      f.constrained = spec.law != LawKind::FtsmcUnconstrained;
-      f.tracking = spec.law == LawKind::FtsmcTracking;
-      c = std::make_unique<FtsmcController>(f, cones_N);
+      c = std::make_unique<FtsmcController>(withFtsmcVariant(spec.ftsmc, spec.law), cones_N);
       break;
-    }
     case LawKind::KulumaniLee: c = std::make_unique<KulumaniLeeController>(spec.kulumani_lee, cones_N); break;
     case LawKind::GeometricPd: c = std::make_unique<GeometricPdController>(spec.geometric_pd); break;
   }

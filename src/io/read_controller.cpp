@@ -37,8 +37,7 @@ void readController(const Section& c, Scenario& s) {
   s.controller.kulumani_lee = readKulumaniLee(c.sub("kulumani-lee"), s.inertia_B);
   s.controller.geometric_pd = readGeometricPd(c.sub("geometric-pd"), s.inertia_B);
   FtsmcConfig& f = s.controller.ftsmc;
-  f.constrained = s.controller.law == LawKind::Ftsmc || s.controller.law == LawKind::FtsmcTracking;
-  f.tracking = s.controller.law == LawKind::FtsmcTracking;
+  f = withFtsmcVariant(f, s.controller.law);
   f.tracking_epsilon = c.number("tracking_epsilon");
   f.alpha = c.number("alpha");
   f.sliding.beta1 = c.number("beta1");

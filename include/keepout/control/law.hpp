@@ -34,6 +34,12 @@ struct ControllerSpec {
   GeometricPdConfig geometric_pd;     // geometric-pd
 };
 
+/// The ftsmc config that law runs: f with constrained set for ftsmc and
+/// ftsmc-tracking, and tracking for ftsmc-tracking (both false for the other
+/// laws). The loader and makeController both use it, so the flags always
+/// follow the law.
+FtsmcConfig withFtsmcVariant(FtsmcConfig f, LawKind law);
+
 /// The law spec.law with its gains, reset to its initial condition.
 /// cones_N: the keep-out cones in the inertial frame (unused by geometric-pd).
 /// Exhaustive over LawKind; throws std::invalid_argument for a value outside it.
