@@ -37,7 +37,7 @@ keepout_layer(core
 keepout_layer(control BELOW core
   HEADERS control
   SOURCES src/control/ftsmc.cpp src/control/bounds.cpp src/control/kulumani_lee.cpp src/control/geometric_pd.cpp
-          src/control/law.cpp)
+          src/control/law.cpp src/control/safety_filter.cpp)
 keepout_layer(sim BELOW control
   HEADERS dynamics simulation
   SOURCES src/sim/problem.cpp src/sim/reference.cpp src/sim/simulator.cpp

@@ -63,6 +63,11 @@ int runMonteCarloCmd(const McArgs& a) {
              threads, wall);
   fmt::print("status          ok {}, violated {}, not_settled {}, error {}\n", c["ok"].get<long>(),
              c["violated"].get<long>(), c["not_settled"].get<long>(), c["error"].get<long>());
+  const auto& sf = j["safety"];
+  fmt::print("viable starts   {} (violated {}, settled {}); non-viable {} (violated {}); filter {}\n",
+             sf["viable_starts"].get<long>(), sf["violated_viable"].get<long>(), sf["settled_viable"].get<long>(),
+             sf["nonviable_starts"].get<long>(), sf["violated_nonviable"].get<long>(),
+             sf["filter"].get<std::string>());
   const auto line = [&](const char* key, const char* unit) {
     const auto& m = j["metrics"][key];
     if (m["n"].get<long>() == 0) return;

@@ -69,6 +69,14 @@ inline constexpr double kRateJump = 1e-9;
 // smallest step, near a cone.
 inline constexpr double kReferenceStepAngle = 1e-5;
 
+// --- Safety filter ------------------------------------------------------------
+// The great-circle normal n = (g x y)/sin(phi) of a cone (docs/safety.md, S1)
+// is formed only when sin(phi) exceeds this. g x y is a difference of O(1)
+// products, so below it n would carry relative rounding error above ~1e-7;
+// there the boresight is within 1e-9 rad of the axis or of its antipode, and
+// the filter takes the boresight's whole speed as the closing speed instead.
+inline constexpr double kSafetyAxisSin = 1e-9;
+
 // --- Derivative evaluation near e_r = 0 --------------------------------------
 // Below this ||e_r||, the unit vector e_r/||e_r|| is not formed: the
 // rank-one terms of D_p, of the q-term derivative and of rho_dot are

@@ -63,6 +63,9 @@ McRow monteCarloRun(const Problem& nominal, const DispersionSpec& d, std::uint64
   row.min_margin_deg = r.min_margin_deg;
   row.min_margin_t_s = r.min_margin_t_s;
   row.violated = r.violated;
+  row.viable_start = r.viable_start;
+  row.filter_active_steps = r.filter_active_steps;
+  row.filter_infeasible_steps = r.filter_infeasible_steps;
   row.settle_time_s = r.settle_time_s;
   row.reach_time_s = r.reach_time_s;
   row.final_err_angle_deg = r.final_err_angle_deg;

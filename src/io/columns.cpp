@@ -87,7 +87,7 @@ void appendCell(std::string& out, const Column<Row>& c, const Row& r) {
 
 }  // namespace
 
-std::vector<TrajectoryColumn> trajectoryColumns(int n_cones) {
+std::vector<TrajectoryColumn> trajectoryColumns(int n_cones, bool filter) {
   using S = TrajectorySample;
   const auto ok = [](const S& s) { return s.status == DomainStatus::Ok; };
   const std::string not_ok = "the status is not ok (Psi and S are undefined outside the law's domain)";
@@ -102,7 +102,9 @@ std::vector<TrajectoryColumn> trajectoryColumns(int n_cones) {
   t.real("psi_x", "-", "the attractive part Psi_x",
          [ok](const S& s) { return ok(s) ? std::optional(s.psi_x) : std::nullopt; }, not_ok);
   t.vec3("ew", "rad/s", "rate error e_w = omega - R_e^T omega_d, body frame", &S::e_w);
-  t.vec3("tau_cmd", "N*m", "commanded torque, body frame", &S::tau_cmd);
+  t.vec3("tau_nom", "N*m", "the law's torque, before the safety filter, body frame", &S::tau_nom);
+  t.vec3("tau_cmd", "N*m", "commanded torque (the safety filter's output; tau_nom without it), body frame",
+         &S::tau_cmd);
   t.vec3("tau", "N*m", "applied torque (after the actuator's saturation), body frame", &S::tau);
   t.vec3("taud", "N*m", "disturbance torque at t, body frame", &S::tau_d);
   t.vec3("S", "rad/s", "sliding variable (zero for geometric-pd)", &S::S, ok, not_ok);
@@ -114,6 +116,11 @@ std::vector<TrajectoryColumn> trajectoryColumns(int n_cones) {
   for (int i = 0; i < n_cones; ++i)
     t.real(fmt::format("margin_{}_deg", i + 1), "deg", fmt::format("angular margin to keep_out {}", i + 1),
            [i](const S& s) { return s.margin_deg[static_cast<std::size_t>(i)]; });
+  t.integer("filter_active", "1 if the safety filter changed the torque at this step", CellKind::Flag,
+            [](const S& s) { return s.filter_active ? 1L : 0L; });
+  t.real("h_min", "deg", "braking barrier min_i H_i (docs/safety.md, S3): >= 0 where braking keeps every cone",
+         [filter](const S& s) { return filter ? std::optional(s.h_min * 180.0 / M_PI) : std::nullopt; },
+         "the safety filter is off");
   t.text("status", "the law's domain status: ok, or why the run stopped (the last row)",
          [](const S& s) { return std::string(toString(s.status)); });
   return t.take();
@@ -142,6 +149,12 @@ const std::vector<McColumn>& monteCarloColumns() {
                "there are no cones, or the run could not be set up");
     t.integer("violated", "1 if some margin <= 0 at some RK4 step", CellKind::Flag,
               [](const R& r) { return r.violated ? 1L : 0L; });
+    t.integer("viable_start", "1 if braking can keep every cone from the start (docs/safety.md, S3)",
+              CellKind::Flag, [](const R& r) { return r.viable_start ? 1L : 0L; });
+    t.integer("filter_active_steps", "control steps where the safety filter changed the torque",
+              CellKind::Integer, [](const R& r) { return r.filter_active_steps; });
+    t.integer("filter_infeasible_steps", "control steps where no torque kept the barrier (best braking applied)",
+              CellKind::Integer, [](const R& r) { return r.filter_infeasible_steps; });
     t.optional("settle_time_s", "s", "first t after which the error angle stays <= settle_tol_deg", &R::settle_time_s,
                "the run did not settle");
     t.optional("reach_time_s", "s", "first t with ||S|| <= kReachTol", &R::reach_time_s,

@@ -48,6 +48,8 @@ void readController(const Section& controller, Scenario& s);
 void readDisturbance(const Section& d, Scenario& s);
 SimulationSettings readSimulation(const Section& m);
 ActuatorLimits readActuator(const Section& a);
+/// [safety]; after the actuator, the disturbance bound and the settings.
+SafetyConfig readSafety(const Section& f, const Scenario& s);
 DispersionSpec readMonteCarlo(const Section& m);
 
 }  // namespace keepout::detail

@@ -30,6 +30,33 @@ nlohmann::ordered_json monteCarloSummaryJson(const Scenario& nominal, std::uint6
   nlohmann::ordered_json counts = {{"ok", 0}, {"violated", 0}, {"not_settled", 0}, {"error", 0}};
   for (const McRow& r : rows) counts[toString(r.status)] = counts[toString(r.status)].get<long>() + 1;
   j["status_counts"] = counts;
+  // Violations split by the start's viability (docs/safety.md): a start no
+  // bounded torque can save is counted, not charged to the filter.
+  long viable = 0, violated_viable = 0, nonviable = 0, violated_nonviable = 0, settled_viable = 0;
+  long active_runs = 0, infeasible_runs = 0;
+  for (const McRow& r : rows) {
+    if (r.status == McOutcome::Error) continue;
+    const bool v = r.status == McOutcome::Violated;
+    if (r.viable_start) {
+      ++viable;
+      violated_viable += v;
+      settled_viable += r.status == McOutcome::Ok;
+    } else {
+      ++nonviable;
+      violated_nonviable += v;
+    }
+    active_runs += r.filter_active_steps > 0;
+    infeasible_runs += r.filter_infeasible_steps > 0;
+  }
+  j["safety"] = {{"filter", nominal.safety.enabled ? "cbf" : "none"},
+                 {"buffer_deg", nominal.safety.buffer_rad * 180.0 / M_PI},
+                 {"viable_starts", viable},
+                 {"violated_viable", violated_viable},
+                 {"settled_viable", settled_viable},
+                 {"nonviable_starts", nonviable},
+                 {"violated_nonviable", violated_nonviable},
+                 {"runs_filter_active", active_runs},
+                 {"runs_filter_infeasible", infeasible_runs}};
   const auto valid = [](const McRow& r) { return r.status != McOutcome::Error; };
   const auto metric = [&](auto get) {
     return [=](const McRow& r) -> std::optional<double> { return valid(r) ? get(r) : std::nullopt; };

@@ -19,10 +19,10 @@ nlohmann::ordered_json optionalJson(const std::optional<T>& v) {
 
 }  // namespace
 
-std::string trajectoryHeader(int n_cones) { return csvHeader(trajectoryColumns(n_cones)); }
+std::string trajectoryHeader(int n_cones) { return csvHeader(trajectoryColumns(n_cones, false)); }
 
 std::string trajectoryCsv(const SimulationResult& r, int n_cones) {
-  return csvText(trajectoryColumns(n_cones), r.samples);
+  return csvText(trajectoryColumns(n_cones, r.summary.filter), r.samples);
 }
 
 nlohmann::ordered_json boundsJson(const PaperBounds& b) {
@@ -62,6 +62,12 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s) {
   j["chattering_Nm_per_s"] = s.chattering_Nm_per_s;
   j["final_delta_hat"] = nlohmann::ordered_json::array({s.final_delta_hat.x(), s.final_delta_hat.y(), s.final_delta_hat.z()});
   j["saturated_steps"] = s.saturated_steps;
+  j["viable_start"] = s.viable_start;
+  j["safety_filter"] = s.filter ? "cbf" : "none";
+  j["filter_active_steps"] = s.filter_active_steps;
+  j["filter_infeasible_steps"] = s.filter_infeasible_steps;
+  j["min_barrier"] = s.min_barrier ? nlohmann::ordered_json(*s.min_barrier * 180.0 / M_PI) : nlohmann::ordered_json(nullptr);
+  j["min_barrier_unit"] = "deg";
   j["reach_time_s"] = optionalJson(s.reach_time_s);
   j["reach_tol"] = kReachTol;
   j["lambda"] = s.lambda;

@@ -40,6 +40,27 @@ ActuatorLimits readActuator(const Section& a) {
   return lim;
 }
 
+SafetyConfig readSafety(const Section& f, const Scenario& s) {
+  SafetyConfig cfg;
+  cfg.enabled = f.choice("filter") == "cbf";
+  cfg.buffer_rad = f.number("buffer_deg") * M_PI / 180.0;
+  cfg.alpha = f.number("alpha");
+  if (cfg.alpha * s.sim.control_period > 1.0)
+    f.failAs("alpha", fmt::format("{:.6g}", cfg.alpha),
+             fmt::format("must be <= 1 / simulation.control_period = {:.6g} 1/s", 1.0 / s.sim.control_period));
+  if (!cfg.enabled) return cfg;
+  if (!s.actuator.enabled)
+    f.failAs("filter", "\"cbf\"",
+             "needs a torque bound to brake with: add [actuator] max_torque = [Ux, Uy, Uz] (N m)");
+  const double brake = s.actuator.max_torque.minCoeff();
+  if (!(brake > s.disturbance_bound))
+    f.failAs("filter", "\"cbf\"",
+             fmt::format("needs every [actuator] max_torque component above disturbance.bound = {:.6g} N m "
+                         "(smallest is {:.6g} N m): no torque is left to brake with after the worst disturbance",
+                         s.disturbance_bound, brake));
+  return cfg;
+}
+
 namespace {
 
 AttitudeDispersion dispersionNamed(const std::string& name) {

@@ -110,6 +110,7 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   readController(top.sub("controller"), s);
   s.sim = readSimulation(top.sub("simulation"));
   s.actuator = readActuator(top.sub("actuator"));
+  s.safety = readSafety(top.sub("safety"), s);
   s.montecarlo = readMonteCarlo(top.sub("montecarlo"));
   checkStart(top, s);
   checkReference(top.sub("desired"), s);

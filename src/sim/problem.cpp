@@ -8,4 +8,15 @@ long SimulationSettings::steps() const { return std::lround(duration / control_p
 
 void resolveAutoLambda(Problem& p) { resolveAutoLambda(p.controller, p.cones, p.initial, p.referenceAt(0.0)); }
 
+BrakingEnvelope brakingEnvelope(const Problem& p) {
+  BrakingEnvelope env;
+  if (p.actuator.enabled) env.max_torque_B = p.actuator.max_torque;
+  env.disturbance_bound = p.disturbance_bound;
+  return env;
+}
+
+bool viableStart(const Problem& p) {
+  return brakingBarrier(p.cones, p.inertia_B, brakingEnvelope(p), p.safety.buffer_rad, p.initial) >= 0.0;
+}
+
 }  // namespace keepout

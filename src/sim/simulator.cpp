@@ -33,7 +33,8 @@ struct MarginTracker {
 };
 
 TrajectorySample makeSample(const Problem& sc, double t, const RigidState& x, const Mat3& R_ND,
-                            const ControlOutput& u, const Vec3& tau, const Vec3& tau_d, const Vec3& delta_hat) {
+                            const ControlOutput& u, const SafetyStep& f, const Vec3& tau, const Vec3& tau_d,
+                            const Vec3& delta_hat) {
   TrajectorySample s;
   s.t = t;
   s.q_NB = so3::toQuaternion(x.R_NB);
@@ -44,7 +45,10 @@ TrajectorySample makeSample(const Problem& sc, double t, const RigidState& x, co
   s.psi = u.diag.psi;
   s.psi_x = u.diag.psi_x;
   s.e_w = u.diag.e_w;
-  s.tau_cmd = u.tau_B;
+  s.tau_nom = u.tau_B;
+  s.tau_cmd = f.tau_B;
+  s.filter_active = f.active;
+  s.h_min = f.h_min;
   s.tau = tau;
   s.tau_d = tau_d;
   s.S = u.diag.S;
@@ -74,9 +78,16 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   sum.lambda_auto = sc.controller.lambda_auto;
   sum.bounds = computeBounds(sc.controller.ftsmc, sc.cones, sc.initial.R_NB, sc.R_ND0);
   sum.warnings = sc.warnings;
+  sum.viable_start = viableStart(sc);
+  sum.filter = sc.safety.enabled;
 
   const RigidBody body = RigidBody::fromInertia(sc.inertia_B);
   const std::unique_ptr<AttitudeController> ctrl = makeController(sc.controller, sc.cones);
+  // The safety filter sits between the law and the actuator (docs/safety.md).
+  std::optional<SafetyFilter> filter;
+  if (sc.safety.enabled)
+    filter = SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period);
+  double min_barrier = INFINITY;
   // The law's internal state (kulumani-lee's delta_hat) is integrated with
   // the plant by the same RK4 stages; the torque uses its value at the
   // control instant and is held over the period.
@@ -111,7 +122,14 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     u = ctrl->update(AttitudeState{x.R_NB, x.omega_BN_B}, ref, t);
     const Vec3 z = ctrl->internalState();
     bool clipped = false;
-    const Vec3 tau = saturate(u.tau_B, sc.actuator, clipped);
+    SafetyStep f;
+    f.tau_B = u.tau_B;
+    if (filter && u.diag.status == DomainStatus::Ok) {
+      f = filter->apply(AttitudeState{x.R_NB, x.omega_BN_B}, u.tau_B);
+      min_barrier = std::min(min_barrier, f.h_min);
+    }
+    const Vec3 tau = saturate(f.tau_B, sc.actuator, clipped);
+    clipped = clipped || f.clipped;
     const Mat3 R_DB = ref.R_ND.transpose() * x.R_NB;
     err_deg = so3::angle(R_DB) * kRadToDeg;
     if (err_deg > settle_tol) last_unsettled = k;
@@ -119,7 +137,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     if (ok && has_S && !sum.reach_time_s && u.diag.S.norm() <= kReachTol) sum.reach_time_s = t;
     const bool last = k == n_steps || !ok;
     if (opt.keep_trajectory && (k % sc.sim.output_every == 0 || last))
-      res.samples.push_back(makeSample(sc, t, x, ref.R_ND, u, tau, sc.disturbance.at(t), z));
+      res.samples.push_back(makeSample(sc, t, x, ref.R_ND, u, f, tau, sc.disturbance.at(t), z));
     sum.final_delta_hat = z;  // the last control instant's value is the final one
     if (!ok) {
       sum.status = u.diag.status;
@@ -131,6 +149,8 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     }
     if (last) break;
     if (clipped) ++sum.saturated_steps;
+    if (f.active) ++sum.filter_active_steps;
+    if (f.infeasible) ++sum.filter_infeasible_steps;
     const double tn = tau.norm();
     sum.peak_torque_Nm = std::max(sum.peak_torque_Nm, tau.cwiseAbs().maxCoeff());
     sum.peak_torque_norm_Nm = std::max(sum.peak_torque_norm_Nm, tn);
@@ -162,6 +182,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     sum.min_margin_cone = margins.cone;
     sum.violated = margins.min_rad <= 0.0;
   }
+  if (filter && std::isfinite(min_barrier)) sum.min_barrier = min_barrier;
   if (sum.saturated_steps > 0)
     sum.warnings.push_back("actuator limit clipped the torque on " + std::to_string(sum.saturated_steps) +
                            " control steps");

@@ -39,6 +39,8 @@ struct McRow {
   // results
   std::optional<double> min_margin_deg, min_margin_t_s;  // none without cones
   bool violated = false;
+  bool viable_start = true;          // the start lies where the braking barrier holds (docs/safety.md)
+  long filter_active_steps = 0, filter_infeasible_steps = 0;
   std::optional<double> settle_time_s, reach_time_s;
   double final_err_angle_deg = 0.0, peak_torque_Nm = 0.0, effort_Nms = 0.0;
 };

@@ -44,8 +44,9 @@ using TrajectoryColumn = Column<TrajectorySample>;
 using McColumn = Column<McRow>;
 
 /// trajectory.csv's columns, in order, for a run with n_cones cones
-/// (margin_<i>_deg for i = 1 .. n_cones).
-std::vector<TrajectoryColumn> trajectoryColumns(int n_cones);
+/// (margin_<i>_deg for i = 1 .. n_cones); h_min is empty unless filter
+/// (the run had `[safety] filter = "cbf"`).
+std::vector<TrajectoryColumn> trajectoryColumns(int n_cones, bool filter);
 
 /// runs.csv's columns, in order.
 const std::vector<McColumn>& monteCarloColumns();

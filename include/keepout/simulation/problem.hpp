@@ -9,6 +9,7 @@
 
 #include "keepout/constraints/cone.hpp"
 #include "keepout/control/law.hpp"
+#include "keepout/control/safety_filter.hpp"
 #include "keepout/dynamics/actuator.hpp"
 #include "keepout/dynamics/disturbance.hpp"
 #include "keepout/simulation/reference.hpp"
@@ -43,6 +44,7 @@ struct Problem {
   ControllerSpec controller;          // law and gains (inertia_B, tau_bar_d, lambda resolved)
   SimulationSettings sim;
   ActuatorLimits actuator;
+  SafetyConfig safety;                // [safety]: the braking-aware filter around the law (docs/safety.md)
 
   bool assumption3_holds = true;      // cones pairwise disjoint (Assumption 3)
   std::vector<std::string> warnings;  // raised while validating; copied into the run summary
@@ -50,6 +52,17 @@ struct Problem {
   /// The reference at time t (reference.at(t)).
   AttitudeReference referenceAt(double t) const { return reference.at(t); }
 };
+
+/// What the problem's actuator box and disturbance bound guarantee the
+/// safety filter and the viability check (docs/safety.md, S2): the box
+/// when `actuator.enabled`, unbounded otherwise.
+BrakingEnvelope brakingEnvelope(const Problem& p);
+
+/// Whether the start lies where the braking barrier holds (S3): H(x(0)) >= 0
+/// for the problem's cones, inertia, envelope and safety buffer. A start
+/// that fails it cannot be saved by any torque the envelope guarantees.
+/// True without cones.
+bool viableStart(const Problem& p);
 
 /// resolveAutoLambda for the problem's start: the initial state and the
 /// reference at t = 0. Domain: an admissible start with Psi(R_e(0)) < psi_max.

@@ -25,7 +25,8 @@ struct TrajectorySample {
   double psi = 0.0;                // Psi of the law that ran [-]
   double psi_x = 0.0;              // [-]
   Vec3 e_w = Vec3::Zero();         // [rad/s]
-  Vec3 tau_cmd = Vec3::Zero();     // commanded [N*m]
+  Vec3 tau_nom = Vec3::Zero();     // the law's torque, before the safety filter [N*m]
+  Vec3 tau_cmd = Vec3::Zero();     // commanded (the filter's output; = tau_nom without it) [N*m]
   Vec3 tau = Vec3::Zero();         // applied (after saturation) [N*m]
   Vec3 tau_d = Vec3::Zero();       // disturbance at t [N*m]
   Vec3 S = Vec3::Zero();           // sliding variable [rad/s]
@@ -34,6 +35,8 @@ struct TrajectorySample {
   std::array<double, kMaxCones> margin_deg{};  // per-cone angular margin [deg]
   double min_margin_deg = 0.0;     // smallest over the cones [deg] (meaningless without cones)
   DomainStatus status = DomainStatus::Ok;  // the control's status; psi, psi_x, S are undefined unless Ok
+  bool filter_active = false;      // the safety filter changed the torque (docs/safety.md)
+  double h_min = 0.0;              // braking barrier min_i H_i (S3) [rad]; only with the filter
 };
 
 struct RunSummary {
@@ -59,6 +62,11 @@ struct RunSummary {
   double chattering_Nm_per_s = 0.0;     // total variation of tau applied / simulated time [N*m/s]
   Vec3 final_delta_hat = Vec3::Zero();  // the law's internal state at the end (zero without) [N*m]
   long saturated_steps = 0;             // control steps where a limit clipped
+  bool viable_start = true;             // H(x(0)) >= 0: the start can be saved by braking (docs/safety.md, S3)
+  bool filter = false;                  // [safety] filter = "cbf" ran
+  long filter_active_steps = 0;         // control steps where the filter changed the torque
+  long filter_infeasible_steps = 0;     // ... where no torque kept the barrier row (best braking applied)
+  std::optional<double> min_barrier;    // min over control steps of min_i H_i [rad]; only with the filter
   std::optional<double> reach_time_s;   // first t with ||S|| <= kReachTol [s]; none for geometric-pd
   double lambda = 0.0;                  // [1/s]
   double lambda_smallest = 0.0;         // [1/s]

@@ -1,0 +1,88 @@
+#pragma once
+// The braking-aware safety filter, `[safety] filter = "cbf"` (docs/safety.md).
+// It wraps any law: every control step it returns the torque closest (in
+// the Euclidean torque norm, S6) to the law's torque that lies in the
+// actuator box and keeps the braking barrier of every cone,
+//   H_i(x) = (phi_i - theta_i - beta) - E / (U_bar - d_bar)        (S3)
+// with E = omega^T J omega / 2. H_i >= 0 means: braking with the torque the
+// box guarantees in every direction, after the worst disturbance, stops
+// the body before the boresight reaches cone i's edge (plus the buffer
+// beta). Every cone's condition is a half-space with the same normal omega
+// (S4), so the problem is a box and one row, solved exactly (S6).
+
+#include <limits>
+
+#include "keepout/constraints/cone.hpp"
+#include "keepout/control/controller.hpp"
+
+namespace keepout {
+
+struct SafetyConfig {
+  bool enabled = false;     // `[safety] filter = "cbf"`
+  double buffer_rad = 0.0;  // beta: extra angle kept from every cone edge [rad]
+  double alpha = 1.0;       // class-K rate of dH/dt >= -alpha H (S4) [1/s]; alpha T <= 1
+};
+
+/// What the actuator and the disturbance bound guarantee (S2).
+struct BrakingEnvelope {
+  Vec3 max_torque_B = Vec3::Constant(std::numeric_limits<double>::infinity());  // box U_k [N*m]; inf = unbounded
+  double disturbance_bound = 0.0;                                              // d_bar [N*m]
+
+  /// U_bar - d_bar: the braking torque left in every direction after the
+  /// worst disturbance, U_bar = min_k U_k (S2) [N*m]. +inf when unbounded.
+  double guaranteedBrake() const { return max_torque_B.minCoeff() - disturbance_bound; }
+};
+
+/// The braking barrier min_i H_i(x) (S3) [rad]; cone (if set) gets its
+/// index. The one place the number behind `viable_start`, `h_min` and
+/// `min_barrier` is computed. +inf without cones; -inf when the envelope
+/// guarantees no braking (guaranteedBrake() <= 0) and there are cones. With
+/// an unbounded box the stopping term vanishes: H_i is the angular margin
+/// minus beta. Domain: x.R_NB in SO(3), finite state.
+double brakingBarrier(const ConeSet& cones_N, const Mat3& inertia_B, const BrakingEnvelope& env,
+                      double buffer_rad, const AttitudeState& x, int* cone = nullptr);
+
+/// The filter's answer for one control step.
+struct SafetyStep {
+  Vec3 tau_B = Vec3::Zero();  // the torque to apply, inside the box [N*m]
+  double h_min = 0.0;         // min_i H_i at the step [rad]
+  int cone = -1;              // the cone of h_min (0-based), -1 without cones
+  bool active = false;        // the barrier row changed the torque, or no torque satisfied it
+  bool infeasible = false;    // no torque in the box satisfied the row: the best braking torque (S7) was applied
+  bool clipped = false;       // the law's torque was outside the box
+};
+
+class SafetyFilter {
+ public:
+  /// Domain: a finite box with every U_k > 0, env.guaranteedBrake() > 0,
+  /// inertia_B symmetric positive-definite, control_period > 0,
+  /// 0 < alpha <= 1 / control_period, buffer_rad >= 0. Throws
+  /// std::invalid_argument outside it, naming what to change.
+  static SafetyFilter make(const SafetyConfig& cfg, const ConeSet& cones_N, const Mat3& inertia_B,
+                           const BrakingEnvelope& env, double control_period);
+
+  /// The filtered torque for the law's torque tau_nom_B at state x, held
+  /// over the next control period. Returns tau_nom_B bit for bit when it is
+  /// inside the box and the barrier row holds. Never allocates. Domain:
+  /// finite x (R_NB in SO(3)) and tau_nom_B.
+  SafetyStep apply(const AttitudeState& x, const Vec3& tau_nom_B) const;
+
+  /// brakingBarrier with this filter's cones, inertia, envelope and buffer.
+  double barrier(const AttitudeState& x, int* cone = nullptr) const;
+
+  const BrakingEnvelope& envelope() const { return env_; }
+
+ private:
+  SafetyConfig cfg_;
+  ConeSet cones_N_;
+  Mat3 J_B_ = Mat3::Identity();     // [kg*m^2]
+  Mat3 J_inv_B_ = Mat3::Identity(); // [1/(kg*m^2)]
+  BrakingEnvelope env_;
+  double T_ = 0.01;                 // control period [s]
+  double brake_ = 0.0;              // U_bar - d_bar [N*m]
+  double u_norm_ = 0.0;             // |U|_2, the largest torque in the box [N*m]
+  double lambda_min_ = 1.0;         // smallest principal moment [kg*m^2]
+  double half_spread_ = 0.0;        // (lambda_max - lambda_min) / 2 [kg*m^2]: |w x Jw| <= this |w|^2
+};
+
+}  // namespace keepout
