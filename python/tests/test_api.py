@@ -144,7 +144,7 @@ def test_python_vs_cli_bytes(example1, run_cli, tmp_path):
             assert list(cols[name]) == [r[j] for r in body]
         else:
             want = np.array([float(r[j]) if r[j] else math.nan for r in body])
-            assert same(cols[name], want), name
+            assert same(np.asarray(cols[name], dtype=float), want), name
 
 
 def test_from_dict_without_cones_matches_cli(run_cli, tmp_path):

@@ -11,24 +11,16 @@
 
 namespace keepout {
 
-namespace {
-
-// The geometry of one cone at one state (docs/safety.md, S1).
-struct ConeKinematics {
-  double phi = 0.0;        // angle from the boresight to the axis [rad]
-  double delta = 0.0;      // phi - theta - beta [rad]
-  double v = 0.0;          // closing speed -d(phi)/dt = omega . n [rad/s]
-  Vec3 n_B = Vec3::Zero(); // unit normal of the great circle through g and y, body frame [-]
-};
-
-ConeKinematics coneKinematics(const ConeSet& cones_N, int i, double buffer_rad, const AttitudeState& x) {
-  ConeKinematics k;
+ConeApproach coneApproach(const ConeSet& cones_N, int i, double buffer_rad, const AttitudeState& x) {
+  ConeApproach k;
   const Cone& cone = cones_N[i];
   const Vec3& g = cones_N.boresight();
   const Vec3 y_B = x.R_NB.transpose() * cone.axis;
   const Vec3 c = g.cross(y_B);  // |c| = sin(phi)
   const double s = c.norm();
-  k.phi = std::atan2(s, g.dot(y_B));
+  k.cos_phi = g.dot(y_B);
+  k.sin_phi = s;
+  k.phi = std::atan2(s, k.cos_phi);
   k.delta = k.phi - cone.half_angle - buffer_rad;
   if (s > tol::kSafetyAxisSin) {
     k.n_B = c / s;
@@ -42,6 +34,8 @@ ConeKinematics coneKinematics(const ConeSet& cones_N, int i, double buffer_rad, 
   }
   return k;
 }
+
+namespace {
 
 double stoppingAngle(const Mat3& J_B, const Vec3& w_B, double brake) {
   return 0.5 * w_B.dot(J_B * w_B) / brake;  // E / (U_bar - d_bar)   (S3) [rad]
@@ -59,7 +53,7 @@ double brakingBarrier(const ConeSet& cones_N, const Mat3& inertia_B, const Braki
   else if (std::isfinite(brake)) stop = stoppingAngle(inertia_B, x.omega_BN_B, brake);
   double best = std::numeric_limits<double>::infinity();
   for (int i = 0; i < cones_N.size(); ++i) {
-    const double h = coneKinematics(cones_N, i, buffer_rad, x).delta - stop;
+    const double h = coneApproach(cones_N, i, buffer_rad, x).delta - stop;
     if (h < best || (cone && *cone < 0)) {
       best = h;
       if (cone) *cone = i;
@@ -102,6 +96,120 @@ double SafetyFilter::barrier(const AttitudeState& x, int* cone) const {
   return brakingBarrier(cones_N_, J_B_, env_, cfg_.buffer_rad, x, cone);
 }
 
+namespace {
+
+// argmin |u - u_nom|^2 over the box |u_k| <= U_k and w . u <= row (S6),
+// given that clamp(u_nom) violates the row and the box's smallest power
+// -U . |w| meets it. The minimiser is u(mu) = clamp(u_nom - mu w) for the
+// mu > 0 where w . u(mu) = row: w . u(mu) is continuous, piecewise linear
+// and non-increasing in mu, with its kinks where a component reaches a bound.
+Vec3 projectBoxRow(const Vec3& u_nom, const Vec3& U, const Vec3& w, double row) {
+  std::array<double, 6> mu{};
+  int n_mu = 0;
+  for (int a = 0; a < 3; ++a) {
+    if (w[a] == 0.0) continue;
+    for (const double bound : {-U[a], U[a]}) {
+      const double m = (u_nom[a] - bound) / w[a];
+      if (!(m > 0.0)) continue;
+      int j = n_mu++;  // insertion sort: at most six values
+      for (; j > 0 && mu[static_cast<std::size_t>(j - 1)] > m; --j)
+        mu[static_cast<std::size_t>(j)] = mu[static_cast<std::size_t>(j - 1)];
+      mu[static_cast<std::size_t>(j)] = m;
+    }
+  }
+  const auto u_at = [&](double m) { return Vec3((u_nom - m * w).cwiseMax(-U).cwiseMin(U)); };
+  // p is linear on each segment, so the crossing is the interpolation of
+  // the segment's end values (p_lo > row >= p_hi).
+  double m_lo = 0.0, p_lo = w.dot(u_at(0.0));
+  for (int j = 0; j < n_mu; ++j) {
+    const double m_hi = mu[static_cast<std::size_t>(j)];
+    const double p_hi = w.dot(u_at(m_hi));
+    if (p_hi <= row) return u_at(m_lo + (p_lo - row) * (m_hi - m_lo) / (p_lo - p_hi));
+    m_lo = m_hi;
+    p_lo = p_hi;
+  }
+  // Past the last kink every component with w_a != 0 is at its braking
+  // bound: p is the box's smallest power, which meets the row.
+  return u_at(m_lo);
+}
+
+// argmin u^T H u / 2 + c^T u over the box |u_k| <= U_k, H symmetric
+// positive-definite (S7). Exact: each component is free, at -U_k or at +U_k;
+// the one pattern whose free part solves H u = -c inside the box, with the
+// gradient H u + c pointing out of the box at every bound, is the minimiser.
+// The patterns are tried in a fixed order, so ties resolve deterministically.
+Vec3 minimiseOverBox(const Mat3& H, const Vec3& c, const Vec3& U) {
+  Vec3 best = Vec3::Zero();
+  for (int code = 0; code < 27; ++code) {
+    int state[3];  // 0 free, 1 at -U, 2 at +U
+    for (int a = 0, r = code; a < 3; ++a, r /= 3) state[a] = r % 3;
+    Vec3 u = Vec3::Zero();
+    int free_idx[3], n_free = 0;
+    for (int a = 0; a < 3; ++a) {
+      if (state[a] == 0) free_idx[n_free++] = a;
+      else u[a] = state[a] == 1 ? -U[a] : U[a];
+    }
+    if (n_free > 0) {
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3> Hff(n_free, n_free);
+      Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> rhs(n_free);
+      for (int i = 0; i < n_free; ++i) {
+        rhs[i] = -c[free_idx[i]];
+        for (int a = 0; a < 3; ++a)
+          if (state[a] != 0) rhs[i] -= H(free_idx[i], a) * u[a];
+        for (int j = 0; j < n_free; ++j) Hff(i, j) = H(free_idx[i], free_idx[j]);
+      }
+      const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> uf = Hff.ldlt().solve(rhs);
+      bool inside = true;
+      for (int i = 0; i < n_free; ++i) {
+        inside = inside && uf[i] >= -U[free_idx[i]] && uf[i] <= U[free_idx[i]];
+        u[free_idx[i]] = uf[i];
+      }
+      if (!inside) continue;
+    }
+    const Vec3 grad = H * u + c;
+    bool kkt = true;
+    for (int a = 0; a < 3; ++a) kkt = kkt && (state[a] != 1 || grad[a] >= 0.0) && (state[a] != 2 || grad[a] <= 0.0);
+    if (kkt) return u;
+    if (code == 0) best = u.cwiseMax(-U).cwiseMin(U);
+  }
+  return best;  // rounding left no pattern exactly optimal: the clipped unconstrained minimiser
+}
+
+}  // namespace
+
+double SafetyFilter::powerLimit(const AttitudeState& x, const ConeApproach* cones, const double* h,
+                                double torque_norm) const {
+  const double wn = x.omega_BN_B.norm();
+  const double d_bar = env_.disturbance_bound;
+  // Bounds over one hold period with |u| <= torque_norm (S5): |omega|
+  // stays below w_up and |d omega/dt| below wdot_up.
+  const auto accel = [&](double rate) { return (torque_norm + d_bar + half_spread_ * rate * rate) / lambda_min_; };
+  double w_up = wn + 2.0 * T_ * accel(wn);
+  double wdot_up = accel(w_up);
+  for (int it = 0; it < 8 && wn + T_ * wdot_up > w_up; ++it) {
+    w_up = wn + 2.0 * T_ * wdot_up;
+    wdot_up = accel(w_up);
+  }
+  const double nu_energy = 0.5 * T_ * wdot_up * (torque_norm + d_bar) / brake_;
+  // phi moves by at most r = T w_up in a period; |cot| over [phi - r, phi + r]
+  // is largest at an end, and unbounded if the window reaches 0 or pi,
+  // where the crude bound w_up - v takes over.
+  const double r = T_ * w_up;
+  const double cr = std::cos(r), sr = std::sin(r);
+  double row = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < cones_N_.size(); ++i) {
+    const ConeApproach& k = cones[i];
+    double cot_up = std::numeric_limits<double>::infinity();
+    const double s_lo = k.sin_phi * cr - k.cos_phi * sr, s_hi = k.sin_phi * cr + k.cos_phi * sr;
+    if (r < 0.5 * M_PI && s_lo > 0.0 && s_hi > 0.0)
+      cot_up = std::max(std::abs(k.cos_phi * cr + k.sin_phi * sr) / s_lo, std::abs(k.cos_phi * cr - k.sin_phi * sr) / s_hi);
+    const double vdot_up = wdot_up + w_up * w_up * (0.5 + cot_up);
+    const double nu = nu_energy + std::min(0.5 * T_ * vdot_up, w_up - k.v);
+    row = std::min(row, brake_ * (cfg_.alpha * h[i] - k.v - nu));
+  }
+  return row - wn * d_bar;
+}
+
 SafetyStep SafetyFilter::apply(const AttitudeState& x, const Vec3& tau_nom_B) const {
   SafetyStep out;
   const Vec3& U = env_.max_torque_B;
@@ -111,89 +219,44 @@ SafetyStep SafetyFilter::apply(const AttitudeState& x, const Vec3& tau_nom_B) co
   out.tau_B = u0;
   if (cones_N_.empty()) return out;
 
-  const double wn = w.norm();
-  const double d_bar = env_.disturbance_bound;
+  std::array<ConeApproach, kMaxCones> cones;
+  std::array<double, kMaxCones> h{};  // H_i (S3) [rad]
   const double stop = stoppingAngle(J_B_, w, brake_);
-  // Bounds over one hold period (S5): the rate stays below w_up, the rate's
-  // derivative below wdot_up.
-  const auto accel = [&](double rate) { return (u_norm_ + d_bar + half_spread_ * rate * rate) / lambda_min_; };
-  double w_up = wn + 2.0 * T_ * accel(wn);
-  double wdot_up = accel(w_up);
-  for (int it = 0; it < 8 && wn + T_ * wdot_up > w_up; ++it) {
-    w_up = wn + 2.0 * T_ * wdot_up;
-    wdot_up = accel(w_up);
-  }
-  const double nu_energy = 0.5 * T_ * wdot_up * (u_norm_ + d_bar) / brake_;
-
-  double row = std::numeric_limits<double>::infinity();  // omega . u <= row   (S4)
   out.h_min = std::numeric_limits<double>::infinity();
-  Vec3 n_crit = Vec3::Zero();
   for (int i = 0; i < cones_N_.size(); ++i) {
-    const ConeKinematics k = coneKinematics(cones_N_, i, cfg_.buffer_rad, x);
-    const double h = k.delta - stop;
-    if (h < out.h_min || out.cone < 0) {
-      out.h_min = h;
+    ConeApproach& k = cones[static_cast<std::size_t>(i)];
+    k = coneApproach(cones_N_, i, cfg_.buffer_rad, x);
+    h[static_cast<std::size_t>(i)] = k.delta - stop;
+    if (h[static_cast<std::size_t>(i)] < out.h_min || out.cone < 0) {
+      out.h_min = h[static_cast<std::size_t>(i)];
       out.cone = i;
-      n_crit = k.n_B;
     }
-    // |cot| over the angles phi can reach in one period; unbounded if that
-    // window reaches 0 or pi, where the crude bound w_up - v takes over.
-    const double reach = T_ * w_up;
-    double cot_up = std::numeric_limits<double>::infinity();
-    if (k.phi - reach > 0.0 && k.phi + reach < M_PI)
-      cot_up = std::max(std::abs(1.0 / std::tan(k.phi - reach)), std::abs(1.0 / std::tan(k.phi + reach)));
-    const double vdot_up = wdot_up + w_up * w_up * (0.5 + cot_up);
-    const double nu = nu_energy + std::min(0.5 * T_ * vdot_up, w_up - k.v);
-    row = std::min(row, brake_ * (cfg_.alpha * h - k.v - nu));
   }
-  row -= wn * d_bar;
-
-  const double p0 = w.dot(u0);
-  if (p0 <= row) return out;  // nothing binds: u0 (= tau_nom_B unless clipped)
+  // The row's margin nu depends on how large the held torque is (S5). Try
+  // the bound |clamp(tau_nom)| first, then the candidate's norm, then the
+  // box's largest torque, which always holds: each answer is kept only if
+  // its norm is within the bound its row was built with.
+  double bound = u0.norm();
+  double row = powerLimit(x, cones.data(), h.data(), bound);
+  if (w.dot(u0) <= row) return out;  // nothing binds: u0 (= tau_nom_B unless clipped)
   out.active = true;
-
-  // u(mu) = clamp(u0 - mu w) (S6): omega . u(mu) is continuous, piecewise
-  // linear and non-increasing in mu; its minimum over the box is p_min.
-  const double p_min = -U.dot(w.cwiseAbs());
-  if (p_min > row) {
-    // S7: no torque keeps the row. Apply the box vertex that maximises the
-    // barrier's gain over the period to second order, for the critical cone.
-    out.infeasible = true;
-    const Vec3 c = T_ * w + 0.5 * T_ * T_ * brake_ * (J_inv_B_ * n_crit);
-    for (int a = 0; a < 3; ++a) out.tau_B[a] = c[a] > 0.0 ? -U[a] : (c[a] < 0.0 ? U[a] : u0[a]);
-    return out;
-  }
-  // The breakpoints of u(mu): where a component reaches its bound.
-  std::array<double, 6> mu{};
-  int n_mu = 0;
-  for (int a = 0; a < 3; ++a) {
-    if (w[a] == 0.0) continue;
-    for (const double bound : {-U[a], U[a]}) {
-      const double m = (tau_nom_B[a] - bound) / w[a];
-      if (!(m > 0.0)) continue;
-      int j = n_mu++;  // insertion sort: at most six values
-      for (; j > 0 && mu[static_cast<std::size_t>(j - 1)] > m; --j)
-        mu[static_cast<std::size_t>(j)] = mu[static_cast<std::size_t>(j - 1)];
-      mu[static_cast<std::size_t>(j)] = m;
-    }
-  }
-  const auto u_at = [&](double m) { return Vec3((tau_nom_B - m * w).cwiseMax(-U).cwiseMin(U)); };
-  // Walk the segments; p is linear on each, so the crossing is the
-  // interpolation of its end values (p_lo > row >= p_hi).
-  double m_lo = 0.0, p_lo = p0;
-  for (int j = 0; j < n_mu; ++j) {
-    const double m_hi = mu[static_cast<std::size_t>(j)];
-    const double p_hi = w.dot(u_at(m_hi));
-    if (p_hi <= row) {
-      out.tau_B = u_at(m_lo + (p_lo - row) * (m_hi - m_lo) / (p_lo - p_hi));
+  const double p_min = -U.dot(w.cwiseAbs());  // the box's smallest power omega . u
+  for (int pass = 0; pass < 3; ++pass) {
+    if (p_min > row) break;
+    const Vec3 u = projectBoxRow(tau_nom_B, U, w, row);
+    if (u.norm() <= bound || pass == 2) {
+      out.tau_B = u;
       return out;
     }
-    m_lo = m_hi;
-    p_lo = p_hi;
+    bound = pass == 0 ? u.norm() : u_norm_;
+    row = powerLimit(x, cones.data(), h.data(), bound);
   }
-  // Past the last breakpoint every component with w_a != 0 is at its
-  // braking bound, so p = p_min <= row was met above; this is not reached.
-  out.tau_B = u_at(m_lo);
+  // S7: no torque keeps the row. Apply the best braking torque: the one in
+  // the box that maximises the critical cone's barrier at the end of the
+  // period, predicted to second order in T.
+  out.infeasible = true;
+  const Vec3 c = w / T_ + 0.5 * brake_ * (J_inv_B_ * cones[static_cast<std::size_t>(out.cone)].n_B);
+  out.tau_B = minimiseOverBox(J_inv_B_, c, U);
   return out;
 }
 

@@ -16,7 +16,8 @@ desc="summary.json identical for 1 and 2 threads"; check cmp -s "$tmp/t1/summary
 desc="16 rows"; check test "$(($(wc -l < "$tmp/t1/runs.csv") - 1))" -eq 16
 "$bin" simulate "$sc" --set simulation.duration=30 --set montecarlo.inertia_percent=10 --mc-run 11 --seed 5 \
   -o "$tmp/replay" > /dev/null 2>&1
-row=$(awk -F, 'NR > 1 && $1 == 11 { print $32 "," $33 }' "$tmp/t1/runs.csv")   # peak_torque_Nm, effort_Nms
+row=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i }
+               NR > 1 && $1 == 11 { print $col["peak_torque_Nm"] "," $col["effort_Nms"] }' "$tmp/t1/runs.csv")
 rep=$(/usr/bin/python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(repr(j['peak_torque_Nm'])+','+repr(j['effort_Nms']))" "$tmp/replay/summary.json")
 desc="replay of run 11 matches its row ($row vs $rep)"
 check /usr/bin/python3 -c "import sys; a=[float(x) for x in sys.argv[1].split(',')]; b=[float(x) for x in sys.argv[2].split(',')]; sys.exit(a != b)" "$row" "$rep"

@@ -33,6 +33,21 @@ struct BrakingEnvelope {
   double guaranteedBrake() const { return max_torque_B.minCoeff() - disturbance_bound; }
 };
 
+/// The geometry of one cone at one state (S1).
+struct ConeApproach {
+  double phi = 0.0;                    // angle from the boresight g to the axis y_i [rad]
+  double cos_phi = 1.0, sin_phi = 0.0; // of phi [-]
+  double delta = 0.0;                  // phi - theta_i - beta: the angle left to the edge [rad]
+  double v = 0.0;                      // closing speed -d(phi)/dt = omega . n [rad/s]
+  Vec3 n_B = Vec3::UnitY();            // unit normal (g x y_B) / sin(phi), body frame [-]
+};
+
+/// Cone i's approach at x. Where sin(phi) <= tol::kSafetyAxisSin (g along
+/// the axis or its antipode) n is the direction of the boresight's motion
+/// and v its whole speed |omega x g|. Domain: 0 <= i < cones_N.size(),
+/// x.R_NB in SO(3), finite state.
+ConeApproach coneApproach(const ConeSet& cones_N, int i, double buffer_rad, const AttitudeState& x);
+
 /// The braking barrier min_i H_i(x) (S3) [rad]; cone (if set) gets its
 /// index. The one place the number behind `viable_start`, `h_min` and
 /// `min_barrier` is computed. +inf without cones; -inf when the envelope
@@ -73,6 +88,10 @@ class SafetyFilter {
   const BrakingEnvelope& envelope() const { return env_; }
 
  private:
+  // The row's right-hand side, omega . u <= powerLimit (S4), with the hold
+  // margin nu (S5) for held torques of norm <= torque_norm [N*m].
+  double powerLimit(const AttitudeState& x, const ConeApproach* cones, const double* h, double torque_norm) const;
+
   SafetyConfig cfg_;
   ConeSet cones_N_;
   Mat3 J_B_ = Mat3::Identity();     // [kg*m^2]
