@@ -1,0 +1,372 @@
+// The safety filter (docs/safety.md). Oracles, not transcriptions:
+//  * the box itself (the output never leaves it);
+//  * brute force for the small optimisation problem (no feasible point is
+//    closer to the law's torque) and its KKT form;
+//  * finite differences in time for the closing speed (S1);
+//  * the barrier itself along integrated trajectories: braking keeps it
+//    (S3) and one hold period keeps the discrete condition (S5);
+//  * whole runs and a campaign: no viable start enters a cone.
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "keepout/campaign/montecarlo.hpp"
+#include "keepout/control/safety_filter.hpp"
+#include "keepout/io/loader.hpp"
+#include "keepout/simulation/rk4.hpp"
+#include "keepout/simulation/simulator.hpp"
+#include "test_support.hpp"
+
+using namespace keepout;
+
+namespace {
+
+using kt::randomRotation;
+
+// A random symmetric positive-definite inertia with principal moments in [lo, hi].
+Mat3 randomInertia(kt::Rng& rng, double lo, double hi) {
+  const Mat3 Q = randomRotation(rng);
+  const Vec3 m(kt::uniform(rng, lo, hi), kt::uniform(rng, lo, hi), kt::uniform(rng, lo, hi));
+  const Mat3 J = Q * m.asDiagonal() * Q.transpose();
+  return 0.5 * (J + J.transpose());
+}
+
+struct Case {
+  ConeSet cones;
+  Mat3 J;
+  BrakingEnvelope env;
+  SafetyConfig cfg;
+  double T = 0.01;
+  SafetyFilter filter() const { return SafetyFilter::make(cfg, cones, J, env, T); }
+};
+
+Case exampleCase(double torque, double d_bar) {
+  Case c;
+  c.cones = kt::example2().cones_N;
+  c.J = Vec3(250.0, 400.0, 300.0).asDiagonal();
+  c.env.max_torque_B = Vec3::Constant(torque);
+  c.env.disturbance_bound = d_bar;
+  c.cfg.enabled = true;
+  return c;
+}
+
+// A state whose barrier is in [h_lo, h_hi] (S3), with a random attitude and
+// a rate of at most w_max; drawn by rejection.
+AttitudeState stateNearBarrier(kt::Rng& rng, const Case& c, double h_lo, double h_hi, double w_max) {
+  for (;;) {
+    AttitudeState x{randomRotation(rng), kt::randomInBall(rng, w_max)};
+    const double h = brakingBarrier(c.cones, c.J, c.env, c.cfg.buffer_rad, x);
+    if (h >= h_lo && h <= h_hi) return x;
+  }
+}
+
+// A constant disturbance of norm d_bar in a random direction: the worst
+// magnitude the envelope allows.
+Disturbance worstSizedDisturbance(kt::Rng& rng, double d_bar) { return Disturbance::constant(d_bar * kt::randomUnit(rng)); }
+
+}  // namespace
+
+TEST(SafetyFilter, NeverLeavesTheBox) {
+  kt::Rng rng = kt::makeRng(1101);
+  long active = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    Case c = exampleCase(kt::uniform(rng, 0.2, 3.0), 0.0);
+    c.env.max_torque_B = Vec3(kt::uniform(rng, 0.2, 3.0), kt::uniform(rng, 0.2, 3.0), kt::uniform(rng, 0.2, 3.0));
+    c.env.disturbance_bound = kt::uniform(rng, 0.0, 0.9) * c.env.max_torque_B.minCoeff();
+    c.J = randomInertia(rng, 50.0, 500.0);
+    const SafetyFilter f = c.filter();
+    const AttitudeState x = stateNearBarrier(rng, c, -0.05, 0.3, 0.2);
+    const Vec3 tau_nom = 5.0 * c.env.max_torque_B.cwiseProduct(Vec3::Random());
+    const SafetyStep s = f.apply(x, tau_nom);
+    active += s.active;
+    for (int k = 0; k < 3; ++k) ASSERT_LE(std::abs(s.tau_B[k]), c.env.max_torque_B[k]) << "trial " << trial;
+    ASSERT_TRUE(s.tau_B.allFinite());
+  }
+  EXPECT_GT(active, 300) << "the draws must exercise the barrier row, not only the box";
+}
+
+TEST(SafetyFilter, ReturnsTheLawsTorqueBitForBitWhenNothingBinds) {
+  kt::Rng rng = kt::makeRng(1102);
+  const Case c = exampleCase(1.0, 0.1);
+  const SafetyFilter f = c.filter();
+  int unbound = 0, bound = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const AttitudeState x = stateNearBarrier(rng, c, 0.0, 1.0, 0.05);
+    const Vec3 tau_nom = 0.99 * Vec3::Random();  // inside the box
+    const SafetyStep s = f.apply(x, tau_nom);
+    EXPECT_FALSE(s.clipped);
+    if (!s.active) {
+      ++unbound;
+      ASSERT_EQ(std::memcmp(s.tau_B.data(), tau_nom.data(), sizeof(double) * 3), 0) << "trial " << trial;
+    } else {
+      ++bound;
+      EXPECT_NE(s.tau_B, tau_nom) << "an active filter changes the torque";
+    }
+  }
+  EXPECT_GT(unbound, 500);
+  EXPECT_GT(bound, 20) << "near the barrier the filter must bind on some draws";
+}
+
+TEST(SafetyFilter, ItsTorqueIsTheClosestThatKeepsTheRow) {
+  // Oracle: brute force. Among random points of the box that meet the row
+  // as tightly as the answer does (omega . p <= omega . u), none is closer
+  // to the law's torque; and u = clamp(tau_nom - mu omega) for one mu >= 0.
+  kt::Rng rng = kt::makeRng(1103);
+  int checked = 0;
+  for (int trial = 0; trial < 4000 && checked < 300; ++trial) {
+    Case c = exampleCase(1.0, 0.1);
+    c.env.max_torque_B = Vec3(kt::uniform(rng, 0.5, 2.0), kt::uniform(rng, 0.5, 2.0), kt::uniform(rng, 0.5, 2.0));
+    const SafetyFilter f = c.filter();
+    const AttitudeState x = stateNearBarrier(rng, c, 0.0, 0.05, 0.05);
+    const Vec3 tau_nom = 2.0 * Vec3::Random();
+    const SafetyStep s = f.apply(x, tau_nom);
+    if (!s.active || s.infeasible) continue;
+    ++checked;
+    const Vec3& w = x.omega_BN_B;
+    const Vec3& U = c.env.max_torque_B;
+    const double p = w.dot(s.tau_B);
+    const double d = (s.tau_B - tau_nom).norm();
+    for (int j = 0; j < 400; ++j) {
+      const Vec3 q = U.cwiseProduct(Vec3::Random());
+      if (w.dot(q) <= p) ASSERT_GE((q - tau_nom).norm(), d - 1e-12) << "trial " << trial;
+    }
+    // KKT: the free components share one mu = (tau_nom_k - u_k) / omega_k >= 0.
+    double mu = -1.0;
+    for (int k = 0; k < 3; ++k) {
+      const bool free = std::abs(s.tau_B[k]) < U[k] && std::abs(w[k]) > 1e-9;
+      if (!free) continue;
+      const double m = (tau_nom[k] - s.tau_B[k]) / w[k];
+      if (mu < 0.0) mu = m;
+      EXPECT_NEAR(m, mu, 1e-6 * (1.0 + std::abs(mu))) << "trial " << trial;
+    }
+    if (mu >= 0.0) {
+      const Vec3 u_mu = (tau_nom - mu * w).cwiseMax(-U).cwiseMin(U);
+      EXPECT_LT((u_mu - s.tau_B).norm(), 1e-9) << "trial " << trial;
+    }
+  }
+  EXPECT_GE(checked, 300);
+}
+
+TEST(SafetyFilter, ClosingSpeedIsMinusTheRateOfPhi) {
+  // S1: v = omega . n = -d(phi)/dt, checked by a central difference of phi
+  // along R(t) = R exp(t omega^).
+  kt::Rng rng = kt::makeRng(1104);
+  const ConeSet cones = kt::example2().cones_N;
+  double worst = 0.0;
+  for (int trial = 0; trial < 500; ++trial) {
+    const AttitudeState x{randomRotation(rng), kt::randomInBall(rng, 0.3)};
+    for (int i = 0; i < cones.size(); ++i) {
+      const ConeApproach a = coneApproach(cones, i, 0.0, x);
+      if (a.sin_phi < 1e-3) continue;
+      const double h = 1e-5;
+      const double phi_p = coneApproach(cones, i, 0.0, {x.R_NB * so3::exp(h * x.omega_BN_B), x.omega_BN_B}).phi;
+      const double phi_m = coneApproach(cones, i, 0.0, {x.R_NB * so3::exp(-h * x.omega_BN_B), x.omega_BN_B}).phi;
+      const double fd = -(phi_p - phi_m) / (2.0 * h);
+      worst = std::max(worst, std::abs(fd - a.v));
+      ASSERT_NEAR(fd, a.v, 1e-8) << "trial " << trial << " cone " << i;
+      EXPECT_NEAR(a.n_B.dot(cones.boresight()), 0.0, 1e-12);
+    }
+  }
+  kt::report("closing speed vs -dphi/dt (central difference)", worst);
+}
+
+TEST(SafetyFilter, BrakingKeepsTheBarrierFromEveryViableState) {
+  // S3 and "maximum braking is admissible everywhere in the viable set":
+  // from any state with H >= 0, braking with u = -U_bar omega/|omega| (inside
+  // the box) under any disturbance of norm <= d_bar never lets H decrease,
+  // so no cone is entered.
+  kt::Rng rng = kt::makeRng(1105);
+  const Case c = exampleCase(1.0, 0.3);
+  const RigidBody body = RigidBody::fromInertia(c.J);
+  const double U_bar = c.env.max_torque_B.minCoeff();
+  double worst_drop = 0.0;
+  for (int trial = 0; trial < 60; ++trial) {
+    AttitudeState x = stateNearBarrier(rng, c, 0.0, 0.02, 0.08);
+    const Disturbance d = worstSizedDisturbance(rng, c.env.disturbance_bound);
+    double h_prev = brakingBarrier(c.cones, c.J, c.env, 0.0, x);
+    const double dt = 1e-3;
+    // Until the body has (nearly) stopped: below 1e-4 rad/s a fixed-step
+    // integration of the switching brake chatters about omega = 0, which
+    // is a property of the integrator, not of the barrier.
+    for (int k = 0; k < 200000 && x.omega_BN_B.norm() > 1e-4; ++k) {
+      const Vec3 u = -U_bar * x.omega_BN_B.normalized();
+      const RigidState next = rk4Step(body, {x.R_NB, x.omega_BN_B}, u, d, k * dt, dt);
+      x = {next.R_NB, next.omega_BN_B};
+      const double h = brakingBarrier(c.cones, c.J, c.env, 0.0, x);
+      worst_drop = std::max(worst_drop, h_prev - h);
+      ASSERT_GE(h, h_prev - 1e-10) << "trial " << trial << " step " << k;
+      ASSERT_GT(c.cones.minAngularMargin(x.R_NB), 0.0);
+      h_prev = h;
+    }
+  }
+  kt::report("largest one-step decrease of H under braking", worst_drop);
+}
+
+TEST(SafetyFilter, OneHoldPeriodKeepsTheDiscreteBarrierCondition) {
+  // S5: when the row is feasible, the filtered torque held over one period
+  // T gives H(t + s) >= (1 - alpha s) H(t) for every s in [0, T], under any
+  // disturbance of norm <= d_bar. Checked along fine RK4 sub-steps, with the
+  // sampled-data step of the smallsat class (T = 0.2 s) and of Example 1.
+  kt::Rng rng = kt::makeRng(1106);
+  int checked = 0, active = 0;
+  for (const double T : {0.01, 0.2}) {
+    for (int trial = 0; trial < 400; ++trial) {
+      Case c = exampleCase(kt::uniform(rng, 0.3, 2.0), 0.0);
+      c.env.disturbance_bound = kt::uniform(rng, 0.0, 0.5) * c.env.max_torque_B.minCoeff();
+      c.J = randomInertia(rng, 100.0, 400.0);
+      c.T = T;
+      c.cfg.alpha = kt::uniform(rng, 0.2, 1.0 / T);
+      const SafetyFilter f = c.filter();
+      const AttitudeState x0 = stateNearBarrier(rng, c, 0.0, 0.01, 0.05);
+      const SafetyStep s = f.apply(x0, 2.0 * c.env.max_torque_B.cwiseProduct(Vec3::Random()));
+      if (s.infeasible) continue;
+      ++checked;
+      active += s.active;
+      const double h0 = brakingBarrier(c.cones, c.J, c.env, 0.0, x0);
+      const Disturbance d = worstSizedDisturbance(rng, c.env.disturbance_bound);
+      const RigidBody body = RigidBody::fromInertia(c.J);
+      RigidState x{x0.R_NB, x0.omega_BN_B};
+      const int n = 200;
+      for (int k = 1; k <= n; ++k) {
+        x = rk4Step(body, x, s.tau_B, d, (k - 1) * T / n, T / n);
+        const double h = brakingBarrier(c.cones, c.J, c.env, 0.0, {x.R_NB, x.omega_BN_B});
+        ASSERT_GE(h, (1.0 - c.cfg.alpha * k * T / n) * h0 - 1e-12) << "T " << T << " trial " << trial << " sub-step " << k;
+      }
+    }
+  }
+  EXPECT_GT(checked, 600);
+  EXPECT_GT(active, 100) << "the draws must exercise the barrier row";
+}
+
+TEST(SafetyFilter, ViableStartFollowsTheStoppingAngle) {
+  Case c = exampleCase(1.0, 0.1);
+  // At rest 1 degree outside cone 1: viable. Spinning at the rate whose
+  // stopping angle E / (U_bar - d_bar) is 2 degrees: not viable.
+  const ConeSet& cones = c.cones;
+  const Vec3 y = cones[0].axis;
+  const Vec3 p = y.unitOrthogonal();
+  const double ang = cones[0].half_angle + kt::deg(1.0);
+  const Vec3 b = std::cos(ang) * y + std::sin(ang) * p;  // ang from y, on the side away from the others
+  const Mat3 R = Eigen::Quaterniond::FromTwoVectors(cones.boresight(), b).toRotationMatrix();
+  AttitudeState x{R, Vec3::Zero()};
+  EXPECT_NEAR(cones.angularMargin(0, R), kt::deg(1.0), 1e-9);
+  ASSERT_EQ(cones.minAngularMargin(R), cones.angularMargin(0, R)) << "the other cones are farther";
+  EXPECT_NEAR(brakingBarrier(cones, c.J, c.env, 0.0, x), cones.minAngularMargin(R), 1e-12);
+  EXPECT_GE(brakingBarrier(cones, c.J, c.env, 0.0, x), 0.0);
+  const double brake = c.env.guaranteedBrake();
+  const double E = 2.0 * M_PI / 180.0 * brake;
+  x.omega_BN_B = Vec3::UnitY() * std::sqrt(2.0 * E / c.J(1, 1));
+  EXPECT_NEAR(brakingBarrier(cones, c.J, c.env, 0.0, x), cones.minAngularMargin(R) - 2.0 * M_PI / 180.0, 1e-12);
+  EXPECT_LT(brakingBarrier(cones, c.J, c.env, 0.0, x), 0.0);
+  // The buffer is subtracted; an unbounded box leaves only the margin.
+  EXPECT_NEAR(brakingBarrier(cones, c.J, c.env, 0.5 * M_PI / 180.0, {R, Vec3::Zero()}),
+              cones.minAngularMargin(R) - 0.5 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(brakingBarrier(cones, c.J, BrakingEnvelope{}, 0.0, x), cones.minAngularMargin(R), 1e-12);
+}
+
+TEST(SafetyFilter, RejectsAnEnvelopeItCannotBrakeWith) {
+  Case c = exampleCase(1.0, 1.0);  // the disturbance bound eats the whole box
+  EXPECT_THROW(c.filter(), std::invalid_argument);
+  c = exampleCase(1.0, 0.1);
+  c.env.max_torque_B = Vec3::Constant(INFINITY);
+  EXPECT_THROW(c.filter(), std::invalid_argument);
+  c = exampleCase(1.0, 0.1);
+  c.cfg.alpha = 200.0;  // alpha T = 2 > 1
+  EXPECT_THROW(c.filter(), std::invalid_argument);
+}
+
+namespace {
+
+std::string scenarioPath(const char* f) { return std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/" + f; }
+
+std::string loadError(std::vector<Override> o) {
+  try {
+    loadScenario(scenarioPath("example1.toml"), o);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The "small disturbance": the paper's frequencies and phases, 0.05 N m per axis.
+std::vector<Override> smallDisturbance() {
+  return {{"disturbance.model", "\"sinusoid\""},
+          {"disturbance.amplitude", "[0.05, 0.05, 0.05]"},
+          {"disturbance.frequency", "[0.6283185307179586, 0.3141592653589793, 0.15707963267948966]"},
+          {"disturbance.phase", "[0, 1.5707963267948966, 0]"},
+          {"disturbance.bound", "0.1"}};
+}
+
+}  // namespace
+
+TEST(SafetyFilter, BadSafetyInputNamesTheKey) {
+  const std::string no_box = loadError({{"safety.filter", "\"cbf\""}});
+  EXPECT_NE(no_box.find("safety.filter"), std::string::npos) << no_box;
+  EXPECT_NE(no_box.find("max_torque"), std::string::npos) << no_box;
+  const std::string weak = loadError({{"safety.filter", "\"cbf\""}, {"actuator.max_torque", "[0.5, 1, 1]"}});
+  EXPECT_NE(weak.find("disturbance.bound"), std::string::npos) << weak;
+  const std::string alpha = loadError({{"safety.alpha", "500"}});
+  EXPECT_NE(alpha.find("safety.alpha"), std::string::npos) << alpha;
+  const std::string kind = loadError({{"safety.filter", "\"qp\""}});
+  EXPECT_NE(kind.find("cbf"), std::string::npos) << kind;
+  EXPECT_EQ(loadError({{"safety.filter", "\"cbf\""}, {"actuator.max_torque", "[2, 2, 2]"}}), "");
+}
+
+TEST(SafetyFilter, LeavesTheConstrainedDemoRunsUnchangedWhereNothingBinds) {
+  // A box far above the law's peak torque: nothing binds, so the runs are
+  // the unfiltered ones, to the bit.
+  for (const char* f : {"example1.toml", "example2.toml"}) {
+    const Scenario plain = loadScenario(scenarioPath(f), {{"actuator.max_torque", "[1000, 1000, 1000]"}});
+    Scenario filtered = plain;
+    filtered.safety.enabled = true;
+    const RunSummary a = simulate(plain, {.keep_trajectory = false}).summary;
+    const RunSummary b = simulate(filtered, {.keep_trajectory = false}).summary;
+    EXPECT_EQ(b.filter_active_steps, 0) << f;
+    ASSERT_TRUE(a.min_margin_deg && b.min_margin_deg && a.settle_time_s && b.settle_time_s);
+    EXPECT_EQ(*a.min_margin_deg, *b.min_margin_deg) << f;
+    EXPECT_EQ(*a.settle_time_s, *b.settle_time_s) << f;
+    ASSERT_TRUE(b.min_barrier.has_value());
+  }
+}
+
+TEST(SafetyFilter, KeepsTheConeThatTheUnconstrainedLawEnters) {
+  const Scenario plain = loadScenario(scenarioPath("example1_unconstrained.toml"), {{"actuator.max_torque", "[2, 2, 2]"}});
+  Scenario filtered = plain;
+  filtered.safety.enabled = true;
+  EXPECT_TRUE(simulate(plain, {.keep_trajectory = false}).summary.violated);
+  const RunSummary s = simulate(filtered, {.keep_trajectory = false}).summary;
+  EXPECT_FALSE(s.violated);
+  EXPECT_GT(s.filter_active_steps, 0);
+  EXPECT_GE(*s.min_barrier, -1e-12);
+}
+
+TEST(SafetyFilter, Campaign200RunsAt1NmKeepsEveryViableStart) {
+  // The acceptance campaign: Example 1, 1 N m, the small
+  // disturbance, uniform starts at least 2 deg from the cone,
+  // omega_sigma = 0.01, 400 s. The unfiltered law enters the cone on some
+  // of these draws; the filter on none of the viable ones.
+  std::vector<Override> o = smallDisturbance();
+  for (const Override& x : std::vector<Override>{{"actuator.max_torque", "[1, 1, 1]"},
+                                                 {"montecarlo.initial_attitude", "\"uniform\""},
+                                                 {"montecarlo.min_initial_margin_deg", "2"},
+                                                 {"montecarlo.omega_sigma", "0.01"},
+                                                 {"simulation.duration", "400"}})
+    o.push_back(x);
+  const Scenario plain = loadScenario(scenarioPath("example1.toml"), o);
+  o.push_back({"safety.filter", "\"cbf\""});
+  const Scenario filtered = loadScenario(scenarioPath("example1.toml"), o);
+  const std::vector<McRow> base = runMonteCarlo(plain, plain.montecarlo, 1, 0, 200, 2);
+  const std::vector<McRow> rows = runMonteCarlo(filtered, filtered.montecarlo, 1, 0, 200, 2);
+  long viable = 0, violated_viable = 0, violated_base = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    violated_base += base[k].status == McOutcome::Violated;
+    if (!rows[k].viable_start) continue;
+    ++viable;
+    violated_viable += rows[k].status == McOutcome::Violated;
+    EXPECT_NE(rows[k].status, McOutcome::Violated) << "run " << k;
+  }
+  EXPECT_EQ(violated_viable, 0);
+  EXPECT_GE(viable, 190) << "at least 95 % of the draws are viable";
+  EXPECT_GT(violated_base, 0) << "the unfiltered law must enter the cone on some draw, or the campaign proves nothing";
+}
