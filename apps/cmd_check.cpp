@@ -1,5 +1,6 @@
 // keepout check SCENARIO [--set key=value ...]
 #include <fmt/format.h>
+#include <cmath>
 #include <memory>
 
 #include "commands.hpp"
@@ -28,6 +29,29 @@ void printMargins(const Scenario& sc) {
                sc.cones[i].half_angle * kRadToDeg, sc.cones.angularMargin(i, sc.initial.R_NB) * kRadToDeg,
                sc.cones.angularMargin(i, sc.R_ND0) * kRadToDeg, sc.cones.margin(i, sc.initial.R_NB),
                sc.cones.margin(i, sc.R_ND0));
+}
+
+/// The braking barrier at the start (docs/safety.md, S3): whether a bounded
+/// torque can keep every cone from there.
+void printViability(const Scenario& sc) {
+  if (sc.cones.empty()) return;
+  const BrakingEnvelope env = brakingEnvelope(sc);
+  int cone = -1;
+  const double h = brakingBarrier(sc.cones, sc.inertia_B, env, sc.safety.buffer_rad, sc.initial, &cone);
+  const double brake = env.guaranteedBrake();
+  if (!std::isfinite(brake)) {
+    fmt::print("viable start: {} (no torque bound: the start's margin to keep_out {} minus buffer_deg is {:.6g} deg)\n",
+               h >= 0.0 ? "yes" : "NO", cone + 1, h * kRadToDeg);
+  } else if (!(brake > 0.0)) {
+    fmt::print("viable start: NO (min max_torque {:.6g} N m <= disturbance.bound {:.6g} N m: nothing is left to brake "
+               "with)\n", env.max_torque_B.minCoeff(), sc.disturbance_bound);
+  } else {
+    const double E = 0.5 * sc.initial.omega_BN_B.dot(sc.inertia_B * sc.initial.omega_BN_B);
+    fmt::print("viable start: {} (barrier H = {:.6g} deg at keep_out {}: margin minus buffer minus the stopping angle "
+               "E/(U_bar - d_bar) = {:.6g} J / {:.6g} N m = {:.6g} deg)\n",
+               h >= 0.0 ? "yes" : "NO", h * kRadToDeg, cone + 1, E, brake, E / brake * kRadToDeg);
+  }
+  fmt::print("safety filter: {}\n", sc.safety.enabled ? "cbf" : "none");
 }
 
 void printBounds(const Scenario& sc, const PaperBounds& b) {
@@ -67,6 +91,7 @@ int runCheck(const CheckArgs& a) {
   printBaselineGains(sc);
   printMargins(sc);
   fmt::print("Assumption 3 (pairwise disjoint cones): {}\n", sc.assumption3_holds ? "holds" : "FAILS (warning)");
+  printViability(sc);
   if (!sc.reference.isStatic())
     fmt::print("reference: {}, |omega_d| <= {:.6g} rad/s; outside every cone over the {:.6g} s run (Assumption 2)\n",
                sc.reference.model, sc.reference.maxRate(), sc.sim.duration);

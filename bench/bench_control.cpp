@@ -39,6 +39,32 @@ void BM_ControlUpdate_Example2(benchmark::State& st) {
 }
 BENCHMARK(BM_ControlUpdate_Example2);
 
+// The safety filter on Example 2's three cones at 1 N m (docs/safety.md):
+// arg 0 is the mid-manoeuvre state at a fifth of its rate, where nothing
+// binds (the common step);
+// arg 1 the same attitude closing on cone 1 fast enough that the barrier
+// row binds and the box-and-row problem is solved.
+void BM_SafetyFilter_Example2(benchmark::State& st) {
+  const Scenario sc = load("example2.toml", {{"actuator.max_torque", "[1, 1, 1]"}, {"safety.filter", "\"cbf\""}});
+  const SafetyFilter f = SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period);
+  AttitudeState x = midState(sc);
+  if (st.range(0) == 0) x.omega_BN_B *= 0.2;  // slow: far from every braking limit
+  if (st.range(0) == 1) {
+    int i = -1;
+    f.barrier(x, &i);
+    const ConeApproach a = coneApproach(sc.cones, i, 0.0, x);
+    x.omega_BN_B = 0.12 * a.n_B;  // straight at the nearest cone
+  }
+  const Vec3 tau(0.4, -0.3, 0.2);
+  const SafetyStep probe = f.apply(x, tau);
+  st.counters["active"] = probe.active ? 1.0 : 0.0;
+  for (auto _ : st) {
+    SafetyStep s = f.apply(x, tau);
+    benchmark::DoNotOptimize(s);
+  }
+}
+BENCHMARK(BM_SafetyFilter_Example2)->Arg(0)->Arg(1);
+
 void BM_Potential_Example2(benchmark::State& st) {
   const Scenario sc = load("example2.toml");
   const ConeSet cones_D = sc.cones.inFrame(sc.R_ND0);

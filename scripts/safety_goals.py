@@ -49,6 +49,11 @@ CASES = [
     ("E2, 1 N m, small disturbance", "scenarios/example2.toml", 1.0, SMALL),
     ("E2, 0.5 N m, no disturbance", "scenarios/example2.toml", 0.5, NONE),
 ]
+# The paper's disturbance (bound 0.9 N m) at 1 N m: how conservative the filter is there.
+PAPER_AT_1NM = [
+    ("E1, 1 N m, paper disturbance", "scenarios/example1.toml", 1.0, PAPER),
+    ("E2, 1 N m, paper disturbance", "scenarios/example2.toml", 1.0, PAPER),
+]
 LAWS = ["ftsmc", "kulumani-lee", "geometric-pd"]
 
 
@@ -103,12 +108,14 @@ def main():
     ap.add_argument("--only", help="run only the cases whose name contains this")
     ap.add_argument("--laws", default=",".join(LAWS))
     ap.add_argument("--json", help="also write the rows to this file")
+    ap.add_argument("--paper-at-1nm", action="store_true",
+                    help="run the paper's disturbance at 1 N m instead of the goal cases")
     a = ap.parse_args()
     rows = []
     print("| case | law | viable | violated (no filter) | violated viable / non-viable (cbf) | settled viable "
           "| stalled | median settle none -> cbf [s] | ratio |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    for case in CASES:
+    for case in (PAPER_AT_1NM if a.paper_at_1nm else CASES):
         if a.only and a.only not in case[0]:
             continue
         for law in a.laws.split(","):

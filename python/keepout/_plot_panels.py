@@ -181,9 +181,11 @@ def panel_torque(fig, spec, runs, labels, xlim, max_points, mean_window_s=1.0):
 
 
 def panel_margin(ax, runs, labels, xlim, max_points):
-    """(g) every margin_i_deg column, the zero line, and the smallest margin of summary.json."""
+    """(g) every margin_i_deg column, the zero line, and the smallest margin of summary.json; with the
+    safety filter, its barrier h_min (dotted) and the steps where it acted (shaded)."""
     any_cone = False
     run_handles = []
+    barrier_handles = []
     ylo, yhi = 0.0, 0.0
     for i, r in enumerate(runs):
         for j, name in enumerate(r.margin_columns):
@@ -192,6 +194,18 @@ def panel_margin(ax, runs, labels, xlim, max_points):
             ax.plot(t, y, color=cone_colour(j), ls=run_style(i), lw=1.3)
             if np.any(np.isfinite(y)):
                 ylo, yhi = min(ylo, float(np.nanmin(y))), max(yhi, float(np.nanmax(y)))
+        h = r.columns.get("h_min")
+        if h is not None and np.any(np.isfinite(h)):
+            # The safety filter's braking barrier (docs/safety.md, S3) and the steps where it acted.
+            t, y = envelope(r.t, h, max_points)
+            ax.plot(t, y, color=run_colour(i), ls=":", lw=1.4, zorder=4)
+            ylo = min(ylo, float(np.nanmin(y)))
+            active = r.columns.get("filter_active")
+            if active is not None and np.any(active > 0):
+                ax.fill_between(r.t, 0.0, 1.0, where=active > 0, step="post", color=run_colour(i), alpha=0.15,
+                                lw=0, transform=ax.get_xaxis_transform())
+            barrier_handles.append(Line2D([], [], color=run_colour(i), ls=":", lw=1.4,
+                                          label=f"{labels[i]}: barrier H (shaded: filter active)"))
         label = labels[i]
         mm = r.summary.get("min_margin_deg")
         if mm is not None and r.margin_columns:
@@ -218,7 +232,7 @@ def panel_margin(ax, runs, labels, xlim, max_points):
     ax.axhspan(bottom, 0.0, color="tab:red", alpha=0.08)
     cone_handles = [Line2D([], [], color=cone_colour(j), lw=1.4, label=f"cone {j + 1}")
                     for j in range(max((len(r.margin_columns) for r in runs), default=0))]
-    ax.legend(handles=cone_handles + run_handles, fontsize=7.5, loc="best")
+    ax.legend(handles=cone_handles + run_handles + barrier_handles, fontsize=7.5, loc="best")
 
 
 def panel_s(ax, runs, labels, xlim, max_points):

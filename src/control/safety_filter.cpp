@@ -138,8 +138,22 @@ Vec3 projectBoxRow(const Vec3& u_nom, const Vec3& U, const Vec3& w, double row) 
 // the one pattern whose free part solves H u = -c inside the box, with the
 // gradient H u + c pointing out of the box at every bound, is the minimiser.
 // The patterns are tried in a fixed order, so ties resolve deterministically.
-Vec3 minimiseOverBox(const Mat3& H, const Vec3& c, const Vec3& U) {
-  Vec3 best = Vec3::Zero();
+Vec3 minimiseOverBox(const Mat3& H, const Mat3& H_inv, const Vec3& c, const Vec3& U) {
+  const auto kkt = [&](const Vec3& u) {
+    const Vec3 Hu = H * u;
+    const Vec3 grad = Hu + c;
+    for (int a = 0; a < 3; ++a) {
+      const bool lower = u[a] == -U[a], upper = u[a] == U[a];
+      if ((lower && grad[a] < 0.0) || (upper && grad[a] > 0.0)) return false;
+      if (!lower && !upper && std::abs(grad[a]) > 1e-12 * (std::abs(c[a]) + std::abs(Hu[a]))) return false;
+    }
+    return true;
+  };
+  // The clipped unconstrained minimiser is exact when H is diagonal (the
+  // usual principal-axes inertia): try it before the patterns.
+  const Vec3 clipped = (-(H_inv * c)).cwiseMax(-U).cwiseMin(U);
+  if (kkt(clipped)) return clipped;
+  Vec3 best = clipped;
   for (int code = 0; code < 27; ++code) {
     int state[3];  // 0 free, 1 at -U, 2 at +U
     for (int a = 0, r = code; a < 3; ++a, r /= 3) state[a] = r % 3;
@@ -167,18 +181,17 @@ Vec3 minimiseOverBox(const Mat3& H, const Vec3& c, const Vec3& U) {
       if (!inside) continue;
     }
     const Vec3 grad = H * u + c;
-    bool kkt = true;
-    for (int a = 0; a < 3; ++a) kkt = kkt && (state[a] != 1 || grad[a] >= 0.0) && (state[a] != 2 || grad[a] <= 0.0);
-    if (kkt) return u;
-    if (code == 0) best = u.cwiseMax(-U).cwiseMin(U);
+    bool optimal = true;
+    for (int a = 0; a < 3; ++a)
+      optimal = optimal && (state[a] != 1 || grad[a] >= 0.0) && (state[a] != 2 || grad[a] <= 0.0);
+    if (optimal) return u;
   }
   return best;  // rounding left no pattern exactly optimal: the clipped unconstrained minimiser
 }
 
 }  // namespace
 
-double SafetyFilter::powerLimit(const AttitudeState& x, const ConeApproach* cones, const double* h,
-                                double torque_norm) const {
+double SafetyFilter::powerLimit(const AttitudeState& x, const ConeTerms* cones, double torque_norm) const {
   const double wn = x.omega_BN_B.norm();
   const double d_bar = env_.disturbance_bound;
   // Bounds over one hold period with |u| <= torque_norm (S5): |omega|
@@ -195,17 +208,18 @@ double SafetyFilter::powerLimit(const AttitudeState& x, const ConeApproach* cone
   // is largest at an end, and unbounded if the window reaches 0 or pi,
   // where the crude bound w_up - v takes over.
   const double r = T_ * w_up;
-  const double cr = std::cos(r), sr = std::sin(r);
+  double sr = 0.0, cr = 1.0;
+  ::sincos(r, &sr, &cr);
   double row = std::numeric_limits<double>::infinity();
   for (int i = 0; i < cones_N_.size(); ++i) {
-    const ConeApproach& k = cones[i];
+    const ConeTerms& k = cones[i];
     double cot_up = std::numeric_limits<double>::infinity();
     const double s_lo = k.sin_phi * cr - k.cos_phi * sr, s_hi = k.sin_phi * cr + k.cos_phi * sr;
     if (r < 0.5 * M_PI && s_lo > 0.0 && s_hi > 0.0)
       cot_up = std::max(std::abs(k.cos_phi * cr + k.sin_phi * sr) / s_lo, std::abs(k.cos_phi * cr - k.sin_phi * sr) / s_hi);
     const double vdot_up = wdot_up + w_up * w_up * (0.5 + cot_up);
     const double nu = nu_energy + std::min(0.5 * T_ * vdot_up, w_up - k.v);
-    row = std::min(row, brake_ * (cfg_.alpha * h[i] - k.v - nu));
+    row = std::min(row, brake_ * (cfg_.alpha * k.h - k.v - nu));
   }
   return row - wn * d_bar;
 }
@@ -219,16 +233,15 @@ SafetyStep SafetyFilter::apply(const AttitudeState& x, const Vec3& tau_nom_B) co
   out.tau_B = u0;
   if (cones_N_.empty()) return out;
 
-  std::array<ConeApproach, kMaxCones> cones;
-  std::array<double, kMaxCones> h{};  // H_i (S3) [rad]
+  ConeTerms cones[kMaxCones];  // filled for i < cones_N_.size()
   const double stop = stoppingAngle(J_B_, w, brake_);
   out.h_min = std::numeric_limits<double>::infinity();
   for (int i = 0; i < cones_N_.size(); ++i) {
-    ConeApproach& k = cones[static_cast<std::size_t>(i)];
-    k = coneApproach(cones_N_, i, cfg_.buffer_rad, x);
-    h[static_cast<std::size_t>(i)] = k.delta - stop;
-    if (h[static_cast<std::size_t>(i)] < out.h_min || out.cone < 0) {
-      out.h_min = h[static_cast<std::size_t>(i)];
+    const ConeApproach a = coneApproach(cones_N_, i, cfg_.buffer_rad, x);
+    ConeTerms& k = cones[i];
+    k = {a.delta - stop, a.v, a.cos_phi, a.sin_phi};
+    if (k.h < out.h_min || out.cone < 0) {
+      out.h_min = k.h;
       out.cone = i;
     }
   }
@@ -237,7 +250,7 @@ SafetyStep SafetyFilter::apply(const AttitudeState& x, const Vec3& tau_nom_B) co
   // box's largest torque, which always holds: each answer is kept only if
   // its norm is within the bound its row was built with.
   double bound = u0.norm();
-  double row = powerLimit(x, cones.data(), h.data(), bound);
+  double row = powerLimit(x, cones, bound);
   if (w.dot(u0) <= row) return out;  // nothing binds: u0 (= tau_nom_B unless clipped)
   out.active = true;
   const double p_min = -U.dot(w.cwiseAbs());  // the box's smallest power omega . u
@@ -249,14 +262,15 @@ SafetyStep SafetyFilter::apply(const AttitudeState& x, const Vec3& tau_nom_B) co
       return out;
     }
     bound = pass == 0 ? u.norm() : u_norm_;
-    row = powerLimit(x, cones.data(), h.data(), bound);
+    row = powerLimit(x, cones, bound);
   }
   // S7: no torque keeps the row. Apply the best braking torque: the one in
   // the box that maximises the critical cone's barrier at the end of the
   // period, predicted to second order in T.
   out.infeasible = true;
-  const Vec3 c = w / T_ + 0.5 * brake_ * (J_inv_B_ * cones[static_cast<std::size_t>(out.cone)].n_B);
-  out.tau_B = minimiseOverBox(J_inv_B_, c, U);
+  const Vec3 n = coneApproach(cones_N_, out.cone, cfg_.buffer_rad, x).n_B;
+  const Vec3 c = w / T_ + 0.5 * brake_ * (J_inv_B_ * n);
+  out.tau_B = minimiseOverBox(J_inv_B_, J_B_, c, U);
   return out;
 }
 

@@ -88,9 +88,16 @@ class SafetyFilter {
   const BrakingEnvelope& envelope() const { return env_; }
 
  private:
+  // What the row needs of one cone (S3, S4): no default initialisers, so a
+  // step's array of them costs nothing to declare.
+  struct ConeTerms {
+    double h;                 // H_i [rad]
+    double v;                 // closing speed [rad/s]
+    double cos_phi, sin_phi;  // [-]
+  };
   // The row's right-hand side, omega . u <= powerLimit (S4), with the hold
   // margin nu (S5) for held torques of norm <= torque_norm [N*m].
-  double powerLimit(const AttitudeState& x, const ConeApproach* cones, const double* h, double torque_norm) const;
+  double powerLimit(const AttitudeState& x, const ConeTerms* cones, double torque_norm) const;
 
   SafetyConfig cfg_;
   ConeSet cones_N_;
