@@ -42,28 +42,32 @@ BENCHMARK(BM_ControlUpdate_Example2);
 // The safety filter on Example 2's three cones at 1 N m (docs/safety.md):
 // arg 0 is the mid-manoeuvre state at a fifth of its rate, where nothing
 // binds (the common step);
-// arg 1 the same attitude closing on cone 1 fast enough that the barrier
-// row binds and the box-and-row problem is solved.
+// args 1 and 2 the same attitude closing on the nearest cone: 1 so fast
+// that no torque keeps the row (best braking), 2 where the row binds and
+// the box-and-row problem is solved.
 void BM_SafetyFilter_Example2(benchmark::State& st) {
   const Scenario sc = load("example2.toml", {{"actuator.max_torque", "[1, 1, 1]"}, {"safety.filter", "\"cbf\""}});
   const SafetyFilter f = SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period);
   AttitudeState x = midState(sc);
   if (st.range(0) == 0) x.omega_BN_B *= 0.2;  // slow: far from every braking limit
-  if (st.range(0) == 1) {
+  if (st.range(0) >= 1) {
     int i = -1;
     f.barrier(x, &i);
     const ConeApproach a = coneApproach(sc.cones, i, 0.0, x);
-    x.omega_BN_B = 0.12 * a.n_B;  // straight at the nearest cone
+    // Straight at the nearest cone: at 0.12 rad/s no torque keeps the row;
+    // at 0.01 rad/s it binds and is met.
+    x.omega_BN_B = (st.range(0) == 1 ? 0.12 : 0.01) * a.n_B;
   }
   const Vec3 tau(0.4, -0.3, 0.2);
   const SafetyStep probe = f.apply(x, tau);
   st.counters["active"] = probe.active ? 1.0 : 0.0;
+  st.counters["infeasible"] = probe.infeasible ? 1.0 : 0.0;
   for (auto _ : st) {
     SafetyStep s = f.apply(x, tau);
     benchmark::DoNotOptimize(s);
   }
 }
-BENCHMARK(BM_SafetyFilter_Example2)->Arg(0)->Arg(1);
+BENCHMARK(BM_SafetyFilter_Example2)->Arg(0)->Arg(1)->Arg(2);
 
 void BM_Potential_Example2(benchmark::State& st) {
   const Scenario sc = load("example2.toml");

@@ -209,7 +209,15 @@ double SafetyFilter::powerLimit(const AttitudeState& x, const ConeTerms* cones, 
   // where the crude bound w_up - v takes over.
   const double r = T_ * w_up;
   double sr = 0.0, cr = 1.0;
-  ::sincos(r, &sr, &cr);
+  if (r < 1e-2) {
+    // The series to r^5 and r^6: the next terms are below r^7 / 5040 < 2e-18,
+    // under half an ulp of 1. Cheaper than sincos on the common step.
+    const double r2 = r * r;
+    sr = r * (1.0 - r2 / 6.0 * (1.0 - r2 / 20.0));
+    cr = 1.0 - r2 / 2.0 * (1.0 - r2 / 12.0 * (1.0 - r2 / 30.0));
+  } else {
+    ::sincos(r, &sr, &cr);
+  }
   double row = std::numeric_limits<double>::infinity();
   for (int i = 0; i < cones_N_.size(); ++i) {
     const ConeTerms& k = cones[i];
@@ -261,7 +269,9 @@ SafetyStep SafetyFilter::apply(const AttitudeState& x, const Vec3& tau_nom_B) co
       out.tau_B = u;
       return out;
     }
-    bound = pass == 0 ? u.norm() : u_norm_;
+    // 5 % headroom: the tighter row moves the answer a little further, so
+    // the second pass usually holds and the third (the box's |U|) is rare.
+    bound = pass == 0 ? std::min(u_norm_, 1.05 * u.norm()) : u_norm_;
     row = powerLimit(x, cones, bound);
   }
   // S7: no torque keeps the row. Apply the best braking torque: the one in
