@@ -75,12 +75,6 @@ double evaluationNs(const Scenario& sc) {
   return per_call[kTimingBatches / 2];
 }
 
-std::string shellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  return q + "'";
-}
-
 /// One sheet per scenario with the figures tool (`keepout plot`: python3 -m
 /// keepout.plot, found by locateFiguresTool()), if it can be imported;
 /// otherwise the commands that draw them.

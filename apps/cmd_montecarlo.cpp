@@ -80,7 +80,11 @@ int runMonteCarloCmd(const McArgs& a) {
   line("peak_torque_Nm", "N*m");
   line("effort_Nms", "N*m*s");
   fmt::print("wrote           {}/runs.csv, {}/summary.json\n", dir, dir);
-  fmt::print("replay run K    keepout simulate {} --mc-run K --seed {}\n", a.scenario, a.seed);
+  // The replay line reproduces run K exactly: the same file, every --set,
+  // the seed, and the scenario hash that simulate checks.
+  std::string replay = "keepout simulate " + shellQuote(a.scenario);
+  for (const std::string& s : a.sets) replay += " --set " + shellQuote(s);
+  fmt::print("replay run K    {} --mc-run K --seed {} --scenario-hash {}\n", replay, a.seed, scenarioHash(sc));
   const long violated = c["violated"].get<long>();
   if (a.fail_on_violation && violated > 0) {
     fmt::print(stderr, "keepout: montecarlo: {} of {} runs entered a cone (--fail-on-violation)\n", violated, a.runs);

@@ -18,6 +18,7 @@ struct SimulateArgs {
   std::string scenario, out_dir;
   std::vector<std::string> sets;
   long mc_run = -1;          // replay Monte Carlo run K (with --seed)
+  std::string scenario_hash; // with --mc-run: the campaign's scenario hash, checked
   std::uint64_t seed = 1;
 };
 
@@ -57,6 +58,16 @@ void printSummary(const RunSummary& s, const Problem& sc, const std::string& out
 
 int runSimulate(const SimulateArgs& a) {
   const Scenario nominal = loadScenario(a.scenario, parseOverrides(a.sets));
+  if (!a.scenario_hash.empty()) {
+    if (a.mc_run < 0) throw ScenarioError("--scenario-hash: only with --mc-run K (it checks a campaign's replay)");
+    const std::string h = scenarioHash(nominal);
+    if (h != a.scenario_hash)
+      throw ScenarioError(fmt::format(
+          "{}: --scenario-hash = {}: this file with these --set overrides has hash {}, so it is not the campaign's "
+          "scenario; replay with the campaign's file and the same --set options (its summary.json has "
+          "scenario_hash)",
+          a.scenario, a.scenario_hash, h));
+  }
   const Problem sc =
       a.mc_run >= 0 ? disperse(nominal, nominal.montecarlo, a.seed, a.mc_run) : static_cast<const Problem&>(nominal);
   const std::string out_dir =
@@ -82,6 +93,9 @@ void addSimulateCommand(CLI::App& app, Command& run) {
   sub->add_option("--set", args->sets, "Override a key, e.g. --set controller.alpha=5 (repeatable)");
   sub->add_option("--mc-run", args->mc_run, "Replay run K of `keepout montecarlo` exactly, with its trajectory");
   sub->add_option("--seed", args->seed, "The campaign seed for --mc-run")->capture_default_str();
+  sub->add_option("--scenario-hash", args->scenario_hash,
+                  "With --mc-run: refuse (exit 2) unless the scenario, after --set, is the campaign's (its "
+                  "summary.json scenario_hash)");
   sub->callback([&run, args] { run = [args] { return runSimulate(*args); }; });
 }
 

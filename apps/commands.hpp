@@ -30,6 +30,10 @@ void addPlotCommand(CLI::App& app, Command& run);
 /// --set values to overrides (throws ScenarioError on a malformed one).
 std::vector<Override> parseOverrides(const std::vector<std::string>& sets);
 
+/// s as one POSIX shell word: as it is when it holds only characters the
+/// shell leaves alone, else in single quotes (a ' inside written '\'').
+std::string shellQuote(const std::string& s);
+
 /// Prints each warning to stderr as "keepout: warning: ...".
 void printWarnings(const std::vector<std::string>& warnings);
 

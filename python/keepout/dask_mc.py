@@ -293,7 +293,8 @@ def _print_report(args, sc: Scenario, rows: McRows, seed: int, where: str, wall:
               f"max {m['max']:.4g} {unit} (worst run {m['worst_run']})")
     print(f"wrote           {out_dir}/runs.csv, {out_dir}/summary.json")
     sets = "".join(f" --set {shlex.quote(s)}" for s in args.sets)
-    print(f"replay run K    keepout simulate {shlex.quote(args.scenario)}{sets} --mc-run K --seed {seed}")
+    print(f"replay run K    keepout simulate {shlex.quote(args.scenario)}{sets} --mc-run K --seed {seed} "
+          f"--scenario-hash {j['scenario_hash']}")
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

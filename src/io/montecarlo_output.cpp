@@ -1,3 +1,6 @@
+#include <fmt/format.h>
+
+#include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -17,6 +20,16 @@ nlohmann::ordered_json statsJson(const MetricStats& s) {
 
 }  // namespace
 
+std::string scenarioHash(const Scenario& sc) {
+  const std::string text = sc.name + '\n' + settingsJson(sc, "").dump();
+  std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a, 64-bit offset basis and prime
+  for (const unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  return fmt::format("{:016x}", h);
+}
+
 std::string monteCarloCsv(const std::vector<McRow>& rows) { return csvText(monteCarloColumns(), rows); }
 
 nlohmann::ordered_json monteCarloSummaryJson(const Scenario& nominal, std::uint64_t seed,
@@ -25,6 +38,7 @@ nlohmann::ordered_json monteCarloSummaryJson(const Scenario& nominal, std::uint6
   j["scenario"] = nominal.name;
   j["law"] = toString(nominal.controller.law);
   j["seed"] = seed;
+  j["scenario_hash"] = scenarioHash(nominal);
   j["runs"] = rows.size();
   j["first_run"] = rows.empty() ? 0 : rows.front().run;
   nlohmann::ordered_json counts = {{"ok", 0}, {"violated", 0}, {"not_settled", 0}, {"error", 0}};

@@ -9,13 +9,23 @@ pass=0 fail=0
 check() { if "$@"; then pass=$((pass + 1)); echo "ok: $desc"; else fail=$((fail + 1)); echo "FAIL: $desc"; fi; }
 sc="$src/scenarios/example1.toml"
 common=(--runs 16 --seed 5 --set simulation.duration=30 --set montecarlo.inertia_percent=10)
-"$bin" montecarlo "$sc" "${common[@]}" --threads 1 -o "$tmp/t1" > /dev/null 2>&1
+"$bin" montecarlo "$sc" "${common[@]}" --threads 1 -o "$tmp/t1" > "$tmp/t1.out" 2>&1
 "$bin" montecarlo "$sc" "${common[@]}" --threads 2 -o "$tmp/t2" > /dev/null 2>&1
 desc="runs.csv identical for 1 and 2 threads"; check cmp -s "$tmp/t1/runs.csv" "$tmp/t2/runs.csv"
 desc="summary.json identical for 1 and 2 threads"; check cmp -s "$tmp/t1/summary.json" "$tmp/t2/summary.json"
 desc="16 rows"; check test "$(($(wc -l < "$tmp/t1/runs.csv") - 1))" -eq 16
-"$bin" simulate "$sc" --set simulation.duration=30 --set montecarlo.inertia_percent=10 --mc-run 11 --seed 5 \
-  -o "$tmp/replay" > /dev/null 2>&1
+# The printed replay line, run as printed (K = 11), reproduces row 11: it
+# carries the campaign's --set overrides and its scenario hash.
+hint=$(sed -n 's/^replay run K *//p' "$tmp/t1.out")
+desc="the replay hint carries the overrides and the hash ($hint)"
+check test -n "$hint" -a "${hint#*--set simulation.duration=30 --set montecarlo.inertia_percent=10}" != "$hint" \
+  -a "${hint#*--scenario-hash }" != "$hint"
+replay_cmd=$(printf '%s' "${hint#keepout }" | sed 's/--mc-run K/--mc-run 11/')
+eval "\"\$bin\" $replay_cmd -o \"\$tmp/replay\"" > /dev/null 2>&1
+wrong_cmd=$(printf '%s' "$replay_cmd" | sed 's/inertia_percent=10/inertia_percent=11/')
+eval "\"\$bin\" $wrong_cmd -o \"\$tmp/wrong\"" > /dev/null 2> "$tmp/wrong.err"; rc=$?
+desc="a replay of a different scenario is refused (exit 2, nothing written: $(head -c 120 "$tmp/wrong.err"))"
+check test "$rc" -eq 2 -a ! -e "$tmp/wrong"
 row=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i }
                NR > 1 && $1 == 11 { print $col["peak_torque_Nm"] "," $col["effort_Nms"] }' "$tmp/t1/runs.csv")
 rep=$(/usr/bin/python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(repr(j['peak_torque_Nm'])+','+repr(j['effort_Nms']))" "$tmp/replay/summary.json")

@@ -36,6 +36,13 @@ std::string trajectoryCsv(const SimulationResult& r, int n_cones);
 /// of the run r of problem p.
 void writeRun(const std::string& dir, const Problem& p, const SimulationResult& r);
 
+/// A fingerprint of the scenario as loaded: the FNV-1a 64-bit hash of its
+/// name and of every setting as read, after `--set` (settingsJson(sc, "")),
+/// as 16 hex digits. A campaign records it in summary.json, and
+/// `simulate --mc-run K --scenario-hash H` refuses to replay a scenario
+/// whose hash differs. Deterministic across platforms (the JSON text is).
+std::string scenarioHash(const Scenario& sc);
+
 /// runs.csv of a Monte Carlo campaign, rows in run order, cell by cell from
 /// monteCarloColumns() (keepout/io/columns.hpp).
 std::string monteCarloCsv(const std::vector<McRow>& rows);
