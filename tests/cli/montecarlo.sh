@@ -42,6 +42,14 @@ check test "$rc" -eq 4 -a -s "$tmp/viol/runs.csv" -a -s "$tmp/viol/summary.json"
 "$bin" montecarlo "$sc" --runs 2 --seed 5 --set simulation.duration=30 --fail-on-violation -o "$tmp/clean" \
   > /dev/null 2>&1; rc=$?
 desc="--fail-on-violation exits 0 when no run is violated (rc $rc)"; check test "$rc" -eq 0
+# report: a campaign directory is reported (not a JSON type error), with the
+# scenario's name; a directory without a summary is bad input naming the file.
+out=$("$bin" report "$tmp/t1" "$tmp/replay" 2>&1); rc=$?
+desc="report reads a campaign and a run, by scenario name (rc $rc)"
+check test "$rc" -eq 0 -a "${out#*0 of 16 runs}" != "$out" -a "${out#*Paper Example 1}" != "$out"
+out=$("$bin" report "$tmp/t1" "$tmp/nothing_here" 2>&1); rc=$?
+desc="report on a directory without summary.json exits 2 naming it ($out)"
+check test "$rc" -eq 2 -a "${out#*nothing_here/summary.json}" != "$out" -a "$(printf '%s\n' "$out" | wc -l)" -eq 1
 ver=$("$bin" --version 2>&1); rc=$?
 desc="--version prints 'keepout <version>' and exits 0 ($ver)"; check test "$rc" -eq 0 -a "${ver#keepout }" != "$ver"
 echo "$pass passed, $fail failed"
