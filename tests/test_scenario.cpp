@@ -351,6 +351,12 @@ TEST_P(ScenarioRejects, OneLineNamingFileAndKey) {
 INSTANTIATE_TEST_SUITE_P(Scenario, ScenarioRejects, testing::ValuesIn(badCases()),
                          [](const testing::TestParamInfo<BadCase>& i) { return std::string(i.param.label); });
 
+TEST(ScenarioErrors, AnIntegralFloatForAnIntegerKeySaysItIsAFloat) {
+  EXPECT_EQ(errorOf(withLine("substeps = 1", "substeps = 2.0")),
+            "example1.toml: simulation.substeps = 2: must be an integer: the file has the float 2.0; write 2");
+  EXPECT_EQ(errorOf(withLine("substeps = 1", "substeps = 2.5")), "example1.toml: simulation.substeps = 2.5: must be an integer");
+}
+
 TEST(ScenarioErrors, MessageFormat) {
   EXPECT_EQ(errorOf(withLine("p = 0.6", "p = 1.5")), "example1.toml: controller.p = 1.5: must be in (0, 1)");
   EXPECT_EQ(errorOf(withLine("alpha = 20.0", "alpah = 20.0")),

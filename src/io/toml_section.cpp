@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <charconv>
 #include <climits>
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
@@ -182,7 +183,13 @@ double Section::number(std::string_view k, std::optional<double> computed) const
 int Section::integer(std::string_view k) const {
   const SchemaKey& e = entry(k);
   const toml::node* n = given(k, e);
-  if (n && !n->is_integer()) fail(k, "must be an integer");
+  if (n && !n->is_integer()) {
+    // An integral float is a TOML float, not an integer: say so, with the fix.
+    const auto* f = n->as_floating_point();
+    if (f && std::isfinite(f->get()) && f->get() == std::floor(f->get()) && std::abs(f->get()) < 1e15)
+      fail(k, fmt::format("must be an integer: the file has the float {:.1f}; write {:.0f}", f->get(), f->get()));
+    fail(k, "must be an integer");
+  }
   const long long x = n ? n->as_integer()->get() : static_cast<long long>(fallback<double>(e, {}, e.def.number));
   if (!e.range.contains(static_cast<double>(x)) || x < INT_MIN || x > INT_MAX) failAs(k, fmt::format("{}", x), mustText(e));
   record(k, x);
