@@ -8,6 +8,7 @@ PACKAGES=(
   libeigen3-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libbenchmark-dev
   python3-dev pybind11-dev python3-numpy python3-matplotlib python3-pytest python3-pil python3-distributed
+  python3-pandas
 )
 
 missing=()

@@ -114,7 +114,8 @@ class Scenario:
 
     @property
     def law(self) -> str:
-        """``"ftsmc"`` or ``"ftsmc-unconstrained"``."""
+        """``controller.law``: ``"ftsmc"``, ``"ftsmc-unconstrained"``, ``"ftsmc-tracking"``,
+        ``"kulumani-lee"`` or ``"geometric-pd"``."""
         return self._c.law
 
     @property
@@ -170,7 +171,10 @@ class Scenario:
         return self._c.desired_omega
 
     def reference_at(self, t: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The reference at time t [s]: (R_ND(t) = R_ND0 exp(t omega_d^), omega_d [rad/s], d omega_d/dt = 0 [rad/s^2])."""
+        """The reference at time t [s] of whichever ``[desired]`` model the scenario has (constant,
+        spin, slew or sequence): ``(R_ND(t), omega_d(t), d omega_d/dt (t))``, with R_ND desired ->
+        inertial and the rates in the desired frame [rad/s, rad/s^2]; the simulator's
+        ``ReferenceTrajectory::at``."""
         return self._c.reference_at(float(t))
 
     # ---- controller -------------------------------------------------------------------

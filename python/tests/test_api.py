@@ -261,7 +261,8 @@ def test_to_pandas_and_write(example1, tmp_path):
     df = res.to_pandas()
     assert list(df.columns) == res.column_names and len(df) == len(res) == 21
     for name, col in res.columns.items():
-        assert np.array_equal(df[name].to_numpy(), col), name
+        # Undefined cells (h_min without the filter) are NaN in both.
+        assert np.array_equal(df[name].to_numpy(), col, equal_nan=np.asarray(col).dtype.kind == "f"), name
     res.write(tmp_path / "a" / "b")  # parents are created
     back = pd.read_csv(tmp_path / "a" / "b" / "trajectory.csv", float_precision="round_trip")
     assert list(back.columns) == res.column_names
