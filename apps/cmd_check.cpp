@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "keepout/control/bounds.hpp"
+#include "keepout/simulation/simulator.hpp"
 
 namespace keepout::cli {
 
@@ -54,6 +55,35 @@ void printViability(const Scenario& sc) {
   fmt::print("safety filter: {}\n", sc.safety.enabled ? "cbf" : "none");
 }
 
+/// With a torque box: whether it will clip the law, from the law's torque at
+/// the start and along the nominal run with the box removed. A clipped law
+/// loses the paper's guarantee, so the check warns and points to the filter.
+void printTorqueLimit(const Scenario& sc) {
+  if (!sc.actuator.enabled) return;
+  const Vec3& U = sc.actuator.max_torque;
+  const ControlOutput u0 = makeController(sc.controller, sc.cones)->update(sc.initial, sc.referenceAt(0.0), 0.0);
+  Problem free = sc;
+  free.actuator.enabled = false;
+  free.safety.enabled = false;
+  Vec3 peak = Vec3::Zero();  // per-axis peak of the law's torque along the unlimited run [N*m]
+  for (const TrajectorySample& x : simulate(free).samples) peak = peak.cwiseMax(x.tau.cwiseAbs());
+  fmt::print("torque limit: max_torque = [{:.4g}, {:.4g}, {:.4g}] N m; the law asks [{:.4g}, {:.4g}, {:.4g}] N m at "
+             "t = 0 and up to [{:.4g}, {:.4g}, {:.4g}] N m per axis along the run without the limit\n",
+             U.x(), U.y(), U.z(), u0.tau_B.x(), u0.tau_B.y(), u0.tau_B.z(), peak.x(), peak.y(), peak.z());
+  const bool binds = (peak.array() > U.array()).any() || (u0.tau_B.cwiseAbs().array() > U.array()).any();
+  if (!binds) {
+    fmt::print("  the limit does not bind along the nominal run (dispersed runs may still reach it)\n");
+    return;
+  }
+  const double over = (peak.array() / U.array()).maxCoeff();
+  fmt::print("  WARNING: the limit binds: the law asks up to {:.3g}x the box. The paper's guarantee assumes "
+             "unbounded torque, and a clipped run can enter a cone. {}\n",
+             over,
+             sc.safety.enabled ? "The safety filter is on ([safety] filter = \"cbf\")."
+                               : "Add [safety] filter = \"cbf\" (docs/safety.md), or slow the law down "
+                                 "(docs/gains.md, scaling the gains).");
+}
+
 void printBounds(const Scenario& sc, const PaperBounds& b) {
   fmt::print("lambda = {:.6g} 1/s ({}; smallest with ||S(0)|| <= rho(0): {:.6g} 1/s)\n", sc.controller.ftsmc.lambda,
              sc.controller.lambda_auto ? "auto" : "given", sc.controller.lambda_smallest);
@@ -92,6 +122,7 @@ int runCheck(const CheckArgs& a) {
   printMargins(sc);
   fmt::print("Assumption 3 (pairwise disjoint cones): {}\n", sc.assumption3_holds ? "holds" : "FAILS (warning)");
   printViability(sc);
+  printTorqueLimit(sc);
   if (!sc.reference.isStatic())
     fmt::print("reference: {}, |omega_d| <= {:.6g} rad/s; outside every cone over the {:.6g} s run (Assumption 2)\n",
                sc.reference.model, sc.reference.maxRate(), sc.sim.duration);
