@@ -23,10 +23,12 @@ void printMargins(const Scenario& sc) {
     fmt::print("keep-out cones: none\n");
     return;
   }
-  fmt::print("{:>6} {:>10} {:>16} {:>16} {:>14} {:>14}\n", "cone", "theta_deg", "initial_deg", "desired_deg",
-             "initial_m", "desired_m");
+  fmt::print("margins: the angle from the boresight to each cone's edge (> 0 outside), and m_i = cos theta_i - "
+             "y_i . R g (cos units)\n");
+  fmt::print("{:>6} {:>10} {:>19} {:>19} {:>14} {:>14}\n", "cone", "theta_deg", "initial_margin_deg",
+             "desired_margin_deg", "initial_m", "desired_m");
   for (int i = 0; i < sc.cones.size(); ++i)
-    fmt::print("{:>6} {:>10.4f} {:>16.6f} {:>16.6f} {:>14.6e} {:>14.6e}\n", i + 1,
+    fmt::print("{:>6} {:>10.4f} {:>19.6f} {:>19.6f} {:>14.6e} {:>14.6e}\n", i + 1,
                sc.cones[i].half_angle * kRadToDeg, sc.cones.angularMargin(i, sc.initial.R_NB) * kRadToDeg,
                sc.cones.angularMargin(i, sc.R_ND0) * kRadToDeg, sc.cones.margin(i, sc.initial.R_NB),
                sc.cones.margin(i, sc.R_ND0));
@@ -90,16 +92,24 @@ void printBounds(const Scenario& sc, const PaperBounds& b) {
   if (b.has_cones) {
     fmt::print("delta = {:.6g} (smallest initial/desired margin, cos units); m (Lemma 7) = {:.6g}\n", b.delta,
                b.m_lemma7);
-    fmt::print("alpha_1*(delta) = {:.6g}, alpha_2*(delta) = {:.6g} (controller alpha = {:.6g})\n", b.alpha1_star,
-               b.alpha2_star, sc.controller.ftsmc.alpha);
+    const double alpha = sc.controller.ftsmc.alpha;
+    const auto verdict = [&](const char* name, double star, const char* thm) {
+      fmt::print("{} = {:.6g}: controller alpha = {:.6g} is {} it, so the sufficient condition of {} {}\n", name, star,
+                 alpha, alpha >= star ? "at or above" : "below", thm, alpha >= star ? "holds" : "does not hold");
+    };
+    verdict("alpha_1*(delta)", b.alpha1_star, "Thm 1(ii) (a unique critical point; ERRATA E6: a saddle remains)");
+    verdict("alpha_2*(delta)", b.alpha2_star, "Thm 1(iii)");
   } else {
     fmt::print("alpha_1*, alpha_2*: not defined without cones\n");
   }
   fmt::print("T_r bound = {:.6g} s (reaching, Thm 3(i))\n", b.T_r);
-  if (b.has_cones)
-    fmt::print("T_s bound = {:.6g} s (Lemma 1 with the printed rates), {:.6g} s (eq. T_s as printed); both rest "
-               "on Lemma 7(i), see ERRATA E10\n",
-               b.T_s_lemma1, b.T_s_printed);
+  if (b.has_cones) {
+    fmt::print("T_s bound = {:.6g} s: Lemma 1 applied to the paper's printed rates (summary.json T_s_bound_s)\n",
+               b.T_s_lemma1);
+    fmt::print("T_s as printed = {:.6g} s: the paper's eq. (T_s), which does not follow from those rates "
+               "(T_s_bound_printed_s); both rest on Lemma 7(i), which fails near the identity (ERRATA E10)\n",
+               b.T_s_printed);
+  }
 }
 
 /// The baselines' gains as resolved (given or the inertia-scaled defaults).

@@ -10,6 +10,13 @@ std::vector<Override> parseOverrides(const std::vector<std::string>& sets) {
   return out;
 }
 
+std::string exitCodesFooter(const std::string& command) {
+  std::string codes = "Exit codes: 0 success, 2 bad input (one-line error, nothing written)";
+  if (command == "simulate") codes += ", 3 run stopped because the state left the law's domain (outputs written)";
+  if (command == "montecarlo") codes += ", 4 --fail-on-violation saw a violation (outputs written)";
+  return codes + ", 1 other failure.";
+}
+
 std::string shellQuote(const std::string& s) {
   const bool plain = !s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
                                                        "0123456789_./=,:+-@%") == std::string::npos;

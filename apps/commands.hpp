@@ -30,6 +30,10 @@ void addPlotCommand(CLI::App& app, Command& run);
 /// --set values to overrides (throws ScenarioError on a malformed one).
 std::vector<Override> parseOverrides(const std::vector<std::string>& sets);
 
+/// The help footer of a command: the exit codes it can return (3 only for
+/// simulate, 4 only for montecarlo).
+std::string exitCodesFooter(const std::string& command);
+
 /// s as one POSIX shell word: as it is when it holds only characters the
 /// shell leaves alone, else in single quotes (a ' inside written '\'').
 std::string shellQuote(const std::string& s);
