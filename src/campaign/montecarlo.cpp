@@ -45,6 +45,13 @@ bool mcOutcomeFromString(std::string_view s, McOutcome& out) {
   return false;
 }
 
+McOutcome outcomeOf(const RunSummary& r) {
+  if (r.violated || r.status == DomainStatus::InsideCone) return McOutcome::Violated;
+  if (r.status != DomainStatus::Ok) return McOutcome::Error;
+  if (!r.settle_time_s) return McOutcome::NotSettled;
+  return McOutcome::Ok;
+}
+
 McRow monteCarloRun(const Problem& nominal, const DispersionSpec& d, std::uint64_t seed, long k) {
   McRow row;
   row.run = k;
@@ -72,10 +79,7 @@ McRow monteCarloRun(const Problem& nominal, const DispersionSpec& d, std::uint64
   row.peak_torque_Nm = r.peak_torque_Nm;
   row.effort_Nms = r.effort_Nms;
   row.detail = toString(r.status);
-  if (r.violated || r.status == DomainStatus::InsideCone) row.status = McOutcome::Violated;
-  else if (r.status != DomainStatus::Ok) row.status = McOutcome::Error;
-  else if (!r.settle_time_s) row.status = McOutcome::NotSettled;
-  else row.status = McOutcome::Ok;
+  row.status = outcomeOf(r);
   return row;
 }
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "keepout/campaign/montecarlo.hpp"
 #include "keepout/control/bounds.hpp"
 
 namespace keepout {
@@ -27,7 +28,10 @@ std::string csvField(const std::string& v) { return v.find(',') != std::string::
 std::string sweepCsv(const std::vector<std::string>& keys, const std::vector<SweepPoint>& points) {
   std::string csv;
   for (const std::string& k : keys) csv += k + ",";
-  csv += "runs,min_margin_deg,settle_time_s,final_err_angle_deg,peak_torque_Nm,effort_Nms,violations,not_settled,errors\n";
+  // Over the runs of a point: the smallest margin, the largest settle time,
+  // final error and peak torque, and the mean effort (the suffix says which).
+  csv += "runs,min_margin_deg_min,settle_time_s_max,final_err_angle_deg_max,peak_torque_Nm_max,effort_Nms_mean,"
+         "violations,not_settled,errors\n";
   for (const SweepPoint& p : points) {
     for (const std::string& v : p.values) csv += csvField(v) + ",";
     csv += fmt::format("{},{},{},{},{},{},{},{},{}\n", p.runs, num(p.min_margin_deg), num(p.settle_time_s),
@@ -39,8 +43,8 @@ std::string sweepCsv(const std::vector<std::string>& keys, const std::vector<Swe
 std::string sweepMarkdown(const std::vector<std::string>& keys, const std::vector<SweepPoint>& points) {
   std::string md = "|";
   for (const std::string& k : keys) md += " " + k + " |";
-  md += " runs | min margin [deg] | settle [s] | final error [deg] | peak torque [N*m] | effort [N*m*s] | violations | "
-        "not settled |\n|";
+  md += " runs | min margin, smallest [deg] | settle, largest [s] | final error, largest [deg] | peak torque, largest "
+        "[N*m] | effort, mean [N*m*s] | violations | not settled |\n|";
   for (std::size_t i = 0; i < keys.size() + 8; ++i) md += " --- |";
   md += "\n";
   for (const SweepPoint& p : points) {
@@ -55,11 +59,12 @@ std::string sweepMarkdown(const std::vector<std::string>& keys, const std::vecto
 
 std::string compareCsv(const std::vector<CompareRow>& rows) {
   std::string csv =
-      "scenario,law,status,min_margin_deg,violated,settle_time_s,final_err_angle_deg,peak_torque_Nm,effort_Nms,"
-      "chattering_Nm_per_s,eval_ns,run_dir\n";
+      "scenario,law,status,detail,min_margin_deg,violated,settle_time_s,final_err_angle_deg,peak_torque_Nm,"
+      "effort_Nms,chattering_Nm_per_s,eval_ns,run_dir\n";
   for (const CompareRow& r : rows) {
     const RunSummary& s = r.summary;
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", r.scenario, r.law, toString(s.status),
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.scenario, r.law, toString(outcomeOf(s)),
+                       toString(s.status),
                        num(s.min_margin_deg), s.violated ? "true" : "false", num(s.settle_time_s), s.final_err_angle_deg,
                        s.peak_torque_Nm, s.effort_Nms, s.chattering_Nm_per_s, r.eval_ns, r.run_dir);
   }
@@ -74,7 +79,7 @@ std::string compareMarkdown(const std::vector<CompareRow>& rows) {
   for (const CompareRow& r : rows) {
     const RunSummary& s = r.summary;
     md += fmt::format("| {} | {} | {} | {} | {} | {} | {:.3g} | {:.4g} | {:.4g} | {:.4g} | {:.0f} |\n", r.scenario, r.law,
-                      toString(s.status), cell(s.min_margin_deg, "{:.3f}"), s.violated ? "yes" : "no",
+                      toString(outcomeOf(s)), cell(s.min_margin_deg, "{:.3f}"), s.violated ? "yes" : "no",
                       cell(s.settle_time_s, "{:.2f}"), s.final_err_angle_deg, s.peak_torque_Nm, s.effort_Nms,
                       s.chattering_Nm_per_s, r.eval_ns);
   }

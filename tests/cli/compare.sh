@@ -13,9 +13,10 @@ rc=$?
 desc="exit 0"; check test "$rc" -eq 0
 desc="comparison.csv has a header and 6 rows"; check test "$(wc -l < "$tmp/c/comparison.csv")" -eq 7
 desc="comparison.csv header"
-check grep -qx "scenario,law,status,min_margin_deg,violated,settle_time_s,final_err_angle_deg,peak_torque_Nm,effort_Nms,chattering_Nm_per_s,eval_ns,run_dir" "$tmp/c/comparison.csv"
+check grep -qx "scenario,law,status,detail,min_margin_deg,violated,settle_time_s,final_err_angle_deg,peak_torque_Nm,effort_Nms,chattering_Nm_per_s,eval_ns,run_dir" "$tmp/c/comparison.csv"
 desc="comparison.md has 6 rows"; check test "$(grep -c '^| \(example1\|kulumani_lee_multi_adaptive\) |' "$tmp/c/comparison.md")" -eq 6
-desc="the table is printed"; check grep -q '| kulumani_lee_multi_adaptive | kulumani-lee | ok |' "$tmp/out"
+desc="the table is printed, with what happened (0.5 s: not settled)"
+check grep -q '| kulumani_lee_multi_adaptive | kulumani-lee | not_settled |' "$tmp/out"
 for d in example1/ftsmc example1/kulumani-lee example1/geometric-pd kulumani_lee_multi_adaptive/kulumani-lee; do
   desc="run directory $d"; check test -s "$tmp/c/$d/trajectory.csv" -a -s "$tmp/c/$d/summary.json"
 done

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "keepout/campaign/dispersion.hpp"
+#include "keepout/simulation/simulator.hpp"
 
 namespace keepout {
 
@@ -22,6 +23,12 @@ enum class McOutcome { Ok, Violated, NotSettled, Error };
 const char* toString(McOutcome o);
 /// The outcome spelled s; false if there is none.
 bool mcOutcomeFromString(std::string_view s, McOutcome& out);
+
+/// What a finished run came to: violated (a margin <= 0, or the law's
+/// domain left inside a cone), error (the domain left otherwise),
+/// not_settled, or ok. The one classification of campaigns, sweeps and
+/// `compare`.
+McOutcome outcomeOf(const RunSummary& r);
 
 /// One runs.csv row: the run's initial conditions and its results.
 struct McRow {
