@@ -26,6 +26,7 @@ void addCertifyCommand(CLI::App& app, Command& run);
 void addSweepCommand(CLI::App& app, Command& run);
 void addCompareCommand(CLI::App& app, Command& run);
 void addPlotCommand(CLI::App& app, Command& run);
+void addExportCommand(CLI::App& app, Command& run);
 
 /// --set values to overrides (throws ScenarioError on a malformed one).
 std::vector<Override> parseOverrides(const std::vector<std::string>& sets);

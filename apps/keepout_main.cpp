@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   cli::addSweepCommand(app, run);
   cli::addCompareCommand(app, run);
   cli::addPlotCommand(app, run);
+  cli::addExportCommand(app, run);
   // Each command lists only the exit codes it can return.
   for (CLI::App* sub : app.get_subcommands({})) sub->footer(cli::exitCodesFooter(sub->get_name()));
   try {
