@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "keepout/control/bounds.hpp"
+#include "keepout/io/output.hpp"
 #include "keepout/simulation/simulator.hpp"
 
 namespace keepout::cli {
@@ -137,6 +138,8 @@ int runCheck(const CheckArgs& a) {
     fmt::print("reference: {}, |omega_d| <= {:.6g} rad/s; outside every cone over the {:.6g} s run (Assumption 2)\n",
                sc.reference.model, sc.reference.maxRate(), sc.sim.duration);
   printBounds(sc, computeBounds(sc.controller.ftsmc, sc.cones, sc.initial.R_NB, sc.R_ND0));
+  fmt::print("outputs: simulate writes trajectory.csv of about {:.3g} MB ({} control steps, output_every = {})\n",
+             trajectoryBytesEstimate(sc) / 1e6, sc.sim.steps(), sc.sim.output_every);
   fmt::print("warnings: {}\n", sc.warnings.size());
   for (const std::string& w : sc.warnings) fmt::print("  - {}\n", w);
   return 0;

@@ -73,6 +73,13 @@ int runSimulate(const SimulateArgs& a) {
   const std::string out_dir =
       a.out_dir.empty() ? (std::filesystem::path("out") / std::filesystem::path(a.scenario).stem()).string() : a.out_dir;
   printWarnings(sc.warnings);
+  const double bytes = trajectoryBytesEstimate(sc);
+  if (bytes > kLargeOutputBytes)
+    fmt::print(stderr,
+               "keepout: note: {}/trajectory.csv will be about {:.0f} MB ({} control steps, output_every = {}); "
+               "simulation.output_every = {} would write about {:.0f} MB\n",
+               out_dir, bytes / 1e6, sc.sim.steps(), sc.sim.output_every, outputEveryFor(sc, kLargeOutputBytes / 10.0),
+               kLargeOutputBytes / 10.0 / 1e6);
   SimulationOptions opt;
   if (isatty(STDERR_FILENO)) opt.progress = drawProgress;
   const SimulationResult r = simulate(sc, opt);

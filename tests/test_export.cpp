@@ -175,3 +175,21 @@ TEST(Export, BadRunDirectoriesNameTheFileLineAndColumn) {
   std::ofstream(csv) << "t,q_w,q_x,q_y\n0,1,0,0\n";
   EXPECT_NE(error().find("missing column 'q_z'"), std::string::npos) << error();
 }
+
+TEST(Outputs, TrajectorySizeEstimateMatchesTheFileAndOutputEveryBringsItDown) {
+  TempDir tmp;
+  const Scenario sc = loadScenario(std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/example2.toml",
+                                   {{"simulation.duration", "20"}});
+  writeRun(tmp.path.string(), sc, simulate(sc));
+  const double actual = static_cast<double>(std::filesystem::file_size(tmp.path / "trajectory.csv"));
+  const double estimate = trajectoryBytesEstimate(sc);
+  EXPECT_NEAR(estimate / actual, 1.0, 0.1) << estimate << " vs " << actual;
+  // The suggested output_every is the smallest that fits the target.
+  const double target = estimate / 7.3;
+  const int k = outputEveryFor(sc, target);
+  Problem p = sc;
+  p.sim.output_every = k;
+  EXPECT_LE(trajectoryBytesEstimate(p), target);
+  p.sim.output_every = k - 1;
+  EXPECT_GT(trajectoryBytesEstimate(p), target);
+}

@@ -1,5 +1,7 @@
 #include "keepout/io/output.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -88,6 +90,21 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s) {
   j["duration_s"] = p.sim.duration;
   j["settle_tol_deg"] = p.sim.settle_tol_deg;
   return j;
+}
+
+double trajectoryBytesEstimate(const Problem& p) {
+  const double rows = static_cast<double>(p.sim.steps() / p.sim.output_every + 2);
+  const double cols = static_cast<double>(trajectoryColumns(p.cones.size(), p.safety.enabled).size());
+  return rows * cols * 18.0;
+}
+
+int outputEveryFor(const Problem& p, double bytes) {
+  const double cols = static_cast<double>(trajectoryColumns(p.cones.size(), p.safety.enabled).size());
+  const double rows = std::max(1.0, std::floor(bytes / (cols * 18.0)) - 2.0);
+  Problem q = p;
+  q.sim.output_every = static_cast<int>(std::max(1.0, std::ceil(static_cast<double>(p.sim.steps()) / rows)));
+  while (trajectoryBytesEstimate(q) > bytes && q.sim.output_every < p.sim.steps()) ++q.sim.output_every;
+  return q.sim.output_every;
 }
 
 void writeFileAtomic(const std::string& path, const std::string& text) {

@@ -149,7 +149,8 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "simulation.substeps", .type = T::Integer, .def = value(1), .range = closed(1, INT_MAX),
      .description = "RK4 steps per control period"},
     {.path = "simulation.output_every", .type = T::Integer, .def = value(1), .range = closed(1, INT_MAX),
-     .description = "write every N-th control step"},
+     .description = "write every N-th control step. `check` estimates trajectory.csv's size (about 18 bytes a "
+                    "cell); `simulate` warns above 100 MB and names the output_every that fits"},
     {.path = "simulation.settle_tol_deg", .type = T::Number, .def = value(0.5), .range = gt(0), .unit = "deg",
      .description = "the error angle that counts as settled"},
     {.path = "actuator.max_torque", .type = T::Vec3, .def = required("**required** when `[actuator]` is present"),

@@ -18,5 +18,8 @@ check test "${out#*torque limit}" = "$out" -a "${out#*viable start: yes}" != "$o
 out=$("$bin" check "$sc" --set 'actuator.max_torque=[1,1,1]' --set 'initial.omega=[0.2,0.2,0.2]' 2>/dev/null)
 desc="a fast start (0.35 rad/s) with a 1 N m box is not viable: its stopping angle exceeds its margin"
 check test "${out#*viable start: NO}" != "$out"
+out=$("$bin" check "$sc" --set simulation.control_period=0.001 --set simulation.duration=400 2>/dev/null)
+desc="check estimates the trajectory's size before any run (400 s at 1 kHz: about 295 MB)"
+check test "${out#*trajectory.csv of about 295 MB (400000 control steps}" != "$out"
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

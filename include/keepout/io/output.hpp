@@ -16,6 +16,19 @@ namespace keepout {
 /// the names of trajectoryColumns(n_cones) (keepout/io/columns.hpp).
 std::string trajectoryHeader(int n_cones);
 
+/// The size trajectory.csv of the problem's run will have, estimated before
+/// the run from its rows (every output_every-th control step and the last)
+/// and columns, at 18 bytes per cell (the measured mean of the shortest
+/// round-trip numbers; within a few percent on the demo runs) [bytes].
+double trajectoryBytesEstimate(const Problem& p);
+
+/// Above this estimate, `simulate` says how large trajectory.csv will be and
+/// which output_every would bring it under this size, before it runs [bytes].
+inline constexpr double kLargeOutputBytes = 100e6;
+
+/// The smallest output_every that brings the estimate to or below bytes.
+int outputEveryFor(const Problem& p, double bytes);
+
 /// Writes text to path atomically. Throws std::runtime_error on I/O failure.
 void writeFileAtomic(const std::string& path, const std::string& text);
 
