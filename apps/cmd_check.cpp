@@ -26,10 +26,11 @@ void printMargins(const Scenario& sc) {
   }
   fmt::print("margins: the angle from the boresight to each cone's edge (> 0 outside), and m_i = cos theta_i - "
              "y_i . R g (cos units)\n");
-  fmt::print("{:>6} {:>10} {:>19} {:>19} {:>14} {:>14}\n", "cone", "theta_deg", "initial_margin_deg",
+  fmt::print("{:>6} {:<16} {:>10} {:>19} {:>19} {:>14} {:>14}\n", "cone", "name", "theta_deg", "initial_margin_deg",
              "desired_margin_deg", "initial_m", "desired_m");
   for (int i = 0; i < sc.cones.size(); ++i)
-    fmt::print("{:>6} {:>10.4f} {:>19.6f} {:>19.6f} {:>14.6e} {:>14.6e}\n", i + 1,
+    fmt::print("{:>6} {:<16} {:>10.4f} {:>19.6f} {:>19.6f} {:>14.6e} {:>14.6e}\n", i + 1,
+               static_cast<std::size_t>(i) < sc.cone_names.size() ? sc.cone_names[static_cast<std::size_t>(i)] : "",
                sc.cones[i].half_angle * kRadToDeg, sc.cones.angularMargin(i, sc.initial.R_NB) * kRadToDeg,
                sc.cones.angularMargin(i, sc.R_ND0) * kRadToDeg, sc.cones.margin(i, sc.initial.R_NB),
                sc.cones.margin(i, sc.R_ND0));

@@ -351,6 +351,16 @@ TEST_P(ScenarioRejects, OneLineNamingFileAndKey) {
 INSTANTIATE_TEST_SUITE_P(Scenario, ScenarioRejects, testing::ValuesIn(badCases()),
                          [](const testing::TestParamInfo<BadCase>& i) { return std::string(i.param.label); });
 
+TEST(ScenarioParse, ConesHaveNames) {
+  const Scenario s = loadOk(withLine("half_angle_deg = 12.0", "half_angle_deg = 12.0\nname = \"sun\""));
+  ASSERT_EQ(s.cone_names.size(), 1u);
+  EXPECT_EQ(s.cone_names[0], "sun");
+  EXPECT_EQ(loadOk(kExample1).cone_names, std::vector<std::string>{"keep_out_1"}) << "the default name";
+  const std::string bad = errorOf(withLine("half_angle_deg = 12.0", "half_angle_deg = 12.0\nname = \"the sun\""));
+  EXPECT_EQ(bad, "example1.toml: keep_out.0.name = \"the sun\": must be 1 to 32 letters, digits, '_' or '-' (it "
+                 "becomes part of column names)");
+}
+
 TEST(ScenarioErrors, AnIntegralFloatForAnIntegerKeySaysItIsAFloat) {
   EXPECT_EQ(errorOf(withLine("substeps = 1", "substeps = 2.0")),
             "example1.toml: simulation.substeps = 2: must be an integer: the file has the float 2.0; write 2");

@@ -31,7 +31,9 @@ void applyOverride(toml::table& root, const Override& o);
 Mat3 readInertia(const Section& spacecraft);
 /// A required direction: finite, non-zero; normalised, with a warning when it was not unit.
 Vec3 readDirection(const Section& s, std::string_view k, std::vector<std::string>& warnings);
-ConeSet readCones(const Section& top, const Vec3& boresight_B, std::vector<std::string>& warnings);
+/// The cones, and their names into names (keep_out.#.name, checked).
+ConeSet readCones(const Section& top, const Vec3& boresight_B, std::vector<std::string>& warnings,
+                  std::vector<std::string>& names);
 /// Overlapping cones break Assumption 3 (ERRATA E9): a warning, or an error in strict mode.
 void checkOverlaps(const Section& constraints, Scenario& s);
 /// parent.<key>: a table with exactly one of rotvec, quaternion, matrix;

@@ -81,7 +81,11 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s) {
   j["boresight"] = vec(p.cones.boresight());
   nlohmann::ordered_json cones = nlohmann::ordered_json::array();
   for (int i = 0; i < p.cones.size(); ++i)
-    cones.push_back({{"axis", vec(p.cones[i].axis)}, {"half_angle_deg", p.cones[i].half_angle * 180.0 / M_PI}});
+    cones.push_back({{"name", static_cast<std::size_t>(i) < p.cone_names.size()
+                                  ? p.cone_names[static_cast<std::size_t>(i)]
+                                  : "keep_out_" + std::to_string(i + 1)},
+                     {"axis", vec(p.cones[i].axis)},
+                     {"half_angle_deg", p.cones[i].half_angle * 180.0 / M_PI}});
   j["cones"] = cones;
   const Quat qd = so3::toQuaternion(p.R_ND0);
   j["desired_quaternion"] = {qd.w(), qd.x(), qd.y(), qd.z()};

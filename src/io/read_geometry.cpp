@@ -41,11 +41,20 @@ Vec3 readDirection(const Section& s, std::string_view k, std::vector<std::string
   return v / n;
 }
 
-ConeSet readCones(const Section& top, const Vec3& boresight_B, std::vector<std::string>& warnings) {
+ConeSet readCones(const Section& top, const Vec3& boresight_B, std::vector<std::string>& warnings,
+                  std::vector<std::string>& names) {
   ConeSet cones(boresight_B);
   const std::size_t n = top.tableCount("keep_out");
+  names.clear();
   for (std::size_t i = 0; i < n; ++i) {
     const Section c = top.subAt("keep_out", i);
+    const std::string name = c.string("name", fmt::format("keep_out_{}", i + 1));
+    if (name.empty() || name.size() > 32 ||
+        name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") != std::string::npos)
+      c.fail("name", "must be 1 to 32 letters, digits, '_' or '-' (it becomes part of column names)");
+    for (std::size_t j = 0; j < names.size(); ++j)
+      if (names[j] == name) c.fail("name", fmt::format("is already the name of keep_out {}: names must be unique", j + 1));
+    names.push_back(name);
     const Vec3 axis_N = readDirection(c, "axis", warnings);
     const double half_deg = c.number("half_angle_deg");
     cones.add(Cone::fromAxisAngle(axis_N, half_deg * kRadPerDeg));

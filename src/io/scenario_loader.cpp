@@ -101,7 +101,7 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   const Section sc = top.sub("spacecraft");
   s.inertia_B = readInertia(sc);
   const Vec3 boresight_B = readDirection(sc, "boresight", s.warnings);
-  s.cones = readCones(top, boresight_B, s.warnings);
+  s.cones = readCones(top, boresight_B, s.warnings, s.cone_names);
   const Section constraints = top.sub("constraints");
   s.strict_assumption3 = constraints.boolean("strict_assumption3");
   checkOverlaps(constraints, s);

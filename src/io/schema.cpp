@@ -46,6 +46,10 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
                     "`tol::kUnitNorm` (1e-9)"},
     {.path = "keep_out", .type = T::TableArray, .range = closed(0, kMaxCones),
      .description = "the keep-out cones, one `[[keep_out]]` table each (`kMaxCones` = 16 at most)"},
+    {.path = "keep_out.#.name", .type = T::String, .def = computed("`keep_out_<i>`, i from 1"),
+     .also = "letters, digits, `_` and `-`, at most 32, unique among the cones",
+     .description = "the cone's name, in messages and outputs (it becomes part of column names, hence the "
+                    "characters)"},
     {.path = "keep_out.#.axis", .type = T::Vec3, .def = required(), .also = "non-zero",
      .description = "the cone axis y', inertial frame; normalised, with a warning when its norm is not 1 to within "
                     "1e-9"},

@@ -32,6 +32,7 @@ struct Problem {
 
   Mat3 inertia_B = Mat3::Identity();  // plant inertia, body frame [kg*m^2]
   ConeSet cones;                      // inertial axes + body boresight (unit)
+  std::vector<std::string> cone_names;  // one per cone ([[keep_out]] name); empty for a problem built in code
 
   AttitudeState initial;              // R_NB(0), omega_BN_B(0)
   ReferenceTrajectory reference{Mat3::Identity()};  // R_ND(t)
