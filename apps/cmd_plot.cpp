@@ -20,6 +20,7 @@ int runPlot(const std::vector<std::string>& args) {
   std::vector<char*> cargv;
   for (std::string& a : argv) cargv.push_back(a.data());
   cargv.push_back(nullptr);
+  setenv("KEEPOUT_PLOT_PROG", "keepout plot", 1);  // the tool's --help and usage name this command
   execv(cargv[0], cargv.data());
   throw std::runtime_error(fmt::format("cannot run {}: set KEEPOUT_PYTHON to a Python 3 with numpy and matplotlib "
                                       "(make deps installs Debian's)",

@@ -35,6 +35,7 @@ sphere panels), ``_plot_panels`` (the time panels and the table),
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -250,7 +251,8 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(
-        prog="python3 -m keepout.plot",
+        # `keepout plot` sets KEEPOUT_PLOT_PROG, so its --help names the command that was typed.
+        prog=os.environ.get("KEEPOUT_PLOT_PROG", "/usr/bin/python3 -m keepout.plot"),
         description="Draw the paper's figure panels (and margins, ||S||, a summary table) from keepout run "
                     "directories, or animate one run's boresight. Reads RUN_DIR/trajectory.csv and "
                     "RUN_DIR/summary.json as written by `keepout simulate`.",
