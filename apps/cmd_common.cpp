@@ -1,4 +1,7 @@
 #include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
 
 #include "commands.hpp"
 
@@ -8,6 +11,26 @@ std::vector<Override> parseOverrides(const std::vector<std::string>& sets) {
   std::vector<Override> out;
   for (const std::string& s : sets) out.push_back(parseOverride(s));
   return out;
+}
+
+ProgressBar::ProgressBar(std::string unit)
+    : unit_(std::move(unit)), enabled_(isatty(STDERR_FILENO) != 0), t0_(std::chrono::steady_clock::now()), last_(t0_) {}
+
+void ProgressBar::operator()(long done, long total, const std::string& extra) {
+  if (!enabled_) return;
+  const auto now = std::chrono::steady_clock::now();
+  const bool end = done >= total;
+  if (!end && done > 0 && now - last_ < std::chrono::milliseconds(100)) return;
+  last_ = now;
+  const double elapsed = std::chrono::duration<double>(now - t0_).count();
+  const double f = total > 0 ? std::min(1.0, static_cast<double>(done) / static_cast<double>(total)) : 1.0;
+  const int width = 30, n = static_cast<int>(f * width);
+  const std::string eta = end ? fmt::format("done in {:.1f} s", elapsed)
+                              : done > 0 ? fmt::format("ETA {:.0f} s", elapsed * (1.0 - f) / f) : std::string("ETA -");
+  fmt::print(stderr, "\r[{}{}] {:3.0f}% {}/{} {}{}{}, {}   ", std::string(n, '#'), std::string(width - n, ' '),
+             100.0 * f, done, total, unit_, extra.empty() ? "" : ", ", extra, eta);
+  if (end) fmt::print(stderr, "\n");
+  std::fflush(stderr);
 }
 
 std::string exitCodesFooter(const std::string& command) {

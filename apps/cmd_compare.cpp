@@ -123,18 +123,20 @@ int runCompare(const CompareArgs& a) {
     }
   }
   std::set<std::string> warned;
+  ProgressBar bar("runs");
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Scenario& sc = scenarios[i];
     CompareRow& r = rows[i];
     for (const std::string& w : sc.warnings)
       if (warned.insert(w).second) fmt::print(stderr, "keepout: warning: {}\n", w);
-    fmt::print(stderr, "keepout: compare: {} / {}\n", r.scenario, r.law);
+    bar(static_cast<long>(i), static_cast<long>(rows.size()), r.scenario + " / " + r.law);
     const SimulationResult res = simulate(sc);
     writeRun(r.run_dir, sc, res);
     r.summary = res.summary;
     printWarnings({res.summary.warnings.begin() + static_cast<long>(sc.warnings.size()), res.summary.warnings.end()});
     r.eval_ns = evaluationNs(sc);
   }
+  bar(static_cast<long>(rows.size()), static_cast<long>(rows.size()));
   const std::string md = compareMarkdown(rows);
   writeFileAtomic(dir + "/comparison.csv", compareCsv(rows));
   writeFileAtomic(dir + "/comparison.md", md);

@@ -25,24 +25,6 @@ struct McArgs {
   bool fail_on_violation = false;  // exit kExitViolation when a run entered a cone
 };
 
-// Redraws "[####   ]  45% 450/1000 runs, 0 violated, ETA 5 s" in place.
-class ProgressLine {
- public:
-  void operator()(const McProgress& p) {
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-    const double f = p.total > 0 ? static_cast<double>(p.done) / static_cast<double>(p.total) : 1.0;
-    const int width = 30, n = static_cast<int>(f * width);
-    const std::string eta = p.done > 0 ? fmt::format("{:.0f} s", elapsed * (1.0 - f) / f) : std::string("-");
-    fmt::print(stderr, "\r[{}{}] {:3.0f}% {}/{} runs, {} violated, ETA {}   ", std::string(n, '#'),
-               std::string(width - n, ' '), 100.0 * f, p.done, p.total, p.violated, eta);
-    if (p.done == p.total) fmt::print(stderr, "\n");
-    std::fflush(stderr);
-  }
-
- private:
-  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
-};
-
 int runMonteCarloCmd(const McArgs& a) {
   const Scenario sc = loadScenario(a.scenario, parseOverrides(a.sets));
   if (a.runs < 1) throw ScenarioError(fmt::format("--runs = {}: must be an integer >= 1", a.runs));
@@ -52,7 +34,8 @@ int runMonteCarloCmd(const McArgs& a) {
                               : a.out_dir;
   printWarnings(sc.warnings);
   std::function<void(const McProgress&)> progress;
-  if (isatty(STDERR_FILENO)) progress = ProgressLine();
+  ProgressBar bar("runs");
+  progress = [&bar](const McProgress& p) { bar(p.done, p.total, fmt::format("{} violated", p.violated)); };
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<McRow> rows = runMonteCarlo(sc, sc.montecarlo, a.seed, 0, a.runs, threads, progress);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -27,14 +27,6 @@ std::string fmtOpt(const std::optional<double>& v, const char* unit) {
 }
 
 // A 40-column bar on stderr, redrawn in place.
-void drawProgress(double f) {
-  const int width = 40;
-  const int n = static_cast<int>(f * width);
-  fmt::print(stderr, "\r[{}{}] {:3.0f}%", std::string(n, '#'), std::string(width - n, ' '), 100.0 * f);
-  if (f >= 1.0) fmt::print(stderr, "\n");
-  std::fflush(stderr);
-}
-
 void printSummary(const RunSummary& s, const Problem& sc, const std::string& out_dir) {
   fmt::print("scenario        {}\nlaw             {}\nstatus          {}\n", s.scenario, toString(s.law),
              toString(s.status));
@@ -81,7 +73,9 @@ int runSimulate(const SimulateArgs& a) {
                out_dir, bytes / 1e6, sc.sim.steps(), sc.sim.output_every, outputEveryFor(sc, kLargeOutputBytes / 10.0),
                kLargeOutputBytes / 10.0 / 1e6);
   SimulationOptions opt;
-  if (isatty(STDERR_FILENO)) opt.progress = drawProgress;
+  ProgressBar bar("steps");
+  const long steps = sc.sim.steps();
+  opt.progress = [&bar, steps](double f) { bar(std::lround(f * static_cast<double>(steps)), steps); };
   const SimulationResult r = simulate(sc, opt);
   writeRun(out_dir, sc, r);
   const RunSummary& s = r.summary;

@@ -33,7 +33,11 @@ int runSweepCmd(const SweepArgs& a) {
   if (axes.empty()) throw ScenarioError("--set: give at least one key with several values, e.g. --set controller.alpha=5,10,20");
   if (a.runs < 0) throw ScenarioError(fmt::format("--runs = {}: must be >= 0", a.runs));
   const int threads = a.threads > 0 ? a.threads : std::max(1U, std::thread::hardware_concurrency());
-  const std::vector<SweepPoint> pts = runSweep(loadSweepGrid(a.scenario, base, axes), a.runs, a.seed, threads);
+  const std::vector<SweepCase> grid = loadSweepGrid(a.scenario, base, axes);
+  ProgressBar bar(a.runs > 0 ? "runs" : "grid points");
+  const std::vector<SweepPoint> pts = runSweep(grid, a.runs, a.seed, threads, [&bar](const McProgress& p) {
+    bar(p.done, p.total, fmt::format("{} violated", p.violated));
+  });
 
   std::vector<std::string> keys;
   for (const SweepAxis& ax : axes) keys.push_back(ax.key);

@@ -4,6 +4,7 @@
 // to run in `run`. Exit codes are those of apps/keepout_main.cpp.
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <functional>
 #include <string>
 #include <vector>
@@ -38,6 +39,21 @@ std::string exitCodesFooter(const std::string& command);
 /// s as one POSIX shell word: as it is when it holds only characters the
 /// shell leaves alone, else in single quotes (a ' inside written '\'').
 std::string shellQuote(const std::string& s);
+
+/// The one progress bar of every long command (simulate, montecarlo, sweep,
+/// compare), on stderr and only when stderr is a terminal:
+///   [############                  ]  40% 400/1000 runs, 2 violated, ETA 12 s
+/// Redrawn at most ten times a second, and once at the end.
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::string unit);  // what is counted: "runs", "steps", "grid points"
+  void operator()(long done, long total, const std::string& extra = "");
+
+ private:
+  std::string unit_;
+  bool enabled_;
+  std::chrono::steady_clock::time_point t0_, last_;
+};
 
 /// Prints each warning to stderr as "keepout: warning: ...".
 void printWarnings(const std::vector<std::string>& warnings);

@@ -43,23 +43,39 @@ McRow nominalRow(const Problem& p) {
 
 }  // namespace
 
-std::vector<SweepPoint> runSweep(const std::vector<SweepCase>& cases, long runs, std::uint64_t seed, int threads) {
+std::vector<SweepPoint> runSweep(const std::vector<SweepCase>& cases, long runs, std::uint64_t seed, int threads,
+                                 const std::function<void(const McProgress&)>& progress) {
   std::vector<SweepPoint> out(cases.size());
+  const long n_cases = static_cast<long>(cases.size());
   if (runs > 0) {
-    for (std::size_t i = 0; i < cases.size(); ++i)
+    long violated = 0;
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+      const long before = static_cast<long>(i) * runs;
+      std::function<void(const McProgress&)> each;
+      if (progress)
+        each = [&](const McProgress& p) { progress({before + p.done, n_cases * runs, violated + p.violated}); };
       out[i] = aggregate(cases[i].values,
-                         runMonteCarlo(cases[i].problem, cases[i].dispersion, seed, 0, runs, threads));
+                         runMonteCarlo(cases[i].problem, cases[i].dispersion, seed, 0, runs, threads, each));
+      violated += out[i].violations;
+    }
+    if (progress) progress({n_cases * runs, n_cases * runs, violated});
     return out;
   }
   std::atomic<std::size_t> next{0};
-  const auto worker = [&] {
-    for (std::size_t i; (i = next.fetch_add(1)) < cases.size();)
+  std::atomic<long> done{0}, violated{0};
+  const auto worker = [&](bool report) {
+    for (std::size_t i; (i = next.fetch_add(1)) < cases.size();) {
       out[i] = aggregate(cases[i].values, {nominalRow(cases[i].problem)});
+      violated.fetch_add(out[i].violations);
+      done.fetch_add(1);
+      if (report && progress) progress({done.load(), n_cases, violated.load()});
+    }
   };
   std::vector<std::thread> pool;
-  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(worker);
-  worker();
+  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(worker, false);
+  worker(true);  // the caller's thread reports as it goes
   for (std::thread& t : pool) t.join();
+  if (progress) progress({n_cases, n_cases, violated.load()});
   return out;
 }
 

@@ -5,11 +5,13 @@
 // the io layer's job (io/sweep_grid.hpp).
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "keepout/campaign/dispersion.hpp"
+#include "keepout/campaign/montecarlo.hpp"
 
 namespace keepout {
 
@@ -34,6 +36,9 @@ struct SweepPoint {
 /// Runs each case: runs == 0 -> its nominal problem once (every dispersion
 /// off); runs > 0 -> runs 0..runs-1 of its Monte Carlo campaign with `seed`.
 /// The points come back in case order, whatever the thread count.
-std::vector<SweepPoint> runSweep(const std::vector<SweepCase>& cases, long runs, std::uint64_t seed, int threads);
+/// progress, if set, is called from the calling thread with the simulations
+/// done so far (over every point) and the violations among them.
+std::vector<SweepPoint> runSweep(const std::vector<SweepCase>& cases, long runs, std::uint64_t seed, int threads,
+                                 const std::function<void(const McProgress&)>& progress = {});
 
 }  // namespace keepout
