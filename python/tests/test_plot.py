@@ -372,7 +372,7 @@ def test_bad_extension_and_usage_exit_2(runs, tmp_path):
 def test_plot_imports_only_numpy_matplotlib_and_stdlib():
     # plot.py and its _plot_*.py modules import the standard library, numpy, matplotlib and each
     # other, never the rest of the package (the extension must not be pulled in).
-    allowed = {"numpy", "matplotlib", "mpl_toolkits", "json", "csv", "pathlib", "argparse", "sys", "importlib",
+    allowed = {"numpy", "matplotlib", "mpl_toolkits", "json", "csv", "pathlib", "argparse", "sys", "os", "importlib",
                "__future__"}
     files = [PLOT_PY, *sorted(PLOT_PY.parent.glob("_plot_*.py"))]
     siblings = {p.stem for p in files[1:]}
