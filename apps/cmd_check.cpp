@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "keepout/control/bounds.hpp"
+#include "keepout/dynamics/rigid_body.hpp"
 #include "keepout/io/output.hpp"
 #include "keepout/simulation/simulator.hpp"
 
@@ -51,10 +52,11 @@ void printViability(const Scenario& sc) {
     fmt::print("viable start: NO (min max_torque {:.6g} N m <= disturbance.bound {:.6g} N m: nothing is left to brake "
                "with)\n", env.max_torque_B.minCoeff(), sc.disturbance_bound);
   } else {
-    const double E = 0.5 * sc.initial.omega_BN_B.dot(sc.inertia_B * sc.initial.omega_BN_B);
+    const double E = RigidBody::fromInertia(sc.inertia_B).energy(sc.initial.omega_BN_B);  // [J]
     fmt::print("viable start: {} (barrier H = {:.6g} deg at keep_out {}: margin minus buffer minus the stopping angle "
                "E/(U_bar - d_bar) = {:.6g} J / {:.6g} N m = {:.6g} deg)\n",
-               h >= 0.0 ? "yes" : "NO", h * kRadToDeg, cone + 1, E, brake, E / brake * kRadToDeg);
+               h >= 0.0 ? "yes" : "NO", h * kRadToDeg, cone + 1, E, brake,
+               stoppingAngle(sc.inertia_B, sc.initial.omega_BN_B, env) * kRadToDeg);
   }
   fmt::print("safety filter: {}\n", sc.safety.enabled ? "cbf" : "none");
 }

@@ -35,22 +35,18 @@ ConeApproach coneApproach(const ConeSet& cones_N, int i, double buffer_rad, cons
   return k;
 }
 
-namespace {
-
-double stoppingAngle(const Mat3& J_B, const Vec3& w_B, double brake) {
-  return 0.5 * w_B.dot(J_B * w_B) / brake;  // E / (U_bar - d_bar)   (S3) [rad]
+double stoppingAngle(const Mat3& inertia_B, const Vec3& omega_BN_B, const BrakingEnvelope& env) {
+  const double brake = env.guaranteedBrake();
+  if (!(brake > 0.0)) return std::numeric_limits<double>::infinity();
+  if (!std::isfinite(brake)) return 0.0;
+  return 0.5 * omega_BN_B.dot(inertia_B * omega_BN_B) / brake;  // E / (U_bar - d_bar)   (S3) [rad]
 }
-
-}  // namespace
 
 double brakingBarrier(const ConeSet& cones_N, const Mat3& inertia_B, const BrakingEnvelope& env,
                       double buffer_rad, const AttitudeState& x, int* cone) {
   if (cone) *cone = -1;
   if (cones_N.empty()) return std::numeric_limits<double>::infinity();
-  const double brake = env.guaranteedBrake();
-  double stop = 0.0;
-  if (!(brake > 0.0)) stop = std::numeric_limits<double>::infinity();
-  else if (std::isfinite(brake)) stop = stoppingAngle(inertia_B, x.omega_BN_B, brake);
+  const double stop = stoppingAngle(inertia_B, x.omega_BN_B, env);
   double best = std::numeric_limits<double>::infinity();
   for (int i = 0; i < cones_N.size(); ++i) {
     const double h = coneApproach(cones_N, i, buffer_rad, x).delta - stop;
@@ -242,7 +238,7 @@ SafetyStep SafetyFilter::apply(const AttitudeState& x, const Vec3& tau_nom_B) co
   if (cones_N_.empty()) return out;
 
   ConeTerms cones[kMaxCones];  // filled for i < cones_N_.size()
-  const double stop = stoppingAngle(J_B_, w, brake_);
+  const double stop = stoppingAngle(J_B_, w, env_);
   out.h_min = std::numeric_limits<double>::infinity();
   for (int i = 0; i < cones_N_.size(); ++i) {
     const ConeApproach a = coneApproach(cones_N_, i, cfg_.buffer_rad, x);

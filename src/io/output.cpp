@@ -99,12 +99,12 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s) {
 double trajectoryBytesEstimate(const Problem& p) {
   const double rows = static_cast<double>(p.sim.steps() / p.sim.output_every + 2);
   const double cols = static_cast<double>(trajectoryColumns(p.cones.size(), p.safety.enabled).size());
-  return rows * cols * 18.0;
+  return rows * cols * kTrajectoryBytesPerCell;
 }
 
 int outputEveryFor(const Problem& p, double bytes) {
   const double cols = static_cast<double>(trajectoryColumns(p.cones.size(), p.safety.enabled).size());
-  const double rows = std::max(1.0, std::floor(bytes / (cols * 18.0)) - 2.0);
+  const double rows = std::max(1.0, std::floor(bytes / (cols * kTrajectoryBytesPerCell)) - 2.0);
   Problem q = p;
   q.sim.output_every = static_cast<int>(std::max(1.0, std::ceil(static_cast<double>(p.sim.steps()) / rows)));
   while (trajectoryBytesEstimate(q) > bytes && q.sim.output_every < p.sim.steps()) ++q.sim.output_every;

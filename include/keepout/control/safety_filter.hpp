@@ -48,6 +48,12 @@ struct ConeApproach {
 /// x.R_NB in SO(3), finite state.
 ConeApproach coneApproach(const ConeSet& cones_N, int i, double buffer_rad, const AttitudeState& x);
 
+/// The stopping angle E / (U_bar - d_bar) of S3, E = omega^T J omega / 2
+/// [rad]: the furthest the boresight can travel while the envelope's
+/// guaranteed braking stops the body. 0 with an unbounded box; +inf when the
+/// envelope guarantees no braking (guaranteedBrake() <= 0).
+double stoppingAngle(const Mat3& inertia_B, const Vec3& omega_BN_B, const BrakingEnvelope& env);
+
 /// The braking barrier min_i H_i(x) (S3) [rad]; cone (if set) gets its
 /// index. The one place the number behind `viable_start`, `h_min` and
 /// `min_barrier` is computed. +inf without cones; -inf when the envelope

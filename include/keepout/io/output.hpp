@@ -21,6 +21,8 @@ std::string trajectoryHeader(int n_cones);
 /// and columns, at 18 bytes per cell (the measured mean of the shortest
 /// round-trip numbers; within a few percent on the demo runs) [bytes].
 double trajectoryBytesEstimate(const Problem& p);
+/// The mean size of one trajectory.csv cell, with its comma [bytes].
+inline constexpr double kTrajectoryBytesPerCell = 18.0;
 
 /// Above this estimate, `simulate` says how large trajectory.csv will be and
 /// which output_every would bring it under this size, before it runs [bytes].
