@@ -22,7 +22,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 
 # ---- the library: five layers and the umbrella target ------------------------
-# core:     tolerances, SO(3), cones, the potential, the random-number streams
+# core:     tolerances and input limits, SO(3), cones, the potential, the random-number streams
 # control:  the laws, the sliding variable, the paper's bounds, the factory
 # sim:      dynamics, actuators, references, the integrator and the simulator
 # campaign: Monte Carlo, sweeps and certify, over problem values
@@ -31,7 +31,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)  # tests/layering replays the layers' real
 find_package(Threads REQUIRED)
 include(cmake/KeepoutLayers.cmake)
 keepout_layer(core
-  HEADERS tolerances.hpp geometry constraints potential random
+  HEADERS tolerances.hpp limits.hpp geometry constraints potential random
   SOURCES src/core/so3.cpp src/core/rng.cpp
   PUBLIC_LIBS Eigen3::Eigen)
 keepout_layer(control BELOW core
@@ -51,7 +51,7 @@ keepout_layer(campaign BELOW sim
   PRIVATE_LIBS fmt::fmt)
 keepout_layer(io BELOW campaign
   HEADERS io
-  SOURCES src/io/scenario_loader.cpp src/io/output.cpp src/io/montecarlo_output.cpp src/io/sweep_grid.cpp
+  SOURCES src/io/scenario_loader.cpp src/io/output.cpp src/io/output_files.cpp src/io/montecarlo_output.cpp src/io/sweep_grid.cpp
           src/io/reports.cpp
           src/io/schema.cpp src/io/schema_docs.cpp src/io/toml_section.cpp src/io/key_check.cpp src/io/overrides.cpp
           src/io/read_geometry.cpp src/io/read_actuator.cpp src/io/read_reference.cpp src/io/read_controller.cpp src/io/read_settings.cpp

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include "commands.hpp"
 #include "keepout/control/bounds.hpp"
@@ -39,15 +40,18 @@ int runCertify(const CertifyArgs& a) {
   const Scenario sc = loadScenario(a.scenario, parseOverrides(a.sets));
   if (a.opt.starts < 1) throw ScenarioError(fmt::format("--starts = {}: must be >= 1", a.opt.starts));
   if (sc.cones.empty()) throw ScenarioError(a.scenario + ": keep_out: certify needs at least one cone");
+  const std::filesystem::path out_path(a.out);
+  std::optional<OutputFiles> out;
+  if (!a.out.empty())
+    out.emplace(OutputFiles::prepare("--out", out_path.parent_path().string(), {out_path.filename().string()}));
   const double delta = chooseDelta(a, sc);
   const CertifyReport rep =
       certifyCriticalPoints(sc.cones.inFrame(sc.R_ND0), sc.controller.ftsmc.alpha, sc.controller.ftsmc.constrained, delta, a.opt);
   const CertifyRun run{sc.name, sc.controller.law, sc.controller.ftsmc.alpha, delta, a.opt};
   fmt::print("{}", certifyText(run, sc.cones, rep));
-  if (!a.out.empty()) {
-    const std::filesystem::path p(a.out);
-    if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
-    writeFileAtomic(a.out, certifyJson(run, sc.cones, sc.R_ND0, rep).dump(2) + "\n");
+  if (out) {
+    out->write(out_path.filename().string(), certifyJson(run, sc.cones, sc.R_ND0, rep).dump(2) + "\n");
+    out->commit();
     fmt::print("wrote     {}\n", a.out);
   }
   return 0;

@@ -204,6 +204,7 @@ void printBaselineGains(const Scenario& sc) {
 
 int runCheck(const CheckArgs& a) {
   const Scenario sc = loadScenario(a.scenario, parseOverrides(a.sets));
+  requireTrajectoryFits(sc, a.scenario);  // what simulate refuses, check refuses
   fmt::print("scenario: {} ({})\nlaw: {}\n", sc.name, a.scenario, toString(sc.controller.law));
   printBaselineGains(sc);
   printMargins(sc);

@@ -119,9 +119,11 @@ int runCompare(const CompareArgs& a) {
       std::vector<Override> o = base;
       o.push_back({"controller.law", law});
       scenarios.push_back(loadScenario(file, o));
+      requireTrajectoryFits(scenarios.back(), file);
       rows.push_back({stem, law, (std::filesystem::path(dir) / stem / law).string(), {}, 0.0});
     }
   }
+  OutputFiles out = OutputFiles::prepare("--out", dir, {"comparison.csv", "comparison.md"});
   std::set<std::string> warned;
   ProgressBar bar("runs");
   for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -138,8 +140,9 @@ int runCompare(const CompareArgs& a) {
   }
   bar(static_cast<long>(rows.size()), static_cast<long>(rows.size()));
   const std::string md = compareMarkdown(rows);
-  writeFileAtomic(dir + "/comparison.csv", compareCsv(rows));
-  writeFileAtomic(dir + "/comparison.md", md);
+  out.write("comparison.csv", compareCsv(rows));
+  out.write("comparison.md", md);
+  out.commit();
   fmt::print("{}", md);
   fmt::print("wrote {}/comparison.csv, {}/comparison.md and the run directories {}/<scenario>/<law>/\n", dir, dir, dir);
   if (!a.no_figures) drawFigures(rows, stems, dir);

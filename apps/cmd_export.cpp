@@ -39,7 +39,11 @@ int runExport(const ExportArgs& a) {
   o.ref_frame_b = a.frame_b;
   const std::string out = !a.out.empty() ? a.out
                           : (std::filesystem::path(a.run_dir) / (a.format == "aem" ? "attitude.aem" : "attitude_mrp.csv")).string();
-  writeFileAtomic(out, a.format == "aem" ? aemText(h, o) : mrpCsvText(h));
+  const std::filesystem::path out_path(out);
+  OutputFiles files = OutputFiles::prepare(a.out.empty() ? "output file" : "--out", out_path.parent_path().string(),
+                                           {out_path.filename().string()});
+  files.write(out_path.filename().string(), a.format == "aem" ? aemText(h, o) : mrpCsvText(h));
+  files.commit();
   fmt::print("wrote {} ({} samples, {} to {} s)\n", out, h.t_s.size(), h.t_s.front(), h.t_s.back());
   return 0;
 }

@@ -32,6 +32,7 @@ int runMonteCarloCmd(const McArgs& a) {
   const std::string dir = a.out_dir.empty()
                               ? (std::filesystem::path("out") / (std::filesystem::path(a.scenario).stem().string() + "_mc")).string()
                               : a.out_dir;
+  OutputFiles out = prepareMonteCarlo("--out", dir);
   printWarnings(sc.warnings);
   std::function<void(const McProgress&)> progress;
   ProgressBar bar("runs");
@@ -39,7 +40,7 @@ int runMonteCarloCmd(const McArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<McRow> rows = runMonteCarlo(sc, sc.montecarlo, a.seed, 0, a.runs, threads, progress);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  writeMonteCarlo(dir, sc, a.seed, rows);
+  writeMonteCarlo(out, sc, a.seed, rows);
   const nlohmann::ordered_json j = monteCarloSummaryJson(sc, a.seed, rows);
   const auto& c = j["status_counts"];
   fmt::print("scenario        {}\nruns            {} (seed {}, {} threads, {:.2f} s wall)\n", sc.name, a.runs, a.seed,

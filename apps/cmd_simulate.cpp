@@ -64,6 +64,8 @@ int runSimulate(const SimulateArgs& a) {
       a.mc_run >= 0 ? disperse(nominal, nominal.montecarlo, a.seed, a.mc_run) : static_cast<const Problem&>(nominal);
   const std::string out_dir =
       a.out_dir.empty() ? (std::filesystem::path("out") / std::filesystem::path(a.scenario).stem()).string() : a.out_dir;
+  requireTrajectoryFits(sc, a.scenario);
+  OutputFiles out = prepareRun("--out", out_dir);
   printWarnings(sc.warnings);
   const double bytes = trajectoryBytesEstimate(sc);
   if (bytes > kLargeOutputBytes)
@@ -77,7 +79,7 @@ int runSimulate(const SimulateArgs& a) {
   const long steps = sc.sim.steps();
   opt.progress = [&bar, steps](double f) { bar(std::lround(f * static_cast<double>(steps)), steps); };
   const SimulationResult r = simulate(sc, opt);
-  writeRun(out_dir, sc, r);
+  writeRun(out, sc, r);
   const RunSummary& s = r.summary;
   printWarnings({s.warnings.begin() + static_cast<long>(sc.warnings.size()), s.warnings.end()});
   printSummary(s, sc, out_dir);

@@ -34,6 +34,10 @@ int runSweepCmd(const SweepArgs& a) {
   if (a.runs < 0) throw ScenarioError(fmt::format("--runs = {}: must be >= 0", a.runs));
   const int threads = a.threads > 0 ? a.threads : std::max(1U, std::thread::hardware_concurrency());
   const std::vector<SweepCase> grid = loadSweepGrid(a.scenario, base, axes);
+  const std::string dir = a.out_dir.empty()
+                              ? (std::filesystem::path("out") / (std::filesystem::path(a.scenario).stem().string() + "_sweep")).string()
+                              : a.out_dir;
+  OutputFiles out = OutputFiles::prepare("--out", dir, {"sweep.csv", "sweep.md"});
   ProgressBar bar(a.runs > 0 ? "runs" : "grid points");
   const std::vector<SweepPoint> pts = runSweep(grid, a.runs, a.seed, threads, [&bar](const McProgress& p) {
     bar(p.done, p.total, fmt::format("{} violated", p.violated));
@@ -42,12 +46,9 @@ int runSweepCmd(const SweepArgs& a) {
   std::vector<std::string> keys;
   for (const SweepAxis& ax : axes) keys.push_back(ax.key);
   const std::string md = sweepMarkdown(keys, pts);
-  const std::string dir = a.out_dir.empty()
-                              ? (std::filesystem::path("out") / (std::filesystem::path(a.scenario).stem().string() + "_sweep")).string()
-                              : a.out_dir;
-  std::filesystem::create_directories(dir);
-  writeFileAtomic(dir + "/sweep.csv", sweepCsv(keys, pts));
-  writeFileAtomic(dir + "/sweep.md", md);
+  out.write("sweep.csv", sweepCsv(keys, pts));
+  out.write("sweep.md", md);
+  out.commit();
   fmt::print("{}", md);
   fmt::print("wrote {}/sweep.csv, {}/sweep.md ({} per point: {})\n", dir, dir, a.runs > 0 ? "Monte Carlo runs" : "run",
              a.runs > 0 ? a.runs : 1);

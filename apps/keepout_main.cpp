@@ -35,13 +35,19 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : cli::kExitBadInput;
   }
+  // An error is one line, even when it quotes a value with a newline in it.
+  const auto oneLine = [](std::string s) {
+    for (std::size_t i = 0; (i = s.find_first_of("\r\n", i)) != std::string::npos; i += 2)
+      s.replace(i, 1, s[i] == '\n' ? "\\n" : "\\r");
+    return s;
+  };
   try {
     return run ? run() : 0;
   } catch (const ScenarioError& e) {
-    fmt::print(stderr, "keepout: error: {}\n", e.what());
+    fmt::print(stderr, "keepout: error: {}\n", oneLine(e.what()));
     return cli::kExitBadInput;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "keepout: error: {}\n", e.what());
+    fmt::print(stderr, "keepout: error: {}\n", oneLine(e.what()));
     return 1;
   }
 }

@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "keepout/dynamics/disturbance.hpp"
+#include "keepout/limits.hpp"
 #include "keepout/dynamics/rigid_body.hpp"
 #include "keepout/simulation/rk4.hpp"
 #include "test_support.hpp"
@@ -212,4 +213,9 @@ TEST(DynamicsDisturbance, PaperModelAndBounds) {
   EXPECT_NEAR(c.sampledBound(10.0, 0.1), c.amplitudeBound(), 1e-16);
   EXPECT_EQ(Disturbance::none().at(1.0), Vec3::Zero());
   EXPECT_EQ(Disturbance::none().sampledBound(10.0, 0.1), 0.0);
+  // Past limits::kMaxBoundSamples samples, the analytic bound: no cast of
+  // 1e23 to long, no 1e12-sample loop, and never below the sampled peak.
+  EXPECT_EQ(d.sampledBound(1e20, 1e-3), d.amplitudeBound());
+  EXPECT_EQ(s.sampledBound(1e9, 1e-3), s.amplitudeBound());
+  EXPECT_LT(d.sampledBound(1000.0, 1e-3), d.amplitudeBound());  // 1e6 samples: still sampled
 }

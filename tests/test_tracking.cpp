@@ -6,6 +6,7 @@
 #include "keepout/potential/potential.hpp"
 #include "keepout/io/loader.hpp"
 #include "keepout/simulation/reference.hpp"
+#include "keepout/tolerances.hpp"
 #include "test_support.hpp"
 
 using namespace keepout;
@@ -105,6 +106,87 @@ TEST(Tracking, ASpinThroughAConeIsRejectedWithTimeAndCone) {
   }
   // 60 s is short enough: the reference stays 0.06 deg clear.
   EXPECT_NO_THROW(parseScenario(kSpinThroughCone, "spin.toml", {{"simulation.duration", "60"}}));
+}
+
+namespace {
+
+// The oracle: the constraint itself on a dense grid, 1e-4 rad of turn per
+// sample. Returns the smallest angular margin over [0, t_end] and the first
+// time it is <= 0 (or -1).
+std::pair<double, double> denseMinMargin(const ReferenceTrajectory& r, const ConeSet& cones, double t_end) {
+  const double dt = 1e-4 / std::max(r.maxRate(), 1e-12);
+  double lo = INFINITY, first = -1.0;
+  for (double t = 0.0; t <= t_end; t += dt) {
+    const double m = cones.minAngularMargin(r.at(t).R_ND);
+    lo = std::min(lo, m);
+    if (m <= 0.0 && first < 0.0) first = t;
+  }
+  return {lo, first};
+}
+
+}  // namespace
+
+// The march (segment by segment, in local time) finds every contact the
+// dense sweep finds, no later than it, and none where the sweep keeps
+// clear of the cones by more than its own resolution and the march's tol.
+TEST(Tracking, ConeContactMarchAgreesWithADenseSweep) {
+  const kt::Example ex = kt::example2();
+  kt::Rng rng = kt::makeRng(77);
+  int hits = 0, clear = 0;
+  for (int k = 0; k < 60; ++k) {
+    const Mat3 R0 = kt::randomRotation(rng);
+    ReferenceTrajectory r(R0);
+    if (k % 3 == 0) r = ReferenceTrajectory::constant(R0, kt::randomInBall(rng, 0.08));
+    if (k % 3 == 1) r = ReferenceTrajectory::slew(R0, kt::randomRotation(rng), 3.0, 25.0);
+    if (k % 3 == 2) {
+      r.appendHold(4.0);
+      r.appendSlew(kt::randomRotation(rng), 20.0);
+      r.appendHold(5.0);
+    }
+    if (ex.cones_N.minAngularMargin(R0) <= 0.0) continue;
+    const double t_end = 40.0;
+    const auto hit = firstConeContact(r, ex.cones_N, t_end);
+    const auto [lo, first] = denseMinMargin(r, ex.cones_N, t_end);
+    if (first >= 0.0) {
+      ASSERT_TRUE(hit) << "k = " << k << ": the sweep enters a cone at t = " << first;
+      EXPECT_LE(hit->t, first + 1e-9) << "k = " << k;
+      EXPECT_LE(hit->margin_deg, tol::kReferenceStepAngle * 180.0 / M_PI);
+      ++hits;
+    } else if (lo > 2e-4 + tol::kReferenceStepAngle) {
+      EXPECT_FALSE(hit) << "k = " << k << ": no contact within " << lo << " rad";
+      ++clear;
+    }
+  }
+  EXPECT_GT(hits, 5);
+  EXPECT_GT(clear, 5);
+}
+
+// The march's work is bounded by the angle the reference turns: a spin at
+// 1e20 rad/s is one turn (the same circle as at 1 rad/s), and a slew of
+// 1e-300 s late in the run is resolved in its local time.
+TEST(Tracking, ConeContactMarchIsBoundedByTheTurnNotTheRate) {
+  const kt::Example ex = kt::example2();
+  kt::Rng rng = kt::makeRng(78);
+  int compared = 0;
+  for (int k = 0; k < 20; ++k) {
+    const Mat3 R0 = kt::randomRotation(rng);
+    if (ex.cones_N.minAngularMargin(R0) <= 1e-3) continue;
+    const Vec3 u = kt::randomUnit(rng);
+    const auto fast = firstConeContact(ReferenceTrajectory::constant(R0, 1e20 * u), ex.cones_N, 1e9);
+    const auto slow = firstConeContact(ReferenceTrajectory::constant(R0, u), ex.cones_N, 2.0 * M_PI);
+    EXPECT_EQ(fast.has_value(), slow.has_value()) << "k = " << k;
+    if (fast && slow) EXPECT_NEAR(fast->t * 1e20, slow->t, 1e-3) << "the same point of the circle";
+    const Mat3 R1 = kt::randomRotation(rng);
+    ReferenceTrajectory late(R0), paced(R0);
+    late.appendHold(100.0);
+    late.appendSlew(R1, 1e-300);
+    paced.appendSlew(R1, 1.0);
+    const auto a = firstConeContact(late, ex.cones_N, 200.0), b = firstConeContact(paced, ex.cones_N, 200.0);
+    EXPECT_EQ(a.has_value(), b.has_value()) << "k = " << k;
+    if (a) EXPECT_EQ(a->t, 100.0);  // 100 + (a fraction of 1e-300 s)
+    ++compared;
+  }
+  EXPECT_GT(compared, 10);
 }
 
 TEST(Tracking, ARateJumpBetweenSegmentsIsRejected) {
@@ -212,7 +294,7 @@ TEST(Tracking, TrackingLawKeepsTheClosedLoopIdentity) {
                                           : ReferenceTrajectory::constant(R_d0, kt::randomInBall(rng, 0.05));
     const double t0 = 13.0;
     const ConeSet cones_D = ex.cones_N.inFrame(ref.at(t0).R_ND);
-    if (firstConeContact(ref, ex.cones_N, 20.0, 0.01)) continue;
+    if (firstConeContact(ref, ex.cones_N, 20.0)) continue;
     const Mat3 R_DB = kt::randomAdmissible(rng, cones_D, 5e-2, 1e-2, 0.2);
     const AttitudeState x{ref.at(t0).R_ND * R_DB, kt::randomInBall(rng, 0.05)};
     FtsmcController probe(cfg, ex.cones_N);

@@ -123,7 +123,8 @@ def margins(scenario: Scenario, R: ArrayLike) -> Dict[str, Any]:
       - ``deg``: angle from the inertial boresight R g to the axis minus the
         half-angle [deg] (atan2 form; the CSV's ``margin_<i+1>_deg``);
       - ``cos``: m_i = cos(theta_i) - y'_i . R g [-] (> 0 outside cone i);
-      - ``min_deg``: the smallest ``deg`` (the CSV's ``margin_deg``), NaN without cones.
+      - ``min_deg``: the smallest ``deg`` (the CSV's ``margin_deg``), NaN without cones
+        and NaN wherever a ``deg`` is (an R with a NaN in it).
     """
     c = _scenario(scenario)
     R = _f64(R, "R")

@@ -152,7 +152,7 @@ py::dict marginsBatch(const CoreScenario& c, const InArray& R) {
         const double a = cones.angularMargin(i, Rk) * kRadToDeg;  // as the simulator's margin_i_deg
         o_deg[k * nc + i] = a;
         o_cos[k * nc + i] = cones.margin(i, Rk);
-        best = std::min(best, a);
+        best = std::isnan(a) || std::isnan(best) ? kNaN : std::min(best, a);  // NaN in R stays NaN
       }
       o_min[k] = nc > 0 ? best : kNaN;
     }

@@ -25,6 +25,7 @@ CoreResult runSimulation(const CoreScenario& c, bool keep_trajectory) {
   CoreResult out;
   out.problem = c.sc;
   out.n_cones = c.sc.cones.size();
+  if (keep_trajectory) requireTrajectoryFits(c.sc, c.sc.source);  // ScenarioError, as the CLI refuses it
   SimulationOptions opt;
   opt.keep_trajectory = keep_trajectory;
   py::gil_scoped_release nogil;

@@ -11,6 +11,7 @@ A run without wheels has none of them.
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -40,13 +41,18 @@ class PlotInputError(ValueError):
 
 class RunData:
     """One run directory: ``summary`` (the parsed summary.json), ``columns`` (name -> float
-    array, empty cells as NaN), ``status`` (the CSV status column, str array) and ``path``."""
+    array, empty cells as NaN), ``status`` (the CSV status column, str array) and ``path``.
+    ``nonfinite_rows`` lists the rows (0-based) with a cell that is written as NaN or
+    infinite: keepout never writes one (an undefined value is an empty cell), so these
+    come from a damaged or foreign file, and the figures draw them as gaps."""
 
-    def __init__(self, path: Path, summary: dict, columns: dict, status: np.ndarray):
+    def __init__(self, path: Path, summary: dict, columns: dict, status: np.ndarray,
+                 nonfinite_rows: list = ()):
         self.path = Path(path)
         self.summary = summary
         self.columns = columns
         self.status = status
+        self.nonfinite_rows = list(nonfinite_rows)
 
     # Convenience accessors -------------------------------------------------------------------
     @property
@@ -150,6 +156,18 @@ def _float_or_nan(cell: str) -> float:
     return float(cell) if cell else np.nan
 
 
+def _nonfinite_rows(path: Path) -> list:
+    """The data rows (0-based) with a cell written as nan or inf, of either sign."""
+    rows = []
+    with path.open("r", encoding="utf-8") as f:
+        next(f)
+        for k, line in enumerate(f):
+            cells = line.rstrip("\n").split(",")[:-1]  # the status column is text
+            if any(c.strip().lstrip("+-").lower() in ("nan", "inf", "infinity") for c in cells):
+                rows.append(k)
+    return rows
+
+
 def _load_trajectory(path: Path):
     if not path.is_file():
         raise PlotInputError(f"{path}: not found (a run directory holds summary.json and trajectory.csv "
@@ -187,22 +205,30 @@ def _load_trajectory(path: Path):
     if values.shape[0] == 0:
         raise PlotInputError(f"{path}: no data rows")
     columns = {name: values[:, i] for i, name in enumerate(header[:-1])}
-    return columns, np.asarray(status, dtype=str)
+    # Empty cells are the only NaN keepout writes, so a written nan or inf is
+    # looked for, in a second textual pass, only when some value is not finite.
+    nonfinite = [] if np.isfinite(values).all() else _nonfinite_rows(path)
+    return columns, np.asarray(status, dtype=str), nonfinite
 
 
 def load_run(run_dir) -> RunData:
     """Read ``run_dir/summary.json`` and ``run_dir/trajectory.csv``.
 
     Raises :class:`PlotInputError` (one-line message naming the file) when the directory or a
-    file is missing or malformed."""
+    file is missing or malformed; warns (RuntimeWarning) when trajectory.csv holds a written NaN
+    or infinity (``RunData.nonfinite_rows``)."""
     p = Path(run_dir)
     if not p.exists():
         raise PlotInputError(f"{p}: run directory not found")
     if not p.is_dir():
         raise PlotInputError(f"{p}: not a directory (expected a run directory written by `keepout simulate`)")
     summary = _load_summary(p / "summary.json")
-    columns, status = _load_trajectory(p / "trajectory.csv")
-    return RunData(p, summary, columns, status)
+    columns, status, nonfinite = _load_trajectory(p / "trajectory.csv")
+    if nonfinite:
+        warnings.warn(f"{p / 'trajectory.csv'}: {len(nonfinite)} of {len(status)} rows hold a NaN or infinite "
+                      f"value (the first is data row {nonfinite[0] + 1}); keepout never writes one, so the file is "
+                      f"damaged or not keepout's; the figures draw those rows as gaps", RuntimeWarning, stacklevel=2)
+    return RunData(p, summary, columns, status, nonfinite)
 
 
 def check_out_path(out_path, formats) -> Path:

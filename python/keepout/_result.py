@@ -133,6 +133,10 @@ def simulate(scenario: Scenario, trajectory: bool = True) -> Result:
     (except ``wall_time_s``) to ``keepout simulate``. ``trajectory=False``
     keeps only the metrics (empty columns), as for Monte Carlo.
     The GIL is released while the run executes.
+
+    Raises :class:`ScenarioError` before the run when the trajectory would
+    keep more than 2e6 rows (docs/scenario.md, "Limits"): raise
+    ``simulation.output_every``, or pass ``trajectory=False``.
     """
     if not isinstance(scenario, Scenario):
         raise TypeError(f"simulate() needs a keepout.Scenario, not {type(scenario).__name__}")

@@ -38,6 +38,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -307,7 +308,20 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _warn_one_line(message, category, filename, lineno, file=None, line=None):
+    print(f"keepout plot: warning: {message}", file=sys.stderr)
+
+
 def main(argv=None) -> int:
+    # The CLI's warnings are one line each, like keepout's; restored on return.
+    # NaN rows were reported by load_run, once; numpy's own "invalid value"
+    # warnings about them would only repeat it.
+    with warnings.catch_warnings(), np.errstate(invalid="ignore"):
+        warnings.showwarning = _warn_one_line
+        return _main(argv)
+
+
+def _main(argv) -> int:
     args = _parser().parse_args(argv)
     try:
         if args.dpi is not None and not args.dpi > 0:

@@ -360,6 +360,25 @@ def test_margins_and_admissible_batch(example1, source_dir):
     assert keepout.is_admissible(free, R).sum() == 49
 
 
+def test_a_trajectory_over_the_row_limit_is_refused_before_the_run(example1):
+    # 1e7 control steps at output_every = 1: refused at once, not after the run
+    long_run = keepout.load_scenario(example1, {"simulation.duration": 1e5})
+    with pytest.raises(keepout.ScenarioError, match="simulation.output_every = 1: .* at least 6"):
+        keepout.simulate(long_run)
+
+
+def test_margins_of_a_nan_attitude_are_nan_not_inf(example1):
+    # A NaN anywhere in R makes every margin NaN, and min_deg with them
+    # (np.minimum's rule); it used to be +inf, a number that looks safe.
+    sc = keepout.load_scenario(example1)
+    R = np.stack([np.eye(3)] * 3)
+    R[1, 0, 0] = np.nan
+    m = keepout.margins(sc, R)
+    assert np.isnan(m["deg"][1]).all() and np.isnan(m["min_deg"][1])
+    assert np.isfinite(m["min_deg"][[0, 2]]).all()
+    assert same(m["min_deg"], np.min(m["deg"], axis=1))
+
+
 def test_potential_matches_evaluate_and_gradient(example1):
     sc = keepout.load_scenario(example1)
     R, omega, _ = batch_states(sc, n=10)

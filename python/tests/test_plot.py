@@ -410,6 +410,29 @@ def test_missing_summary_exits_2(runs, tmp_path):
     assert not out.exists()
 
 
+def test_written_nan_rows_are_reported_in_one_line(runs, tmp_path):
+    # keepout writes an undefined value as an empty cell, never as nan; a
+    # file with nan or inf cells is damaged, and the CLI says so (one line a
+    # run), then draws them as gaps. The clean run gets no warning.
+    bad = tmp_path / "bad"
+    shutil.copytree(runs["ex1"], bad)
+    lines = (bad / "trajectory.csv").read_text(encoding="utf-8").split("\n")
+    for k, value in ((5, "nan"), (9, "-inf")):
+        cells = lines[k].split(",")
+        cells[3] = value
+        lines[k] = ",".join(cells)
+    (bad / "trajectory.csv").write_text("\n".join(lines), encoding="utf-8")
+    r = _run_plot_cli(bad, runs["ex1"], "-o", tmp_path / "f.png")
+    assert r.returncode == 0, r.stderr
+    warned = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(warned) == 1, r.stderr
+    assert "warning" in warned[0] and "2 of" in warned[0] and "data row 5" in warned[0], warned[0]
+    assert str(bad / "trajectory.csv") in warned[0]
+    with pytest.warns(RuntimeWarning, match="2 of"):
+        assert plot.load_run(bad).nonfinite_rows == [4, 8]
+    assert plot.load_run(runs["ex1"]).nonfinite_rows == []
+
+
 def test_bad_extension_and_usage_exit_2(runs, tmp_path):
     out = tmp_path / "x.jpg"
     _one_line_error(_run_plot_cli(runs["ex1"], "-o", out), out)
@@ -430,6 +453,7 @@ def test_plot_imports_only_numpy_matplotlib_and_stdlib():
     # plot.py and its _plot_*.py modules import the standard library, numpy, matplotlib and each
     # other, never the rest of the package (the extension must not be pulled in).
     allowed = {"numpy", "matplotlib", "mpl_toolkits", "json", "csv", "pathlib", "argparse", "sys", "os", "importlib",
+               "warnings",
                "__future__"}
     files = [PLOT_PY, *sorted(PLOT_PY.parent.glob("_plot_*.py"))]
     siblings = {p.stem for p in files[1:]}

@@ -1,7 +1,6 @@
 #include <fmt/format.h>
 
 #include <cstdint>
-#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "keepout/io/columns.hpp"
@@ -91,11 +90,20 @@ nlohmann::ordered_json monteCarloSummaryJson(const Scenario& nominal, std::uint6
   return j;
 }
 
+OutputFiles prepareMonteCarlo(const std::string& option, const std::string& dir) {
+  return OutputFiles::prepare(option, dir, {"runs.csv", "summary.json"});
+}
+
+void writeMonteCarlo(OutputFiles& out, const Scenario& nominal, std::uint64_t seed, const std::vector<McRow>& rows) {
+  out.write("runs.csv", monteCarloCsv(rows));
+  out.write("summary.json", monteCarloSummaryJson(nominal, seed, rows).dump(2) + "\n");
+  out.commit();
+}
+
 void writeMonteCarlo(const std::string& dir, const Scenario& nominal, std::uint64_t seed,
                      const std::vector<McRow>& rows) {
-  std::filesystem::create_directories(dir);
-  writeFileAtomic(dir + "/runs.csv", monteCarloCsv(rows));
-  writeFileAtomic(dir + "/summary.json", monteCarloSummaryJson(nominal, seed, rows).dump(2) + "\n");
+  OutputFiles out = prepareMonteCarlo("output directory", dir);
+  writeMonteCarlo(out, nominal, seed, rows);
 }
 
 }  // namespace keepout

@@ -1,14 +1,15 @@
 #include "keepout/io/output.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "keepout/io/columns.hpp"
+#include "keepout/io/loader.hpp"
+#include "keepout/limits.hpp"
 
 namespace keepout {
 
@@ -127,27 +128,30 @@ int outputEveryFor(const Problem& p, double bytes) {
   return q.sim.output_every;
 }
 
-void writeFileAtomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-    f.write(text.data(), static_cast<std::streamsize>(text.size()));
-    f.flush();
-    if (!f) throw std::runtime_error("write failed: " + tmp);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp);
-    throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + ec.message());
-  }
+OutputFiles prepareRun(const std::string& option, const std::string& dir) {
+  return OutputFiles::prepare(option, dir, {"trajectory.csv", "summary.json"});
+}
+
+void writeRun(OutputFiles& out, const Problem& p, const SimulationResult& r) {
+  out.write("trajectory.csv", trajectoryCsv(r, p.cones.size()));
+  out.write("summary.json", summaryJson(p, r.summary).dump(2) + "\n");
+  out.commit();
 }
 
 void writeRun(const std::string& dir, const Problem& p, const SimulationResult& r) {
-  std::filesystem::create_directories(dir);
-  writeFileAtomic(dir + "/trajectory.csv", trajectoryCsv(r, p.cones.size()));
-  writeFileAtomic(dir + "/summary.json", summaryJson(p, r.summary).dump(2) + "\n");
+  OutputFiles out = prepareRun("output directory", dir);
+  writeRun(out, p, r);
+}
+
+void requireTrajectoryFits(const Problem& p, const std::string& source) {
+  const double rows = std::floor(static_cast<double>(p.sim.steps()) / p.sim.output_every) + 2.0;
+  if (rows <= limits::kMaxTrajectoryRows) return;
+  const double every = std::ceil(static_cast<double>(p.sim.steps()) / (limits::kMaxTrajectoryRows - 2.0));
+  throw ScenarioError(fmt::format(
+      "{}: simulation.output_every = {}: the run's trajectory would keep {:.3g} rows ({} control steps / "
+      "output_every); at most {:.0e} are kept (docs/scenario.md, \"Limits\"): set simulation.output_every to at "
+      "least {:.0f}",
+      source, p.sim.output_every, rows, p.sim.steps(), limits::kMaxTrajectoryRows, every));
 }
 
 }  // namespace keepout

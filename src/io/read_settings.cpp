@@ -2,6 +2,7 @@
 // dispersions of [montecarlo] (docs/scenario.md, docs/montecarlo.md).
 
 #include "loader_parts.hpp"
+#include "keepout/limits.hpp"
 #include "keepout/tolerances.hpp"
 
 namespace keepout::detail {
@@ -39,6 +40,14 @@ SimulationSettings readSimulation(const Section& m) {
   sim.output_every = m.integer("output_every");
   sim.settle_tol_deg = m.number("settle_tol_deg");
   const double ratio = sim.duration / sim.control_period;
+  // Before the multiple check, whose rounding means nothing at 1e22 steps.
+  const double work = ratio * sim.substeps;
+  if (!(work <= limits::kMaxIntegratorSteps))
+    m.failAs("duration", fmt::format("{:.6g}", sim.duration),
+             fmt::format("with simulation.control_period = {:.6g} s and simulation.substeps = {} the run takes "
+                         "{:.3g} integrator steps; at most {:.0e} are allowed (docs/scenario.md, \"Limits\"): "
+                         "shorten the duration, lengthen control_period or use fewer substeps",
+                         sim.control_period, sim.substeps, work, limits::kMaxIntegratorSteps));
   const double n = std::round(ratio);
   if (!(n >= 1.0 && std::abs(n - ratio) <= tol::kStepCount * ratio))
     m.failAs("duration", fmt::format("{:.6g}", sim.duration),
@@ -84,7 +93,7 @@ AttitudeDispersion dispersionNamed(const std::string& name) {
 
 }  // namespace
 
-DispersionSpec readMonteCarlo(const Section& m) {
+DispersionSpec readMonteCarlo(const Section& m, const SimulationSettings& sim) {
   DispersionSpec d;
   d.initial_attitude = dispersionNamed(m.choice("initial_attitude"));
   d.desired_attitude = dispersionNamed(m.choice("desired_attitude"));
@@ -97,6 +106,12 @@ DispersionSpec readMonteCarlo(const Section& m) {
   d.disturbance_scale = m.number("disturbance_scale");
   d.disturbance_phase_deg = m.number("disturbance_phase_deg");
   d.desired_rate_max = m.number("desired_rate_max");
+  if (d.desired_rate_max * sim.control_period > limits::kMaxReferenceTurnPerPeriod)
+    m.fail("desired_rate_max",
+           fmt::format("the dispersed reference turns up to {:.3g} rad per control period (* {:.6g} s); at most {:g} "
+                       "rad is allowed, or the sampled law aliases it (docs/scenario.md, \"Limits\")",
+                       d.desired_rate_max * sim.control_period, sim.control_period,
+                       limits::kMaxReferenceTurnPerPeriod));
   return d;
 }
 

@@ -9,10 +9,10 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "loader_parts.hpp"
 #include "keepout/potential/potential.hpp"
+#include "keepout/limits.hpp"
 #include "keepout/tolerances.hpp"
 
 namespace keepout {
@@ -58,11 +58,35 @@ void checkStart(const Section& top, const Scenario& s) {
                 fmt::format("must be > Psi(R_e(0)) = {:.6g} (law {}): raise it", psi, toString(s.controller.law)));
 }
 
+/// The reference turns at most limits::kMaxReferenceTurnPerPeriod per
+/// control period; the message names the key that sets the rate.
+void checkReferenceRate(const Section& desired, const Scenario& s) {
+  const double T = s.sim.control_period;
+  const auto& segs = s.reference.segments();
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const ReferenceTrajectory::Segment& g = segs[i];
+    const bool spin = g.kind == ReferenceTrajectory::Kind::Spin;
+    const double rate = spin ? g.omega_D.norm()
+                        : g.kind == ReferenceTrajectory::Kind::Slew ? 1.875 * g.angle / g.duration
+                                                                     : 0.0;
+    if (rate * T <= limits::kMaxReferenceTurnPerPeriod) continue;
+    const Section where = s.reference.model == "sequence" ? desired.subAt("segment", i) : desired;
+    const std::string what = fmt::format(
+        "the reference turns up to {:.3g} rad per control period ({:.3g} rad/s * {:.6g} s); at most {:g} rad is "
+        "allowed, or the sampled law aliases it (docs/scenario.md, \"Limits\"): {}",
+        rate * T, rate, T, limits::kMaxReferenceTurnPerPeriod,
+        spin ? "lower the rate or shorten simulation.control_period"
+             : "lengthen duration_s or shorten simulation.control_period");
+    where.fail(spin ? "omega" : "duration_s", what);
+  }
+}
+
 /// Assumption 2 for a moving reference: R_d(t) outside every cone over the
 /// whole run (sampled, see firstConeContact).
 void checkReference(const Section& desired, const Scenario& s) {
   if (s.reference.isStatic()) return;  // the t = 0 check in checkStart covers it
-  const auto hit = firstConeContact(s.reference, s.cones, s.sim.duration, s.sim.control_period);
+  checkReferenceRate(desired, s);
+  const auto hit = firstConeContact(s.reference, s.cones, s.sim.duration);
   if (!hit) return;
   desired.failAs("model", fmt::format("\"{}\"", s.reference.model),
                  fmt::format("the reference enters or touches keep_out {} at t = {:.6g} s (angular margin {:.4g} deg): "
@@ -111,7 +135,7 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   readController(top.sub("controller"), s);
   s.sim = readSimulation(top.sub("simulation"));
   s.safety = readSafety(top.sub("safety"), s);
-  s.montecarlo = readMonteCarlo(top.sub("montecarlo"));
+  s.montecarlo = readMonteCarlo(top.sub("montecarlo"), s.sim);
   checkStart(top, s);
   checkReference(top.sub("desired"), s);
   if (s.controller.law == LawKind::Ftsmc && !s.reference.isStatic() && !s.cones.empty())
@@ -152,9 +176,17 @@ Scenario parseScenario(const std::string& toml_text, const std::string& source_n
 Scenario loadScenario(const std::string& path, const std::vector<Override>& overrides) {
   std::ifstream in(path, std::ios::binary);
   if (!in || std::filesystem::is_directory(path)) throw ScenarioError(fmt::format("{}: cannot open file", path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parseScenario(text.str(), path, overrides);
+  // Read in pieces up to the limit: a device or a pipe has no size to ask.
+  std::string text;
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf), in.gcount() > 0) {
+    text.append(buf, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > limits::kMaxScenarioBytes)
+      throw ScenarioError(fmt::format("{}: the file is larger than {} MiB; a scenario is a few kB of TOML "
+                                      "(docs/scenario.md, \"Limits\"): is it the right file?",
+                                      path, limits::kMaxScenarioBytes >> 20));
+  }
+  return parseScenario(text, path, overrides);
 }
 
 }  // namespace keepout

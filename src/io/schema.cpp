@@ -13,6 +13,7 @@
 
 #include "keepout/constraints/cone.hpp"
 #include "keepout/dynamics/reaction_wheels.hpp"
+#include "keepout/limits.hpp"
 
 namespace keepout {
 
@@ -54,7 +55,9 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "keep_out.#.axis", .type = T::Vec3, .def = required(), .also = "non-zero",
      .description = "the cone axis y', inertial frame; normalised, with a warning when its norm is not 1 to within "
                     "1e-9"},
-    {.path = "keep_out.#.half_angle_deg", .type = T::Number, .def = required(), .range = open(0, 180), .unit = "deg",
+    {.path = "keep_out.#.half_angle_deg", .type = T::Number, .def = required(),
+     .range = closedOpen(limits::kMinHalfAngleDeg, 180), .unit = "deg",
+     .also = "the lower end is `limits::kMinHalfAngleDeg`, 3.6 arcsec (see \"Limits\")",
      .description = "the half-angle theta: the boresight must stay this far from the axis"},
     {.path = "initial.attitude", .type = T::Attitude, .def = required(),
      .description = "`R_NB(0)`, body to inertial; see \"Attitudes\" below"},
@@ -161,7 +164,8 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "controller.geometric-pd.kW", .type = T::Number, .def = computed("`2 zeta wn Jm` [80]"),
      .range = gt(0), .unit = "N m s/rad", .description = "rate gain"},
     {.path = "simulation.duration", .type = T::Number, .def = value(200), .range = gt(0), .unit = "s",
-     .also = "and an integer multiple of `control_period` (relative tolerance `tol::kStepCount` = 1e-9)",
+     .also = "and an integer multiple of `control_period` (relative tolerance `tol::kStepCount` = 1e-9); at most "
+             "1e9 integrator steps, `duration / control_period * substeps` (see \"Limits\")",
      .description = "the run's length"},
     {.path = "simulation.control_period", .type = T::Number, .def = value(0.01), .range = gt(0), .unit = "s",
      .description = "the torque is held constant (zero-order hold) over each period"},

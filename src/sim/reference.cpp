@@ -135,19 +135,47 @@ ReferenceTrajectory ReferenceTrajectory::startingAt(const Mat3& R_ND0) const {
 }
 
 std::optional<ReferenceContact> firstConeContact(const ReferenceTrajectory& ref, const ConeSet& cones_N,
-                                                 double t_end, double max_step) {
+                                                 double t_end) {
   if (cones_N.empty()) return std::nullopt;
-  const double rate = ref.maxRate();  // bounds the boresight's angular speed
   const double tol = tol::kReferenceStepAngle;
-  for (double t = 0.0;;) {
+  const auto& segs = ref.segments();
+  if (segs.empty()) {
     int which = -1;
-    const double m = cones_N.minAngularMargin(ref.at(t).R_ND, &which);
-    if (m <= tol) return ReferenceContact{t, which, m * 180.0 / M_PI};
-    if (t >= t_end || rate == 0.0) return std::nullopt;
-    // The margin is 1-Lipschitz in the boresight angle, which moves at most
-    // `rate` rad/s: it stays above tol for (m - tol)/rate seconds.
-    t = std::min({t + std::max(m - tol, tol) / rate, t + max_step, t_end});
+    const double m = cones_N.minAngularMargin(ref.at(0.0).R_ND, &which);
+    return m <= tol ? std::optional(ReferenceContact{0.0, which, m * 180.0 / M_PI}) : std::nullopt;
   }
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const ReferenceTrajectory::Segment& g = segs[i];
+    if (g.t_start > t_end) break;
+    const bool last = i + 1 == segs.size();
+    // The march runs in the segment's local time s, so that a segment of
+    // 1e-300 s late in a long run is still resolved. It covers the part of
+    // the segment inside [0, t_end]; a spin repeats after 2 pi/|omega|, so
+    // one turn covers it however long it lasts; a hold or a finished slew
+    // is one attitude.
+    double s_end = std::min(last && g.kind == ReferenceTrajectory::Kind::Spin ? t_end - g.t_start : g.duration,
+                            t_end - g.t_start);
+    double rate = 0.0;  // bounds the boresight's angular speed over the segment [rad/s]
+    if (g.kind == ReferenceTrajectory::Kind::Spin) {
+      rate = g.omega_D.norm();
+      if (rate > 0.0) s_end = std::min(s_end, 2.0 * M_PI / rate);
+    } else if (g.kind == ReferenceTrajectory::Kind::Slew) {
+      rate = 1.875 * g.angle / g.duration;  // max s' = 15/8 at tau = 1/2
+    }
+    if (!(rate > 0.0)) s_end = 0.0;
+    for (double s = 0.0;;) {
+      int which = -1;
+      const double m = cones_N.minAngularMargin(evalSegment(g, s, last).R_ND, &which);
+      if (m <= tol) return ReferenceContact{g.t_start + s, which, m * 180.0 / M_PI};
+      if (s >= s_end) break;
+      // The margin is 1-Lipschitz in the boresight angle, which moves at
+      // most `rate` rad/s: it stays above tol for (m - tol)/rate seconds.
+      // Each step turns the reference by at least tol, so a segment takes
+      // at most (its turn angle)/tol steps, whatever its duration.
+      s = std::min(s + std::max(m - tol, tol) / rate, s_end);
+    }
+  }
+  return std::nullopt;
 }
 
 }  // namespace keepout

@@ -8,6 +8,7 @@
 #include "keepout/control/law.hpp"
 #include "keepout/dynamics/rigid_body.hpp"
 #include "keepout/dynamics/reaction_wheels.hpp"
+#include "keepout/limits.hpp"
 #include "keepout/simulation/rk4.hpp"
 
 namespace keepout {
@@ -136,7 +137,12 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   const int substeps = sc.sim.substeps;
   const double h = T / substeps;
   const double settle_tol = sc.sim.settle_tol_deg;
-  if (opt.keep_trajectory) res.samples.reserve(static_cast<std::size_t>(n_steps / sc.sim.output_every + 2));
+  // The reserve is capped: a caller that keeps a longer trajectory grows it,
+  // rather than asking for all of it up front (io's requireTrajectoryFits
+  // refuses such runs at the boundary).
+  if (opt.keep_trajectory)
+    res.samples.reserve(static_cast<std::size_t>(
+        std::min(static_cast<double>(n_steps / sc.sim.output_every + 2), limits::kMaxTrajectoryRows)));
 
   RigidState x{sc.initial.R_NB, sc.initial.omega_BN_B};
   MarginTracker margins{sc.cones};

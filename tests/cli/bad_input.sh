@@ -8,8 +8,8 @@ set -u
 bin=$1  # $2, the source dir, is not needed: every case is generated here
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-passed=0
-failed=0
+# shellcheck source=lib/record.sh
+. "$(dirname "$0")/lib/record.sh"
 
 # A valid scenario (the paper's Example 1); each case edits one line of it.
 base() {
@@ -46,15 +46,6 @@ edited() {
                            END { if (!found) exit 1 }'
 }
 
-record() {  # record NAME OK DETAIL
-  if [ "$2" = ok ]; then
-    passed=$((passed + 1))
-    echo "PASS $1"
-  else
-    failed=$((failed + 1))
-    echo "FAIL $1: $3"
-  fi
-}
 
 # check_run NAME WHO KEY FILE CMD [--set ...]: runs `keepout CMD` and checks
 # the contract; WHO is what the line must start its message with (the file
@@ -169,5 +160,4 @@ check_run set_bad_value "$valid" "controller.p" "$valid" check --set controller.
 check_run set_unknown_key "--set" "controller.alpah" "$valid" simulate --set controller.alpah=5
 check_run set_unknown_key "--set" "controller.alpah" "$valid" check --set controller.alpah=5
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+finish

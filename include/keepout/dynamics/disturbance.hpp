@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "keepout/geometry/so3.hpp"
+#include "keepout/limits.hpp"
 
 namespace keepout {
 
@@ -103,13 +104,17 @@ struct Disturbance {
 
   /// sup ||tau_d(t)|| over [0, t_end], sampled every dt, plus the gravity
   /// gradient's bound (its worst attitude) [N*m]. This is the "true bound"
-  /// the scenario check compares tau_bar_d against.
+  /// the scenario check compares tau_bar_d against. Beyond
+  /// limits::kMaxBoundSamples samples it is amplitudeBound(), the analytic
+  /// bound, which is never below the sampled peak. Domain: t_end >= 0, dt > 0.
   double sampledBound(double t_end, double dt) const {
     const double gg = gravity_gradient ? gravity_gradient->bound() : 0.0;
     if (kind == DisturbanceKind::None) return gg;
     if (kind == DisturbanceKind::Constant) return vector.norm() + gg;
+    const double samples = std::ceil(t_end / dt);  // compared before the cast, which overflows past 9e18
+    if (!(samples <= limits::kMaxBoundSamples)) return amplitudeBound();
     double best = 0.0;
-    const long n = static_cast<long>(std::ceil(t_end / dt));
+    const long n = static_cast<long>(samples);
     for (long k = 0; k <= n; ++k) best = std::max(best, at(std::min(k * dt, t_end)).norm());
     return best + gg;
   }

@@ -1,12 +1,13 @@
 #pragma once
-// Run outputs: trajectory.csv and summary.json, written atomically
-// (temporary file in the same directory, then rename).
+// Run outputs: trajectory.csv and summary.json, and a campaign's runs.csv
+// and summary.json, each written as one set (io/output_files.hpp).
 
 #include <string>
 
 #include <nlohmann/json_fwd.hpp>
 
 #include "keepout/campaign/montecarlo.hpp"
+#include "keepout/io/output_files.hpp"
 #include "keepout/io/scenario.hpp"
 #include "keepout/simulation/simulator.hpp"
 
@@ -31,9 +32,6 @@ inline constexpr double kLargeOutputBytes = 100e6;
 /// The smallest output_every that brings the estimate to or below bytes.
 int outputEveryFor(const Problem& p, double bytes);
 
-/// Writes text to path atomically. Throws std::runtime_error on I/O failure.
-void writeFileAtomic(const std::string& path, const std::string& text);
-
 /// The summary.json content: the run's results (s) and the geometry and
 /// settings of the problem p that ran (cones, desired attitude, periods).
 nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s);
@@ -47,9 +45,19 @@ nlohmann::ordered_json boundsJson(const PaperBounds& b);
 /// Numbers use the shortest round-trip form.
 std::string trajectoryCsv(const SimulationResult& r, int n_cones);
 
-/// Creates dir (and parents) and writes dir/trajectory.csv and dir/summary.json
-/// of the run r of problem p.
+/// The output set of one run, dir/trajectory.csv and dir/summary.json,
+/// checked before the run (OutputFiles::prepare; `option` names the flag
+/// in messages).
+OutputFiles prepareRun(const std::string& option, const std::string& dir);
+/// Writes and commits the run r of problem p into out.
+void writeRun(OutputFiles& out, const Problem& p, const SimulationResult& r);
+/// prepareRun("output directory", dir) and writeRun: for a run already done.
 void writeRun(const std::string& dir, const Problem& p, const SimulationResult& r);
+
+/// Throws ScenarioError (exit 2), naming source and simulation.output_every,
+/// when a kept trajectory of p would exceed limits::kMaxTrajectoryRows rows.
+/// Every command that keeps one calls it before the run.
+void requireTrajectoryFits(const Problem& p, const std::string& source);
 
 /// A fingerprint of the scenario as loaded: the FNV-1a 64-bit hash of its
 /// name and of every setting as read, after `--set` (settingsJson(sc, "")),
@@ -67,7 +75,12 @@ std::string monteCarloCsv(const std::vector<McRow>& rows);
 nlohmann::ordered_json monteCarloSummaryJson(const Scenario& nominal, std::uint64_t seed,
                                              const std::vector<McRow>& rows);
 
-/// Creates dir and writes dir/runs.csv and dir/summary.json.
+/// The output set of a campaign, dir/runs.csv and dir/summary.json,
+/// checked before the campaign (OutputFiles::prepare).
+OutputFiles prepareMonteCarlo(const std::string& option, const std::string& dir);
+/// Writes and commits the campaign's two files into out.
+void writeMonteCarlo(OutputFiles& out, const Scenario& nominal, std::uint64_t seed, const std::vector<McRow>& rows);
+/// prepareMonteCarlo("output directory", dir) and writeMonteCarlo.
 void writeMonteCarlo(const std::string& dir, const Scenario& nominal, std::uint64_t seed,
                      const std::vector<McRow>& rows);
 

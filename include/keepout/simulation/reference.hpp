@@ -74,10 +74,12 @@ struct ReferenceContact {
   double margin_deg = 0.0;  // angular margin there [deg]
 };
 
-/// Marches R_d(t) over [0, t_end] with steps that cannot skip a contact (the
-/// margin changes at most maxRate() rad/s; steps are at most max_step [s]);
+/// Marches R_d(t) over [0, t_end], segment by segment, with steps that cannot
+/// skip a contact (the margin changes at most as fast as the segment turns);
 /// returns the first time the angular margin to a cone is <= tol::kReferenceStepAngle.
+/// The work is bounded by the angle the reference turns, at most one turn
+/// per spin segment, not by t_end or the rates. Domain: t_end >= 0.
 std::optional<ReferenceContact> firstConeContact(const ReferenceTrajectory& ref, const ConeSet& cones_N,
-                                                 double t_end, double max_step);
+                                                 double t_end);
 
 }  // namespace keepout

@@ -1,0 +1,45 @@
+#pragma once
+// The sizes keepout refuses at load, each with its reason (docs/scenario.md,
+// "Limits"). They bound the work and the memory of one command, so that a
+// mistyped value is refused in milliseconds (exit 2) rather than hanging or
+// dying in the middle of a run. tolerances.hpp holds the numerical
+// thresholds; these are sizes.
+
+#include <cstddef>
+
+namespace keepout::limits {
+
+// A scenario is a few kB of TOML. The loader reads at most this many bytes,
+// so that a wrong path (a device, a log) is refused instead of filling the
+// memory [bytes].
+inline constexpr std::size_t kMaxScenarioBytes = 16u << 20;
+
+// Integrator steps of one run, (duration / control_period) * substeps.
+// keepout does about 2e6 control steps per second, so 1e9 is ten minutes
+// to an hour of one core: a month at 100 Hz, or a year at 10 Hz in pieces.
+// Beyond it the run is almost surely a typo (duration = 1e20).
+inline constexpr double kMaxIntegratorSteps = 1e9;
+
+// Rows of a kept trajectory, (control steps / output_every) + 2. A row is
+// about 600 bytes in memory and 300 to 900 in trajectory.csv, so 2e6 rows
+// are about 1.2 GB of memory: 2000 s at 1 kHz with output_every = 1.
+inline constexpr double kMaxTrajectoryRows = 2e6;
+
+// The reference may turn at most this angle per control period [rad]
+// (max |omega_d| * control_period). A sampled-data law holds its torque for
+// a period; a reference that turns more than half a radian between two
+// samples is not tracked but aliased (at pi per period it looks static).
+inline constexpr double kMaxReferenceTurnPerPeriod = 0.5;
+
+// The smallest keep-out cone half-angle [deg]: 3.6 arcsec, finer than any
+// attitude knowledge. Its cosine is 1 - 1.5e-10, still resolved; below
+// about 1e-6 deg the cosine rounds to 1 and the cone is empty in double
+// precision.
+inline constexpr double kMinHalfAngleDeg = 1e-3;
+
+// sampledBound() evaluates the disturbance at most this many times (about
+// 0.1 s); beyond it the check compares against the model's analytic bound
+// instead, an upper bound of the sampled peak.
+inline constexpr double kMaxBoundSamples = 4e6;
+
+}  // namespace keepout::limits
