@@ -12,6 +12,10 @@ option(KEEPOUT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(KEEPOUT_BUILD_BENCH "Build the Google Benchmark targets" ON)
 option(KEEPOUT_BUILD_APPS "Build the keepout command-line program" ON)
 option(KEEPOUT_BUILD_PYTHON "Build the Python package keepout (pybind11 extension + pure-Python modules)" ON)
+option(KEEPOUT_BUILD_FUZZ "Build the libFuzzer harnesses of fuzz/ (clang only; make fuzz)" OFF)
+# make sanitize (scripts/sanitize.sh): the ASan runtime that the Python tests
+# preload into /usr/bin/python3, which was not built with it.
+set(KEEPOUT_TEST_PRELOAD "" CACHE FILEPATH "A library the Python tests preload (the sanitizer runtime)")
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -91,6 +95,9 @@ if(KEEPOUT_BUILD_BENCH)
 endif()
 if(KEEPOUT_BUILD_PYTHON)
   add_subdirectory(python)  # after tests: python.pytest needs enable_testing()
+endif()
+if(KEEPOUT_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # ---- install and exported package --------------------------------------------

@@ -9,7 +9,7 @@ JOBS    ?= $(shell nproc)
 KEEPOUT := $(BUILD)/keepout
 DEMO_SCENARIOS := example1 example1_unconstrained example2 example2_unconstrained
 
-.PHONY: all deps configure build python-link demo test bench install clean
+.PHONY: all deps configure build python-link demo test bench install clean sanitize fuzz lint
 
 all: build
 
@@ -41,6 +41,20 @@ demo: build
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 
+# The analysis targets (docs/testing.md); each installs clang, clang-tidy and cppcheck when missing.
+# sanitize: every test under clang's ASan and UBSan, in build-sanitize/ (scripts/sanitize.sh).
+sanitize:
+	@bash scripts/sanitize.sh build-sanitize $(JOBS)
+
+# fuzz: each libFuzzer harness of fuzz/ for FUZZ_SECONDS on scenarios/ and fuzz/corpus/ (scripts/fuzz.sh).
+FUZZ_SECONDS ?= 60
+fuzz:
+	@bash scripts/fuzz.sh build-fuzz $(FUZZ_SECONDS) $(JOBS)
+
+# lint: cppcheck over every C++ source, zero findings (scripts/lint.sh).
+lint:
+	@bash scripts/lint.sh
+
 bench: build
 	@$(BUILD)/bench/keepout_bench --benchmark_min_time=0.5
 
@@ -48,7 +62,7 @@ install: build
 	@cmake --install $(BUILD) $(if $(PREFIX),--prefix $(PREFIX),)
 
 clean:
-	@rm -rf $(BUILD) out
+	@rm -rf $(BUILD) build-sanitize build-fuzz out
 
 # golden: refresh tests/golden/<scenario>.summary.json from the demo runs (test_golden.cpp; review the diff).
 .PHONY: golden

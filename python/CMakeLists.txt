@@ -47,9 +47,12 @@ add_dependencies(_core keepout_python_files)
 if(KEEPOUT_BUILD_TESTS AND TARGET keepout_cli)
   add_test(NAME python.pytest
     COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  set_tests_properties(python.pytest PROPERTIES
-    TIMEOUT 300
-    ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${PROJECT_BINARY_DIR}/python;KEEPOUT_CLI=$<TARGET_FILE:keepout_cli>;KEEPOUT_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  set(env "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${PROJECT_BINARY_DIR}/python;KEEPOUT_CLI=$<TARGET_FILE:keepout_cli>;KEEPOUT_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  if(KEEPOUT_TEST_PRELOAD)
+    # CPython keeps its interned objects to the end, so leaks are not checked here.
+    list(APPEND env "LD_PRELOAD=${KEEPOUT_TEST_PRELOAD}" "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  endif()
+  set_tests_properties(python.pytest PROPERTIES TIMEOUT 600 ENVIRONMENT "${env}")
 endif()
 
 # ---- install: the package next to the installed CLI ----------------------------

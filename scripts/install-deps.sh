@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs keepout's Debian build and test dependencies when they are missing.
 # Idempotent: does nothing (and needs no network) when all are installed.
+#   --tools  also the analysis tools of make sanitize, fuzz and lint: clang
+#            with its sanitizer and libFuzzer runtimes, clang-tidy, cppcheck.
 set -euo pipefail
 
 PACKAGES=(
@@ -10,6 +12,8 @@ PACKAGES=(
   python3-dev pybind11-dev python3-numpy python3-matplotlib python3-pytest python3-pil python3-distributed
   python3-pandas
 )
+
+if [ "${1:-}" = --tools ]; then PACKAGES+=(clang libclang-rt-14-dev clang-tidy cppcheck); fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -13,6 +13,12 @@ foreach(t ${KEEPOUT_SHELL_TESTS})
   get_filename_component(n ${t} NAME_WE)
   add_test(NAME cli.${n} COMMAND bash ${t} $<TARGET_FILE:keepout_cli> ${PROJECT_SOURCE_DIR})
 endforeach()
+# Under make sanitize, `keepout plot` starts /usr/bin/python3, which loads the
+# sanitized extension: the runtime is preloaded there, as for python.pytest.
+if(KEEPOUT_TEST_PRELOAD)
+  set_tests_properties(cli.plot PROPERTIES
+    ENVIRONMENT "LD_PRELOAD=${KEEPOUT_TEST_PRELOAD};ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
 add_test(NAME package.find_package
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/find_package.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 # The layers: each header builds against the layers below alone, and an

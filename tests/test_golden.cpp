@@ -99,7 +99,7 @@ void diffJson(const Json& golden, const Json& got, const std::string& path, std:
     const double tol = kRelTol * std::abs(a) + kAbsTol;
     if (!(std::abs(b - a) <= tol)) {
       char buf[160];
-      std::snprintf(buf, sizeof buf, " (|diff| %.3g > tol %.3g = %g relative + %g absolute)", std::abs(b - a), tol,
+      std::snprintf(buf, sizeof buf, " (|diff| %.3g > tol %.3g = %g relative + %g absolute)", std::fabs(b - a), tol,
                     kRelTol, kAbsTol);
       out.push_back(where + ": golden " + num(golden) + ", got " + num(got) + buf);
     }

@@ -388,6 +388,7 @@ TEST_P(EveryLaw, UpdateDoesNotAllocate) {
   }
   EXPECT_EQ(in_update, 0u) << "allocations in " << kN << " update() calls";
   EXPECT_EQ(in_state, 0u) << "allocations in setInternalState/internalStateRate";
+  for (const Vec3& r : rate) EXPECT_TRUE(r.allFinite()) << "the internal state's rate at an admissible state";
   int ok = 0;
   for (DomainStatus st : status) ok += st == DomainStatus::Ok;
   EXPECT_EQ(ok, kN) << "the random states are admissible: update() ran its full path";
@@ -444,4 +445,53 @@ INSTANTIATE_TEST_SUITE_P(
     [](const testing::TestParamInfo<std::tuple<LawKind, const char*>>& info) {
       std::string s = lawName({std::get<0>(info.param), info.index}) + "_" + std::get<1>(info.param);
       return s.substr(0, s.size() - 5);  // drop ".toml"
+    });
+
+// ---- 5. the whole step loop allocates nothing after init ----------------------
+//
+// simulate()'s step loop: law, safety filter, wheel allocation and limits,
+// disturbance, RK4, margins, metrics and, with a kept trajectory, the row
+// written into the reserved buffer. The progress callback runs inside the
+// loop (about 100 times, at the end of a step), so the counter read there
+// brackets every step from the first to the last: no allocation may happen
+// between its first and its last in-loop call.
+struct LoopCase { const char* file; std::vector<Override> sets; };
+
+class StepLoop : public testing::TestWithParam<std::tuple<LoopCase, bool>> {};
+
+TEST_P(StepLoop, AllocatesNothingAfterInit) {
+  const auto& [c, keep] = GetParam();
+  std::vector<Override> sets = c.sets;
+  sets.push_back({"simulation.duration", "20"});
+  const Scenario sc = loadScenario(std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/" + c.file, sets);
+  std::vector<std::uint64_t> seen;
+  seen.reserve(256);  // the test's own bookkeeping must not allocate in the loop
+  SimulationOptions opt;
+  opt.keep_trajectory = keep;
+  opt.progress = [&seen](double f) {
+    if (f < 1.0) seen.push_back(g_allocations);  // 1.0 is the call after the loop
+  };
+  const SimulationResult r = simulate(sc, opt);
+  ASSERT_GE(seen.size(), 50u) << "the loop ran " << r.summary.steps << " steps";
+  EXPECT_EQ(seen.back() - seen.front(), 0u) << "allocations in the step loop of " << c.file << " over "
+                                            << r.summary.steps << " steps";
+  if (keep) EXPECT_EQ(r.samples.size(), static_cast<std::size_t>(r.summary.steps / sc.sim.output_every + 1));
+}
+
+const LoopCase kLoopCases[] = {
+    {"example1.toml", {}},
+    {"example2.toml", {{"actuator.max_torque", "[1, 1, 1]"}, {"safety.filter", "\"cbf\""}}},
+    {"example1_wheels.toml", {{"safety.filter", "\"cbf\""}}},
+    {"smallsat_sun.toml", {{"safety.filter", "\"cbf\""}}},
+    {"kulumani_lee_multi_adaptive.toml", {}},
+    {"tracking_spin.toml", {{"controller.law", "\"ftsmc-tracking\""}}},
+};
+
+INSTANTIATE_TEST_SUITE_P(
+    LawContract, StepLoop, testing::Combine(testing::ValuesIn(kLoopCases), testing::Bool()),
+    [](const testing::TestParamInfo<std::tuple<LoopCase, bool>>& info) {
+      std::string s = std::get<0>(info.param).file;
+      for (char& ch : s)
+        if (ch == '.') ch = '_';
+      return s + (std::get<1>(info.param) ? "_with_trajectory" : "_metrics_only");
     });

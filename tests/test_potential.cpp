@@ -360,7 +360,9 @@ TEST(PotentialEdge, AtTheConeBoundary) {
           int which = -1;
           const double mm = kt::minMarginOf(*cones, R, &which);
           if (which != i || kt::onePlusTrace(R) < 1e-3) continue;
-          ASSERT_NEAR(mm, m, 1e-15);
+          // m = cos(theta) - y . R g is a difference of O(1) terms: a few ulp
+          // of 1 (2.2e-16) is its floor; clang's -O1 code lands at 5 ulp.
+          ASSERT_NEAR(mm, m, 2e-15);
           const PotentialEval p = eval(R, *cones, 20.0);
           ASSERT_EQ(p.status, DomainStatus::Ok) << "m = " << m;
           EXPECT_EQ(p.worst_cone, i);

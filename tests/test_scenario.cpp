@@ -239,9 +239,13 @@ TEST(ScenarioParse, UnconstrainedLawChecksPsiMaxAgainstPsiX) {
 
 // ---- rejections -----------------------------------------------------------------
 
+// The members are read through GetParam() in ScenarioRejects, which cppcheck
+// does not follow.
 struct BadCase {
   const char* label;
+  // cppcheck-suppress unusedStructMember
   std::string text;
+  // cppcheck-suppress unusedStructMember
   const char* key;  // must appear in the message
 };
 

@@ -237,7 +237,10 @@ TEST(Tracking, E7_PotentialRateWithAMovingReference) {
     ASSERT_EQ(p.status, DomainStatus::Ok);
     const Vec3 e_w = w - R_DB.transpose() * w_d, nu = R_DB.transpose() * w_d;
     const double fd = kt::centralDiff4Scalar([&](double t) { return at(t).psi; }, 1e-4);
-    const double scale = std::max(std::abs(fd), 1e-6);
+    // The difference's rounding floor is about eps |psi| / h ~ 2e-12 absolute:
+    // relative to a rate near 0 it is noise (clang's -O1 code shows 1e-6
+    // relative at |fd| = 1e-6), so the scale has a floor well above it.
+    const double scale = std::max(std::abs(fd), 1e-4);
     worst = std::max(worst, std::abs(fd - (e_w.dot(p.e_r) + nu.dot(p.e_b))) / scale);
     worst_dropped = std::max(worst_dropped, std::abs(fd - e_w.dot(p.e_r)) / scale);
     // and the rate of e_r itself: J e_w + J_y nu

@@ -110,8 +110,8 @@ class BoxRowPath {
       for (const double bound : {-U[a], U[a]}) {
         const double m = (u_nom[a] - bound) / w[a];
         if (!(m > 0.0)) continue;
-        int j = n_mu_++;  // insertion sort: at most six values
-        for (; j > 0 && mu_[static_cast<std::size_t>(j - 1)] > m; --j)
+        int j = ++n_mu_;  // insertion sort into mu_[1 .. 6]
+        for (; j > 1 && mu_[static_cast<std::size_t>(j - 1)] > m; --j)
           mu_[static_cast<std::size_t>(j)] = mu_[static_cast<std::size_t>(j - 1)];
         mu_[static_cast<std::size_t>(j)] = m;
       }
@@ -122,9 +122,9 @@ class BoxRowPath {
     // p is linear on each segment, so the crossing is the interpolation of
     // the segment's end values (p_lo > row >= p_hi).
     double m_lo = 0.0, p_lo = power(0);
-    for (int j = 0; j < n_mu_; ++j) {
+    for (int j = 1; j <= n_mu_; ++j) {
       const double m_hi = mu_[static_cast<std::size_t>(j)];
-      const double p_hi = power(j + 1);
+      const double p_hi = power(j);
       if (p_hi <= row) return at(m_lo + (p_lo - row) * (m_hi - m_lo) / (p_lo - p_hi));
       m_lo = m_hi;
       p_lo = p_hi;
@@ -136,17 +136,17 @@ class BoxRowPath {
 
  private:
   Vec3 at(double m) const { return Vec3((u_nom_ - m * w_).cwiseMax(-U_).cwiseMin(U_)); }
-  // w . u at mu = 0 (j = 0) or at the j-th kink, formed once.
+  // w . u at mu_[j]: mu = 0 (j = 0) or the j-th kink, formed once.
   double power(int j) {
     while (n_p_ <= j) {
-      p_[static_cast<std::size_t>(n_p_)] = w_.dot(at(n_p_ == 0 ? 0.0 : mu_[static_cast<std::size_t>(n_p_ - 1)]));
+      p_[static_cast<std::size_t>(n_p_)] = w_.dot(at(mu_[static_cast<std::size_t>(n_p_)]));
       ++n_p_;
     }
     return p_[static_cast<std::size_t>(j)];
   }
 
   const Vec3 u_nom_, U_, w_;
-  std::array<double, 6> mu_{};
+  std::array<double, 7> mu_{};  // mu_[0] = 0, then the kinks in increasing order
   std::array<double, 7> p_{};
   int n_mu_ = 0, n_p_ = 0;
 };
@@ -310,6 +310,7 @@ SafetyStep SafetyFilter::apply(const AttitudeState& x, const Vec3& tau_nom_B, do
   // h_min and its cone, exactly: every cone whose bound reaches the
   // smallest exact H_i so far is made exact (ties go to the lower index,
   // as in brakingBarrier).
+  // cppcheck-suppress uninitvar ; the set is not empty (returned above), so the loop filled cones[0 .. size)
   if (!cones[lowest].exact) makeExact(cones[lowest], stop);
   out.h_min = cones[lowest].h;
   out.cone = lowest;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <iterator>
 
 namespace keepout {
@@ -48,11 +49,12 @@ class Table {
     real(stem + "_y", "-", description + ", y", [m](const Row& r) { return (r.*m).y(); });
     real(stem + "_z", "-", description + ", z", [m](const Row& r) { return (r.*m).z(); });
   }
-  void integer(std::string name, std::string description, CellKind kind, std::function<long(const Row&)> get) {
-    add(std::move(name), "", std::move(description), kind).integer = std::move(get);
+  void integer(const std::string& name, const std::string& description, CellKind kind,
+               std::function<long(const Row&)> get) {
+    add(name, "", description, kind).integer = std::move(get);
   }
-  void text(std::string name, std::string description, std::function<std::string(const Row&)> get) {
-    add(std::move(name), "", std::move(description), CellKind::Text).text = std::move(get);
+  void text(const std::string& name, const std::string& description, std::function<std::string(const Row&)> get) {
+    add(name, "", description, CellKind::Text).text = std::move(get);
   }
   std::vector<Column<Row>> take() { return std::move(cols_); }
 
@@ -144,8 +146,8 @@ const std::vector<McColumn>& monteCarloColumns() {
     t.quat("q0", "initial attitude q_NB (Hamilton, scalar first), body to inertial", &R::q0_NB);
     t.vec3("omega0", "rad/s", "initial body rate, body frame", &R::omega0_B);
     t.quat("qd", "desired attitude q_ND (Hamilton, scalar first), desired to inertial", &R::qd_ND);
-    static constexpr int kInertia[][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
-    for (const auto& ij : kInertia) {
+    static constexpr std::array<std::array<int, 2>, 6> kInertia{{{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}}};
+    for (const std::array<int, 2>& ij : kInertia) {
       const int i = ij[0], j = ij[1];
       t.real(fmt::format("I_{}{}", "xyz"[i], "xyz"[j]), "kg*m^2", "plant inertia, body frame",
              [i, j](const R& r) { return r.inertia_B(i, j); });

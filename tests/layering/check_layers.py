@@ -108,7 +108,9 @@ def main(argv):
         desc, l, text, must_build = job
         line, cwd = lines[l]
         rc, err = try_compile(line, cwd, text)
-        ok = (rc == 0) if must_build else (rc != 0 and "No such file or directory" in err)
+        # the missing header, in g++'s words or clang's (make sanitize)
+        missing = "No such file or directory" in err or "file not found" in err
+        ok = (rc == 0) if must_build else (rc != 0 and missing)
         return desc, ok, err
 
     failures = 0

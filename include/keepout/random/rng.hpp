@@ -23,7 +23,7 @@ class RunRng {
   Quat uniformRotation();              // Shoemake's subgroup algorithm
 
  private:
-  std::uint64_t s_[4];
+  std::uint64_t s_[4]{};
 };
 
 }  // namespace keepout

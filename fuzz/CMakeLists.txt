@@ -1,0 +1,6 @@
+# make fuzz (scripts/fuzz.sh): libFuzzer harnesses, built only with
+# -DKEEPOUT_BUILD_FUZZ=ON and clang, whose CMAKE_CXX_FLAGS instrument the
+# library (-fsanitize=fuzzer-no-link plus the sanitizers).
+add_executable(keepout_fuzz_scenario fuzz_scenario.cpp)
+target_link_libraries(keepout_fuzz_scenario PRIVATE keepout)
+target_link_options(keepout_fuzz_scenario PRIVATE -fsanitize=fuzzer)

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# make lint: cppcheck (Debian's) over every C++ source of the project, with
+# zero findings (docs/testing.md, "Static analysis"). The checks: warning,
+# performance, portability and style, less the two below, each for its reason.
+#   useStlAlgorithm         the loops of the math read as their equations; an
+#                           algorithm call would hide the index the paper uses
+#   constParameterCallback  Google Benchmark fixes its callbacks' signature
+# A finding that is wrong is suppressed at its line with
+# "// cppcheck-suppress <id> ; <why>", never file-wide.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh --tools
+cppcheck --quiet --std=c++20 --language=c++ --library=googletest --inline-suppr --error-exitcode=1 \
+  --enable=warning,performance,portability,style \
+  --suppress=useStlAlgorithm --suppress=constParameterCallback:bench/* \
+  -I include -I src/io -I python/keepout -I tests \
+  -j "$(nproc)" \
+  src apps python/keepout fuzz tests bench
+echo "cppcheck: no findings"

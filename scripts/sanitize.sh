@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# make sanitize: the whole test suite (C++, CLI, Python, package) built with
+# clang's AddressSanitizer and UndefinedBehaviorSanitizer, in build-sanitize/.
+# Any report fails the run: UBSan does not recover, ASan stops at the first
+# error, and LeakSanitizer checks every C++ process (docs/testing.md).
+#   usage: bash scripts/sanitize.sh [BUILD_DIR] [JOBS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build-sanitize}
+jobs=${2:-$(nproc)}
+bash scripts/install-deps.sh --tools
+
+# The shared runtime: the Python extension is loaded into an interpreter that
+# was not built with ASan, so the runtime is preloaded there, and every
+# sanitized executable uses the same shared copy (-shared-libasan).
+runtime=$(clang++ -print-file-name=libclang_rt.asan-x86_64.so)
+[ -f "$runtime" ] || { echo "keepout: error: clang's ASan runtime not found ($runtime)" >&2; exit 1; }
+# -ffile-prefix-map: the binaries carry paths relative to the source tree, as
+# the package test demands of an installed CLI.
+flags="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all -ffile-prefix-map=$(pwd)/="
+link="-fsanitize=address,undefined -shared-libasan -Wl,-rpath,$(dirname "$runtime")"
+
+# Build type "Sanitize" adds no flags of its own, so NDEBUG stays unset and
+# the debug asserts of the hot math are checked too.
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Sanitize \
+  -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$flags" \
+  -DCMAKE_EXE_LINKER_FLAGS="$link" -DCMAKE_SHARED_LINKER_FLAGS="$link" -DCMAKE_MODULE_LINKER_FLAGS="$link" \
+  -DKEEPOUT_BUILD_BENCH=OFF -DKEEPOUT_TEST_PRELOAD="$runtime" \
+  -DPython_EXECUTABLE=/usr/bin/python3 > /dev/null
+cmake --build "$build" -j"$jobs"
+export ASAN_OPTIONS=abort_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# layering.check only compiles headers: sanitizers add nothing to it, and it
+# costs two minutes here; make test runs it.
+cd "$build" && ctest --output-on-failure -j"$jobs" -E '^layering\.check$'
