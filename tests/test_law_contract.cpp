@@ -485,13 +485,14 @@ const LoopCase kLoopCases[] = {
     {"smallsat_sun.toml", {{"safety.filter", "\"cbf\""}}},
     {"kulumani_lee_multi_adaptive.toml", {}},
     {"tracking_spin.toml", {{"controller.law", "\"ftsmc-tracking\""}}},
+    {"example1_unconstrained.toml", {}},
+    {"example2.toml", {{"controller.law", "\"geometric-pd\""}}},
 };
 
 INSTANTIATE_TEST_SUITE_P(
     LawContract, StepLoop, testing::Combine(testing::ValuesIn(kLoopCases), testing::Bool()),
     [](const testing::TestParamInfo<std::tuple<LoopCase, bool>>& info) {
       std::string s = std::get<0>(info.param).file;
-      for (char& ch : s)
-        if (ch == '.') ch = '_';
+      s = s.substr(0, s.size() - 5) + "_" + std::to_string(info.index / 2);  // drop ".toml"; the case's number
       return s + (std::get<1>(info.param) ? "_with_trajectory" : "_metrics_only");
     });
