@@ -218,4 +218,19 @@ TEST(DynamicsDisturbance, PaperModelAndBounds) {
   EXPECT_EQ(d.sampledBound(1e20, 1e-3), d.amplitudeBound());
   EXPECT_EQ(s.sampledBound(1e9, 1e-3), s.amplitudeBound());
   EXPECT_LT(d.sampledBound(1000.0, 1e-3), d.amplitudeBound());  // 1e6 samples: still sampled
+  // The loader's step resolves the signal: its peak is the 20x finer
+  // sampling's to 5e-6 relative, at 1000 samples per shortest period.
+  const Disturbance fast = Disturbance::sinusoid(Vec3(0.3, 0.0, 0.2), Vec3(1.0, 50.0, 7.0), Vec3(0.1, 0.0, 2.0));
+  EXPECT_DOUBLE_EQ(d.peakResolutionStep(), 10.0 / 1000.0);
+  EXPECT_DOUBLE_EQ(fast.peakResolutionStep(), 2.0 * M_PI / 7000.0);  // the zero-amplitude 50 rad/s axis is ignored
+  for (const Disturbance* m : {&d, &fast}) {
+    const double h = m->peakResolutionStep();
+    // 100 s: the fine sampling stays under limits::kMaxBoundSamples (2.2e6)
+    const double coarse = m->sampledBound(100.0, h), fine = m->sampledBound(100.0, h / 20.0);
+    ASSERT_LT(100.0 / (h / 20.0), limits::kMaxBoundSamples);
+    EXPECT_LE(coarse, fine * (1.0 + 1e-15));
+    EXPECT_GE(coarse, fine * (1.0 - 5e-6));
+  }
+  EXPECT_TRUE(std::isinf(c.peakResolutionStep()) && std::isinf(Disturbance::none().peakResolutionStep()));
+  EXPECT_EQ(c.sampledBound(200.0, c.peakResolutionStep()), c.amplitudeBound());
 }

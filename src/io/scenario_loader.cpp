@@ -21,10 +21,6 @@ namespace detail {
 
 namespace {
 
-// sampledBound() step: this many samples per integrator substep, so that the
-// "true" peak is resolved more finely than the simulation itself samples tau_d.
-constexpr double kBoundSamplesPerSubstep = 10.0;
-
 /// The boresight at attitude R (body -> inertial) must be strictly outside
 /// every cone (Assumption 2).
 void checkOutsideCones(const Section& parent, const Mat3& R, const ConeSet& cones) {
@@ -96,8 +92,9 @@ void checkReference(const Section& desired, const Scenario& s) {
 }
 
 void warnLowBound(const Section& d, Scenario& s) {
-  const double dt = s.sim.control_period / s.sim.substeps / kBoundSamplesPerSubstep;
-  const double peak = s.disturbance.sampledBound(s.sim.duration, dt);
+  // The signal's own resolution, not the integrator's: at 1 kHz, ten
+  // samples a substep cost 60 ms of sin and cos for a 200 s run.
+  const double peak = s.disturbance.sampledBound(s.sim.duration, s.disturbance.peakResolutionStep());
   if (s.disturbance_bound < peak)
     s.warnings.push_back(fmt::format(
         "{} = {:.6g} N m is below the peak disturbance {:.6g} N m over the run: the controller's gamma "

@@ -17,8 +17,12 @@ cmake --build "$tmp/build" > /dev/null
 
 # The installed CLI carries no path of the build or source tree, and finds the
 # figures tool where it was installed (no PYTHONPATH, no KEEPOUT_PYTHONPATH).
+# A sanitizer build (make sanitize) is exempt from the first: its reports
+# name source files, so the sanitizers embed their paths.
 cli="$tmp/prefix/bin/keepout"
-for tree in "$(cd "$build" && pwd)" "$(cd "$src" && pwd)"; do
+trees=("$(cd "$build" && pwd)" "$(cd "$src" && pwd)")
+[ "$(cache CMAKE_BUILD_TYPE)" = Sanitize ] && trees=()
+for tree in "${trees[@]}"; do
   if grep -aq -- "$tree" "$cli"; then
     echo "FAIL: the installed keepout contains the path $tree" >&2
     exit 1

@@ -4,7 +4,9 @@
 // gradient torque of a circular orbit, which depends on the attitude too.
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "keepout/geometry/so3.hpp"
@@ -102,6 +104,19 @@ struct Disturbance {
     return 0.0;
   }
 
+  /// The sampling step that resolves the model's peak [s]: 1000 samples in
+  /// the shortest period of its sinusoids, so that each component's peak is
+  /// sampled to 1 - cos(pi/1000) = 4.9e-6 relative. Infinite when the model
+  /// has no period (none, constant, zero frequencies).
+  double peakResolutionStep() const {
+    double w_max = 0.0;  // [rad/s]
+    if (kind == DisturbanceKind::Paper) w_max = M_PI / 5.0;
+    if (kind == DisturbanceKind::Sinusoid)
+      for (int k = 0; k < 3; ++k)
+        if (amplitude[k] != 0.0) w_max = std::max(w_max, std::abs(frequency[k]));
+    return w_max > 0.0 ? 2.0 * M_PI / (1000.0 * w_max) : std::numeric_limits<double>::infinity();
+  }
+
   /// sup ||tau_d(t)|| over [0, t_end], sampled every dt, plus the gravity
   /// gradient's bound (its worst attitude) [N*m]. This is the "true bound"
   /// the scenario check compares tau_bar_d against. Beyond
@@ -111,7 +126,7 @@ struct Disturbance {
     const double gg = gravity_gradient ? gravity_gradient->bound() : 0.0;
     if (kind == DisturbanceKind::None) return gg;
     if (kind == DisturbanceKind::Constant) return vector.norm() + gg;
-    const double samples = std::ceil(t_end / dt);  // compared before the cast, which overflows past 9e18
+    const double samples = std::isinf(dt) ? 1.0 : std::ceil(t_end / dt);  // compared before the cast, which overflows past 9e18
     if (!(samples <= limits::kMaxBoundSamples)) return amplitudeBound();
     double best = 0.0;
     const long n = static_cast<long>(samples);
