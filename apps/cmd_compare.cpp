@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <memory>
 #include <set>
+#include <vector>
 
 #include "commands.hpp"
 #include "figures_tool.hpp"
@@ -123,7 +124,10 @@ int runCompare(const CompareArgs& a) {
       rows.push_back({stem, law, (std::filesystem::path(dir) / stem / law).string(), {}, 0.0});
     }
   }
+  // Every output is checked before the first run (prepare creates nothing).
   OutputFiles out = OutputFiles::prepare("--out", dir, {"comparison.csv", "comparison.md"});
+  std::vector<OutputFiles> run_out;
+  for (const CompareRow& r : rows) run_out.push_back(prepareRun("--out", r.run_dir));
   std::set<std::string> warned;
   ProgressBar bar("runs");
   for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -133,7 +137,7 @@ int runCompare(const CompareArgs& a) {
       if (warned.insert(w).second) fmt::print(stderr, "keepout: warning: {}\n", w);
     bar(static_cast<long>(i), static_cast<long>(rows.size()), r.scenario + " / " + r.law);
     const SimulationResult res = simulate(sc);
-    writeRun(r.run_dir, sc, res);
+    writeRun(run_out[i], sc, res);
     r.summary = res.summary;
     printWarnings({res.summary.warnings.begin() + static_cast<long>(sc.warnings.size()), res.summary.warnings.end()});
     r.eval_ns = evaluationNs(sc);

@@ -1,6 +1,6 @@
 #pragma once
 // A command's output files, written as one set, so that a failure leaves
-// nothing half-done (docs/scenario.md, "Limits and outputs").
+// nothing half-done (docs/scenario.md, "Limits").
 
 #include <string>
 #include <vector>
@@ -26,8 +26,6 @@ class OutputFiles {
   void write(const std::string& name, const std::string& text);
   /// Renames the temporaries into place. Every name must have been written.
   void commit();
-
-  const std::string& dir() const { return dir_; }
 
   OutputFiles(OutputFiles&& other) noexcept;
   OutputFiles& operator=(OutputFiles&&) = delete;
