@@ -29,7 +29,12 @@ for tree in "${trees[@]}"; do
   fi
 done
 if [ -e "$tmp/prefix/lib/keepout/python/keepout/plot.py" ]; then
-  out=$(cd "$tmp" && env -u PYTHONPATH -u KEEPOUT_PYTHONPATH "$cli" plot --help 2>&1) || {
+  # Under make sanitize the figures tool's Python loads the sanitized
+  # extension, so the runtime is preloaded there (KEEPOUT_TEST_PRELOAD).
+  preload=()
+  runtime=$(cache KEEPOUT_TEST_PRELOAD)
+  [ -n "$runtime" ] && preload=("LD_PRELOAD=$runtime" "ASAN_OPTIONS=detect_leaks=0")
+  out=$(cd "$tmp" && env -u PYTHONPATH -u KEEPOUT_PYTHONPATH "${preload[@]}" "$cli" plot --help 2>&1) || {
     echo "FAIL: the installed 'keepout plot --help' failed: $out" >&2
     exit 1
   }
