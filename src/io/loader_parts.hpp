@@ -56,6 +56,6 @@ void readDisturbance(const Section& d, Scenario& s);
 SimulationSettings readSimulation(const Section& m);
 /// [safety]; after the actuator, the disturbance bound and the settings.
 SafetyConfig readSafety(const Section& f, const Scenario& s);
-DispersionSpec readMonteCarlo(const Section& m, const SimulationSettings& sim);
+DispersionSpec readMonteCarlo(const Section& m);
 
 }  // namespace keepout::detail

@@ -114,7 +114,7 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s) {
 }
 
 double trajectoryBytesEstimate(const Problem& p) {
-  const double rows = static_cast<double>(p.sim.steps() / p.sim.output_every + 2);
+  const double rows = static_cast<double>(p.sim.trajectoryRows());
   const double cols = static_cast<double>(trajectoryColumns(p.cones.size(), p.safety.enabled, p.wheels ? p.wheels->size() : 0).size());
   return rows * cols * kTrajectoryBytesPerCell;
 }
@@ -144,7 +144,7 @@ void writeRun(const std::string& dir, const Problem& p, const SimulationResult& 
 }
 
 void requireTrajectoryFits(const Problem& p, const std::string& source) {
-  const double rows = std::floor(static_cast<double>(p.sim.steps()) / p.sim.output_every) + 2.0;
+  const double rows = static_cast<double>(p.sim.trajectoryRows());
   if (rows <= limits::kMaxTrajectoryRows) return;
   const double every = std::ceil(static_cast<double>(p.sim.steps()) / (limits::kMaxTrajectoryRows - 2.0));
   throw ScenarioError(fmt::format(

@@ -93,7 +93,7 @@ AttitudeDispersion dispersionNamed(const std::string& name) {
 
 }  // namespace
 
-DispersionSpec readMonteCarlo(const Section& m, const SimulationSettings& sim) {
+DispersionSpec readMonteCarlo(const Section& m) {
   DispersionSpec d;
   d.initial_attitude = dispersionNamed(m.choice("initial_attitude"));
   d.desired_attitude = dispersionNamed(m.choice("desired_attitude"));
@@ -106,12 +106,6 @@ DispersionSpec readMonteCarlo(const Section& m, const SimulationSettings& sim) {
   d.disturbance_scale = m.number("disturbance_scale");
   d.disturbance_phase_deg = m.number("disturbance_phase_deg");
   d.desired_rate_max = m.number("desired_rate_max");
-  if (d.desired_rate_max * sim.control_period > limits::kMaxReferenceTurnPerPeriod)
-    m.fail("desired_rate_max",
-           fmt::format("the dispersed reference turns up to {:.3g} rad per control period (* {:.6g} s); at most {:g} "
-                       "rad is allowed, or the sampled law aliases it (docs/scenario.md, \"Limits\")",
-                       d.desired_rate_max * sim.control_period, sim.control_period,
-                       limits::kMaxReferenceTurnPerPeriod));
   return d;
 }
 

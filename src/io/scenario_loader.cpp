@@ -54,34 +54,38 @@ void checkStart(const Section& top, const Scenario& s) {
                 fmt::format("must be > Psi(R_e(0)) = {:.6g} (law {}): raise it", psi, toString(s.controller.law)));
 }
 
-/// The reference turns at most limits::kMaxReferenceTurnPerPeriod per
-/// control period; the message names the key that sets the rate.
-void checkReferenceRate(const Section& desired, const Scenario& s) {
+/// A reference of angular speed up to `rate` turns at most
+/// limits::kMaxReferenceTurnPerPeriod per control period T; otherwise the
+/// error names where.key, the key that sets the rate.
+void checkReferenceTurn(const Section& where, std::string_view key, double rate, double T, std::string_view fix) {
+  if (rate * T <= limits::kMaxReferenceTurnPerPeriod) return;
+  where.fail(key, fmt::format("the reference turns up to {:.3g} rad per control period ({:.3g} rad/s * {:.6g} s); at "
+                              "most {:g} rad is allowed, or the sampled law aliases it (docs/scenario.md, "
+                              "\"Limits\"): {}",
+                              rate * T, rate, T, limits::kMaxReferenceTurnPerPeriod, fix));
+}
+
+/// Every rate that sets the reference: each segment's, and the campaign's
+/// dispersed spin rate.
+void checkReferenceRates(const Section& top, const Scenario& s) {
   const double T = s.sim.control_period;
+  const Section desired = top.sub("desired");
   const auto& segs = s.reference.segments();
   for (std::size_t i = 0; i < segs.size(); ++i) {
-    const ReferenceTrajectory::Segment& g = segs[i];
-    const bool spin = g.kind == ReferenceTrajectory::Kind::Spin;
-    const double rate = spin ? g.omega_D.norm()
-                        : g.kind == ReferenceTrajectory::Kind::Slew ? 1.875 * g.angle / g.duration
-                                                                     : 0.0;
-    if (rate * T <= limits::kMaxReferenceTurnPerPeriod) continue;
-    const Section where = s.reference.model == "sequence" ? desired.subAt("segment", i) : desired;
-    const std::string what = fmt::format(
-        "the reference turns up to {:.3g} rad per control period ({:.3g} rad/s * {:.6g} s); at most {:g} rad is "
-        "allowed, or the sampled law aliases it (docs/scenario.md, \"Limits\"): {}",
-        rate * T, rate, T, limits::kMaxReferenceTurnPerPeriod,
-        spin ? "lower the rate or shorten simulation.control_period"
-             : "lengthen duration_s or shorten simulation.control_period");
-    where.fail(spin ? "omega" : "duration_s", what);
+    const bool spin = segs[i].kind == ReferenceTrajectory::Kind::Spin;
+    checkReferenceTurn(s.reference.model == "sequence" ? desired.subAt("segment", i) : desired,
+                       spin ? "omega" : "duration_s", segs[i].maxRate(), T,
+                       spin ? "lower the rate or shorten simulation.control_period"
+                            : "lengthen duration_s or shorten simulation.control_period");
   }
+  checkReferenceTurn(top.sub("montecarlo"), "desired_rate_max", s.montecarlo.desired_rate_max, T,
+                     "lower the dispersed rate or shorten simulation.control_period");
 }
 
 /// Assumption 2 for a moving reference: R_d(t) outside every cone over the
 /// whole run (sampled, see firstConeContact).
 void checkReference(const Section& desired, const Scenario& s) {
   if (s.reference.isStatic()) return;  // the t = 0 check in checkStart covers it
-  checkReferenceRate(desired, s);
   const auto hit = firstConeContact(s.reference, s.cones, s.sim.duration);
   if (!hit) return;
   desired.failAs("model", fmt::format("\"{}\"", s.reference.model),
@@ -132,8 +136,9 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   readController(top.sub("controller"), s);
   s.sim = readSimulation(top.sub("simulation"));
   s.safety = readSafety(top.sub("safety"), s);
-  s.montecarlo = readMonteCarlo(top.sub("montecarlo"), s.sim);
+  s.montecarlo = readMonteCarlo(top.sub("montecarlo"));
   checkStart(top, s);
+  checkReferenceRates(top, s);
   checkReference(top.sub("desired"), s);
   if (s.controller.law == LawKind::Ftsmc && !s.reference.isStatic() && !s.cones.empty())
     s.warnings.push_back(

@@ -119,10 +119,7 @@ Vec3 ReferenceTrajectory::rateAtStart(std::size_t i) const { return evalSegment(
 
 double ReferenceTrajectory::maxRate() const {
   double m = 0.0;
-  for (const Segment& g : segs_) {
-    if (g.kind == Kind::Spin) m = std::max(m, g.omega_D.norm());
-    if (g.kind == Kind::Slew) m = std::max(m, 1.875 * g.angle / g.duration);  // max s' = 15/8 at tau = 1/2
-  }
+  for (const Segment& g : segs_) m = std::max(m, g.maxRate());
   return m;
 }
 
@@ -155,13 +152,8 @@ std::optional<ReferenceContact> firstConeContact(const ReferenceTrajectory& ref,
     // is one attitude.
     double s_end = std::min(last && g.kind == ReferenceTrajectory::Kind::Spin ? t_end - g.t_start : g.duration,
                             t_end - g.t_start);
-    double rate = 0.0;  // bounds the boresight's angular speed over the segment [rad/s]
-    if (g.kind == ReferenceTrajectory::Kind::Spin) {
-      rate = g.omega_D.norm();
-      if (rate > 0.0) s_end = std::min(s_end, 2.0 * M_PI / rate);
-    } else if (g.kind == ReferenceTrajectory::Kind::Slew) {
-      rate = 1.875 * g.angle / g.duration;  // max s' = 15/8 at tau = 1/2
-    }
+    const double rate = g.maxRate();  // bounds the boresight's angular speed over the segment [rad/s]
+    if (g.kind == ReferenceTrajectory::Kind::Spin && rate > 0.0) s_end = std::min(s_end, 2.0 * M_PI / rate);
     if (!(rate > 0.0)) s_end = 0.0;
     for (double s = 0.0;;) {
       int which = -1;

@@ -142,7 +142,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   // refuses such runs at the boundary).
   if (opt.keep_trajectory)
     res.samples.reserve(static_cast<std::size_t>(
-        std::min(static_cast<double>(n_steps / sc.sim.output_every + 2), limits::kMaxTrajectoryRows)));
+        std::min(static_cast<double>(sc.sim.trajectoryRows()), limits::kMaxTrajectoryRows)));
 
   RigidState x{sc.initial.R_NB, sc.initial.omega_BN_B};
   MarginTracker margins{sc.cones};

@@ -27,6 +27,10 @@ struct SimulationSettings {
   /// Control steps of a run: duration / control_period, rounded. Domain:
   /// settings validated so that the ratio is integral (the loader checks).
   long steps() const;
+  /// The rows a kept trajectory holds at most: every output_every-th control
+  /// step and the last one (the trajectory's reserve, its size estimate and
+  /// its limit all count these).
+  long trajectoryRows() const { return steps() / output_every + 2; }
 };
 
 struct Problem {

@@ -30,6 +30,14 @@ class ReferenceTrajectory {
     Vec3 omega_D = Vec3::Zero();     // spin rate, desired frame [rad/s]
     Vec3 axis = Vec3::UnitX();       // slew axis (unit), desired frame
     double angle = 0.0;              // slew angle Theta [rad]
+
+    /// An upper bound of |omega_d| over the segment [rad/s]: |omega| for a
+    /// spin, the quintic's peak 15/8 Theta / T for a slew, 0 for a hold.
+    double maxRate() const {
+      if (kind == Kind::Spin) return omega_D.norm();
+      if (kind == Kind::Slew) return 1.875 * angle / duration;  // max s' = 15/8 at tau = 1/2
+      return 0.0;
+    }
   };
 
   /// A fixed attitude, or with omega_D != 0 a constant-rate spin from t = 0.
