@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# make lint: cppcheck (Debian's) over every C++ source of the project, with
+# make lint: cppcheck (Debian's) over every C and C++ source of the project, with
 # zero findings (docs/testing.md, "Static analysis"). The checks: warning,
 # performance, portability and style, less the two below, each for its reason.
 #   useStlAlgorithm         the loops of the math read as their equations; an
@@ -10,7 +10,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh --tools
-cppcheck --quiet --std=c++20 --language=c++ --library=googletest --inline-suppr --error-exitcode=1 \
+# The language follows the extension: the C99 tests of the C interface
+# (tests/capi/*.c, the package's consumer) are checked as C.
+cppcheck --quiet --std=c++20 --std=c99 --library=googletest --inline-suppr --error-exitcode=1 \
   --enable=warning,performance,portability,style \
   --suppress=useStlAlgorithm --suppress=constParameterCallback:bench/* \
   -I include -I src/io -I python/keepout -I tests \

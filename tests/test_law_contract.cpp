@@ -25,6 +25,7 @@
 
 #include "keepout/control/law.hpp"
 #include "keepout/io/loader.hpp"
+#include "keepout/keepout.h"
 #include "keepout/simulation/simulator.hpp"
 #include "test_support.hpp"
 
@@ -496,3 +497,98 @@ INSTANTIATE_TEST_SUITE_P(
       s = s.substr(0, s.size() - 5) + "_" + std::to_string(info.index / 2);  // drop ".toml"; the case's number
       return s + (std::get<1>(info.param) ? "_with_trajectory" : "_metrics_only");
     });
+
+// ---- 6. the C interface allocates nothing, at init or after -------------------
+//
+// keepout.h promises no allocation at all: each law's and the filter's init
+// (including a refused config, whose message goes to the caller's buffer),
+// update, the internal state and the filter's apply, at random admissible
+// inputs on example2's cones.
+namespace {
+keepout_state toC(const AttitudeState& x) {
+  keepout_state c{};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) c.R_NB[i][j] = x.R_NB(i, j);
+    c.omega_BN_B[i] = x.omega_BN_B[i];
+  }
+  return c;
+}
+keepout_reference toC(const AttitudeReference& r) {
+  keepout_reference c{};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) c.R_ND[i][j] = r.R_ND(i, j);
+    c.omega_DN_D[i] = r.omega_DN_D[i];
+    c.omega_dot_DN_D[i] = r.omega_dot_DN_D[i];
+  }
+  return c;
+}
+keepout_cone_set toC(const ConeSet& s) {
+  keepout_cone_set c{};
+  for (int i = 0; i < 3; ++i) c.boresight_B[i] = s.boresight()[i];
+  c.count = s.size();
+  for (int k = 0; k < s.size(); ++k) {
+    for (int i = 0; i < 3; ++i) c.cones[k].axis_N[i] = s[k].axis[i];
+    c.cones[k].half_angle_rad = s[k].half_angle;
+  }
+  return c;
+}
+}  // namespace
+
+TEST(CApi, AllocatesNothingAtInitOrAfter) {
+  const LawSetup s = setupFor(LawKind::Ftsmc);
+  const keepout_cone_set cones = toC(s.cones);
+  kt::Rng rng = kt::makeRng(906);
+  constexpr int kN = 300;
+  std::vector<Input> in;
+  in.reserve(kN);
+  for (int k = 0; k < kN; ++k) in.push_back(randomInput(rng, s.cones));
+  std::vector<int> status(3 * kN);
+  char error[256];
+
+  const std::uint64_t n0 = g_allocations;
+  keepout_ftsmc_config f;
+  keepout_ftsmc_config_default(&f);
+  keepout_kulumani_lee_config k{};
+  keepout_geometric_pd_config g{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) k.inertia_B[i][j] = g.inertia_B[i][j] = f.inertia_B[i][j];
+  keepout_law laws[3];
+  int init = keepout_law_init_ftsmc(&laws[0], &f, &cones, error, sizeof error);
+  init |= keepout_kulumani_lee_config_default(&k) | keepout_law_init_kulumani_lee(&laws[1], &k, &cones, error, sizeof error);
+  init |= keepout_geometric_pd_config_default(&g) | keepout_law_init_geometric_pd(&laws[2], &g, error, sizeof error);
+  keepout_safety_config sc{};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) sc.inertia_B[i][j] = f.inertia_B[i][j];
+    sc.max_torque_B[i] = 1.0;
+  }
+  sc.disturbance_bound = 0.1;
+  sc.alpha = 1.0;
+  sc.control_period = 0.01;
+  keepout_safety_filter filter;
+  init |= keepout_safety_filter_init(&filter, &sc, &cones, error, sizeof error);
+  keepout_ftsmc_config bad = f;
+  bad.q1 = 0.5;
+  const int refused = keepout_law_init_ftsmc(&laws[0], &bad, &cones, error, sizeof error);
+  init |= keepout_law_init_ftsmc(&laws[0], &f, &cones, error, sizeof error);
+  const std::uint64_t n1 = g_allocations;
+  for (int n = 0; n < kN; ++n) {  // no gtest macro in here: they allocate
+    const keepout_state x = toC(in[n].x);
+    const keepout_reference ref = toC(in[n].ref);
+    const double z[3] = {in[n].z[0], in[n].z[1], in[n].z[2]};
+    double z_dot[3];
+    keepout_output out;
+    keepout_safety_step step;
+    (void)keepout_law_set_internal_state(&laws[1], z);
+    (void)keepout_law_internal_state_rate(&laws[1], &x, z, &ref, in[n].t, z_dot);
+    for (int l = 0; l < 3; ++l) {
+      status[3 * n + l] = keepout_law_update(&laws[l], &x, &ref, in[n].t, &out);
+      (void)keepout_safety_filter_apply(&filter, &x, out.tau_B, 0.0, &step);
+    }
+  }
+  const std::uint64_t n2 = g_allocations;
+  EXPECT_EQ(init, KEEPOUT_OK);
+  EXPECT_EQ(refused, KEEPOUT_INVALID_ARGUMENT);
+  EXPECT_EQ(n1 - n0, 0u) << "allocations in the C interface's init functions";
+  EXPECT_EQ(n2 - n1, 0u) << "allocations in " << kN << " steps of three laws and the filter";
+  EXPECT_EQ(std::count(status.begin(), status.end(), KEEPOUT_OK), 3 * kN) << "every update ran its full path";
+}

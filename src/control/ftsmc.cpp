@@ -147,15 +147,25 @@ ControlOutput FtsmcController::update(const AttitudeState& x, const AttitudeRefe
 }
 
 double FtsmcController::smallestLambda(const AttitudeState& x, const AttitudeReference& ref) {
+  double lambda = 0.0;
+  const DomainStatus s = smallestLambda(x, ref, lambda);
+  if (s == DomainStatus::PsiMaxReached)
+    throw std::invalid_argument("Psi(R_e(0)) >= psi_max: raise controller.psi_max");
+  if (s != DomainStatus::Ok)
+    throw std::invalid_argument(std::string("initial state outside the admissible set: ") + toString(s));
+  return lambda;
+}
+
+DomainStatus FtsmcController::smallestLambda(const AttitudeState& x, const AttitudeReference& ref,
+                                             double& lambda_smallest) {
+  if (!finiteInputs(x, ref, 0.0)) return DomainStatus::NonFinite;
   const Mat3 R_DB = ref.R_ND.transpose() * x.R_NB;
   const Vec3 e_w = x.omega_BN_B - R_DB.transpose() * ref.omega_DN_D;
   const PotentialEval pot =
       evaluatePotential(R_DB, conesInDesired(ref.R_ND), config_.alpha, config_.constrained, config_.tracking);
-  if (pot.status != DomainStatus::Ok)
-    throw std::invalid_argument(std::string("initial state outside the admissible set: ") +
-                                toString(pot.status));
+  if (pot.status != DomainStatus::Ok) return pot.status;
   const double h = config_.psi_max - pot.psi;
-  if (!(h > 0.0)) throw std::invalid_argument("Psi(R_e(0)) >= psi_max: raise controller.psi_max");
+  if (!(h > 0.0)) return DomainStatus::PsiMaxReached;
   const SlidingGains& k = config_.sliding;
   const SlidingTerms st = slidingTerms(pot.e_r, k, false);
   Vec3 S_vec = slidingVariable(e_w, st, k);
@@ -166,7 +176,8 @@ double FtsmcController::smallestLambda(const AttitudeState& x, const AttitudeRef
   const double S = S_vec.norm();
   const double r2e = st.r * st.r + k.epsilon * k.epsilon;
   const double rho_free = k.beta1 * std::pow(r2e, 0.5 * k.p) + k.beta2 * st.r_pow_q;
-  return std::max(0.0, (S - rho_free) * std::sqrt(r2e) / h);
+  lambda_smallest = std::max(0.0, (S - rho_free) * std::sqrt(r2e) / h);
+  return DomainStatus::Ok;
 }
 
 }  // namespace keepout

@@ -11,9 +11,11 @@ cmake --install "$build" --prefix "$tmp/prefix" > /dev/null
 cache() { sed -n "s/^$1:[A-Z]*=//p" "$build/CMakeCache.txt"; }
 cmake -S "$src/tests/package/consumer" -B "$tmp/build" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_CXX_COMPILER="$(cache CMAKE_CXX_COMPILER)" -DCMAKE_CXX_FLAGS="$(cache CMAKE_CXX_FLAGS)" \
+  -DCMAKE_C_COMPILER="$(cache CMAKE_C_COMPILER)" -DCMAKE_C_FLAGS="$(cache CMAKE_C_FLAGS)" \
   -DCMAKE_EXE_LINKER_FLAGS="$(cache CMAKE_EXE_LINKER_FLAGS)" > /dev/null
 cmake --build "$tmp/build" > /dev/null
 "$tmp/build/consumer"
+"$tmp/build/consumer_c"
 
 # The installed CLI carries no path of the build or source tree, and finds the
 # figures tool where it was installed (no PYTHONPATH, no KEEPOUT_PYTHONPATH).

@@ -86,6 +86,10 @@ class FtsmcController final : public AttitudeController {
   /// when it holds for every lambda >= 0. Domain: x admissible, Psi < Psi_max
   /// (throws std::invalid_argument otherwise: it is a boundary check).
   double smallestLambda(const AttitudeState& x, const AttitudeReference& ref);
+  /// The same without exceptions, for the C interface: writes lambda_smallest
+  /// and returns Ok, or returns why (x, ref) is outside the domain (then
+  /// lambda_smallest is untouched). NonFinite for a non-finite input.
+  DomainStatus smallestLambda(const AttitudeState& x, const AttitudeReference& ref, double& lambda_smallest);
 
  private:
   const ConeSet& conesInDesired(const Mat3& R_ND);

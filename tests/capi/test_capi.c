@@ -1,0 +1,562 @@
+/*
+ * The C interface (include/keepout/keepout.h), from C99 (-std=c99 -Wall
+ * -Wextra -Werror -pedantic).
+ *
+ * 1. Every case that keepout_capi_reference wrote (the four demo runs,
+ *    ftsmc-tracking, kulumani-lee, geometric-pd and the safety filter): the
+ *    C law, given the C++ law's inputs of the first 1000 control steps,
+ *    returns the C++ torque to 1e-12 N*m with the same status, and the C
+ *    filter the C++ filter's torque and flags. All the cases' instances are
+ *    initialised first and stepped in lockstep, so any state shared between
+ *    instances would show as a difference.
+ * 2. The interface's contract: version, status names, NULL pointers,
+ *    uninitialised storage, every kind of config error with its message,
+ *    non-finite inputs, the wrong law.
+ *
+ * Usage: keepout_capi_test REFERENCE_DIR   (the directory of index.txt)
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "keepout/keepout.h"
+
+#define TORQUE_TOL 1e-12 /* [N*m] */
+#define MAX_CASES 16
+
+static int failures = 0;
+
+static void check(int ok, const char* what) {
+  printf("%s %s\n", ok ? "ok    " : "FAILED", what);
+  if (!ok) ++failures;
+}
+
+/* ---- reading the reference files ----------------------------------------- */
+
+static FILE* in = NULL;
+static const char* in_path = "";
+
+static void bad_file(const char* what) {
+  fprintf(stderr, "%s: %s\n", in_path, what);
+  exit(1);
+}
+
+static void expect(const char* key) {
+  char token[64];
+  if (fscanf(in, "%63s", token) != 1 || strcmp(token, key) != 0) {
+    fprintf(stderr, "%s: expected '%s'\n", in_path, key);
+    exit(1);
+  }
+}
+
+static double num(void) {
+  double v;
+  if (fscanf(in, "%lf", &v) != 1) bad_file("expected a number");
+  return v;
+}
+
+static int integer(void) {
+  int v;
+  if (fscanf(in, "%d", &v) != 1) bad_file("expected an integer");
+  return v;
+}
+
+static void word(char* out, size_t size) {
+  char format[16];
+  sprintf(format, "%%%us", (unsigned)(size - 1));
+  if (fscanf(in, format, out) != 1) bad_file("expected a word");
+}
+
+static void vec(double v[3]) {
+  int i;
+  for (i = 0; i < 3; ++i) v[i] = num();
+}
+
+static void mat(double m[3][3]) {
+  int i, j;
+  for (i = 0; i < 3; ++i)
+    for (j = 0; j < 3; ++j) m[i][j] = num();
+}
+
+static double field(const char* key) {
+  expect(key);
+  return num();
+}
+
+/* ---- one case --------------------------------------------------------------- */
+
+typedef struct step_record {
+  double t;
+  keepout_state x;
+  keepout_reference ref;
+  double z[3], z_dot[3];
+  double tau[3];
+  int status;
+  keepout_safety_step filtered;
+} step_record;
+
+typedef struct case_data {
+  char name[64];
+  char law_name[32];
+  keepout_law law;
+  int has_filter;
+  keepout_safety_filter filter;
+  int has_lambda;
+  double lambda_smallest; /* [1/s] */
+  int steps;
+  step_record* rec;
+  double tau_err, filter_err; /* largest |tau_C - tau_C++| [N*m] */
+  int status_mismatch, flag_mismatch, api_errors, filter_active;
+} case_data;
+
+static void read_cones(keepout_cone_set* cones) {
+  int i;
+  expect("boresight_B");
+  vec(cones->boresight_B);
+  expect("cones");
+  cones->count = integer();
+  if (cones->count < 0 || cones->count > KEEPOUT_MAX_CONES) bad_file("too many cones");
+  for (i = 0; i < cones->count; ++i) {
+    expect("cone");
+    vec(cones->cones[i].axis_N);
+    cones->cones[i].half_angle_rad = num();
+  }
+}
+
+static void init_law(case_data* c) {
+  char error[256] = "";
+  keepout_status s = KEEPOUT_INVALID_ARGUMENT;
+  keepout_cone_set cones = {0};
+  expect("law");
+  word(c->law_name, sizeof c->law_name);
+  if (strncmp(c->law_name, "ftsmc", 5) == 0) {
+    keepout_ftsmc_config f;
+    f.variant = strcmp(c->law_name, "ftsmc") == 0                 ? KEEPOUT_FTSMC
+                : strcmp(c->law_name, "ftsmc-unconstrained") == 0 ? KEEPOUT_FTSMC_UNCONSTRAINED
+                                                                    : KEEPOUT_FTSMC_TRACKING;
+    expect("inertia_B");
+    mat(f.inertia_B);
+    f.alpha = field("alpha");
+    f.beta1 = field("beta1");
+    f.beta2 = field("beta2");
+    f.p = field("p");
+    f.q = field("q");
+    f.epsilon = field("epsilon");
+    f.beta3 = field("beta3");
+    f.beta4 = field("beta4");
+    f.p1 = field("p1");
+    f.q1 = field("q1");
+    f.lambda = field("lambda");
+    f.psi_max = field("psi_max");
+    f.boundary_layer = field("boundary_layer");
+    f.tau_bar_d = field("tau_bar_d");
+    f.tracking_epsilon = field("tracking_epsilon");
+    read_cones(&cones);
+    s = keepout_law_init_ftsmc(&c->law, &f, &cones, error, sizeof error);
+  } else if (strcmp(c->law_name, "kulumani-lee") == 0) {
+    keepout_kulumani_lee_config k;
+    expect("inertia_B");
+    mat(k.inertia_B);
+    expect("G");
+    vec(k.G);
+    k.kp = field("kp");
+    k.kv = field("kv");
+    k.alpha = field("alpha");
+    k.kd = field("kd");
+    k.c = field("c");
+    expect("adaptive");
+    k.adaptive = integer();
+    read_cones(&cones);
+    s = keepout_law_init_kulumani_lee(&c->law, &k, &cones, error, sizeof error);
+  } else if (strcmp(c->law_name, "geometric-pd") == 0) {
+    keepout_geometric_pd_config g;
+    expect("inertia_B");
+    mat(g.inertia_B);
+    g.kR = field("kR");
+    g.kW = field("kW");
+    read_cones(&cones); /* written for every law; geometric-pd ignores the cones */
+    s = keepout_law_init_geometric_pd(&c->law, &g, error, sizeof error);
+  } else {
+    bad_file("unknown law");
+  }
+  if (s != KEEPOUT_OK) {
+    fprintf(stderr, "%s: init failed: %s: %s\n", c->name, keepout_status_string(s), error);
+    exit(1);
+  }
+
+  expect("safety");
+  c->has_filter = integer();
+  if (c->has_filter) {
+    keepout_safety_config sc;
+    expect("inertia_B");
+    mat(sc.inertia_B);
+    expect("max_torque_B");
+    vec(sc.max_torque_B);
+    sc.disturbance_bound = field("disturbance_bound");
+    expect("stored_momentum");
+    sc.stored_momentum = integer();
+    sc.buffer_rad = field("buffer_rad");
+    sc.alpha = field("alpha");
+    sc.control_period = field("control_period");
+    s = keepout_safety_filter_init(&c->filter, &sc, &cones, error, sizeof error);
+    if (s != KEEPOUT_OK) {
+      fprintf(stderr, "%s: filter init failed: %s: %s\n", c->name, keepout_status_string(s), error);
+      exit(1);
+    }
+  }
+}
+
+static void read_case(const char* dir, const char* name, case_data* c) {
+  char path[1024];
+  int k;
+  static const case_data empty = {0};
+  *c = empty;
+  if (snprintf(path, sizeof path, "%s/%s.txt", dir, name) >= (int)sizeof path) bad_file("path too long");
+  in_path = path;
+  in = fopen(path, "r");
+  if (!in) bad_file("cannot open");
+  expect("case");
+  word(c->name, sizeof c->name);
+  init_law(c);
+  {
+    char token[64];
+    if (fscanf(in, "%63s", token) != 1) bad_file("truncated");
+    if (strcmp(token, "lambda_smallest") == 0) {
+      c->has_lambda = 1;
+      c->lambda_smallest = num();
+      expect("steps");
+    } else if (strcmp(token, "steps") != 0) {
+      bad_file("expected 'steps'");
+    }
+  }
+  c->steps = integer();
+  c->rec = calloc((size_t)c->steps, sizeof *c->rec);
+  if (!c->rec) bad_file("out of memory");
+  for (k = 0; k < c->steps; ++k) {
+    step_record* r = &c->rec[k];
+    expect("step");
+    r->t = num();
+    mat(r->x.R_NB);
+    vec(r->x.omega_BN_B);
+    mat(r->ref.R_ND);
+    vec(r->ref.omega_DN_D);
+    vec(r->ref.omega_dot_DN_D);
+    vec(r->z);
+    vec(r->z_dot);
+    vec(r->tau);
+    r->status = integer();
+    if (c->has_filter) {
+      vec(r->filtered.tau_B);
+      r->filtered.h_min = num();
+      r->filtered.cone = integer();
+      r->filtered.active = integer();
+      r->filtered.infeasible = integer();
+      r->filtered.clipped = integer();
+    }
+  }
+  fclose(in);
+  in = NULL;
+}
+
+static double max_abs_diff(const double a[3], const double b[3]) {
+  double m = 0.0;
+  int i;
+  for (i = 0; i < 3; ++i) {
+    const double d = fabs(a[i] - b[i]);
+    if (!(d <= m)) m = d; /* a NaN difference wins */
+  }
+  return m;
+}
+
+static void step_case(case_data* c, int k) {
+  const step_record* r = &c->rec[k];
+  keepout_output out;
+  keepout_status s;
+  if (strcmp(c->law_name, "kulumani-lee") == 0) {
+    double z_dot[3];
+    if (keepout_law_set_internal_state(&c->law, r->z) != KEEPOUT_OK) ++c->api_errors;
+    if (keepout_law_internal_state_rate(&c->law, &r->x, r->z, &r->ref, r->t, z_dot) != KEEPOUT_OK) ++c->api_errors;
+    {
+      const double e = max_abs_diff(z_dot, r->z_dot);
+      if (!(e <= c->tau_err)) c->tau_err = e;
+    }
+  }
+  s = keepout_law_update(&c->law, &r->x, &r->ref, r->t, &out);
+  if ((int)s != r->status || out.diag.status != r->status) ++c->status_mismatch;
+  {
+    const double e = max_abs_diff(out.tau_B, r->tau);
+    if (!(e <= c->tau_err)) c->tau_err = e;
+  }
+  if (c->has_filter) {
+    keepout_safety_step f;
+    /* The C++ filter filtered the C++ torque: give the C filter that one. */
+    if (keepout_safety_filter_apply(&c->filter, &r->x, r->tau, 0.0, &f) != KEEPOUT_OK) ++c->api_errors;
+    {
+      const double e = max_abs_diff(f.tau_B, r->filtered.tau_B);
+      const double eh = fabs(f.h_min - r->filtered.h_min);
+      if (!(e <= c->filter_err)) c->filter_err = e;
+      if (!(eh <= c->filter_err)) c->filter_err = eh;
+    }
+    if (f.cone != r->filtered.cone || f.active != r->filtered.active || f.infeasible != r->filtered.infeasible ||
+        f.clipped != r->filtered.clipped)
+      ++c->flag_mismatch;
+    c->filter_active += f.active;
+  }
+}
+
+static void reproduce(const char* dir) {
+  static case_data cases[MAX_CASES];
+  char path[1024], name[64], what[256];
+  int n, i, k;
+  if (snprintf(path, sizeof path, "%s/index.txt", dir) >= (int)sizeof path) bad_file("path too long");
+  in_path = path;
+  in = fopen(path, "r");
+  if (!in) bad_file("cannot open (run keepout_capi_reference first)");
+  expect("cases");
+  n = integer();
+  if (n < 1 || n > MAX_CASES) bad_file("bad case count");
+  {
+    char names[MAX_CASES][64];
+    for (i = 0; i < n; ++i) word(names[i], sizeof names[i]);
+    fclose(in);
+    in = NULL;
+    for (i = 0; i < n; ++i) read_case(dir, names[i], &cases[i]);
+  }
+
+  /* Lockstep: every instance is live while the others step. */
+  for (k = 0; k < 1000; ++k)
+    for (i = 0; i < n; ++i)
+      if (k < cases[i].steps) step_case(&cases[i], k);
+
+  for (i = 0; i < n; ++i) {
+    case_data* c = &cases[i];
+    strcpy(name, c->name);
+    snprintf(what, sizeof what, "%s (%s, %d steps): torque within %g N*m of C++ (largest difference %.3g), status equal",
+             name, c->law_name, c->steps, TORQUE_TOL, c->tau_err);
+    check(c->steps >= 1000 && c->tau_err <= TORQUE_TOL && c->status_mismatch == 0 && c->api_errors == 0, what);
+    if (c->has_filter) {
+      snprintf(what, sizeof what, "%s: filtered torque and h_min within %g of C++ (largest %.3g), flags equal; active at %d steps",
+               name, TORQUE_TOL, c->filter_err, c->filter_active);
+      check(c->filter_err <= TORQUE_TOL && c->flag_mismatch == 0 && c->filter_active > 0, what);
+    }
+    if (c->has_lambda) {
+      double lambda = -1.0;
+      const keepout_status s = keepout_ftsmc_smallest_lambda(&c->law, &c->rec[0].x, &c->rec[0].ref, &lambda);
+      snprintf(what, sizeof what, "%s: smallest lambda %.17g 1/s equals C++ %.17g", name, lambda, c->lambda_smallest);
+      check(s == KEEPOUT_OK && lambda == c->lambda_smallest, what);
+    }
+    free(c->rec);
+  }
+}
+
+/* ---- the contract ------------------------------------------------------------- */
+
+static void identity(double m[3][3]) {
+  int i, j;
+  for (i = 0; i < 3; ++i)
+    for (j = 0; j < 3; ++j) m[i][j] = i == j ? 1.0 : 0.0;
+}
+
+static keepout_cone_set one_cone(void) {
+  keepout_cone_set c = {0};
+  c.boresight_B[0] = 1.0;
+  c.count = 1;
+  c.cones[0].axis_N[1] = 1.0;
+  c.cones[0].half_angle_rad = 0.3;
+  return c;
+}
+
+static int contains(const char* text, const char* part) { return strstr(text, part) != NULL; }
+
+static void contract(void) {
+  keepout_law law;
+  keepout_ftsmc_config f;
+  keepout_cone_set cones = one_cone();
+  keepout_state x = {0};
+  keepout_reference ref = {0};
+  keepout_output out;
+  char error[256];
+  keepout_status s;
+
+  check(strcmp(keepout_version(), KEEPOUT_EXPECTED_VERSION) == 0, "keepout_version() is the project's version");
+  check(strcmp(keepout_status_string(KEEPOUT_INSIDE_CONE), "inside_cone") == 0 &&
+            strcmp(keepout_status_string(KEEPOUT_NOT_INITIALISED), "not_initialised") == 0 &&
+            strcmp(keepout_status_string((keepout_status)99), "unknown") == 0,
+        "status names");
+
+  identity(x.R_NB);
+  identity(ref.R_ND);
+  /* cppcheck-suppress memsetClassFloat ; zeroed storage is the case under test */
+  memset(&law, 0, sizeof law);
+  check(keepout_law_update(&law, &x, &ref, 0.0, &out) == KEEPOUT_NOT_INITIALISED &&
+            keepout_law_reset(&law) == KEEPOUT_NOT_INITIALISED,
+        "zeroed storage is not an initialised law");
+
+  keepout_ftsmc_config_default(&f);
+  check(keepout_law_init_ftsmc(NULL, &f, &cones, NULL, 0) == KEEPOUT_NULL_POINTER &&
+            keepout_law_init_ftsmc(&law, NULL, &cones, NULL, 0) == KEEPOUT_NULL_POINTER &&
+            keepout_law_init_ftsmc(&law, &f, NULL, NULL, 0) == KEEPOUT_NULL_POINTER,
+        "init refuses NULL pointers");
+  s = keepout_law_init_ftsmc(&law, &f, &cones, error, sizeof error);
+  check(s == KEEPOUT_OK, "the default ftsmc config initialises");
+  check(keepout_law_update(&law, NULL, &ref, 0.0, &out) == KEEPOUT_NULL_POINTER &&
+            keepout_law_update(&law, &x, &ref, 0.0, NULL) == KEEPOUT_NULL_POINTER,
+        "update refuses NULL pointers");
+
+  /* At the desired attitude, moving, the boresight (body x) 90 deg from the cone (inertial y): in the domain. */
+  x.omega_BN_B[2] = 0.01;
+  s = keepout_law_update(&law, &x, &ref, 0.0, &out);
+  check(s == KEEPOUT_OK && out.diag.status == KEEPOUT_OK && isfinite(out.tau_B[2]) && out.tau_B[2] < 0.0,
+        "a state in the domain: ok, a finite torque that opposes the rate");
+  {
+    keepout_state bad = x;
+    bad.omega_BN_B[1] = NAN;
+    s = keepout_law_update(&law, &bad, &ref, 0.0, &out);
+    check(s == KEEPOUT_NON_FINITE && out.tau_B[0] == 0.0 && out.tau_B[1] == 0.0 && out.tau_B[2] == 0.0,
+          "a NaN rate: non_finite and zero torque, no NaN");
+    s = keepout_law_update(&law, &x, &ref, INFINITY, &out);
+    check(s == KEEPOUT_NON_FINITE, "an infinite time: non_finite");
+  }
+  {
+    keepout_state inside = {0};
+    identity(inside.R_NB);
+    inside.R_NB[0][0] = 0.0, inside.R_NB[0][1] = -1.0, inside.R_NB[1][0] = 1.0, inside.R_NB[1][1] = 0.0;
+    /* 90 deg about z maps body x to inertial y, the cone's axis. */
+    s = keepout_law_update(&law, &inside, &ref, 0.0, &out);
+    check(s == KEEPOUT_INSIDE_CONE && out.diag.cone == 0 && out.tau_B[0] == 0.0,
+          "the boresight on a cone's axis: inside_cone, the cone named, zero torque");
+  }
+
+  {
+    double z[3] = {0, 0, 0};
+    check(keepout_law_internal_state(&law, z) == KEEPOUT_WRONG_LAW &&
+              keepout_law_set_internal_state(&law, z) == KEEPOUT_WRONG_LAW,
+          "ftsmc has no internal state: wrong_law");
+  }
+
+  /* Config errors: the field, its value and what is allowed, on one line; the law is left uninitialised. */
+  {
+    keepout_ftsmc_config g = f;
+    g.p1 = 1.5;
+    s = keepout_law_init_ftsmc(&law, &g, &cones, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "keepout_ftsmc_config.p1 = 1.5: must be in (0, 1)") &&
+              !contains(error, "\n"),
+          error);
+    check(keepout_law_update(&law, &x, &ref, 0.0, &out) == KEEPOUT_NOT_INITIALISED,
+          "a failed init leaves the law uninitialised");
+    g = f;
+    g.lambda = NAN;
+    s = keepout_law_init_ftsmc(&law, &g, &cones, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "keepout_ftsmc_config.lambda = nan"), error);
+    g = f;
+    g.variant = 7;
+    s = keepout_law_init_ftsmc(&law, &g, &cones, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "variant = 7"), error);
+    g = f;
+    g.inertia_B[0][1] = 0.5; /* not symmetric */
+    s = keepout_law_init_ftsmc(&law, &g, &cones, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "inertia_B: must be symmetric"), error);
+    g = f;
+    g.inertia_B[2][2] = -1.0;
+    s = keepout_law_init_ftsmc(&law, &g, &cones, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "inertia_B: must be positive-definite"), error);
+  }
+  {
+    keepout_cone_set c = cones;
+    c.count = 17;
+    s = keepout_law_init_ftsmc(&law, &f, &c, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "keepout_cone_set.count = 17"), error);
+    c = cones;
+    c.cones[0].half_angle_rad = 5e-324;
+    s = keepout_law_init_ftsmc(&law, &f, &c, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "cones[0].half_angle_rad = 4.9406564584124654e-324"), error);
+    c = cones;
+    c.cones[0].axis_N[0] = 1e300, c.cones[0].axis_N[1] = 1e300;
+    s = keepout_law_init_ftsmc(&law, &f, &c, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "cones[0].axis_N"), error);
+    c = cones;
+    c.boresight_B[0] = 0.0;
+    s = keepout_law_init_ftsmc(&law, &f, &c, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "boresight_B = [0, 0, 0]"), error);
+    /* A short buffer still gets a terminated, truncated message. */
+    c.count = 17;
+    memset(error, 'x', sizeof error);
+    s = keepout_law_init_ftsmc(&law, &f, &c, error, 8);
+    check(s == KEEPOUT_INVALID_ARGUMENT && error[7] == '\0' && strlen(error) == 7, "an 8-byte error buffer: 7 characters and a NUL");
+  }
+  {
+    keepout_kulumani_lee_config k;
+    identity(k.inertia_B);
+    check(keepout_kulumani_lee_config_default(&k) == KEEPOUT_OK, "kulumani-lee defaults for an inertia");
+    k.adaptive = 2;
+    s = keepout_law_init_kulumani_lee(&law, &k, &cones, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "keepout_kulumani_lee_config.adaptive = 2: must be 0 or 1"), error);
+    k.adaptive = 1;
+    k.G[1] = 0.0;
+    s = keepout_law_init_kulumani_lee(&law, &k, &cones, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "keepout_kulumani_lee_config.G"), error);
+    k.inertia_B[1][1] = 0.0;
+    check(keepout_kulumani_lee_config_default(&k) == KEEPOUT_INVALID_ARGUMENT,
+          "no defaults for a singular inertia");
+  }
+  {
+    keepout_geometric_pd_config g;
+    identity(g.inertia_B);
+    check(keepout_geometric_pd_config_default(&g) == KEEPOUT_OK, "geometric-pd defaults for an inertia");
+    g.kW = -1.0;
+    s = keepout_law_init_geometric_pd(&law, &g, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "keepout_geometric_pd_config.kW = -1: must be finite and > 0"),
+          error);
+  }
+  {
+    keepout_safety_filter filter;
+    keepout_safety_config c = {0};
+    keepout_safety_step step;
+    double tau[3] = {0.1, 0.0, 0.0};
+    identity(c.inertia_B);
+    c.max_torque_B[0] = c.max_torque_B[1] = c.max_torque_B[2] = 1.0;
+    c.disturbance_bound = 0.1;
+    c.alpha = 1.0;
+    c.control_period = 0.1;
+    /* cppcheck-suppress memsetClassFloat ; zeroed storage is the case under test */
+    memset(&filter, 0, sizeof filter);
+    check(keepout_safety_filter_apply(&filter, &x, tau, 0.0, &step) == KEEPOUT_NOT_INITIALISED,
+          "zeroed storage is not an initialised filter");
+    check(keepout_safety_filter_init(&filter, &c, &cones, error, sizeof error) == KEEPOUT_OK, "a filter initialises");
+    c.alpha = 11.0;
+    s = keepout_safety_filter_init(&filter, &c, &cones, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "keepout_safety_config.alpha = 11: must be in (0, 1/control_period]"),
+          error);
+    c.alpha = 1.0;
+    c.disturbance_bound = 1.0;
+    s = keepout_safety_filter_init(&filter, &c, &cones, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "disturbance_bound = 1"), error);
+    c.disturbance_bound = 0.1;
+    c.max_torque_B[2] = INFINITY;
+    s = keepout_safety_filter_init(&filter, &c, &cones, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "max_torque_B"), error);
+    c.max_torque_B[2] = 1.0;
+    check(keepout_safety_filter_init(&filter, &c, &cones, error, sizeof error) == KEEPOUT_OK, "the filter again");
+    identity(x.R_NB);
+    tau[1] = NAN;
+    s = keepout_safety_filter_apply(&filter, &x, tau, 0.0, &step);
+    check(s == KEEPOUT_NON_FINITE && step.tau_B[0] == 0.0 && step.tau_B[1] == 0.0, "a NaN torque: non_finite, zero torque");
+    tau[1] = 0.0;
+    check(keepout_safety_filter_apply(&filter, &x, tau, -1.0, &step) == KEEPOUT_INVALID_ARGUMENT, "a negative h_w");
+    s = keepout_safety_filter_apply(&filter, &x, tau, 0.0, &step);
+    check(s == KEEPOUT_OK && step.tau_B[0] == 0.1 && step.active == 0 && step.clipped == 0,
+          "a small torque at rest, far from the cone, passes bit for bit");
+  }
+}
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    fprintf(stderr, "usage: keepout_capi_test REFERENCE_DIR\n");
+    return 2;
+  }
+  contract();
+  reproduce(argv[1]);
+  if (failures) fprintf(stderr, "%d check(s) failed\n", failures);
+  return failures ? 1 : 0;
+}
