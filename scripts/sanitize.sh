@@ -28,6 +28,9 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Sanitize \
 cmake --build "$build" -j"$jobs"
 export ASAN_OPTIONS=abort_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-# layering.check only compiles headers: sanitizers add nothing to it, and it
-# costs two minutes here; make test runs it.
-cd "$build" && ctest --output-on-failure -j"$jobs" -E '^layering\.check$'
+# Left to make test (docs/testing.md, "make sanitize"): layering.check only
+# compiles headers, so sanitizers add nothing to it (two minutes here); the
+# two safety campaigns repeat 200 and 400 times a run whose code the other
+# SafetyFilter tests and the StepLoop cases run here once (13 minutes here).
+skip='^(layering\.check|SafetyFilter\.Campaign200RunsAt1NmKeepsEveryViableStart|SafetyFilter\.WheelCampaignsKeepEveryViableStart)$'
+cd "$build" && ctest --output-on-failure -j"$jobs" -E "$skip"
