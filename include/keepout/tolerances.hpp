@@ -103,4 +103,38 @@ inline constexpr double kOrbitNormal = 1e-6;
 // multiplied by ||e_r|| (or a higher power) and vanish to double precision.
 inline constexpr double kTinyNorm = 1e-300;
 
+// --- The control path in float (docs/precision.md) ---------------------------
+// The control path is templated on its scalar T. Its four domain guards are
+// read through Precision<T>: for double they are the constants above, bit for
+// bit; for float (unit roundoff u = 6e-8, against 1.1e-16) each is moved to
+// where it keeps the same meaning in float arithmetic.
+template <typename T>
+struct Precision;
+
+template <>
+struct Precision<double> {
+  static constexpr double kMinS2 = tol::kMinS2;
+  static constexpr double kMinMargin = tol::kMinMargin;
+  static constexpr double kTinyNorm = tol::kTinyNorm;
+  static constexpr double kSafetyAxisSin = tol::kSafetyAxisSin;
+};
+
+template <>
+struct Precision<float> {
+  // s^2 = 1 + tr R_e at an angle pi - delta is ~delta^2, and v = (R_e - R_e^T)^vee
+  // is ~2 delta u carrying ~1e-7 of rounding. At s^2 = 1e-8 (delta = 1e-4 rad)
+  // the direction of e_r is still known to ~5e-4; closer, it is noise.
+  static constexpr float kMinS2 = 1e-8f;
+  // m_i = cos(theta_i) - y_i . R_e g is a difference of O(1) floats, ~2e-7 of
+  // rounding: 1e-6 keeps about one significant digit, as 1e-14 does in double.
+  static constexpr float kMinMargin = 1e-6f;
+  // e_r/|e_r| is not formed below this; |e|^(p-1) at 1e-30 is ~1e12, still
+  // far from float's overflow (3e38), and 1e-30 is above its normal range's
+  // bottom (1.2e-38).
+  static constexpr float kTinyNorm = 1e-30f;
+  // g x y carries ~1e-7 of rounding: above sin(phi) = 1e-4 the cone's normal
+  // is known to ~1e-3, the filter's only use of it.
+  static constexpr float kSafetyAxisSin = 1e-4f;
+};
+
 }  // namespace keepout::tol

@@ -66,13 +66,19 @@ FtsmcConfig withFtsmcVariant(FtsmcConfig f, LawKind law) {
 
 std::unique_ptr<AttitudeController> makeController(const ControllerSpec& spec, const ConeSet& cones_N) {
   std::unique_ptr<AttitudeController> c;
+  if (spec.scalar == ScalarKind::Float && spec.law != LawKind::Ftsmc && spec.law != LawKind::FtsmcUnconstrained &&
+      spec.law != LawKind::FtsmcTracking)
+    throw std::invalid_argument(std::string("makeController: no float build of ") + toString(spec.law));
   switch (spec.law) {
     case LawKind::Ftsmc:
     case LawKind::FtsmcUnconstrained:
     case LawKind::FtsmcTracking:
       // The variant is the law's, not the config's: a hand-built spec with
       // law = FtsmcUnconstrained runs the unconstrained law whatever its flags.
-      c = std::make_unique<FtsmcController>(withFtsmcVariant(spec.ftsmc, spec.law), cones_N);
+      if (spec.scalar == ScalarKind::Float)
+        c = std::make_unique<FtsmcFloatController>(withFtsmcVariant(spec.ftsmc, spec.law), cones_N);
+      else
+        c = std::make_unique<FtsmcController>(withFtsmcVariant(spec.ftsmc, spec.law), cones_N);
       break;
     case LawKind::KulumaniLee: c = std::make_unique<KulumaniLeeController>(spec.kulumani_lee, cones_N); break;
     case LawKind::GeometricPd: c = std::make_unique<GeometricPdController>(spec.geometric_pd); break;

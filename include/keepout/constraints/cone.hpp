@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "keepout/geometry/so3.hpp"
@@ -14,28 +15,42 @@ namespace keepout {
 /// allocates; scenario validation rejects files with more.
 inline constexpr int kMaxCones = 16;
 
-struct Cone {
-  Vec3 axis;                 // unit axis y'_i, inertial frame (or desired frame after inFrame) [-]
-  double half_angle = 0.0;   // theta_i [rad]
-  double cos_half = 1.0;     // cos(theta_i) [-]
-  double log_norm = 0.0;     // ln(1 + cos theta_i), the barrier's normaliser [-]
+template <typename T>
+struct ConeT {
+  Vec3T<T> axis = Vec3T<T>::Zero();  // unit axis y'_i, inertial frame (or desired frame after inFrame) [-]
+  T half_angle = T(0);   // theta_i [rad]
+  T cos_half = T(1);     // cos(theta_i) [-]
+  T log_norm = T(0);     // ln(1 + cos theta_i), the barrier's normaliser [-]
 
   /// Domain: axis finite and non-zero (normalised here), half_angle in (0, pi).
-  /// Throws std::invalid_argument outside it.
-  static Cone fromAxisAngle(const Vec3& axis, double half_angle_rad) {
+  /// Throws std::invalid_argument outside it. (double only: a float cone is
+  /// the cast of a double one, whose cosine and logarithm are then exact.)
+  static ConeT fromAxisAngle(const Vec3& axis, double half_angle_rad) {
     const double n = axis.norm();
     if (!std::isfinite(n) || n == 0.0)
       throw std::invalid_argument("cone axis must be finite and non-zero");
     if (!(half_angle_rad > 0.0 && half_angle_rad < M_PI))
       throw std::invalid_argument("cone half-angle must be in (0, pi) rad");
-    Cone c;
+    ConeT c;
     c.axis = axis / n;
     c.half_angle = half_angle_rad;
     c.cos_half = std::cos(half_angle_rad);
     c.log_norm = std::log1p(c.cos_half);
     return c;
   }
+
+  /// The cone in scalar U, each field rounded from this one.
+  template <typename U>
+  ConeT<U> cast() const {
+    ConeT<U> c;
+    c.axis = axis.template cast<U>();
+    c.half_angle = static_cast<U>(half_angle);
+    c.cos_half = static_cast<U>(cos_half);
+    c.log_norm = static_cast<U>(log_norm);
+    return c;
+  }
 };
+using Cone = ConeT<double>;
 
 /// A pair of cones whose closures intersect (Assumption 3 fails, ERRATA E9).
 struct ConeOverlap {
@@ -45,55 +60,67 @@ struct ConeOverlap {
 };
 
 /// Up to kMaxCones cones plus the body boresight they constrain.
-class ConeSet {
+template <typename T>
+class ConeSetT {
  public:
-  ConeSet() = default;
+  using Vec = Vec3T<T>;
+  using Mat = Mat3T<T>;
+
+  ConeSetT() = default;
   /// Domain: boresight_B finite, non-zero (normalised here).
-  explicit ConeSet(const Vec3& boresight_B) {
-    const double n = boresight_B.norm();
-    if (!std::isfinite(n) || n == 0.0)
+  explicit ConeSetT(const Vec& boresight_B) {
+    const T n = boresight_B.norm();
+    if (!std::isfinite(n) || n == T(0))
       throw std::invalid_argument("boresight must be finite and non-zero");
     g_B_ = boresight_B / n;
   }
 
+  /// The set in scalar U, each cone and the boresight rounded from this one.
+  template <typename U>
+  ConeSetT<U> cast() const {
+    ConeSetT<U> out(g_B_.template cast<U>());
+    for (int i = 0; i < n_; ++i) out.add((*this)[i].template cast<U>());
+    return out;
+  }
+
   /// Throws std::invalid_argument when the set already holds kMaxCones.
-  void add(const Cone& c) {
+  void add(const ConeT<T>& c) {
     if (n_ >= kMaxCones) throw std::invalid_argument("at most 16 keep-out cones are supported");
     cones_[static_cast<std::size_t>(n_++)] = c;
   }
 
   int size() const { return n_; }
   bool empty() const { return n_ == 0; }
-  const Cone& operator[](int i) const { return cones_[static_cast<std::size_t>(i)]; }
-  const Vec3& boresight() const { return g_B_; }  // g, body frame, unit [-]
+  const ConeT<T>& operator[](int i) const { return cones_[static_cast<std::size_t>(i)]; }
+  const Vec& boresight() const { return g_B_; }  // g, body frame, unit [-]
 
   /// The same cones with their axes expressed in frame D: y_i = R_ND^T y'_i.
   /// Domain: R_ND in SO(3).
-  ConeSet inFrame(const Mat3& R_ND) const {
-    ConeSet out = *this;
+  ConeSetT inFrame(const Mat& R_ND) const {
+    ConeSetT out = *this;
     for (int i = 0; i < n_; ++i) out.cones_[static_cast<std::size_t>(i)].axis = R_ND.transpose() * cones_[static_cast<std::size_t>(i)].axis;
     return out;
   }
 
   /// Admissibility margin m_i = cos(theta_i) - y_i^T R g [-], > 0 outside
   /// cone i. R maps body to the frame the axes are in. Domain: R in SO(3).
-  double margin(int i, const Mat3& R) const {
+  T margin(int i, const Mat& R) const {
     return (*this)[i].cos_half - (*this)[i].axis.dot(R * g_B_);
   }
 
   /// Angular margin: angle from the boresight to axis i minus theta_i [rad],
   /// > 0 outside cone i. Computed with atan2, accurate at all angles.
-  double angularMargin(int i, const Mat3& R) const {
-    const Vec3 b = R * g_B_;
-    const Vec3& y = (*this)[i].axis;
+  T angularMargin(int i, const Mat& R) const {
+    const Vec b = R * g_B_;
+    const Vec& y = (*this)[i].axis;
     return std::atan2(y.cross(b).norm(), y.dot(b)) - (*this)[i].half_angle;
   }
 
   /// The smallest angular margin over all cones [rad]; +inf without cones.
-  double minAngularMargin(const Mat3& R, int* which = nullptr) const {
-    double best = INFINITY;
+  T minAngularMargin(const Mat& R, int* which = nullptr) const {
+    T best = std::numeric_limits<T>::infinity();
     for (int i = 0; i < n_; ++i) {
-      const double a = angularMargin(i, R);
+      const T a = angularMargin(i, R);
       if (a < best) {
         best = a;
         if (which) *which = i;
@@ -109,10 +136,10 @@ class ConeSet {
     int k = 0;
     for (int i = 0; i < n_; ++i)
       for (int j = i + 1; j < n_; ++j) {
-        const Vec3& a = (*this)[i].axis;
-        const Vec3& b = (*this)[j].axis;
-        const double sep = std::atan2(a.cross(b).norm(), a.dot(b));
-        const double sum = (*this)[i].half_angle + (*this)[j].half_angle;
+        const Vec& a = (*this)[i].axis;
+        const Vec& b = (*this)[j].axis;
+        const T sep = std::atan2(a.cross(b).norm(), a.dot(b));
+        const T sum = (*this)[i].half_angle + (*this)[j].half_angle;
         if (sep <= sum) {
           if (static_cast<std::size_t>(k) < N) out[static_cast<std::size_t>(k)] = {i, j, sep, sum};
           ++k;
@@ -122,9 +149,10 @@ class ConeSet {
   }
 
  private:
-  std::array<Cone, kMaxCones> cones_{};
+  std::array<ConeT<T>, kMaxCones> cones_{};
   int n_ = 0;
-  Vec3 g_B_ = Vec3::UnitX();
+  Vec g_B_ = Vec::UnitX();
 };
+using ConeSet = ConeSetT<double>;
 
 }  // namespace keepout

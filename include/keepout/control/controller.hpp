@@ -3,51 +3,83 @@
 // and update(state, reference, t) returning the torque and diagnostics.
 
 #include <cmath>
+#include <type_traits>
 
 #include "keepout/geometry/so3.hpp"
 #include "keepout/potential/potential.hpp"
 
 namespace keepout {
 
-struct AttitudeState {
-  Mat3 R_NB = Mat3::Identity();      // body -> inertial [-]
-  Vec3 omega_BN_B = Vec3::Zero();    // body rate w.r.t. inertial, body frame [rad/s]
-};
+template <typename T>
+struct AttitudeStateT {
+  Mat3T<T> R_NB = Mat3T<T>::Identity();    // body -> inertial [-]
+  Vec3T<T> omega_BN_B = Vec3T<T>::Zero();  // body rate w.r.t. inertial, body frame [rad/s]
 
-struct AttitudeReference {
-  Mat3 R_ND = Mat3::Identity();          // desired -> inertial [-]
-  Vec3 omega_DN_D = Vec3::Zero();        // omega_d, desired frame [rad/s]
-  Vec3 omega_dot_DN_D = Vec3::Zero();    // d(omega_d)/dt, desired frame [rad/s^2]
+  template <typename U>
+  AttitudeStateT<U> cast() const {
+    return {R_NB.template cast<U>(), omega_BN_B.template cast<U>()};
+  }
 };
+using AttitudeState = AttitudeStateT<double>;
+
+template <typename T>
+struct AttitudeReferenceT {
+  Mat3T<T> R_ND = Mat3T<T>::Identity();        // desired -> inertial [-]
+  Vec3T<T> omega_DN_D = Vec3T<T>::Zero();      // omega_d, desired frame [rad/s]
+  Vec3T<T> omega_dot_DN_D = Vec3T<T>::Zero();  // d(omega_d)/dt, desired frame [rad/s^2]
+
+  template <typename U>
+  AttitudeReferenceT<U> cast() const {
+    return {R_ND.template cast<U>(), omega_DN_D.template cast<U>(), omega_dot_DN_D.template cast<U>()};
+  }
+};
+using AttitudeReference = AttitudeReferenceT<double>;
 
 /// Every input of an update is finite: the state, the reference and the time.
 /// A law returns DomainStatus::NonFinite and zero torque otherwise.
-inline bool finiteInputs(const AttitudeState& x, const AttitudeReference& ref, double t) {
+template <typename T>
+bool finiteInputs(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, std::type_identity_t<T> t) {
   return x.R_NB.allFinite() && x.omega_BN_B.allFinite() && ref.R_ND.allFinite() && ref.omega_DN_D.allFinite() &&
          ref.omega_dot_DN_D.allFinite() && std::isfinite(t);
 }
 
-struct ControlDiagnostics {
+template <typename T>
+struct ControlDiagnosticsT {
   DomainStatus status = DomainStatus::Ok;
   int cone = -1;               // offending (or closest) cone, -1 if none
-  double tr_Re = 3.0;          // tr R_e [-]
-  double psi = 0.0;            // Psi of the law that ran [-]
-  double psi_x = 0.0;          // attractive part [-]
-  double psi_y = 0.0;          // barrier sum [-]
-  double rho = 0.0;            // barrier radius on |S| [rad/s]
-  double rho_dot = 0.0;        // d rho / dt along the flow [rad/s^2]
-  double gamma = 0.0;          // switching gain [N*m]
-  double h = 0.0;              // Psi_max - Psi [-]
-  Vec3 e_r = Vec3::Zero();     // attitude error vector [-]
-  Vec3 e_w = Vec3::Zero();     // rate error, body frame [rad/s]
-  Vec3 S = Vec3::Zero();       // sliding variable [rad/s]
-  Vec3 e_r_dot = Vec3::Zero(); // J e_w [1/s]
-};
+  T tr_Re = T(3);              // tr R_e [-]
+  T psi = T(0);                // Psi of the law that ran [-]
+  T psi_x = T(0);              // attractive part [-]
+  T psi_y = T(0);              // barrier sum [-]
+  T rho = T(0);                // barrier radius on |S| [rad/s]
+  T rho_dot = T(0);            // d rho / dt along the flow [rad/s^2]
+  T gamma = T(0);              // switching gain [N*m]
+  T h = T(0);                  // Psi_max - Psi [-]
+  Vec3T<T> e_r = Vec3T<T>::Zero();      // attitude error vector [-]
+  Vec3T<T> e_w = Vec3T<T>::Zero();      // rate error, body frame [rad/s]
+  Vec3T<T> S = Vec3T<T>::Zero();        // sliding variable [rad/s]
+  Vec3T<T> e_r_dot = Vec3T<T>::Zero();  // J e_w [1/s]
 
-struct ControlOutput {
-  Vec3 tau_B = Vec3::Zero();   // commanded torque, body frame [N*m]; zero unless diag.status == Ok
-  ControlDiagnostics diag;
+  template <typename U>
+  ControlDiagnosticsT<U> cast() const {
+    return {status, cone, static_cast<U>(tr_Re), static_cast<U>(psi), static_cast<U>(psi_x), static_cast<U>(psi_y),
+            static_cast<U>(rho), static_cast<U>(rho_dot), static_cast<U>(gamma), static_cast<U>(h),
+            e_r.template cast<U>(), e_w.template cast<U>(), S.template cast<U>(), e_r_dot.template cast<U>()};
+  }
 };
+using ControlDiagnostics = ControlDiagnosticsT<double>;
+
+template <typename T>
+struct ControlOutputT {
+  Vec3T<T> tau_B = Vec3T<T>::Zero();  // commanded torque, body frame [N*m]; zero unless diag.status == Ok
+  ControlDiagnosticsT<T> diag;
+
+  template <typename U>
+  ControlOutputT<U> cast() const {
+    return {tau_B.template cast<U>(), diag.template cast<U>()};
+  }
+};
+using ControlOutput = ControlOutputT<double>;
 
 class AttitudeController {
  public:

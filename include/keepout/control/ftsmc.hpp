@@ -29,58 +29,125 @@
 
 namespace keepout {
 
-struct FtsmcConfig {
-  Mat3 inertia_B = Mat3::Identity();  // I, body frame [kg*m^2]
+template <typename T>
+struct FtsmcConfigT {
+  Mat3T<T> inertia_B = Mat3T<T>::Identity();  // I, body frame [kg*m^2]
   bool constrained = true;            // false: Psi = Psi_x (ftsmc-unconstrained)
-  double alpha = 20.0;                // barrier weight [-]
-  SlidingGains sliding;               // beta1, beta2, p, q, epsilon
-  double beta3 = 2.0;                 // reaching gain on |S|^p1 [N*m/(rad/s)^p1]
-  double beta4 = 2.0;                 // reaching gain on |S|^q1 [N*m/(rad/s)^q1]
-  double p1 = 0.6;                    // in (0, 1) [-]
-  double q1 = 1.4;                    // > 1 [-]
-  double lambda = 1e-3;               // rho barrier rate [1/s]
-  double psi_max = 10.0;              // Psi_max [-]
-  double boundary_layer = 0.0;        // phi [rad/s]; 0 = the paper's sgn
-  double tau_bar_d = 0.9;             // disturbance bound used in gamma [N*m]
+  T alpha = T(20);                    // barrier weight [-]
+  SlidingGainsT<T> sliding;           // beta1, beta2, p, q, epsilon
+  T beta3 = T(2);                     // reaching gain on |S|^p1 [N*m/(rad/s)^p1]
+  T beta4 = T(2);                     // reaching gain on |S|^q1 [N*m/(rad/s)^q1]
+  T p1 = T(0.6);                      // in (0, 1) [-]
+  T q1 = T(1.4);                      // > 1 [-]
+  T lambda = T(1e-3);                 // rho barrier rate [1/s]
+  T psi_max = T(10);                  // Psi_max [-]
+  T boundary_layer = T(0);            // phi [rad/s]; 0 = the paper's sgn
+  T tau_bar_d = T(0.9);               // disturbance bound used in gamma [N*m]
   bool tracking = false;              // ftsmc-tracking: moving-axes terms and the kappa shift
-  double tracking_epsilon = 0.5;      // eps_k of kappa = e_r sigma/(|e_r|^2 + eps_k^2) [-]
+  T tracking_epsilon = T(0.5);        // eps_k of kappa = e_r sigma/(|e_r|^2 + eps_k^2) [-]
+
+  /// The config in scalar U, each gain rounded from this one.
+  template <typename U>
+  FtsmcConfigT<U> cast() const {
+    FtsmcConfigT<U> c;
+    c.inertia_B = inertia_B.template cast<U>();
+    c.constrained = constrained;
+    c.alpha = static_cast<U>(alpha);
+    c.sliding = sliding.template cast<U>();
+    c.beta3 = static_cast<U>(beta3);
+    c.beta4 = static_cast<U>(beta4);
+    c.p1 = static_cast<U>(p1);
+    c.q1 = static_cast<U>(q1);
+    c.lambda = static_cast<U>(lambda);
+    c.psi_max = static_cast<U>(psi_max);
+    c.boundary_layer = static_cast<U>(boundary_layer);
+    c.tau_bar_d = static_cast<U>(tau_bar_d);
+    c.tracking = tracking;
+    c.tracking_epsilon = static_cast<U>(tracking_epsilon);
+    return c;
+  }
 };
+using FtsmcConfig = FtsmcConfigT<double>;
 
 /// The kappa shift of ftsmc-tracking and its time derivative.
-struct TrackingShift {
-  Vec3 kappa = Vec3::Zero();      // [rad/s]
-  Vec3 kappa_dot = Vec3::Zero();  // [rad/s^2]
-  double sigma = 0.0;             // nu . e_b = dPsi/dt|_y [1/s]
+template <typename T>
+struct TrackingShiftT {
+  Vec3T<T> kappa = Vec3T<T>::Zero();      // [rad/s]
+  Vec3T<T> kappa_dot = Vec3T<T>::Zero();  // [rad/s^2]
+  T sigma = T(0);                         // nu . e_b = dPsi/dt|_y [1/s]
 };
+using TrackingShift = TrackingShiftT<double>;
 
 /// kappa = e_r sigma / (|e_r|^2 + eps_k^2), sigma = nu . e_b, and d kappa/dt along
 /// the flow. nu = R_e^T omega_d [rad/s], nu_dot = nu x e_w + R_e^T domega_d/dt,
 /// e_r_dot = the true de_r/dt. Domain: an evaluated PotentialEval with Jacobians.
-TrackingShift trackingShift(const PotentialEval& p, const Vec3& e_w, const Vec3& nu, const Vec3& nu_dot,
-                            const Vec3& e_r_dot, double epsilon);
+/// T is float or double (double unless named).
+template <typename T = double>
+TrackingShiftT<T> trackingShift(const std::type_identity_t<PotentialEvalT<T>>& p,
+                                const std::type_identity_t<Vec3T<T>>& e_w, const std::type_identity_t<Vec3T<T>>& nu,
+                                const std::type_identity_t<Vec3T<T>>& nu_dot,
+                                const std::type_identity_t<Vec3T<T>>& e_r_dot, std::type_identity_t<T> epsilon);
 
 /// rho and its derivative along the closed-loop flow (constant R_d).
-struct RhoEval {
-  double rho = 0.0;      // [rad/s]
-  double rho_dot = 0.0;  // [rad/s^2]
+template <typename T>
+struct RhoEvalT {
+  T rho = T(0);      // [rad/s]
+  T rho_dot = T(0);  // [rad/s^2]
 };
+using RhoEval = RhoEvalT<double>;
 
 /// rho(r, h) and rho_dot given e_r, de_r/dt and dPsi/dt.
-/// Domain: epsilon > 0. Uses t.r, t.r_pow_q and t.r_pow_qm1.
-RhoEval evaluateRho(const FtsmcConfig& c, const SlidingTerms& t, const Vec3& e_r, const Vec3& e_r_dot,
-                    double h, double psi_dot);
+/// Domain: epsilon > 0. Uses t.r, t.r_pow_q and t.r_pow_qm1. T: float or double.
+template <typename T = double>
+RhoEvalT<T> evaluateRho(const std::type_identity_t<FtsmcConfigT<T>>& c,
+                        const std::type_identity_t<SlidingTermsT<T>>& t, const std::type_identity_t<Vec3T<T>>& e_r,
+                        const std::type_identity_t<Vec3T<T>>& e_r_dot, std::type_identity_t<T> h,
+                        std::type_identity_t<T> psi_dot);
+
+/// The law in scalar T (float or double), without virtual dispatch: what
+/// FtsmcController runs in double, and FtsmcFloatController and a flight
+/// build run in float (docs/precision.md). Its domain guards are
+/// tol::Precision<T>'s.
+template <typename T>
+class FtsmcLaw {
+ public:
+  /// cones_N: the keep-out cones in the inertial frame, with the boresight.
+  FtsmcLaw(const FtsmcConfigT<T>& config, const ConeSetT<T>& cones_N);
+
+  void reset() { cache_valid_ = false; }
+  /// The torque at (x, ref); t [s] is only checked for finiteness. Never NaN.
+  ControlOutputT<T> update(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, T t);
+  /// The smallest lambda [1/s] with |S(0)| <= rho(0) at (x, ref), or 0 when
+  /// every lambda >= 0 gives it: written to lambda_smallest with Ok, or the
+  /// status of a state outside the domain (lambda_smallest untouched).
+  DomainStatus smallestLambda(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, T& lambda_smallest);
+  const FtsmcConfigT<T>& config() const { return config_; }
+
+ private:
+  const ConeSetT<T>& conesInDesired(const Mat3T<T>& R_ND);
+
+  FtsmcConfigT<T> config_;
+  ConeSetT<T> cones_N_;
+  ConeSetT<T> cones_D_;          // cache: cones_N_ expressed in the last R_ND
+  Mat3T<T> cached_R_ND_;
+  bool cache_valid_ = false;
+};
+extern template class FtsmcLaw<double>;
+extern template class FtsmcLaw<float>;
 
 class FtsmcController final : public AttitudeController {
  public:
   /// cones_N: the keep-out cones in the inertial frame, with the boresight.
-  FtsmcController(const FtsmcConfig& config, const ConeSet& cones_N);
+  FtsmcController(const FtsmcConfig& config, const ConeSet& cones_N) : law_(config, cones_N) {}
 
-  void reset() override;
-  ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) override;
-  const char* name() const override {
-    return config_.tracking ? "ftsmc-tracking" : config_.constrained ? "ftsmc" : "ftsmc-unconstrained";
+  void reset() override { law_.reset(); }
+  ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) override {
+    return law_.update(x, ref, t);
   }
-  const FtsmcConfig& config() const { return config_; }
+  const char* name() const override {
+    return config().tracking ? "ftsmc-tracking" : config().constrained ? "ftsmc" : "ftsmc-unconstrained";
+  }
+  const FtsmcConfig& config() const { return law_.config(); }
 
   /// The smallest lambda [1/s] for which |S(0)| <= rho(0) at (x, ref), or 0
   /// when it holds for every lambda >= 0. Domain: x admissible, Psi < Psi_max
@@ -89,17 +156,34 @@ class FtsmcController final : public AttitudeController {
   /// The same without exceptions, for the C interface: writes lambda_smallest
   /// and returns Ok, or returns why (x, ref) is outside the domain (then
   /// lambda_smallest is untouched). NonFinite for a non-finite input.
-  DomainStatus smallestLambda(const AttitudeState& x, const AttitudeReference& ref, double& lambda_smallest);
+  DomainStatus smallestLambda(const AttitudeState& x, const AttitudeReference& ref, double& lambda_smallest) {
+    return law_.smallestLambda(x, ref, lambda_smallest);
+  }
 
  private:
-  const ConeSet& conesInDesired(const Mat3& R_ND);
+  FtsmcLaw<double> law_;
+};
 
-  FtsmcConfig config_;
-  ConeSet cones_N_;
-  ConeSet cones_D_;           // cache: cones_N_ expressed in the last R_ND
-  Mat3 cached_R_ND_;
-  bool cache_valid_ = false;
-  Mat3 inertia_inv_B_;
+/// `controller.scalar = "float"` (docs/precision.md): the same law computed
+/// in float, as a single-precision flight build runs it. The state and the
+/// reference are rounded to float, the config and cones were rounded once at
+/// construction, and the torque and diagnostics are widened back to double.
+class FtsmcFloatController final : public AttitudeController {
+ public:
+  FtsmcFloatController(const FtsmcConfig& config, const ConeSet& cones_N)
+      : law_(config.cast<float>(), cones_N.cast<float>()) {}
+
+  void reset() override { law_.reset(); }
+  ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) override {
+    return law_.update(x.cast<float>(), ref.cast<float>(), static_cast<float>(t)).cast<double>();
+  }
+  const char* name() const override {
+    const FtsmcConfigT<float>& c = law_.config();
+    return c.tracking ? "ftsmc-tracking" : c.constrained ? "ftsmc" : "ftsmc-unconstrained";
+  }
+
+ private:
+  FtsmcLaw<float> law_;
 };
 
 /// lambda = max(kLambdaSafety * smallest, kLambdaFloor) for `lambda = "auto"`.

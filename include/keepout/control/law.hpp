@@ -23,10 +23,14 @@ const char* toString(LawKind k);
 /// The law named s (as toString spells it); false if there is none.
 bool lawFromString(std::string_view s, LawKind& out);
 
+/// The scalar the law computes in (`controller.scalar`, docs/precision.md).
+enum class ScalarKind { Double, Float };
+
 /// Which law runs, with the gains of every law. Only the selected law's
 /// config is used; the others keep their defaults so a `--set` can switch.
 struct ControllerSpec {
   LawKind law = LawKind::Ftsmc;
+  ScalarKind scalar = ScalarKind::Double;  // Float: the ftsmc laws only (FtsmcFloatController)
   FtsmcConfig ftsmc;                  // ftsmc, ftsmc-unconstrained, ftsmc-tracking
   bool lambda_auto = true;            // ftsmc.lambda = autoLambda(lambda_smallest)
   double lambda_smallest = 0.0;       // smallest lambda with |S(0)| <= rho(0) [1/s]
@@ -40,9 +44,10 @@ struct ControllerSpec {
 /// follow the law.
 FtsmcConfig withFtsmcVariant(FtsmcConfig f, LawKind law);
 
-/// The law spec.law with its gains, reset to its initial condition.
-/// cones_N: the keep-out cones in the inertial frame (unused by geometric-pd).
-/// Exhaustive over LawKind; throws std::invalid_argument for a value outside it.
+/// The law spec.law with its gains, reset to its initial condition, in
+/// spec.scalar. cones_N: the keep-out cones in the inertial frame (unused by
+/// geometric-pd). Exhaustive over LawKind; throws std::invalid_argument for a
+/// value outside it, and for ScalarKind::Float with a baseline law.
 std::unique_ptr<AttitudeController> makeController(const ControllerSpec& spec, const ConeSet& cones_N);
 
 /// Sets spec.lambda_smallest for the start (x0, ref0) and, when

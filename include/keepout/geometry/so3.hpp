@@ -17,14 +17,23 @@
 
 namespace keepout {
 
-using Vec3 = Eigen::Vector3d;
-using Mat3 = Eigen::Matrix3d;
+// The control path (potential, sliding variable, laws, filter) is templated
+// on its scalar T, float or double (docs/precision.md); everything else is
+// double. Vec3 and Mat3 are the double types.
+template <typename T>
+using Vec3T = Eigen::Matrix<T, 3, 1>;
+template <typename T>
+using Mat3T = Eigen::Matrix<T, 3, 3>;
+using Vec3 = Vec3T<double>;
+using Mat3 = Mat3T<double>;
 using Quat = Eigen::Quaterniond;
 
-/// x^ = [0 -x3 x2; x3 0 -x1; -x2 x1 0]. Domain: any x.
-inline Mat3 hat(const Vec3& x) {
-  Mat3 m;
-  m << 0.0, -x.z(), x.y(), x.z(), 0.0, -x.x(), -x.y(), x.x(), 0.0;
+/// x^ = [0 -x3 x2; x3 0 -x1; -x2 x1 0]. Domain: any x (any scalar).
+template <typename Derived>
+Mat3T<typename Derived::Scalar> hat(const Eigen::MatrixBase<Derived>& x) {
+  using T = typename Derived::Scalar;
+  Mat3T<T> m;
+  m << T(0), -x.z(), x.y(), x.z(), T(0), -x.x(), -x.y(), x.x(), T(0);
   return m;
 }
 
@@ -34,8 +43,9 @@ inline Mat3 hat(const Vec3& x) {
 inline Vec3 vee(const Mat3& a) { return Vec3(a(2, 1), a(0, 2), a(1, 0)); }
 
 /// (A - A^T)^vee, written out so no temporary matrix is formed.
-inline Vec3 veeAntisym(const Mat3& a) {
-  return Vec3(a(2, 1) - a(1, 2), a(0, 2) - a(2, 0), a(1, 0) - a(0, 1));
+template <typename Derived>
+Vec3T<typename Derived::Scalar> veeAntisym(const Eigen::MatrixBase<Derived>& a) {
+  return Vec3T<typename Derived::Scalar>(a(2, 1) - a(1, 2), a(0, 2) - a(2, 0), a(1, 0) - a(0, 1));
 }
 
 namespace so3 {

@@ -20,6 +20,9 @@
 // |v|^2 so that both stay accurate near the identity and near the antipode
 // (s^2 d = |v|^2); Psi_x = d / (2 + s).
 
+#include <limits>
+#include <type_traits>
+
 #include "keepout/constraints/cone.hpp"
 #include "keepout/geometry/so3.hpp"
 #include "keepout/tolerances.hpp"
@@ -46,87 +49,97 @@ inline const char* toString(DomainStatus s) {
   return "unknown";
 }
 
-struct PotentialEval {
+template <typename T>
+struct PotentialEvalT {
+  using Vec = Vec3T<T>;
+  using Mat = Mat3T<T>;
   DomainStatus status = DomainStatus::Ok;
   int worst_cone = -1;  // cone of smallest m_i (when status == InsideCone, the offender)
-  double s2 = 0.0;      // 1 + tr R_e [-]
-  double d = 0.0;       // 3 - tr R_e [-]
-  double psi_x = 0.0;   // attractive potential [-]
-  double psi_y = 0.0;   // barrier sum (<= 0) [-]
-  double psi = 0.0;     // Psi (= Psi_x without cones) [-]
-  Vec3 e_r = Vec3::Zero();  // grad Psi, body frame [-]
-  Vec3 e_b = Vec3::Zero();  // barrier part Psi_x sum b_i of e_r (ERRATA E7) [-]
-  Mat3 J_er_wrt_dR = Mat3::Zero();  // d e_r = J d (body-frame perturbation) [1/rad]
+  T s2 = T(0);          // 1 + tr R_e [-]
+  T d = T(0);           // 3 - tr R_e [-]
+  T psi_x = T(0);       // attractive potential [-]
+  T psi_y = T(0);       // barrier sum (<= 0) [-]
+  T psi = T(0);         // Psi (= Psi_x without cones) [-]
+  Vec e_r = Vec::Zero();  // grad Psi, body frame [-]
+  Vec e_b = Vec::Zero();  // barrier part Psi_x sum b_i of e_r (ERRATA E7) [-]
+  Mat J_er_wrt_dR = Mat::Zero();  // d e_r = J d (body-frame perturbation) [1/rad]
   // The part of J that comes from the cone axes w_i = R_e^T y_i alone: when
   // the desired frame turns (axes y_i = R_d(t)^T y'_i move), dw_i = w_i x nu dt
   // with nu = R_e^T omega_d, and  de_r/dt|_y = J_er_wrt_dy nu,
   // dPsi/dt|_y = e_b . nu  (ERRATA E7). docs/theory.md T21. [1/rad]
-  Mat3 J_er_wrt_dy = Mat3::Zero();
+  Mat J_er_wrt_dy = Mat::Zero();
   // Jacobians of the barrier part e_b = Psi_x B: d e_b = J_eb_wrt_dR d for a
   // body-frame perturbation, d e_b|_y = J_eb_wrt_dy nu for moving axes. [1/rad]
-  Mat3 J_eb_wrt_dR = Mat3::Zero();
-  Mat3 J_eb_wrt_dy = Mat3::Zero();
+  Mat J_eb_wrt_dR = Mat::Zero();
+  Mat J_eb_wrt_dy = Mat::Zero();
 };
+using PotentialEval = PotentialEvalT<double>;
 
-/// Evaluates Psi, e_r and (if with_jacobian) J at R_e.
+/// Evaluates Psi, e_r and (if with_jacobian) J at R_e, in scalar T (double
+/// unless named: evaluatePotential<float>(...)).
 /// cones_D: the keep-out cones with axes in the desired frame; an empty set
 /// (or barrier == false) gives Psi = Psi_x, the constraint-free potential.
 /// Domain: R_e in SO(3), alpha > 0. Outside the admissible set the status
 /// says why and the numeric fields are not meaningful (never NaN-propagated
-/// into a torque: callers check status).
-inline PotentialEval evaluatePotential(const Mat3& R_DB, const ConeSet& cones_D, double alpha,
-                                       bool barrier, bool with_jacobian) {
-  PotentialEval out;
-  const Vec3 v = veeAntisym(R_DB);
-  const double v2 = v.squaredNorm();
-  const double tr = R_DB.trace();
-  if (tr >= 0.0) {
-    out.s2 = 1.0 + tr;
+/// into a torque: callers check status). The guards are tol::Precision<T>'s.
+template <typename T = double>
+PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
+                                    const std::type_identity_t<ConeSetT<T>>& cones_D, std::type_identity_t<T> alpha,
+                                    bool barrier, bool with_jacobian) {
+  using Vec = Vec3T<T>;
+  using Mat = Mat3T<T>;
+  using P = tol::Precision<T>;
+  PotentialEvalT<T> out;
+  const Vec v = veeAntisym(R_DB);
+  const T v2 = v.squaredNorm();
+  const T tr = R_DB.trace();
+  if (tr >= T(0)) {
+    out.s2 = T(1) + tr;
     out.d = v2 / out.s2;
   } else {
-    out.d = 3.0 - tr;
+    out.d = T(3) - tr;
     out.s2 = v2 / out.d;
   }
-  if (!(out.s2 > tol::kMinS2)) {
+  if (!(out.s2 > P::kMinS2)) {
     out.status = std::isfinite(tr) ? DomainStatus::Antipodal : DomainStatus::NonFinite;
     return out;
   }
-  const double s = std::sqrt(out.s2);
-  out.psi_x = out.d / (2.0 + s);
-  const Vec3 a = v / (2.0 * s);  // grad Psi_x, = sin(phi/2) u
+  const T s = std::sqrt(out.s2);
+  out.psi_x = out.d / (T(2) + s);
+  const Vec a = v / (T(2) * s);  // grad Psi_x, = sin(phi/2) u
 
-  Vec3 B = Vec3::Zero();      // sum_i b_i
-  Mat3 JB = Mat3::Zero();     // sum_i J_b,i
-  double psi_y = 0.0;
+  Vec B = Vec::Zero();      // sum_i b_i
+  Mat JB = Mat::Zero();     // sum_i J_b,i
+  T psi_y = T(0);
   if (barrier) {
-    const Vec3& g = cones_D.boresight();
-    double worst = INFINITY;
+    const Vec& g = cones_D.boresight();
+    T worst = std::numeric_limits<T>::infinity();
     for (int i = 0; i < cones_D.size(); ++i) {
-      const Cone& c = cones_D[i];
-      const Vec3 w = R_DB.transpose() * c.axis;  // y_i in the body frame
-      const double m = c.cos_half - g.dot(w);
+      const ConeT<T>& c = cones_D[i];
+      const Vec w = R_DB.transpose() * c.axis;  // y_i in the body frame
+      const T m = c.cos_half - g.dot(w);
       if (m < worst) {
         worst = m;
         out.worst_cone = i;
       }
-      if (!(m > tol::kMinMargin)) {
+      if (!(m > P::kMinMargin)) {
         out.status = std::isfinite(m) ? DomainStatus::InsideCone : DomainStatus::NonFinite;
         return out;
       }
-      const Vec3 cg = g.cross(w);
-      const double inv_am = 1.0 / (alpha * m);
+      const Vec cg = g.cross(w);
+      const T inv_am = T(1) / (alpha * m);
       psi_y += (std::log(m) - c.log_norm) / alpha;
       B += inv_am * cg;
-      if (with_jacobian) JB += inv_am * (hat(g) * hat(w) + (1.0 / m) * (cg * cg.transpose()));
+      if (with_jacobian) JB += inv_am * (hat(g) * hat(w) + (T(1) / m) * (cg * cg.transpose()));
     }
   }
   out.psi_y = psi_y;
-  const double one_m_psiy = 1.0 - psi_y;
+  const T one_m_psiy = T(1) - psi_y;
   out.psi = out.psi_x * one_m_psiy;
   out.e_b = out.psi_x * B;
   out.e_r = one_m_psiy * a + out.e_b;
   if (with_jacobian) {
-    const Mat3 Ja = (out.s2 * Mat3::Identity() + hat(v)) / (4.0 * s);
+    const Mat Ja = (out.s2 * Mat::Identity() + hat(v)) / (T(4) * s);
     out.J_eb_wrt_dy = out.psi_x * JB;
     out.J_eb_wrt_dR = B * a.transpose() + out.J_eb_wrt_dy;
     out.J_er_wrt_dy = a * B.transpose() + out.J_eb_wrt_dy;

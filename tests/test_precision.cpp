@@ -1,0 +1,186 @@
+// The control path in float (docs/precision.md). Oracles: the double law at
+// the same inputs, the constraint itself (the cone margin of a whole run),
+// and the domain guards of tol::Precision<float> at states placed on either
+// side of them.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "keepout/control/ftsmc.hpp"
+#include "keepout/io/loader.hpp"
+#include "keepout/simulation/simulator.hpp"
+#include "test_support.hpp"
+
+using namespace keepout;
+
+namespace {
+
+std::string scenarioPath(const char* f) { return std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/" + f; }
+
+// The acceptance of the float build: away from a sgn switch (every
+// component of S at least kSwitchGuard from 0, where one rounding can flip
+// the sign and move the torque by 2 gamma), the float torque is within
+// kFloatTorque of the double one, relative to its norm. kSwitchGuard is
+// ten times the float rounding of S (|S| ~ 0.1 rad/s here, u = 6e-8).
+constexpr double kSwitchGuard = 1e-6;  // [rad/s]
+constexpr double kFloatTorque = 1e-4;  // [-]
+
+struct Variant {
+  const char* name;
+  bool constrained, tracking;
+};
+
+}  // namespace
+
+TEST(Precision, FloatTorqueIsWithin1e4OfDoubleAwayFromSwitches) {
+  double worst = 0.0;
+  int compared = 0, skipped = 0;
+  for (const kt::Example& ex : {kt::example1(), kt::example2()})
+    for (const Variant v : {Variant{"ftsmc", true, false}, Variant{"ftsmc-unconstrained", false, false},
+                            Variant{"ftsmc-tracking", true, true}}) {
+      FtsmcConfig c;
+      c.inertia_B = ex.inertia;
+      c.constrained = v.constrained;
+      c.tracking = v.tracking;
+      c.lambda = 0.02;
+      FtsmcLaw<double> law_d(c, ex.cones_N);
+      FtsmcLaw<float> law_f(c.cast<float>(), ex.cones_N.cast<float>());
+      kt::Rng rng = kt::makeRng(1401);
+      for (int n = 0; n < 2000; ++n) {
+        AttitudeState x;
+        AttitudeReference ref;
+        do {
+          x.R_NB = kt::randomRotation(rng);
+        } while (ex.cones_N.minAngularMargin(x.R_NB) < 0.02);  // 1.1 deg from every cone
+        do {
+          ref.R_ND = kt::randomRotation(rng);
+        } while (kt::onePlusTrace(ref.R_ND.transpose() * x.R_NB) < 0.05);
+        x.omega_BN_B = kt::randomInBall(rng, 0.05);
+        if (v.tracking) {
+          ref.omega_DN_D = kt::randomInBall(rng, 0.02);
+          ref.omega_dot_DN_D = kt::randomInBall(rng, 0.002);
+        }
+        const ControlOutput d = law_d.update(x, ref, 1.0);
+        if (d.diag.status != DomainStatus::Ok) {
+          ++skipped;  // Psi >= psi_max at a far start: outside both laws' domain
+          continue;
+        }
+        if (d.diag.S.cwiseAbs().minCoeff() < kSwitchGuard) {
+          ++skipped;
+          continue;
+        }
+        const ControlOutputT<float> f = law_f.update(x.cast<float>(), ref.cast<float>(), 1.0f);
+        ASSERT_EQ(f.diag.status, DomainStatus::Ok) << v.name << " at sample " << n;
+        const double rel = (f.tau_B.cast<double>() - d.tau_B).norm() / d.tau_B.norm();
+        worst = std::max(worst, rel);
+        EXPECT_LE(rel, kFloatTorque) << v.name << " at sample " << n << ": double " << d.tau_B.transpose()
+                                     << ", float " << f.tau_B.transpose();
+        ++compared;
+      }
+    }
+  EXPECT_GT(compared, 10000) << "skipped " << skipped;
+  kt::report("largest relative difference, float against double torque (-)", worst);
+  kt::report("states compared (count)", compared);
+}
+
+// The guards of tol::Precision<float> report the states that float cannot
+// resolve, where double still can: a status and zero torque, never a NaN.
+TEST(Precision, FloatGuardsReportWhatFloatCannotResolve) {
+  const kt::Example ex = kt::example1();
+  FtsmcConfig c;
+  c.inertia_B = ex.inertia;
+  c.psi_max = 1e6;  // the barrier near a cone is large; keep h > 0 to reach the guard
+  FtsmcLaw<double> law_d(c, ex.cones_N);
+  FtsmcLaw<float> law_f(c.cast<float>(), ex.cones_N.cast<float>());
+  kt::Rng rng = kt::makeRng(1402);
+  const AttitudeReference ref;
+  for (int n = 0; n < 50; ++n) {
+    // At m = 1e-7 from the cone: inside float's guard (1e-6), outside double's (1e-14).
+    const Mat3 R0 = kt::randomAdmissible(rng, ex.cones_N, 0.05);
+    AttitudeState x;
+    x.R_NB = kt::placeAtMargin(R0, ex.cones_N, 0, 1e-7);
+    ASSERT_NEAR(kt::marginOf(ex.cones_N, 0, x.R_NB), 1e-7, 1e-12);
+    const ControlOutput d = law_d.update(x, ref, 0.0);
+    const ControlOutputT<float> f = law_f.update(x.cast<float>(), ref.cast<float>(), 0.0f);
+    EXPECT_EQ(d.diag.status, DomainStatus::Ok);
+    EXPECT_EQ(f.diag.status, DomainStatus::InsideCone);
+    EXPECT_EQ(f.tau_B, Vec3T<float>::Zero());
+    // At m = 1e-4 the float law runs, with a finite torque.
+    x.R_NB = kt::placeAtMargin(R0, ex.cones_N, 0, 1e-4);
+    const ControlOutputT<float> g = law_f.update(x.cast<float>(), ref.cast<float>(), 0.0f);
+    EXPECT_EQ(g.diag.status, DomainStatus::Ok);
+    EXPECT_TRUE(g.tau_B.allFinite());
+  }
+  // Near the antipode: at 1 + tr R_e = 4 sin^2(delta/2) = 1e-10 float reports
+  // it, double does not (its guard is 1e-24).
+  FtsmcConfig u = c;
+  u.constrained = false;
+  FtsmcLaw<double> free_d(u, ConeSet(Vec3::UnitX()));
+  FtsmcLaw<float> free_f(u.cast<float>(), ConeSetT<float>(Vec3T<float>::UnitX()));
+  for (int n = 0; n < 50; ++n) {
+    AttitudeState x;
+    x.R_NB = kt::nearPi(kt::randomUnit(rng), 1e-5);
+    const ControlOutputT<float> f = free_f.update(x.cast<float>(), ref.cast<float>(), 0.0f);
+    EXPECT_EQ(free_d.update(x, ref, 0.0).diag.status, DomainStatus::Ok);
+    EXPECT_EQ(f.diag.status, DomainStatus::Antipodal);
+    EXPECT_EQ(f.tau_B, Vec3T<float>::Zero());
+  }
+}
+
+// Across the epsilon of f_p, and at e_r = 0, the float law matches the double
+// one (the switch of slidingTerms at |e_r| = epsilon is C^1).
+TEST(Precision, FloatMatchesDoubleAcrossTheEpsilonOfFp) {
+  const kt::Example ex = kt::example1();
+  FtsmcConfig c;
+  c.inertia_B = ex.inertia;
+  FtsmcLaw<double> law_d(c, ex.cones_N);
+  FtsmcLaw<float> law_f(c.cast<float>(), ex.cones_N.cast<float>());
+  const AttitudeReference ref;
+  int compared = 0;
+  for (double angle : {0.0, 0.5 * c.sliding.epsilon, 0.999 * c.sliding.epsilon, 1.001 * c.sliding.epsilon,
+                       2.0 * c.sliding.epsilon}) {
+    // |e_r| ~ sin(angle/2) near the identity with the cone far away: rotate about z.
+    AttitudeState x;
+    x.R_NB = kt::expq(Vec3(0.0, 0.0, 2.0 * std::asin(angle)));
+    x.omega_BN_B = Vec3(0.013, -0.021, 0.017);
+    const ControlOutput d = law_d.update(x, ref, 0.0);
+    ASSERT_EQ(d.diag.status, DomainStatus::Ok);
+    if (d.diag.S.cwiseAbs().minCoeff() < kSwitchGuard) continue;
+    const ControlOutputT<float> f = law_f.update(x.cast<float>(), ref.cast<float>(), 0.0f);
+    EXPECT_LE((f.tau_B.cast<double>() - d.tau_B).norm(), kFloatTorque * d.tau_B.norm()) << "|e_r| = " << angle;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 5);
+}
+
+// The flight question: the whole Example 1 run with the law in float (the
+// plant in double) keeps the cone, and its closest approach is that of the
+// double run to 0.01 deg.
+TEST(Precision, FloatExample1KeepsTheConeAsTheDoubleRunDoes) {
+  const Scenario d = loadScenario(scenarioPath("example1.toml"));
+  const Scenario f = loadScenario(scenarioPath("example1.toml"), {{"controller.scalar", "\"float\""}});
+  ASSERT_EQ(f.controller.scalar, ScalarKind::Float);
+  SimulationOptions opt;
+  opt.keep_trajectory = false;
+  const RunSummary rd = simulate(d, opt).summary;
+  const RunSummary rf = simulate(f, opt).summary;
+  ASSERT_EQ(rf.status, DomainStatus::Ok);
+  ASSERT_TRUE(rd.min_margin_deg && rf.min_margin_deg);
+  EXPECT_FALSE(rf.violated);
+  EXPECT_GT(*rf.min_margin_deg, 0.0);
+  EXPECT_NEAR(*rf.min_margin_deg, *rd.min_margin_deg, 0.01);
+  ASSERT_TRUE(rf.settle_time_s) << "the float run settles";
+  kt::report("Example 1 min margin, double (deg)", *rd.min_margin_deg);
+  kt::report("Example 1 min margin, float (deg)", *rf.min_margin_deg);
+  kt::report("Example 1 settling time, double (s)", rd.settle_time_s.value_or(NAN));
+  kt::report("Example 1 settling time, float (s)", *rf.settle_time_s);
+}
+
+TEST(Precision, FloatIsRefusedForTheBaselines) {
+  EXPECT_THROW(loadScenario(scenarioPath("example1.toml"),
+                            {{"controller.law", "\"geometric-pd\""}, {"controller.scalar", "\"float\""}}),
+               std::invalid_argument);
+}
