@@ -39,6 +39,23 @@ void BM_ControlUpdate_Example2(benchmark::State& st) {
 }
 BENCHMARK(BM_ControlUpdate_Example2);
 
+// The same update in float (docs/precision.md): FtsmcLaw<float> at the
+// state and reference rounded once, outside the loop, as a float flight
+// build receives them.
+void BM_ControlUpdate_Example2_Float(benchmark::State& st) {
+  const Scenario sc = load("example2.toml");
+  FtsmcLaw<float> law(sc.controller.ftsmc.cast<float>(), sc.cones.cast<float>());
+  const AttitudeStateT<float> x = midState(sc).cast<float>();
+  const AttitudeReferenceT<float> ref = sc.referenceAt(0.0).cast<float>();
+  float t = 0.0f;
+  for (auto _ : st) {
+    ControlOutputT<float> u = law.update(x, ref, t);
+    benchmark::DoNotOptimize(u);
+    t += 1e-3f;
+  }
+}
+BENCHMARK(BM_ControlUpdate_Example2_Float);
+
 // The safety filter on Example 2's three cones at 1 N m (docs/safety.md):
 // arg 0 is the mid-manoeuvre state at a fifth of its rate, where nothing
 // binds (the common step);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "keepout/control/ftsmc.hpp"
+#include "keepout/control/safety_filter.hpp"
 #include "keepout/io/loader.hpp"
 #include "keepout/simulation/simulator.hpp"
 #include "test_support.hpp"
@@ -183,4 +184,72 @@ TEST(Precision, FloatIsRefusedForTheBaselines) {
   EXPECT_THROW(loadScenario(scenarioPath("example1.toml"),
                             {{"controller.law", "\"geometric-pd\""}, {"controller.scalar", "\"float\""}}),
                std::invalid_argument);
+}
+
+// The safety filter in float against the filter in double, at random states
+// near and far from Example 2's cones, with nominal torques inside and outside
+// the box. Where the two take the same decisions (flags and critical cone:
+// a decision flips only where a row or a bound is within rounding of its
+// threshold), the torques agree to kFloatTorque of the box's size and the
+// barrier to 1e-5 rad.
+TEST(Precision, FloatFilterMatchesTheDoubleFilter) {
+  const kt::Example ex = kt::example2();
+  SafetyConfig cfg;
+  cfg.enabled = true;
+  cfg.alpha = 1.0;
+  BrakingEnvelope env;
+  env.max_torque_B = Vec3(1.0, 1.0, 1.0);
+  env.disturbance_bound = 0.1;
+  const SafetyFilter fd = SafetyFilter::make(cfg, ex.cones_N, ex.inertia, env, 0.01);
+  const SafetyFilterT<float> ff = SafetyFilterT<float>::make(cfg, ex.cones_N, ex.inertia, env, 0.01);
+  kt::Rng rng = kt::makeRng(1403);
+  int same = 0, differ = 0, active = 0;
+  double worst_tau = 0.0, worst_h = 0.0;
+  for (int n = 0; n < 20000; ++n) {
+    AttitudeState x;
+    do {
+      x.R_NB = kt::randomRotation(rng);
+    } while (ex.cones_N.minAngularMargin(x.R_NB) < 0.005);
+    x.omega_BN_B = kt::randomInBall(rng, 0.05);
+    const Vec3 tau = 3.0 * kt::randomInBall(rng, 1.0);
+    const SafetyStep d = fd.apply(x, tau);
+    const SafetyStepT<float> f = ff.apply(x.cast<float>(), tau.cast<float>());
+    if (d.active != f.active || d.infeasible != f.infeasible || d.clipped != f.clipped || d.cone != f.cone) {
+      ++differ;
+      continue;
+    }
+    ++same;
+    active += d.active;
+    worst_tau = std::max(worst_tau, (f.tau_B.cast<double>() - d.tau_B).norm() / env.max_torque_B.norm());
+    worst_h = std::max(worst_h, std::abs(static_cast<double>(f.h_min) - d.h_min));
+  }
+  EXPECT_LE(differ, 20000 / 1000) << "decisions that differ between float and double";
+  EXPECT_GT(active, 1000) << "the sample exercises the barrier row";
+  EXPECT_LE(worst_tau, kFloatTorque);
+  EXPECT_LE(worst_h, 1e-5);
+  kt::report("filter: samples whose decisions differ (count)", differ);
+  kt::report("filter: samples where the row was active (count)", active);
+  kt::report("filter: largest torque difference / |U| (-)", worst_tau);
+  kt::report("filter: largest h_min difference (rad)", worst_h);
+}
+
+// Law and filter in float, the plant in double: Example 2 in a 1 N*m box
+// keeps its cones, as the double run does.
+TEST(Precision, FloatLawAndFilterKeepExample2InABox) {
+  const std::vector<Override> box = {{"actuator.max_torque", "[1, 1, 1]"}, {"safety.filter", "\"cbf\""}};
+  std::vector<Override> fl = box;
+  fl.push_back({"controller.scalar", "\"float\""});
+  SimulationOptions opt;
+  opt.keep_trajectory = false;
+  const RunSummary rd = simulate(loadScenario(scenarioPath("example2.toml"), box), opt).summary;
+  const RunSummary rf = simulate(loadScenario(scenarioPath("example2.toml"), fl), opt).summary;
+  ASSERT_TRUE(rd.min_margin_deg && rf.min_margin_deg);
+  EXPECT_FALSE(rd.violated);
+  EXPECT_FALSE(rf.violated);
+  EXPECT_GT(rf.filter_active_steps, 0);
+  EXPECT_NEAR(*rf.min_margin_deg, *rd.min_margin_deg, 0.01);
+  kt::report("Example 2, 1 N m box, filter: min margin, double (deg)", *rd.min_margin_deg);
+  kt::report("Example 2, 1 N m box, filter: min margin, float (deg)", *rf.min_margin_deg);
+  kt::report("Example 2, 1 N m box, filter: active steps, double (count)", static_cast<double>(rd.filter_active_steps));
+  kt::report("Example 2, 1 N m box, filter: active steps, float (count)", static_cast<double>(rf.filter_active_steps));
 }

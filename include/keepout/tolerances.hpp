@@ -77,6 +77,21 @@ inline constexpr double kReferenceStepAngle = 1e-5;
 // the filter takes the boresight's whole speed as the closing speed instead.
 inline constexpr double kSafetyAxisSin = 1e-9;
 
+// The filter forms cheap lower bounds of H_i and of a cone's row term, and
+// skips the exact (atan2) value while the bound clears the decision. Each
+// bound is lowered by this much relative to the magnitudes it is made of,
+// plus kSafetyFloor: the expressions compared round by a few ulp (~1e-15
+// relative), so 1e-12 keeps every bound below the value it stands for with
+// three orders to spare, and the decisions are those of the exact values.
+// kSafetyFloor keeps the slack positive when every magnitude is 0.
+inline constexpr double kSafetySlack = 1e-12;
+inline constexpr double kSafetyFloor = 1e-300;
+
+// The filter's exact box QP (S7) accepts a free component as stationary
+// when its gradient is below this times the magnitudes it is the
+// difference of: ~1e4 ulp, above the rounding of one 3x3 product and solve.
+inline constexpr double kBoxStationarity = 1e-12;
+
 // --- Reaction wheels -----------------------------------------------------------
 // The working wheels' axes must span R^3: the smallest eigenvalue of G G^T
 // (axes unit) must exceed this. At 1e-6 the weakest body direction needs
@@ -117,6 +132,9 @@ struct Precision<double> {
   static constexpr double kMinMargin = tol::kMinMargin;
   static constexpr double kTinyNorm = tol::kTinyNorm;
   static constexpr double kSafetyAxisSin = tol::kSafetyAxisSin;
+  static constexpr double kSafetySlack = tol::kSafetySlack;
+  static constexpr double kSafetyFloor = tol::kSafetyFloor;
+  static constexpr double kBoxStationarity = tol::kBoxStationarity;
 };
 
 template <>
@@ -135,6 +153,13 @@ struct Precision<float> {
   // g x y carries ~1e-7 of rounding: above sin(phi) = 1e-4 the cone's normal
   // is known to ~1e-3, the filter's only use of it.
   static constexpr float kSafetyAxisSin = 1e-4f;
+  // The filter's bounds round by a few float ulp (~3e-7 relative): 1e-5
+  // keeps them below their values with the same margin as 1e-12 in double.
+  // The floor is above float's normal range's bottom (1.2e-38).
+  static constexpr float kSafetySlack = 1e-5f;
+  static constexpr float kSafetyFloor = 1e-30f;
+  // ~1e3 float ulp: above the rounding of one 3x3 product and solve.
+  static constexpr float kBoxStationarity = 1e-4f;
 };
 
 }  // namespace keepout::tol

@@ -11,45 +11,52 @@
 
 namespace keepout {
 
-ConeApproach coneApproach(const ConeSet& cones_N, int i, double buffer_rad, const AttitudeState& x) {
-  ConeApproach k;
-  const Cone& cone = cones_N[i];
-  const Vec3& g = cones_N.boresight();
-  const Vec3 y_B = x.R_NB.transpose() * cone.axis;
-  const Vec3 c = g.cross(y_B);  // |c| = sin(phi)
-  const double s = c.norm();
+template <typename T>
+ConeApproachT<T> coneApproach(const std::type_identity_t<ConeSetT<T>>& cones_N, int i,
+                              std::type_identity_t<T> buffer_rad, const std::type_identity_t<AttitudeStateT<T>>& x) {
+  using Vec = Vec3T<T>;
+  ConeApproachT<T> k;
+  const ConeT<T>& cone = cones_N[i];
+  const Vec& g = cones_N.boresight();
+  const Vec y_B = x.R_NB.transpose() * cone.axis;
+  const Vec c = g.cross(y_B);  // |c| = sin(phi)
+  const T s = c.norm();
   k.cos_phi = g.dot(y_B);
   k.sin_phi = s;
   k.phi = std::atan2(s, k.cos_phi);
   k.delta = k.phi - cone.half_angle - buffer_rad;
-  if (s > tol::kSafetyAxisSin) {
+  if (s > tol::Precision<T>::kSafetyAxisSin) {
     k.n_B = c / s;
     k.v = x.omega_BN_B.dot(k.n_B);
   } else {
     // g is (anti)parallel to the axis: every direction leads toward the
     // edge, so the closing speed is the boresight's whole speed |omega x g|.
-    const Vec3 w_perp = x.omega_BN_B - x.omega_BN_B.dot(g) * g;
+    const Vec w_perp = x.omega_BN_B - x.omega_BN_B.dot(g) * g;
     k.v = w_perp.norm();
-    k.n_B = k.v > 0.0 ? Vec3(w_perp / k.v) : Vec3(g.unitOrthogonal());
+    k.n_B = k.v > T(0) ? Vec(w_perp / k.v) : Vec(g.unitOrthogonal());
   }
   return k;
 }
 
-double stoppingAngle(const Mat3& inertia_B, const Vec3& omega_BN_B, const BrakingEnvelope& env) {
-  const double brake = env.guaranteedBrake();
-  if (!(brake > 0.0)) return std::numeric_limits<double>::infinity();
-  if (!std::isfinite(brake)) return 0.0;
-  return 0.5 * omega_BN_B.dot(inertia_B * omega_BN_B) / brake;  // E / (U_bar - d_bar)   (S3) [rad]
+template <typename T>
+T stoppingAngle(const std::type_identity_t<Mat3T<T>>& inertia_B, const std::type_identity_t<Vec3T<T>>& omega_BN_B,
+                const std::type_identity_t<BrakingEnvelopeT<T>>& env) {
+  const T brake = env.guaranteedBrake();
+  if (!(brake > T(0))) return std::numeric_limits<T>::infinity();
+  if (!std::isfinite(brake)) return T(0);
+  return T(0.5) * omega_BN_B.dot(inertia_B * omega_BN_B) / brake;  // E / (U_bar - d_bar)   (S3) [rad]
 }
 
-double brakingBarrier(const ConeSet& cones_N, const Mat3& inertia_B, const BrakingEnvelope& env,
-                      double buffer_rad, const AttitudeState& x, int* cone) {
+template <typename T>
+T brakingBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std::type_identity_t<Mat3T<T>>& inertia_B,
+                 const std::type_identity_t<BrakingEnvelopeT<T>>& env, std::type_identity_t<T> buffer_rad,
+                 const std::type_identity_t<AttitudeStateT<T>>& x, int* cone) {
   if (cone) *cone = -1;
-  if (cones_N.empty()) return std::numeric_limits<double>::infinity();
-  const double stop = stoppingAngle(inertia_B, x.omega_BN_B, env);
-  double best = std::numeric_limits<double>::infinity();
+  if (cones_N.empty()) return std::numeric_limits<T>::infinity();
+  const T stop = stoppingAngle<T>(inertia_B, x.omega_BN_B, env);
+  T best = std::numeric_limits<T>::infinity();
   for (int i = 0; i < cones_N.size(); ++i) {
-    const double h = coneApproach(cones_N, i, buffer_rad, x).delta - stop;
+    const T h = coneApproach<T>(cones_N, i, buffer_rad, x).delta - stop;
     if (h < best || (cone && *cone < 0)) {
       best = h;
       if (cone) *cone = i;
@@ -58,8 +65,9 @@ double brakingBarrier(const ConeSet& cones_N, const Mat3& inertia_B, const Braki
   return best;
 }
 
-SafetyFilter SafetyFilter::make(const SafetyConfig& cfg, const ConeSet& cones_N, const Mat3& inertia_B,
-                                const BrakingEnvelope& env, double control_period) {
+template <typename T>
+SafetyFilterT<T> SafetyFilterT<T>::make(const SafetyConfig& cfg, const ConeSet& cones_N, const Mat3& inertia_B,
+                                        const BrakingEnvelope& env, double control_period) {
   if (!env.max_torque_B.allFinite() || !(env.max_torque_B.minCoeff() > 0.0))
     throw std::invalid_argument(
         "the safety filter needs a finite torque box with every component > 0: set [actuator] max_torque");
@@ -74,25 +82,32 @@ SafetyFilter SafetyFilter::make(const SafetyConfig& cfg, const ConeSet& cones_N,
   const Eigen::SelfAdjointEigenSolver<Mat3> eig(inertia_B);
   if (eig.info() != Eigen::Success || !(eig.eigenvalues().minCoeff() > 0.0))
     throw std::invalid_argument("the safety filter needs a symmetric positive-definite inertia");
-  SafetyFilter f;
-  f.cfg_ = cfg;
-  f.cones_N_ = cones_N;
-  f.J_B_ = inertia_B;
-  f.J_inv_B_ = inertia_B.inverse();
-  f.env_ = env;
-  f.T_ = control_period;
-  f.brake_ = env.guaranteedBrake();
-  f.u_norm_ = env.max_torque_B.norm();
-  f.lambda_min_ = eig.eigenvalues().minCoeff();
-  f.half_spread_ = 0.5 * (eig.eigenvalues().maxCoeff() - f.lambda_min_);
+  // Formed in double, then rounded to T once.
+  const double lambda_min = eig.eigenvalues().minCoeff();
+  SafetyFilterT f;
+  f.buffer_rad_ = static_cast<T>(cfg.buffer_rad);
+  f.alpha_ = static_cast<T>(cfg.alpha);
+  f.cones_N_ = cones_N.cast<T>();
+  f.J_B_ = inertia_B.cast<T>();
+  f.J_inv_B_ = inertia_B.inverse().cast<T>();
+  f.env_ = env.cast<T>();
+  f.T_ = static_cast<T>(control_period);
+  f.brake_ = static_cast<T>(env.guaranteedBrake());
+  f.u_norm_ = static_cast<T>(env.max_torque_B.norm());
+  f.lambda_min_ = static_cast<T>(lambda_min);
+  f.half_spread_ = static_cast<T>(0.5 * (eig.eigenvalues().maxCoeff() - lambda_min));
   return f;
 }
 
-double SafetyFilter::barrier(const AttitudeState& x, int* cone) const {
-  return brakingBarrier(cones_N_, J_B_, env_, cfg_.buffer_rad, x, cone);
+template <typename T>
+T SafetyFilterT<T>::barrier(const AttitudeStateT<T>& x, int* cone) const {
+  return brakingBarrier<T>(cones_N_, J_B_, env_, buffer_rad_, x, cone);
 }
 
 namespace {
+
+void sinCos(double r, double& s, double& c) { ::sincos(r, &s, &c); }
+void sinCos(float r, float& s, float& c) { ::sincosf(r, &s, &c); }
 
 // argmin |u - u_nom|^2 over the box |u_k| <= U_k and w . u <= row (S6),
 // given that clamp(u_nom) violates the row and the box's smallest power
@@ -102,14 +117,17 @@ namespace {
 // The kinks and the power at each depend on u_nom, U and w only, so the
 // filter's passes with tighter rows share them: they are formed once, and
 // the powers as the walks first need them.
+template <typename T>
 class BoxRowPath {
+  using Vec = Vec3T<T>;
+
  public:
-  BoxRowPath(const Vec3& u_nom, const Vec3& U, const Vec3& w) : u_nom_(u_nom), U_(U), w_(w) {
+  BoxRowPath(const Vec& u_nom, const Vec& U, const Vec& w) : u_nom_(u_nom), U_(U), w_(w) {
     for (int a = 0; a < 3; ++a) {
-      if (w[a] == 0.0) continue;
-      for (const double bound : {-U[a], U[a]}) {
-        const double m = (u_nom[a] - bound) / w[a];
-        if (!(m > 0.0)) continue;
+      if (w[a] == T(0)) continue;
+      for (const T bound : {-U[a], U[a]}) {
+        const T m = (u_nom[a] - bound) / w[a];
+        if (!(m > T(0))) continue;
         int j = ++n_mu_;  // insertion sort into mu_[1 .. 6]
         for (; j > 1 && mu_[static_cast<std::size_t>(j - 1)] > m; --j)
           mu_[static_cast<std::size_t>(j)] = mu_[static_cast<std::size_t>(j - 1)];
@@ -118,13 +136,13 @@ class BoxRowPath {
     }
   }
 
-  Vec3 project(double row) {
+  Vec project(T row) {
     // p is linear on each segment, so the crossing is the interpolation of
     // the segment's end values (p_lo > row >= p_hi).
-    double m_lo = 0.0, p_lo = power(0);
+    T m_lo = T(0), p_lo = power(0);
     for (int j = 1; j <= n_mu_; ++j) {
-      const double m_hi = mu_[static_cast<std::size_t>(j)];
-      const double p_hi = power(j);
+      const T m_hi = mu_[static_cast<std::size_t>(j)];
+      const T p_hi = power(j);
       if (p_hi <= row) return at(m_lo + (p_lo - row) * (m_hi - m_lo) / (p_lo - p_hi));
       m_lo = m_hi;
       p_lo = p_hi;
@@ -135,9 +153,9 @@ class BoxRowPath {
   }
 
  private:
-  Vec3 at(double m) const { return Vec3((u_nom_ - m * w_).cwiseMax(-U_).cwiseMin(U_)); }
+  Vec at(T m) const { return Vec((u_nom_ - m * w_).cwiseMax(-U_).cwiseMin(U_)); }
   // w . u at mu_[j]: mu = 0 (j = 0) or the j-th kink, formed once.
-  double power(int j) {
+  T power(int j) {
     while (n_p_ <= j) {
       p_[static_cast<std::size_t>(n_p_)] = w_.dot(at(mu_[static_cast<std::size_t>(n_p_)]));
       ++n_p_;
@@ -145,9 +163,9 @@ class BoxRowPath {
     return p_[static_cast<std::size_t>(j)];
   }
 
-  const Vec3 u_nom_, U_, w_;
-  std::array<double, 7> mu_{};  // mu_[0] = 0, then the kinks in increasing order
-  std::array<double, 7> p_{};
+  const Vec u_nom_, U_, w_;
+  std::array<T, 7> mu_{};  // mu_[0] = 0, then the kinks in increasing order
+  std::array<T, 7> p_{};
   int n_mu_ = 0, n_p_ = 0;
 };
 
@@ -156,41 +174,45 @@ class BoxRowPath {
 // the one pattern whose free part solves H u = -c inside the box, with the
 // gradient H u + c pointing out of the box at every bound, is the minimiser.
 // The patterns are tried in a fixed order, so ties resolve deterministically.
-Vec3 minimiseOverBox(const Mat3& H, const Mat3& H_inv, const Vec3& c, const Vec3& U) {
-  const auto kkt = [&](const Vec3& u) {
-    const Vec3 Hu = H * u;
-    const Vec3 grad = Hu + c;
+template <typename T>
+Vec3T<T> minimiseOverBox(const Mat3T<T>& H, const Mat3T<T>& H_inv, const Vec3T<T>& c, const Vec3T<T>& U) {
+  using Vec = Vec3T<T>;
+  const auto kkt = [&](const Vec& u) {
+    const Vec Hu = H * u;
+    const Vec grad = Hu + c;
     for (int a = 0; a < 3; ++a) {
       const bool lower = u[a] == -U[a], upper = u[a] == U[a];
-      if ((lower && grad[a] < 0.0) || (upper && grad[a] > 0.0)) return false;
-      if (!lower && !upper && std::abs(grad[a]) > 1e-12 * (std::abs(c[a]) + std::abs(Hu[a]))) return false;
+      if ((lower && grad[a] < T(0)) || (upper && grad[a] > T(0))) return false;
+      if (!lower && !upper &&
+          std::abs(grad[a]) > tol::Precision<T>::kBoxStationarity * (std::abs(c[a]) + std::abs(Hu[a])))
+        return false;
     }
     return true;
   };
   // The clipped unconstrained minimiser is exact when H is diagonal (the
   // usual principal-axes inertia): try it before the patterns.
-  const Vec3 clipped = (-(H_inv * c)).cwiseMax(-U).cwiseMin(U);
+  const Vec clipped = (-(H_inv * c)).cwiseMax(-U).cwiseMin(U);
   if (kkt(clipped)) return clipped;
-  Vec3 best = clipped;
+  Vec best = clipped;
   for (int code = 0; code < 27; ++code) {
     int state[3];  // 0 free, 1 at -U, 2 at +U
     for (int a = 0, r = code; a < 3; ++a, r /= 3) state[a] = r % 3;
-    Vec3 u = Vec3::Zero();
+    Vec u = Vec::Zero();
     int free_idx[3], n_free = 0;
     for (int a = 0; a < 3; ++a) {
       if (state[a] == 0) free_idx[n_free++] = a;
       else u[a] = state[a] == 1 ? -U[a] : U[a];
     }
     if (n_free > 0) {
-      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3> Hff(n_free, n_free);
-      Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> rhs(n_free);
+      Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3> Hff(n_free, n_free);
+      Eigen::Matrix<T, Eigen::Dynamic, 1, 0, 3, 1> rhs(n_free);
       for (int i = 0; i < n_free; ++i) {
         rhs[i] = -c[free_idx[i]];
         for (int a = 0; a < 3; ++a)
           if (state[a] != 0) rhs[i] -= H(free_idx[i], a) * u[a];
         for (int j = 0; j < n_free; ++j) Hff(i, j) = H(free_idx[i], free_idx[j]);
       }
-      const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> uf = Hff.ldlt().solve(rhs);
+      const Eigen::Matrix<T, Eigen::Dynamic, 1, 0, 3, 1> uf = Hff.ldlt().solve(rhs);
       bool inside = true;
       for (int i = 0; i < n_free; ++i) {
         inside = inside && uf[i] >= -U[free_idx[i]] && uf[i] <= U[free_idx[i]];
@@ -198,10 +220,10 @@ Vec3 minimiseOverBox(const Mat3& H, const Mat3& H_inv, const Vec3& c, const Vec3
       }
       if (!inside) continue;
     }
-    const Vec3 grad = H * u + c;
+    const Vec grad = H * u + c;
     bool optimal = true;
     for (int a = 0; a < 3; ++a)
-      optimal = optimal && (state[a] != 1 || grad[a] >= 0.0) && (state[a] != 2 || grad[a] <= 0.0);
+      optimal = optimal && (state[a] != 1 || grad[a] >= T(0)) && (state[a] != 2 || grad[a] <= T(0));
     if (optimal) return u;
   }
   return best;  // rounding left no pattern exactly optimal: the clipped unconstrained minimiser
@@ -209,44 +231,55 @@ Vec3 minimiseOverBox(const Mat3& H, const Mat3& H_inv, const Vec3& c, const Vec3
 
 }  // namespace
 
-void SafetyFilter::makeExact(ConeTerms& k, double stop) const {
-  k.h = std::atan2(k.sin_phi, k.cos_phi) - k.half_angle - cfg_.buffer_rad - stop;
+// apply() declares its ConeTerms uninitialised and fills cones[0 .. size)
+// before any read (the set is not empty there); GCC cannot follow that
+// through the inlined powerLimit, so its maybe-uninitialized warning is off
+// for these three functions only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
+template <typename T>
+void SafetyFilterT<T>::makeExact(ConeTerms& k, T stop) const {
+  k.h = std::atan2(k.sin_phi, k.cos_phi) - k.half_angle - buffer_rad_ - stop;
   k.exact = true;
 }
 
-double SafetyFilter::powerLimit(const AttitudeState& x, ConeTerms* cones, double torque_norm, double h_w,
-                                double stop) const {
-  const double wn = x.omega_BN_B.norm();
-  const double d_bar = env_.disturbance_bound;
+template <typename T>
+T SafetyFilterT<T>::powerLimit(const AttitudeStateT<T>& x, ConeTerms* cones, T torque_norm, T h_w, T stop) const {
+  using P = tol::Precision<T>;
+  const T wn = x.omega_BN_B.norm();
+  const T d_bar = env_.disturbance_bound;
   // Bounds over one hold period with |u| <= torque_norm (S5): |omega|
   // stays below w_up and |d omega/dt| below wdot_up. With wheels, |G h|
   // grows by at most T (|u| + d_bar) over the period (S8).
-  const double h_up = env_.stored_momentum ? h_w + T_ * (torque_norm + d_bar) : 0.0;
-  const auto accel = [&](double rate) {
+  const T h_up = env_.stored_momentum ? h_w + T_ * (torque_norm + d_bar) : T(0);
+  const auto accel = [&](T rate) {
     return (torque_norm + d_bar + half_spread_ * rate * rate + rate * h_up) / lambda_min_;
   };
-  double w_up = wn + 2.0 * T_ * accel(wn);
-  double wdot_up = accel(w_up);
+  T w_up = wn + T(2) * T_ * accel(wn);
+  T wdot_up = accel(w_up);
   for (int it = 0; it < 8 && wn + T_ * wdot_up > w_up; ++it) {
-    w_up = wn + 2.0 * T_ * wdot_up;
+    w_up = wn + T(2) * T_ * wdot_up;
     wdot_up = accel(w_up);
   }
-  const double nu_energy = 0.5 * T_ * wdot_up * (torque_norm + d_bar) / brake_;
+  const T nu_energy = T(0.5) * T_ * wdot_up * (torque_norm + d_bar) / brake_;
   // phi moves by at most r = T w_up in a period; |cot| over [phi - r, phi + r]
   // is largest at an end, and unbounded if the window reaches 0 or pi,
   // where the crude bound w_up - v takes over.
-  const double r = T_ * w_up;
-  double sr = 0.0, cr = 1.0;
-  if (r < 1e-2) {
+  const T r = T_ * w_up;
+  T sr = T(0), cr = T(1);
+  if (r < T(1e-2)) {
     // The series to r^5 and r^6: the next terms are below r^7 / 5040 < 2e-18,
     // under half an ulp of 1. Cheaper than sincos on the common step.
-    const double r2 = r * r;
-    sr = r * (1.0 - r2 / 6.0 * (1.0 - r2 / 20.0));
-    cr = 1.0 - r2 / 2.0 * (1.0 - r2 / 12.0 * (1.0 - r2 / 30.0));
+    const T r2 = r * r;
+    sr = r * (T(1) - r2 / T(6) * (T(1) - r2 / T(20)));
+    cr = T(1) - r2 / T(2) * (T(1) - r2 / T(12) * (T(1) - r2 / T(30)));
   } else {
-    ::sincos(r, &sr, &cr);
+    sinCos(r, sr, cr);
   }
-  double row = std::numeric_limits<double>::infinity();
+  T row = std::numeric_limits<T>::infinity();
   // The exact cones first, then the others: a cone whose term is bounded
   // below, brake (alpha H_lb - nu_energy - w_up) (nu <= nu_energy + w_up - v),
   // clear of the row so far cannot lower it and is skipped. The slack
@@ -256,53 +289,55 @@ double SafetyFilter::powerLimit(const AttitudeState& x, ConeTerms* cones, double
     ConeTerms& k = cones[i];
     if (k.exact != (pass == 0)) continue;
     if (!k.exact) {
-      const double lb = brake_ * (cfg_.alpha * k.h - nu_energy - w_up);
-      const double slack = 1e-12 * brake_ * (cfg_.alpha * std::abs(k.h) + nu_energy + w_up) + 1e-300;
+      const T lb = brake_ * (alpha_ * k.h - nu_energy - w_up);
+      const T slack = P::kSafetySlack * brake_ * (alpha_ * std::abs(k.h) + nu_energy + w_up) + P::kSafetyFloor;
       if (lb > row + slack) continue;
       makeExact(k, stop);
     }
-    double cot_up = std::numeric_limits<double>::infinity();
-    const double s_lo = k.sin_phi * cr - k.cos_phi * sr, s_hi = k.sin_phi * cr + k.cos_phi * sr;
-    if (r < 0.5 * M_PI && s_lo > 0.0 && s_hi > 0.0)
+    T cot_up = std::numeric_limits<T>::infinity();
+    const T s_lo = k.sin_phi * cr - k.cos_phi * sr, s_hi = k.sin_phi * cr + k.cos_phi * sr;
+    if (r < T(0.5 * M_PI) && s_lo > T(0) && s_hi > T(0))
       cot_up = std::max(std::abs(k.cos_phi * cr + k.sin_phi * sr) / s_lo, std::abs(k.cos_phi * cr - k.sin_phi * sr) / s_hi);
-    const double vdot_up = wdot_up + w_up * w_up * (0.5 + cot_up);
-    const double nu = nu_energy + std::min(0.5 * T_ * vdot_up, w_up - k.v);
-    row = std::min(row, brake_ * (cfg_.alpha * k.h - k.v - nu));
+    const T vdot_up = wdot_up + w_up * w_up * (T(0.5) + cot_up);
+    const T nu = nu_energy + std::min(T(0.5) * T_ * vdot_up, w_up - k.v);
+    row = std::min(row, brake_ * (alpha_ * k.h - k.v - nu));
   }
   return row - wn * d_bar;
 }
 
-SafetyStep SafetyFilter::apply(const AttitudeState& x, const Vec3& tau_nom_B, double h_w) const {
-  SafetyStep out;
-  const Vec3& U = env_.max_torque_B;
-  const Vec3& w = x.omega_BN_B;
-  const Vec3 u0 = tau_nom_B.cwiseMax(-U).cwiseMin(U);  // the box projection (S6, mu = 0)
+template <typename T>
+SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& tau_nom_B, T h_w) const {
+  using P = tol::Precision<T>;
+  SafetyStepT<T> out;
+  const Vec& U = env_.max_torque_B;
+  const Vec& w = x.omega_BN_B;
+  const Vec u0 = tau_nom_B.cwiseMax(-U).cwiseMin(U);  // the box projection (S6, mu = 0)
   out.clipped = (u0.array() != tau_nom_B.array()).any();
   out.tau_B = u0;
   if (cones_N_.empty()) return out;
 
   ConeTerms cones[kMaxCones];  // filled for i < cones_N_.size()
-  const double stop = stoppingAngle(J_B_, w, env_);
-  const Vec3& g = cones_N_.boresight();
+  const T stop = stoppingAngle<T>(J_B_, w, env_);
+  const Vec& g = cones_N_.boresight();
   int lowest = 0;  // the cone of the smallest lower bound
   for (int i = 0; i < cones_N_.size(); ++i) {
     // coneApproach's geometry without its atan2 (S1).
-    const Vec3 y_B = x.R_NB.transpose() * cones_N_[i].axis;
-    const Vec3 c = g.cross(y_B);
+    const Vec y_B = x.R_NB.transpose() * cones_N_[i].axis;
+    const Vec c = g.cross(y_B);
     ConeTerms& k = cones[i];
     k.sin_phi = c.norm();
     k.cos_phi = g.dot(y_B);
     k.half_angle = cones_N_[i].half_angle;
     k.exact = false;
-    if (k.sin_phi > tol::kSafetyAxisSin) {
-      k.v = w.dot(Vec3(c / k.sin_phi));
+    if (k.sin_phi > P::kSafetyAxisSin) {
+      k.v = w.dot(Vec(c / k.sin_phi));
       // phi >= asin(sin phi) >= sin phi below pi/2, and >= pi/2 above; the
       // relative slack keeps the bound below the computed H_i.
-      const double phi_lb = k.cos_phi > 0.0 ? k.sin_phi : 0.5 * M_PI;
-      const double off = k.half_angle + cfg_.buffer_rad + stop;
-      k.h = (phi_lb - off) - 1e-12 * (phi_lb + std::abs(off)) - 1e-300;
+      const T phi_lb = k.cos_phi > T(0) ? k.sin_phi : T(0.5 * M_PI);
+      const T off = k.half_angle + buffer_rad_ + stop;
+      k.h = (phi_lb - off) - P::kSafetySlack * (phi_lb + std::abs(off)) - P::kSafetyFloor;
     } else {
-      k.v = coneApproach(cones_N_, i, cfg_.buffer_rad, x).v;
+      k.v = coneApproach<T>(cones_N_, i, buffer_rad_, x).v;
       makeExact(k, stop);
     }
     if (k.h < cones[lowest].h) lowest = i;
@@ -326,32 +361,48 @@ SafetyStep SafetyFilter::apply(const AttitudeState& x, const Vec3& tau_nom_B, do
   // the bound |clamp(tau_nom)| first, then the candidate's norm, then the
   // box's largest torque, which always holds: each answer is kept only if
   // its norm is within the bound its row was built with.
-  double bound = u0.norm();
-  double row = powerLimit(x, cones, bound, h_w, stop);
+  T bound = u0.norm();
+  T row = powerLimit(x, cones, bound, h_w, stop);
   if (w.dot(u0) <= row) return out;  // nothing binds: u0 (= tau_nom_B unless clipped)
   out.active = true;
-  const double p_min = -U.dot(w.cwiseAbs());  // the box's smallest power omega . u
-  BoxRowPath path(tau_nom_B, U, w);
+  const T p_min = -U.dot(w.cwiseAbs());  // the box's smallest power omega . u
+  BoxRowPath<T> path(tau_nom_B, U, w);
   for (int pass = 0; pass < 3; ++pass) {
     if (p_min > row) break;
-    const Vec3 u = path.project(row);
+    const Vec u = path.project(row);
     if (u.norm() <= bound || pass == 2) {
       out.tau_B = u;
       return out;
     }
     // 5 % headroom: the tighter row moves the answer a little further, so
     // the second pass usually holds and the third (the box's |U|) is rare.
-    bound = pass == 0 ? std::min(u_norm_, 1.05 * u.norm()) : u_norm_;
+    bound = pass == 0 ? std::min(u_norm_, T(1.05) * u.norm()) : u_norm_;
     row = powerLimit(x, cones, bound, h_w, stop);
   }
   // S7: no torque keeps the row. Apply the best braking torque: the one in
   // the box that maximises the critical cone's barrier at the end of the
   // period, predicted to second order in T.
   out.infeasible = true;
-  const Vec3 n = coneApproach(cones_N_, out.cone, cfg_.buffer_rad, x).n_B;
-  const Vec3 c = w / T_ + 0.5 * brake_ * (J_inv_B_ * n);
-  out.tau_B = minimiseOverBox(J_inv_B_, J_B_, c, U);
+  const Vec n = coneApproach<T>(cones_N_, out.cone, buffer_rad_, x).n_B;
+  const Vec c = w / T_ + T(0.5) * brake_ * (J_inv_B_ * n);
+  out.tau_B = minimiseOverBox<T>(J_inv_B_, J_B_, c, U);
   return out;
 }
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+// The two scalars of the control path (docs/precision.md).
+template class SafetyFilterT<double>;
+template class SafetyFilterT<float>;
+#define KEEPOUT_SAFETY_INSTANTIATE(T)                                                                            \
+  template ConeApproachT<T> coneApproach<T>(const ConeSetT<T>&, int, T, const AttitudeStateT<T>&);             \
+  template T stoppingAngle<T>(const Mat3T<T>&, const Vec3T<T>&, const BrakingEnvelopeT<T>&);                    \
+  template T brakingBarrier<T>(const ConeSetT<T>&, const Mat3T<T>&, const BrakingEnvelopeT<T>&, T,              \
+                               const AttitudeStateT<T>&, int*);
+KEEPOUT_SAFETY_INSTANTIATE(double)
+KEEPOUT_SAFETY_INSTANTIATE(float)
+#undef KEEPOUT_SAFETY_INSTANTIATE
 
 }  // namespace keepout

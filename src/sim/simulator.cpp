@@ -118,9 +118,19 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     dist.gravity_gradient->inertia_B = sc.inertia_B + (sc.wheels ? sc.wheels->spinInertiaB() : Mat3::Zero());
   const std::unique_ptr<AttitudeController> ctrl = makeController(sc.controller, sc.cones);
   // The safety filter sits between the law and the actuator (docs/safety.md).
+  // With controller.scalar = "float" it runs in float too, as the law does:
+  // the two are what a single-precision flight build runs (docs/precision.md).
   std::optional<SafetyFilter> filter;
-  if (sc.safety.enabled)
+  std::optional<SafetyFilterT<float>> filter_float;
+  if (sc.safety.enabled && sc.controller.scalar == ScalarKind::Float)
+    filter_float =
+        SafetyFilterT<float>::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period);
+  else if (sc.safety.enabled)
     filter = SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period);
+  const auto applyFilter = [&](const AttitudeState& s, const Vec3& tau_nom_B, double h_w) {
+    if (filter) return filter->apply(s, tau_nom_B, h_w);
+    return filter_float->apply(s.cast<float>(), tau_nom_B.cast<float>(), static_cast<float>(h_w)).cast<double>();
+  };
   double min_barrier = INFINITY;
   // The law's internal state (kulumani-lee's delta_hat) is integrated with
   // the plant by the same RK4 stages; the torque uses its value at the
@@ -171,15 +181,15 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     SafetyStep f;
     f.tau_B = u.tau_B;
     const Vec3 Gh = wl ? wl->w.storedMomentumB(wl->h) : Vec3::Zero();  // the wheels' momentum at t [N*m*s]
-    if (filter && u.diag.status == DomainStatus::Ok) {
+    if ((filter || filter_float) && u.diag.status == DomainStatus::Ok) {
       if (wl) {
         // With wheels the filter shapes the reaction torque -G u = tau +
         // omega x G h; the gyroscopic part does no work (docs/safety.md).
         const Vec3 gyro = x.omega_BN_B.cross(Gh);
-        f = filter->apply(AttitudeState{x.R_NB, x.omega_BN_B}, Vec3(u.tau_B + gyro), Gh.norm());
+        f = applyFilter(AttitudeState{x.R_NB, x.omega_BN_B}, Vec3(u.tau_B + gyro), Gh.norm());
         f.tau_B = f.active || f.clipped ? Vec3(f.tau_B - gyro) : u.tau_B;
       } else {
-        f = filter->apply(AttitudeState{x.R_NB, x.omega_BN_B}, u.tau_B);
+        f = applyFilter(AttitudeState{x.R_NB, x.omega_BN_B}, u.tau_B, 0.0);
       }
       min_barrier = std::min(min_barrier, f.h_min);
     }
@@ -264,7 +274,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     sum.min_margin_cone = margins.cone;
     sum.violated = margins.min_rad <= 0.0;
   }
-  if (filter && std::isfinite(min_barrier)) sum.min_barrier = min_barrier;
+  if ((filter || filter_float) && std::isfinite(min_barrier)) sum.min_barrier = min_barrier;
   if (wl) {
     sum.max_wheel_speed_rpm = wl->max_speed * 30.0 / M_PI;
     sum.momentum_drift_Nms = wl->max_drift;

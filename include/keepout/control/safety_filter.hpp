@@ -11,6 +11,7 @@
 // (S4), so the problem is a box and one row, solved exactly (S6).
 
 #include <limits>
+#include <type_traits>
 
 #include "keepout/constraints/cone.hpp"
 #include "keepout/control/controller.hpp"
@@ -24,36 +25,52 @@ struct SafetyConfig {
 };
 
 /// What the actuator and the disturbance bound guarantee (S2).
-struct BrakingEnvelope {
-  Vec3 max_torque_B = Vec3::Constant(std::numeric_limits<double>::infinity());  // box U_k [N*m]; inf = unbounded
-  double disturbance_bound = 0.0;                                              // d_bar [N*m]
+template <typename T>
+struct BrakingEnvelopeT {
+  Vec3T<T> max_torque_B = Vec3T<T>::Constant(std::numeric_limits<T>::infinity());  // box U_k [N*m]; inf = unbounded
+  T disturbance_bound = T(0);    // d_bar [N*m]
   bool stored_momentum = false;  // reaction wheels: the hold margin bounds omega x G h too (S8)
 
   /// U_bar - d_bar: the braking torque left in every direction after the
   /// worst disturbance, U_bar = min_k U_k (S2) [N*m]. +inf when unbounded.
-  double guaranteedBrake() const { return max_torque_B.minCoeff() - disturbance_bound; }
+  T guaranteedBrake() const { return max_torque_B.minCoeff() - disturbance_bound; }
+
+  template <typename U>
+  BrakingEnvelopeT<U> cast() const {
+    return {max_torque_B.template cast<U>(), static_cast<U>(disturbance_bound), stored_momentum};
+  }
 };
+using BrakingEnvelope = BrakingEnvelopeT<double>;
 
 /// The geometry of one cone at one state (S1).
-struct ConeApproach {
-  double phi = 0.0;                    // angle from the boresight g to the axis y_i [rad]
-  double cos_phi = 1.0, sin_phi = 0.0; // of phi [-]
-  double delta = 0.0;                  // phi - theta_i - beta: the angle left to the edge [rad]
-  double v = 0.0;                      // closing speed -d(phi)/dt = omega . n [rad/s]
-  Vec3 n_B = Vec3::UnitY();            // unit normal (g x y_B) / sin(phi), body frame [-]
+template <typename T>
+struct ConeApproachT {
+  T phi = T(0);                          // angle from the boresight g to the axis y_i [rad]
+  T cos_phi = T(1), sin_phi = T(0);      // of phi [-]
+  T delta = T(0);                        // phi - theta_i - beta: the angle left to the edge [rad]
+  T v = T(0);                            // closing speed -d(phi)/dt = omega . n [rad/s]
+  Vec3T<T> n_B = Vec3T<T>::UnitY();      // unit normal (g x y_B) / sin(phi), body frame [-]
 };
+using ConeApproach = ConeApproachT<double>;
 
-/// Cone i's approach at x. Where sin(phi) <= tol::kSafetyAxisSin (g along
-/// the axis or its antipode) n is the direction of the boresight's motion
-/// and v its whole speed |omega x g|. Domain: 0 <= i < cones_N.size(),
+// The functions and the filter below are templated on the scalar T, float or
+// double (docs/precision.md); T is double unless named.
+
+/// Cone i's approach at x. Where sin(phi) <= tol::Precision<T>::kSafetyAxisSin
+/// (g along the axis or its antipode) n is the direction of the boresight's
+/// motion and v its whole speed |omega x g|. Domain: 0 <= i < cones_N.size(),
 /// x.R_NB in SO(3), finite state.
-ConeApproach coneApproach(const ConeSet& cones_N, int i, double buffer_rad, const AttitudeState& x);
+template <typename T = double>
+ConeApproachT<T> coneApproach(const std::type_identity_t<ConeSetT<T>>& cones_N, int i,
+                              std::type_identity_t<T> buffer_rad, const std::type_identity_t<AttitudeStateT<T>>& x);
 
 /// The stopping angle E / (U_bar - d_bar) of S3, E = omega^T J omega / 2
 /// [rad]: the furthest the boresight can travel while the envelope's
 /// guaranteed braking stops the body. 0 with an unbounded box; +inf when the
 /// envelope guarantees no braking (guaranteedBrake() <= 0).
-double stoppingAngle(const Mat3& inertia_B, const Vec3& omega_BN_B, const BrakingEnvelope& env);
+template <typename T = double>
+T stoppingAngle(const std::type_identity_t<Mat3T<T>>& inertia_B, const std::type_identity_t<Vec3T<T>>& omega_BN_B,
+                const std::type_identity_t<BrakingEnvelopeT<T>>& env);
 
 /// The braking barrier min_i H_i(x) (S3) [rad]; cone (if set) gets its
 /// index. The one place the number behind `viable_start`, `h_min` and
@@ -61,27 +78,39 @@ double stoppingAngle(const Mat3& inertia_B, const Vec3& omega_BN_B, const Brakin
 /// guarantees no braking (guaranteedBrake() <= 0) and there are cones. With
 /// an unbounded box the stopping term vanishes: H_i is the angular margin
 /// minus beta. Domain: x.R_NB in SO(3), finite state.
-double brakingBarrier(const ConeSet& cones_N, const Mat3& inertia_B, const BrakingEnvelope& env,
-                      double buffer_rad, const AttitudeState& x, int* cone = nullptr);
+template <typename T = double>
+T brakingBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std::type_identity_t<Mat3T<T>>& inertia_B,
+                 const std::type_identity_t<BrakingEnvelopeT<T>>& env, std::type_identity_t<T> buffer_rad,
+                 const std::type_identity_t<AttitudeStateT<T>>& x, int* cone = nullptr);
 
 /// The filter's answer for one control step.
-struct SafetyStep {
-  Vec3 tau_B = Vec3::Zero();  // the torque to apply, inside the box [N*m]
-  double h_min = 0.0;         // min_i H_i at the step [rad]
+template <typename T>
+struct SafetyStepT {
+  Vec3T<T> tau_B = Vec3T<T>::Zero();  // the torque to apply, inside the box [N*m]
+  T h_min = T(0);             // min_i H_i at the step [rad]
   int cone = -1;              // the cone of h_min (0-based), -1 without cones
   bool active = false;        // the barrier row changed the torque, or no torque satisfied it
   bool infeasible = false;    // no torque in the box satisfied the row: the best braking torque (S7) was applied
   bool clipped = false;       // the law's torque was outside the box
-};
 
-class SafetyFilter {
+  template <typename U>
+  SafetyStepT<U> cast() const {
+    return {tau_B.template cast<U>(), static_cast<U>(h_min), cone, active, infeasible, clipped};
+  }
+};
+using SafetyStep = SafetyStepT<double>;
+
+template <typename T>
+class SafetyFilterT {
  public:
   /// Domain: a finite box with every U_k > 0, env.guaranteedBrake() > 0,
   /// inertia_B symmetric positive-definite, control_period > 0,
   /// 0 < alpha <= 1 / control_period, buffer_rad >= 0. Throws
-  /// std::invalid_argument outside it, naming what to change.
-  static SafetyFilter make(const SafetyConfig& cfg, const ConeSet& cones_N, const Mat3& inertia_B,
-                           const BrakingEnvelope& env, double control_period);
+  /// std::invalid_argument outside it, naming what to change. The inputs are
+  /// double for every T: they are checked, and the filter's inverse inertia
+  /// and principal moments formed, in double; a float filter rounds them.
+  static SafetyFilterT make(const SafetyConfig& cfg, const ConeSet& cones_N, const Mat3& inertia_B,
+                            const BrakingEnvelope& env, double control_period);
 
   /// The filtered torque for the law's torque tau_nom_B at state x, held
   /// over the next control period. Returns tau_nom_B bit for bit when it is
@@ -89,43 +118,49 @@ class SafetyFilter {
   /// wheels (env.stored_momentum), h_w is |G h|, the wheels' momentum at
   /// t [N*m*s], and tau is their reaction torque (S8). Domain: finite x
   /// (R_NB in SO(3)), tau_nom_B and h_w >= 0.
-  SafetyStep apply(const AttitudeState& x, const Vec3& tau_nom_B, double h_w = 0.0) const;
+  SafetyStepT<T> apply(const AttitudeStateT<T>& x, const Vec3T<T>& tau_nom_B, T h_w = T(0)) const;
 
   /// brakingBarrier with this filter's cones, inertia, envelope and buffer.
-  double barrier(const AttitudeState& x, int* cone = nullptr) const;
+  T barrier(const AttitudeStateT<T>& x, int* cone = nullptr) const;
 
-  const BrakingEnvelope& envelope() const { return env_; }
+  const BrakingEnvelopeT<T>& envelope() const { return env_; }
 
  private:
+  using Vec = Vec3T<T>;
+  using Mat = Mat3T<T>;
   // What the row needs of one cone (S3, S4): no default initialisers, so a
   // step's array of them costs nothing to declare. H_i needs an atan2;
   // until a cone could decide the row or h_min, only a lower bound of it
   // is formed (exact = false), which is what lets far cones cost little.
   struct ConeTerms {
-    double h;                 // H_i [rad] when exact; otherwise a lower bound of it
-    double v;                 // closing speed [rad/s]
-    double cos_phi, sin_phi;  // [-]
-    double half_angle;        // theta_i [rad]
+    T h;                      // H_i [rad] when exact; otherwise a lower bound of it
+    T v;                      // closing speed [rad/s]
+    T cos_phi, sin_phi;       // [-]
+    T half_angle;             // theta_i [rad]
     bool exact;
   };
   // Replaces a cone's lower bound by H_i itself: the operations of
   // coneApproach and brakingBarrier, in their order, so the value is theirs.
-  void makeExact(ConeTerms& k, double stop) const;
+  void makeExact(ConeTerms& k, T stop) const;
   // The row's right-hand side, omega . u <= powerLimit (S4), with the hold
   // margin nu (S5) for held torques of norm <= torque_norm [N*m]. Makes
   // exact the cones whose bound does not already clear the row.
-  double powerLimit(const AttitudeState& x, ConeTerms* cones, double torque_norm, double h_w, double stop) const;
+  T powerLimit(const AttitudeStateT<T>& x, ConeTerms* cones, T torque_norm, T h_w, T stop) const;
 
-  SafetyConfig cfg_;
-  ConeSet cones_N_;
-  Mat3 J_B_ = Mat3::Identity();     // [kg*m^2]
-  Mat3 J_inv_B_ = Mat3::Identity(); // [1/(kg*m^2)]
-  BrakingEnvelope env_;
-  double T_ = 0.01;                 // control period [s]
-  double brake_ = 0.0;              // U_bar - d_bar [N*m]
-  double u_norm_ = 0.0;             // |U|_2, the largest torque in the box [N*m]
-  double lambda_min_ = 1.0;         // smallest principal moment [kg*m^2]
-  double half_spread_ = 0.0;        // (lambda_max - lambda_min) / 2 [kg*m^2]: |w x Jw| <= this |w|^2
+  T buffer_rad_ = T(0);           // beta [rad]
+  T alpha_ = T(1);                // class-K rate [1/s]
+  ConeSetT<T> cones_N_;
+  Mat J_B_ = Mat::Identity();     // [kg*m^2]
+  Mat J_inv_B_ = Mat::Identity(); // [1/(kg*m^2)]
+  BrakingEnvelopeT<T> env_;
+  T T_ = T(0.01);                 // control period [s]
+  T brake_ = T(0);                // U_bar - d_bar [N*m]
+  T u_norm_ = T(0);               // |U|_2, the largest torque in the box [N*m]
+  T lambda_min_ = T(1);           // smallest principal moment [kg*m^2]
+  T half_spread_ = T(0);          // (lambda_max - lambda_min) / 2 [kg*m^2]: |w x Jw| <= this |w|^2
 };
+extern template class SafetyFilterT<double>;
+extern template class SafetyFilterT<float>;
+using SafetyFilter = SafetyFilterT<double>;
 
 }  // namespace keepout
