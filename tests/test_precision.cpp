@@ -8,8 +8,10 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "keepout/control/ftsmc.hpp"
+#include "keepout/control/law.hpp"
 #include "keepout/control/safety_filter.hpp"
 #include "keepout/io/loader.hpp"
 #include "keepout/simulation/simulator.hpp"
@@ -180,10 +182,65 @@ TEST(Precision, FloatExample1KeepsTheConeAsTheDoubleRunDoes) {
   kt::report("Example 1 settling time, float (s)", *rf.settle_time_s);
 }
 
-TEST(Precision, FloatIsRefusedForTheBaselines) {
-  EXPECT_THROW(loadScenario(scenarioPath("example1.toml"),
-                            {{"controller.law", "\"geometric-pd\""}, {"controller.scalar", "\"float\""}}),
-               std::invalid_argument);
+// The baselines in float: their torques at random admissible states (no sgn:
+// no state is excluded), and their whole runs.
+TEST(Precision, FloatBaselinesMatchTheirDoubleLaws) {
+  const kt::Example ex = kt::example2();
+  KulumaniLeeConfig k = defaultKulumaniLeeConfig(ex.inertia);
+  const GeometricPdConfig g = defaultGeometricPdConfig(ex.inertia);
+  KulumaniLeeLaw<double> kl_d(k, ex.cones_N);
+  KulumaniLeeLaw<float> kl_f(k.cast<float>(), ex.cones_N.cast<float>());
+  const GeometricPdLaw<double> pd_d(g);
+  const GeometricPdLaw<float> pd_f(g.cast<float>());
+  kt::Rng rng = kt::makeRng(1404);
+  double worst_kl = 0.0, worst_pd = 0.0, worst_rate = 0.0;
+  for (int n = 0; n < 5000; ++n) {
+    AttitudeState x;
+    AttitudeReference ref;
+    do {
+      x.R_NB = kt::randomRotation(rng);
+    } while (ex.cones_N.minAngularMargin(x.R_NB) < 0.02);
+    ref.R_ND = kt::randomRotation(rng);
+    x.omega_BN_B = kt::randomInBall(rng, 0.05);
+    ref.omega_DN_D = kt::randomInBall(rng, 0.02);
+    const Vec3 z = kt::randomInBall(rng, 0.5);
+    kl_d.setInternalState(z);
+    kl_f.setInternalState(z.cast<float>());
+    const ControlOutput d = kl_d.update(x, ref, 1.0);
+    const ControlOutputT<float> f = kl_f.update(x.cast<float>(), ref.cast<float>(), 1.0f);
+    ASSERT_EQ(d.diag.status, DomainStatus::Ok);
+    ASSERT_EQ(f.diag.status, DomainStatus::Ok);
+    worst_kl = std::max(worst_kl, (f.tau_B.cast<double>() - d.tau_B).norm() / d.tau_B.norm());
+    const Vec3 rd = kl_d.internalStateRate(x, ref, 1.0);
+    const Vec3T<float> rf = kl_f.internalStateRate(x.cast<float>(), ref.cast<float>(), 1.0f);
+    worst_rate = std::max(worst_rate, (rf.cast<double>() - rd).norm() / rd.norm());
+    const ControlOutput pd = pd_d.update(x, ref, 1.0);
+    const ControlOutputT<float> pf = pd_f.update(x.cast<float>(), ref.cast<float>(), 1.0f);
+    worst_pd = std::max(worst_pd, (pf.tau_B.cast<double>() - pd.tau_B).norm() / pd.tau_B.norm());
+  }
+  EXPECT_LE(worst_kl, kFloatTorque);
+  EXPECT_LE(worst_rate, kFloatTorque);
+  EXPECT_LE(worst_pd, kFloatTorque);
+  kt::report("kulumani-lee: largest relative torque difference, float against double (-)", worst_kl);
+  kt::report("kulumani-lee: largest relative estimate-rate difference (-)", worst_rate);
+  kt::report("geometric-pd: largest relative torque difference (-)", worst_pd);
+
+  // The runs, law in float (kulumani-lee's estimate integrated by the
+  // simulator in double, handed to the law in float).
+  for (const auto& [file, law] : {std::pair{"kulumani_lee_multi_adaptive.toml", "\"kulumani-lee\""},
+                                  std::pair{"example1.toml", "\"geometric-pd\""}}) {
+    SimulationOptions opt;
+    opt.keep_trajectory = false;
+    const RunSummary rd = simulate(loadScenario(scenarioPath(file), {{"controller.law", law}}), opt).summary;
+    const RunSummary rf =
+        simulate(loadScenario(scenarioPath(file), {{"controller.law", law}, {"controller.scalar", "\"float\""}}), opt)
+            .summary;
+    ASSERT_TRUE(rd.min_margin_deg && rf.min_margin_deg) << file;
+    EXPECT_EQ(rf.violated, rd.violated) << file;
+    EXPECT_NEAR(*rf.min_margin_deg, *rd.min_margin_deg, 0.01) << file;
+    kt::report((std::string(file) + ", " + law + ": min margin, double (deg)").c_str(), *rd.min_margin_deg);
+    kt::report((std::string(file) + ", " + law + ": min margin, float (deg)").c_str(), *rf.min_margin_deg);
+  }
 }
 
 // The safety filter in float against the filter in double, at random states

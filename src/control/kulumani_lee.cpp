@@ -1,16 +1,21 @@
 #include "keepout/control/kulumani_lee.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "keepout/control/geometric_error.hpp"
 
 namespace keepout {
 
-KulumaniLeeEval evaluateKulumaniLee(const Mat3& R_NB, const Mat3& R_ND, const ConeSet& cones_N, const Vec3& G,
-                                    double alpha) {
-  KulumaniLeeEval out;
-  const Mat3 R_DB = R_ND.transpose() * R_NB;
-  const GeometricError ge = geometricError(R_DB, G);
+template <typename T>
+KulumaniLeeEvalT<T> evaluateKulumaniLee(const std::type_identity_t<Mat3T<T>>& R_NB,
+                                        const std::type_identity_t<Mat3T<T>>& R_ND,
+                                        const std::type_identity_t<ConeSetT<T>>& cones_N,
+                                        const std::type_identity_t<Vec3T<T>>& G, std::type_identity_t<T> alpha) {
+  using Vec = Vec3T<T>;
+  KulumaniLeeEvalT<T> out;
+  const Mat3T<T> R_DB = R_ND.transpose() * R_NB;
+  const GeometricErrorT<T> ge = geometricError<T>(R_DB, G);
   out.tr_Re = ge.tr;
   out.A = ge.A;
   out.e_RA = ge.e_RA;
@@ -18,17 +23,17 @@ KulumaniLeeEval evaluateKulumaniLee(const Mat3& R_NB, const Mat3& R_ND, const Co
     out.status = DomainStatus::NonFinite;
     return out;
   }
-  const Vec3& r = cones_N.boresight();
-  double smallest = INFINITY;
+  const Vec& r = cones_N.boresight();
+  T smallest = std::numeric_limits<T>::infinity();
   for (int i = 0; i < cones_N.size(); ++i) {
-    const Cone& cone = cones_N[i];
-    const Vec3 v_B = R_NB.transpose() * cone.axis;  // R^T v_i
-    const double m = cone.cos_half - v_B.dot(r);   // = cos theta_i - v_i^T R r
+    const ConeT<T>& cone = cones_N[i];
+    const Vec v_B = R_NB.transpose() * cone.axis;  // R^T v_i
+    const T m = cone.cos_half - v_B.dot(r);        // = cos theta_i - v_i^T R r
     if (m < smallest) {
       smallest = m;
       out.worst_cone = i;
     }
-    if (!(m > tol::kMinMargin)) {
+    if (!(m > tol::Precision<T>::kMinMargin)) {
       out.status = std::isfinite(m) ? DomainStatus::InsideCone : DomainStatus::NonFinite;
       out.worst_cone = i;
       return out;
@@ -37,28 +42,27 @@ KulumaniLeeEval evaluateKulumaniLee(const Mat3& R_NB, const Mat3& R_ND, const Co
     out.B -= (std::log(m) - cone.log_norm) / alpha;
     out.e_RB += r.cross(v_B) / (alpha * m);
   }
-  out.psi = out.A * (1.0 + out.B);
-  out.e_R = (1.0 + out.B) * out.e_RA + out.A * out.e_RB;
+  out.psi = out.A * (T(1) + out.B);
+  out.e_R = (T(1) + out.B) * out.e_RA + out.A * out.e_RB;
   return out;
 }
 
-KulumaniLeeController::KulumaniLeeController(const KulumaniLeeConfig& config, const ConeSet& cones_N)
-    : config_(config), cones_N_(cones_N) {}
-
-ControlOutput KulumaniLeeController::update(const AttitudeState& x, const AttitudeReference& ref, double t) {
-  ControlOutput out;
-  ControlDiagnostics& d = out.diag;
+template <typename T>
+ControlOutputT<T> KulumaniLeeLaw<T>::update(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, T t) const {
+  using Vec = Vec3T<T>;
+  ControlOutputT<T> out;
+  ControlDiagnosticsT<T>& d = out.diag;
   if (!finiteInputs(x, ref, t) || !delta_hat_.allFinite()) {
     d.status = DomainStatus::NonFinite;
     return out;
   }
-  const KulumaniLeeConfig& c = config_;
-  const Mat3 R_DB = ref.R_ND.transpose() * x.R_NB;
-  const Vec3 wd_B = R_DB.transpose() * ref.omega_DN_D;
-  const Vec3& w = x.omega_BN_B;
-  const Vec3 e_W = w - wd_B;
+  const KulumaniLeeConfigT<T>& c = config_;
+  const Mat3T<T> R_DB = ref.R_ND.transpose() * x.R_NB;
+  const Vec wd_B = R_DB.transpose() * ref.omega_DN_D;
+  const Vec& w = x.omega_BN_B;
+  const Vec e_W = w - wd_B;
   d.e_w = e_W;
-  const KulumaniLeeEval ev = evaluateKulumaniLee(x.R_NB, ref.R_ND, cones_N_, c.G, c.alpha);
+  const KulumaniLeeEvalT<T> ev = evaluateKulumaniLee<T>(x.R_NB, ref.R_ND, cones_N_, c.G, c.alpha);
   d.tr_Re = ev.tr_Re;
   d.cone = ev.worst_cone;
   d.psi_x = ev.A;
@@ -70,9 +74,9 @@ ControlOutput KulumaniLeeController::update(const AttitudeState& x, const Attitu
     return out;
   }
   d.S = e_W + c.c * ev.e_R;
-  const Mat3& J = c.inertia_B;
+  const Mat3T<T>& J = c.inertia_B;
   out.tau_B = -c.kp * ev.e_R - c.kv * e_W + w.cross(J * w) +
-              trackingFeedForward(J, w, R_DB, ref.omega_DN_D, ref.omega_dot_DN_D);
+              trackingFeedForward<T>(J, w, R_DB, ref.omega_DN_D, ref.omega_dot_DN_D);
   if (c.adaptive) out.tau_B -= delta_hat_;
   if (!out.tau_B.allFinite()) {
     d.status = DomainStatus::NonFinite;
@@ -81,15 +85,24 @@ ControlOutput KulumaniLeeController::update(const AttitudeState& x, const Attitu
   return out;
 }
 
-Vec3 KulumaniLeeController::internalStateRate(const AttitudeState& x, const Vec3& /*z*/, const AttitudeReference& ref,
-                                              double t) const {
-  if (!finiteInputs(x, ref, t)) return Vec3::Zero();
-  const KulumaniLeeEval ev = evaluateKulumaniLee(x.R_NB, ref.R_ND, cones_N_, config_.G, config_.alpha);
-  if (ev.status != DomainStatus::Ok) return Vec3::Zero();
-  const Mat3 R_DB = ref.R_ND.transpose() * x.R_NB;
-  const Vec3 e_W = x.omega_BN_B - R_DB.transpose() * ref.omega_DN_D;
-  const Vec3 rate = config_.kd * (e_W + config_.c * ev.e_R);
-  return rate.allFinite() ? rate : Vec3::Zero();
+template <typename T>
+Vec3T<T> KulumaniLeeLaw<T>::internalStateRate(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref,
+                                              T t) const {
+  if (!finiteInputs(x, ref, t)) return Vec3T<T>::Zero();
+  const KulumaniLeeEvalT<T> ev = evaluateKulumaniLee<T>(x.R_NB, ref.R_ND, cones_N_, config_.G, config_.alpha);
+  if (ev.status != DomainStatus::Ok) return Vec3T<T>::Zero();
+  const Mat3T<T> R_DB = ref.R_ND.transpose() * x.R_NB;
+  const Vec3T<T> e_W = x.omega_BN_B - R_DB.transpose() * ref.omega_DN_D;
+  const Vec3T<T> rate = config_.kd * (e_W + config_.c * ev.e_R);
+  return rate.allFinite() ? rate : Vec3T<T>::Zero();
 }
+
+// The two scalars of the control path (docs/precision.md).
+template class KulumaniLeeLaw<double>;
+template class KulumaniLeeLaw<float>;
+template KulumaniLeeEvalT<double> evaluateKulumaniLee<double>(const Mat3&, const Mat3&, const ConeSet&, const Vec3&,
+                                                              double);
+template KulumaniLeeEvalT<float> evaluateKulumaniLee<float>(const Mat3T<float>&, const Mat3T<float>&,
+                                                            const ConeSetT<float>&, const Vec3T<float>&, float);
 
 }  // namespace keepout

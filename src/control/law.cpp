@@ -66,22 +66,33 @@ FtsmcConfig withFtsmcVariant(FtsmcConfig f, LawKind law) {
 
 std::unique_ptr<AttitudeController> makeController(const ControllerSpec& spec, const ConeSet& cones_N) {
   std::unique_ptr<AttitudeController> c;
-  if (spec.scalar == ScalarKind::Float && spec.law != LawKind::Ftsmc && spec.law != LawKind::FtsmcUnconstrained &&
-      spec.law != LawKind::FtsmcTracking)
-    throw std::invalid_argument(std::string("makeController: no float build of ") + toString(spec.law));
+  const bool single = spec.scalar == ScalarKind::Float;
   switch (spec.law) {
     case LawKind::Ftsmc:
     case LawKind::FtsmcUnconstrained:
     case LawKind::FtsmcTracking:
       // The variant is the law's, not the config's: a hand-built spec with
       // law = FtsmcUnconstrained runs the unconstrained law whatever its flags.
-      if (spec.scalar == ScalarKind::Float)
-        c = std::make_unique<FtsmcFloatController>(withFtsmcVariant(spec.ftsmc, spec.law), cones_N);
+      if (single)
+        c = std::make_unique<FloatController<FtsmcLaw<float>>>(
+            FtsmcLaw<float>(withFtsmcVariant(spec.ftsmc, spec.law).cast<float>(), cones_N.cast<float>()));
       else
         c = std::make_unique<FtsmcController>(withFtsmcVariant(spec.ftsmc, spec.law), cones_N);
       break;
-    case LawKind::KulumaniLee: c = std::make_unique<KulumaniLeeController>(spec.kulumani_lee, cones_N); break;
-    case LawKind::GeometricPd: c = std::make_unique<GeometricPdController>(spec.geometric_pd); break;
+    case LawKind::KulumaniLee:
+      if (single)
+        c = std::make_unique<FloatController<KulumaniLeeLaw<float>>>(
+            KulumaniLeeLaw<float>(spec.kulumani_lee.cast<float>(), cones_N.cast<float>()));
+      else
+        c = std::make_unique<KulumaniLeeController>(spec.kulumani_lee, cones_N);
+      break;
+    case LawKind::GeometricPd:
+      if (single)
+        c = std::make_unique<FloatController<GeometricPdLaw<float>>>(
+            GeometricPdLaw<float>(spec.geometric_pd.cast<float>()));
+      else
+        c = std::make_unique<GeometricPdController>(spec.geometric_pd);
+      break;
   }
   // A LawKind outside the enumerators (a cast from a bad integer) is a
   // caller's bug at the boundary, not a null law to dereference later.

@@ -34,12 +34,7 @@ GeometricPdConfig readGeometricPd(const Section& g, const Mat3& inertia_B) {
 void readController(const Section& c, Scenario& s) {
   if (!lawFromString(c.choice("law"), s.controller.law))  // the schema's choices are the law names
     c.fail("law", mustText(c.entry("law")));
-  const bool ftsmc = s.controller.law == LawKind::Ftsmc || s.controller.law == LawKind::FtsmcUnconstrained ||
-                     s.controller.law == LawKind::FtsmcTracking;
   s.controller.scalar = c.choice("scalar") == "float" ? ScalarKind::Float : ScalarKind::Double;
-  if (s.controller.scalar == ScalarKind::Float && !ftsmc)
-    c.fail("scalar", fmt::format("is float only for ftsmc, ftsmc-unconstrained and ftsmc-tracking (the law is {})",
-                                 toString(s.controller.law)));
   s.controller.kulumani_lee = readKulumaniLee(c.sub("kulumani-lee"), s.inertia_B);
   s.controller.geometric_pd = readGeometricPd(c.sub("geometric-pd"), s.inertia_B);
   FtsmcConfig& f = s.controller.ftsmc;

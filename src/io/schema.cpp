@@ -119,9 +119,8 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
                     "`ftsmc-tracking`: the paper's law compensated for a moving reference ([tracking.md](tracking.md)); "
                     "`kulumani-lee`, `geometric-pd`: the baselines ([theory.md](theory.md), \"Baseline laws\")"},
     {.path = "controller.scalar", .type = T::Enum, .choices = "double float", .def = text("double"),
-     .also = "`float` only with the `ftsmc` laws",
-     .description = "the scalar the law computes in: `float` runs the law as a single-precision flight build "
-                    "does, the plant staying in double ([precision.md](precision.md))"},
+     .description = "the scalar the law and the safety filter compute in: `float` runs them as a "
+                    "single-precision flight build does, the plant staying in double ([precision.md](precision.md))"},
     {.path = "controller.alpha", .type = T::Number, .def = value(20), .range = gt(0), .description = "barrier weight"},
     {.path = "controller.beta1", .type = T::Number, .def = value(0.05), .range = gt(0), .unit = "rad/s",
      .description = "sliding surface gain of the p-term"},

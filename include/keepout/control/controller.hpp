@@ -108,4 +108,42 @@ class AttitudeController {
   }
 };
 
+/// `controller.scalar = "float"` (docs/precision.md): a law computed in
+/// float behind the double interface, as a single-precision flight build
+/// runs it. The state, the reference and the time are rounded to float at
+/// each call, the config and cones were rounded once when the law was built
+/// (its cast<float>()), and the outputs are widened back to double. Law is
+/// FtsmcLaw<float>, KulumaniLeeLaw<float> or GeometricPdLaw<float>: reset(),
+/// update(), name(), and the internal state when it has one.
+template <class Law>
+class FloatController final : public AttitudeController {
+ public:
+  explicit FloatController(const Law& law) : law_(law) {}
+
+  void reset() override { law_.reset(); }
+  ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) override {
+    return law_.update(x.cast<float>(), ref.cast<float>(), static_cast<float>(t)).template cast<double>();
+  }
+  const char* name() const override { return law_.name(); }
+
+  static constexpr bool kHasState = requires(const Law& l) { l.internalState(); };
+  bool hasInternalState() const override { return kHasState; }
+  Vec3 internalState() const override {
+    if constexpr (kHasState) return law_.internalState().template cast<double>();
+    return Vec3::Zero();
+  }
+  void setInternalState(const Vec3& z) override {
+    if constexpr (kHasState) law_.setInternalState(z.cast<float>());
+  }
+  Vec3 internalStateRate(const AttitudeState& x, const Vec3& /*z*/, const AttitudeReference& ref,
+                         double t) const override {
+    if constexpr (kHasState)
+      return law_.internalStateRate(x.cast<float>(), ref.cast<float>(), static_cast<float>(t)).template cast<double>();
+    return Vec3::Zero();
+  }
+
+ private:
+  Law law_;
+};
+
 }  // namespace keepout

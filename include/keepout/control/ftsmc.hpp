@@ -105,8 +105,8 @@ RhoEvalT<T> evaluateRho(const std::type_identity_t<FtsmcConfigT<T>>& c,
                         std::type_identity_t<T> psi_dot);
 
 /// The law in scalar T (float or double), without virtual dispatch: what
-/// FtsmcController runs in double, and FtsmcFloatController and a flight
-/// build run in float (docs/precision.md). Its domain guards are
+/// FtsmcController runs in double, and FloatController and a flight build
+/// run in float (docs/precision.md). Its domain guards are
 /// tol::Precision<T>'s.
 template <typename T>
 class FtsmcLaw {
@@ -122,6 +122,9 @@ class FtsmcLaw {
   /// status of a state outside the domain (lambda_smallest untouched).
   DomainStatus smallestLambda(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, T& lambda_smallest);
   const FtsmcConfigT<T>& config() const { return config_; }
+  const char* name() const {
+    return config_.tracking ? "ftsmc-tracking" : config_.constrained ? "ftsmc" : "ftsmc-unconstrained";
+  }
 
  private:
   const ConeSetT<T>& conesInDesired(const Mat3T<T>& R_ND);
@@ -144,9 +147,7 @@ class FtsmcController final : public AttitudeController {
   ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) override {
     return law_.update(x, ref, t);
   }
-  const char* name() const override {
-    return config().tracking ? "ftsmc-tracking" : config().constrained ? "ftsmc" : "ftsmc-unconstrained";
-  }
+  const char* name() const override { return law_.name(); }
   const FtsmcConfig& config() const { return law_.config(); }
 
   /// The smallest lambda [1/s] for which |S(0)| <= rho(0) at (x, ref), or 0
@@ -162,28 +163,6 @@ class FtsmcController final : public AttitudeController {
 
  private:
   FtsmcLaw<double> law_;
-};
-
-/// `controller.scalar = "float"` (docs/precision.md): the same law computed
-/// in float, as a single-precision flight build runs it. The state and the
-/// reference are rounded to float, the config and cones were rounded once at
-/// construction, and the torque and diagnostics are widened back to double.
-class FtsmcFloatController final : public AttitudeController {
- public:
-  FtsmcFloatController(const FtsmcConfig& config, const ConeSet& cones_N)
-      : law_(config.cast<float>(), cones_N.cast<float>()) {}
-
-  void reset() override { law_.reset(); }
-  ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) override {
-    return law_.update(x.cast<float>(), ref.cast<float>(), static_cast<float>(t)).cast<double>();
-  }
-  const char* name() const override {
-    const FtsmcConfigT<float>& c = law_.config();
-    return c.tracking ? "ftsmc-tracking" : c.constrained ? "ftsmc" : "ftsmc-unconstrained";
-  }
-
- private:
-  FtsmcLaw<float> law_;
 };
 
 /// lambda = max(kLambdaSafety * smallest, kLambdaFloor) for `lambda = "auto"`.

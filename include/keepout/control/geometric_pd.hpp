@@ -18,23 +18,49 @@
 
 namespace keepout {
 
-struct GeometricPdConfig {
-  Mat3 inertia_B = Mat3::Identity();  // J, the controller's model [kg*m^2]
-  double kR = 4.0;                    // attitude gain [N*m]
-  double kW = 80.0;                   // rate gain [N*m*s/rad]
+template <typename T>
+struct GeometricPdConfigT {
+  Mat3T<T> inertia_B = Mat3T<T>::Identity();  // J, the controller's model [kg*m^2]
+  T kR = T(4);                        // attitude gain [N*m]
+  T kW = T(80);                       // rate gain [N*m*s/rad]
+
+  template <typename U>
+  GeometricPdConfigT<U> cast() const {
+    return {inertia_B.template cast<U>(), static_cast<U>(kR), static_cast<U>(kW)};
+  }
 };
+using GeometricPdConfig = GeometricPdConfigT<double>;
+
+/// The law in scalar T, without virtual dispatch (docs/precision.md).
+template <typename T>
+class GeometricPdLaw {
+ public:
+  explicit GeometricPdLaw(const GeometricPdConfigT<T>& config) : config_(config) {}
+
+  void reset() {}
+  ControlOutputT<T> update(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, T t) const;
+  const char* name() const { return "geometric-pd"; }
+  const GeometricPdConfigT<T>& config() const { return config_; }
+
+ private:
+  GeometricPdConfigT<T> config_;
+};
+extern template class GeometricPdLaw<double>;
+extern template class GeometricPdLaw<float>;
 
 class GeometricPdController final : public AttitudeController {
  public:
-  explicit GeometricPdController(const GeometricPdConfig& config) : config_(config) {}
+  explicit GeometricPdController(const GeometricPdConfig& config) : law_(config) {}
 
   void reset() override {}
-  ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) override;
-  const char* name() const override { return "geometric-pd"; }
-  const GeometricPdConfig& config() const { return config_; }
+  ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) override {
+    return law_.update(x, ref, t);
+  }
+  const char* name() const override { return law_.name(); }
+  const GeometricPdConfig& config() const { return law_.config(); }
 
  private:
-  GeometricPdConfig config_;
+  GeometricPdLaw<double> law_;
 };
 
 }  // namespace keepout

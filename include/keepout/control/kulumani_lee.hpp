@@ -39,59 +39,101 @@
 
 namespace keepout {
 
-struct KulumaniLeeConfig {
-  Mat3 inertia_B = Mat3::Identity();     // J, the controller's model [kg*m^2]
-  Vec3 G = Vec3(0.9, 1.0, 1.1);          // diagonal of G, each > 0 [-]
-  double kp = 0.4;                       // attitude gain [N*m]
-  double kv = 0.296;                     // rate gain [N*m*s/rad]
-  double alpha = 15.0;                   // barrier weight [-]
-  double kd = 0.5;                       // adaptation gain [N*m/rad]
-  double c = 1.0;                        // e_R weight in the update law [rad/s]
+template <typename T>
+struct KulumaniLeeConfigT {
+  Mat3T<T> inertia_B = Mat3T<T>::Identity();  // J, the controller's model [kg*m^2]
+  Vec3T<T> G = Vec3T<T>(T(0.9), T(1.0), T(1.1));  // diagonal of G, each > 0 [-]
+  T kp = T(0.4);                         // attitude gain [N*m]
+  T kv = T(0.296);                       // rate gain [N*m*s/rad]
+  T alpha = T(15);                       // barrier weight [-]
+  T kd = T(0.5);                         // adaptation gain [N*m/rad]
+  T c = T(1);                            // e_R weight in the update law [rad/s]
   bool adaptive = true;                  // feed delta_hat back
+
+  template <typename U>
+  KulumaniLeeConfigT<U> cast() const {
+    return {inertia_B.template cast<U>(), G.template cast<U>(), static_cast<U>(kp), static_cast<U>(kv),
+            static_cast<U>(alpha), static_cast<U>(kd), static_cast<U>(c), adaptive};
+  }
 };
+using KulumaniLeeConfig = KulumaniLeeConfigT<double>;
 
 /// Psi, e_R and their parts at one state.
-struct KulumaniLeeEval {
+template <typename T>
+struct KulumaniLeeEvalT {
   DomainStatus status = DomainStatus::Ok;
-  int worst_cone = -1;       // cone of smallest m_i, -1 without cones
-  double tr_Re = 3.0;        // [-]
-  double A = 0.0;            // attractive part [-]
-  double B = 0.0;            // sum_i B_i (>= 0) [-]
-  double psi = 0.0;          // A (1 + B) [-]
-  Vec3 e_RA = Vec3::Zero();  // [-]
-  Vec3 e_RB = Vec3::Zero();  // sum_i e_RBi [-]
-  Vec3 e_R = Vec3::Zero();   // [-]
+  int worst_cone = -1;               // cone of smallest m_i, -1 without cones
+  T tr_Re = T(3);                    // [-]
+  T A = T(0);                        // attractive part [-]
+  T B = T(0);                        // sum_i B_i (>= 0) [-]
+  T psi = T(0);                      // A (1 + B) [-]
+  Vec3T<T> e_RA = Vec3T<T>::Zero();  // [-]
+  Vec3T<T> e_RB = Vec3T<T>::Zero();  // sum_i e_RBi [-]
+  Vec3T<T> e_R = Vec3T<T>::Zero();   // [-]
 };
+using KulumaniLeeEval = KulumaniLeeEvalT<double>;
 
 /// Evaluates the potential at R_NB for R_d = R_ND; cones_N in the inertial frame.
 /// Domain: R_NB, R_ND in SO(3), alpha > 0, G > 0; outside the admissible set the
-/// status says why and the numeric fields are not meaningful.
-KulumaniLeeEval evaluateKulumaniLee(const Mat3& R_NB, const Mat3& R_ND, const ConeSet& cones_N, const Vec3& G,
-                                    double alpha);
+/// status says why and the numeric fields are not meaningful. T: float or
+/// double (double unless named); the margin guard is tol::Precision<T>'s.
+template <typename T = double>
+KulumaniLeeEvalT<T> evaluateKulumaniLee(const std::type_identity_t<Mat3T<T>>& R_NB,
+                                        const std::type_identity_t<Mat3T<T>>& R_ND,
+                                        const std::type_identity_t<ConeSetT<T>>& cones_N,
+                                        const std::type_identity_t<Vec3T<T>>& G, std::type_identity_t<T> alpha);
+
+/// The law in scalar T, without virtual dispatch (docs/precision.md).
+template <typename T>
+class KulumaniLeeLaw {
+ public:
+  /// cones_N: the keep-out cones in the inertial frame, with the boresight.
+  KulumaniLeeLaw(const KulumaniLeeConfigT<T>& config, const ConeSetT<T>& cones_N)
+      : config_(config), cones_N_(cones_N) {}
+
+  void reset() { delta_hat_.setZero(); }
+  /// diag: psi = Psi, psi_x = A, psi_y = -sum B_i (so psi = psi_x (1 - psi_y), as for
+  /// ftsmc), e_r = e_R, e_w = e_W, S = e_W + c e_R (the update law's error).
+  ControlOutputT<T> update(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, T t) const;
+  const char* name() const { return "kulumani-lee"; }
+  const KulumaniLeeConfigT<T>& config() const { return config_; }
+
+  const Vec3T<T>& internalState() const { return delta_hat_; }
+  void setInternalState(const Vec3T<T>& z) { delta_hat_ = z; }
+  /// kd (e_W + c e_R); zero outside the domain.
+  Vec3T<T> internalStateRate(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, T t) const;
+
+ private:
+  KulumaniLeeConfigT<T> config_;
+  ConeSetT<T> cones_N_;
+  Vec3T<T> delta_hat_ = Vec3T<T>::Zero();  // [N*m]
+};
+extern template class KulumaniLeeLaw<double>;
+extern template class KulumaniLeeLaw<float>;
 
 class KulumaniLeeController final : public AttitudeController {
  public:
   /// cones_N: the keep-out cones in the inertial frame, with the boresight.
-  KulumaniLeeController(const KulumaniLeeConfig& config, const ConeSet& cones_N);
+  KulumaniLeeController(const KulumaniLeeConfig& config, const ConeSet& cones_N) : law_(config, cones_N) {}
 
-  void reset() override { delta_hat_.setZero(); }
-  /// diag: psi = Psi, psi_x = A, psi_y = -sum B_i (so psi = psi_x (1 - psi_y), as for
-  /// ftsmc), e_r = e_R, e_w = e_W, S = e_W + c e_R (the update law's error).
-  ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) override;
-  const char* name() const override { return "kulumani-lee"; }
-  const KulumaniLeeConfig& config() const { return config_; }
+  void reset() override { law_.reset(); }
+  ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) override {
+    return law_.update(x, ref, t);
+  }
+  const char* name() const override { return law_.name(); }
+  const KulumaniLeeConfig& config() const { return law_.config(); }
 
   bool hasInternalState() const override { return true; }
-  Vec3 internalState() const override { return delta_hat_; }
-  void setInternalState(const Vec3& z) override { delta_hat_ = z; }
-  /// kd (e_W + c e_R); zero outside the domain.
-  Vec3 internalStateRate(const AttitudeState& x, const Vec3& z, const AttitudeReference& ref,
-                         double t) const override;
+  Vec3 internalState() const override { return law_.internalState(); }
+  void setInternalState(const Vec3& z) override { law_.setInternalState(z); }
+  /// kd (e_W + c e_R); zero outside the domain. z is unused: the rate does not depend on it.
+  Vec3 internalStateRate(const AttitudeState& x, const Vec3& /*z*/, const AttitudeReference& ref,
+                         double t) const override {
+    return law_.internalStateRate(x, ref, t);
+  }
 
  private:
-  KulumaniLeeConfig config_;
-  ConeSet cones_N_;
-  Vec3 delta_hat_ = Vec3::Zero();  // [N*m]
+  KulumaniLeeLaw<double> law_;
 };
 
 }  // namespace keepout

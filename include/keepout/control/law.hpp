@@ -30,7 +30,7 @@ enum class ScalarKind { Double, Float };
 /// config is used; the others keep their defaults so a `--set` can switch.
 struct ControllerSpec {
   LawKind law = LawKind::Ftsmc;
-  ScalarKind scalar = ScalarKind::Double;  // Float: the ftsmc laws only (FtsmcFloatController)
+  ScalarKind scalar = ScalarKind::Double;  // Float: the law in float behind FloatController
   FtsmcConfig ftsmc;                  // ftsmc, ftsmc-unconstrained, ftsmc-tracking
   bool lambda_auto = true;            // ftsmc.lambda = autoLambda(lambda_smallest)
   double lambda_smallest = 0.0;       // smallest lambda with |S(0)| <= rho(0) [1/s]
@@ -47,7 +47,7 @@ FtsmcConfig withFtsmcVariant(FtsmcConfig f, LawKind law);
 /// The law spec.law with its gains, reset to its initial condition, in
 /// spec.scalar. cones_N: the keep-out cones in the inertial frame (unused by
 /// geometric-pd). Exhaustive over LawKind; throws std::invalid_argument for a
-/// value outside it, and for ScalarKind::Float with a baseline law.
+/// value outside it.
 std::unique_ptr<AttitudeController> makeController(const ControllerSpec& spec, const ConeSet& cones_N);
 
 /// Sets spec.lambda_smallest for the start (x0, ref0) and, when
