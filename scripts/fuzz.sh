@@ -17,7 +17,8 @@ jobs=${3:-$(nproc)}
 seed=${FUZZ_SEED:-1}
 bash scripts/install-deps.sh --tools
 
-flags="-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all"
+# -gline-tables-only: a finding needs file and line, not full debug info.
+flags="-O1 -gline-tables-only -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all"
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DKEEPOUT_BUILD_TESTS=OFF -DKEEPOUT_BUILD_BENCH=OFF -DKEEPOUT_BUILD_APPS=OFF -DKEEPOUT_BUILD_PYTHON=OFF \

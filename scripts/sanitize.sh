@@ -15,7 +15,9 @@ bash scripts/install-deps.sh --tools
 # sanitized executable uses the same shared copy (-shared-libasan).
 runtime=$(clang++ -print-file-name=libclang_rt.asan-x86_64.so)
 [ -f "$runtime" ] || { echo "keepout: error: clang's ASan runtime not found ($runtime)" >&2; exit 1; }
-flags="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all"
+# -gline-tables-only: the reports need file and line, not full debug info,
+# which costs build time.
+flags="-O1 -gline-tables-only -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all"
 link="-fsanitize=address,undefined -shared-libasan -Wl,-rpath,$(dirname "$runtime")"
 
 # Build type "Sanitize" adds no flags of its own, so NDEBUG stays unset and

@@ -310,3 +310,22 @@ TEST(Precision, FloatLawAndFilterKeepExample2InABox) {
   kt::report("Example 2, 1 N m box, filter: active steps, double (count)", static_cast<double>(rd.filter_active_steps));
   kt::report("Example 2, 1 N m box, filter: active steps, float (count)", static_cast<double>(rf.filter_active_steps));
 }
+
+// cast<double>() of a double cone set is that set, bit for bit: the boresight
+// is not normalised again (once broke the filter's h_min, which must equal
+// brakingBarrier's to the bit, under clang; make sanitize found it).
+TEST(Precision, DoubleCastOfAConeSetIsTheSet) {
+  kt::Rng rng = kt::makeRng(1405);
+  int renormalised_would_move = 0;
+  for (int n = 0; n < 500; ++n) {
+    ConeSet cones(kt::randomUnit(rng) * kt::uniform(rng, 0.5, 2.0));
+    cones.add(Cone::fromAxisAngle(kt::randomUnit(rng), 0.2));
+    const ConeSet c = cones.cast<double>();
+    const Vec3& g = cones.boresight();
+    ASSERT_EQ(c.boresight(), g);
+    ASSERT_EQ(c[0].axis, cones[0].axis);
+    ASSERT_EQ(c[0].cos_half, cones[0].cos_half);
+    renormalised_would_move += (g / g.norm()) != g;
+  }
+  EXPECT_GT(renormalised_would_move, 0) << "the sample holds boresights that a second normalisation moves";
+}

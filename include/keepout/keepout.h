@@ -50,8 +50,9 @@ typedef enum keepout_status {
 
 /** The library's version, "major.minor.patch". */
 const char* keepout_version(void);
-/** A status's name, e.g. "inside_cone" (the C++ toString spelling); "unknown" outside the enumeration. */
-const char* keepout_status_string(keepout_status status);
+/** A status's name, e.g. "inside_cone" (the C++ toString spelling); "unknown" for any other value.
+ *  It takes an int, as out->diag.status is, so that any value is defined input. */
+const char* keepout_status_string(int32_t status);
 
 /* ---- inputs -------------------------------------------------------------- */
 

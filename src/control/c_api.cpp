@@ -227,7 +227,9 @@ extern "C" {
 
 const char* keepout_version(void) { return KEEPOUT_VERSION; }
 
-const char* keepout_status_string(keepout_status status) {
+const char* keepout_status_string(std::int32_t status) {
+  // An int, not the enum: C may pass any value, which the C++ enum (without
+  // a fixed underlying type) cannot hold; UBSan found it.
   switch (status) {
     case KEEPOUT_OK:
     case KEEPOUT_ANTIPODAL:

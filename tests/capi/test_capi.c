@@ -382,7 +382,7 @@ static void contract(void) {
   check(strcmp(keepout_version(), KEEPOUT_EXPECTED_VERSION) == 0, "keepout_version() is the project's version");
   check(strcmp(keepout_status_string(KEEPOUT_INSIDE_CONE), "inside_cone") == 0 &&
             strcmp(keepout_status_string(KEEPOUT_NOT_INITIALISED), "not_initialised") == 0 &&
-            strcmp(keepout_status_string((keepout_status)99), "unknown") == 0,
+            strcmp(keepout_status_string(99), "unknown") == 0 && strcmp(keepout_status_string(-1), "unknown") == 0,
         "status names");
 
   identity(x.R_NB);

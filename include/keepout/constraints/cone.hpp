@@ -75,10 +75,13 @@ class ConeSetT {
     g_B_ = boresight_B / n;
   }
 
-  /// The set in scalar U, each cone and the boresight rounded from this one.
+  /// The set in scalar U, each cone and the boresight rounded from this one
+  /// and not normalised again (cast<double>() of a double set is the set,
+  /// bit for bit).
   template <typename U>
   ConeSetT<U> cast() const {
-    ConeSetT<U> out(g_B_.template cast<U>());
+    ConeSetT<U> out;
+    out.g_B_ = g_B_.template cast<U>();
     for (int i = 0; i < n_; ++i) out.add((*this)[i].template cast<U>());
     return out;
   }
@@ -149,6 +152,9 @@ class ConeSetT {
   }
 
  private:
+  template <typename>
+  friend class ConeSetT;  // cast() sets another scalar's boresight as it is
+
   std::array<ConeT<T>, kMaxCones> cones_{};
   int n_ = 0;
   Vec g_B_ = Vec::UnitX();
