@@ -78,9 +78,6 @@ if(KEEPOUT_BUILD_APPS)
   set_target_properties(keepout_cli PROPERTIES OUTPUT_NAME keepout)
   target_link_libraries(keepout_cli PRIVATE keepout CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
   target_compile_options(keepout_cli PRIVATE -Wall -Wextra)
-  # CLI11, fmt, JSON and Eigen in every command's source, parsed once.
-  target_precompile_headers(keepout_cli PRIVATE <CLI/CLI.hpp> <Eigen/Dense> <nlohmann/json.hpp> <fmt/format.h>
-    <filesystem> <string> <vector>)
   # `keepout plot` finds the figures tool next to itself (apps/figures_tool.hpp):
   # only the install layout's relative path is compiled in, no build-tree path.
   file(RELATIVE_PATH KEEPOUT_PYTHON_REL_INSTALL

@@ -3,9 +3,6 @@ include(GoogleTest)
 file(GLOB KEEPOUT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(keepout_tests ${KEEPOUT_TEST_SOURCES})
 target_link_libraries(keepout_tests PRIVATE keepout GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
-# The third-party headers that nearly every test parses, parsed once.
-target_precompile_headers(keepout_tests PRIVATE <gtest/gtest.h> <Eigen/Dense> <nlohmann/json.hpp> <fmt/format.h>
-  <filesystem> <string> <vector>)
 target_compile_definitions(keepout_tests PRIVATE
   KEEPOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   KEEPOUT_CLI="$<TARGET_FILE:keepout_cli>")
