@@ -196,7 +196,9 @@ keepout_status keepout_law_update(keepout_law* law, const keepout_state* x, cons
  *  KEEPOUT_WRONG_LAW. */
 keepout_status keepout_law_internal_state(const keepout_law* law, double z[3]);
 keepout_status keepout_law_set_internal_state(keepout_law* law, const double z[3]);
-/** dz/dt at (x, z, ref, t); zero outside the law's domain (then that status is returned). */
+/** dz/dt at (x, z, ref, t). KEEPOUT_NON_FINITE with zero for a non-finite input; otherwise
+ *  KEEPOUT_OK, with zero outside the law's domain (keepout_law_update at the same state
+ *  gives that status). */
 keepout_status keepout_law_internal_state_rate(const keepout_law* law, const keepout_state* x, const double z[3],
                                                const keepout_reference* ref, double t, double z_dot[3]);
 
