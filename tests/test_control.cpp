@@ -423,7 +423,7 @@ TEST(ControlLambda, AutoLambdaGivesSInsideRhoAtTheStart) {
       if (k % 5 == 0) {
         // on the sliding surface: S = 0, so every lambda >= 0 works
         const SlidingTerms t = slidingTerms(evaluatePotential(ex.R_d.transpose() * x.R_NB, ex.cones_D, 20.0, true, false).e_r,
-                                            base.sliding, false);
+                                            base.sliding);
         x.omega_BN_B = -base.sliding.beta1 * t.f_p - base.sliding.beta2 * t.q_term;
       } else {
         x.omega_BN_B = kt::uniform(rng, 0.0, 1.0) * kt::randomUnit(rng);

@@ -234,3 +234,45 @@ TEST(DynamicsDisturbance, PaperModelAndBounds) {
   EXPECT_TRUE(std::isinf(c.peakResolutionStep()) && std::isinf(Disturbance::none().peakResolutionStep()));
   EXPECT_EQ(c.sampledBound(200.0, c.peakResolutionStep()), c.amplitudeBound());
 }
+
+// The simulation's stage sampler (one sincos per sinusoid per step) against
+// the direct evaluation at t, t + h/2 and t + h, written out here with the
+// models' own formulas. The direct arguments (pi t / 5, w t + phi) are
+// rounded to an ulp of their size, so the two agree to a few ulp of the
+// largest argument, times the amplitude.
+TEST(DynamicsDisturbance, StageSamplerMatchesTheDirectEvaluation) {
+  kt::Rng rng = kt::makeRng(41);
+  const Vec3 amp(0.3, 0.05, 0.2), w(1.0, 50.0, 0.07), phi(0.1, -2.0, 3.0);
+  const Disturbance models[] = {Disturbance::paper(), Disturbance::sinusoid(amp, w, phi),
+                                Disturbance::constant(Vec3(0.1, -0.2, 0.3)), Disturbance::none()};
+  const auto direct = [&](const Disturbance& d, double t) -> Vec3 {
+    switch (d.kind) {
+      case DisturbanceKind::Paper:
+        return 0.5 * Vec3(std::sin(M_PI * t / 5.0), std::cos(M_PI * t / 10.0), std::sin(M_PI * t / 20.0));
+      case DisturbanceKind::Sinusoid:
+        return Vec3(amp.x() * std::sin(w.x() * t + phi.x()), amp.y() * std::sin(w.y() * t + phi.y()),
+                    amp.z() * std::sin(w.z() * t + phi.z()));
+      case DisturbanceKind::Constant: return d.vector;
+      case DisturbanceKind::None: return Vec3::Zero();
+    }
+    return Vec3::Constant(NAN);
+  };
+  double worst = 0.0;
+  for (const Disturbance& d : models)
+    for (double h : {1e-4, 1e-3, 0.01, 0.1}) {
+      const DisturbanceSampler sampler(d, h);
+      for (int k = 0; k < 2000; ++k) {
+        const double t = k < 1000 ? kt::uniform(rng, 0.0, 400.0) : std::pow(10.0, kt::uniform(rng, -3.0, 5.0));
+        const StageTorques got = sampler.at(t);
+        const double scale = 1.0 + std::max(M_PI / 5.0, 50.0) * (t + h) + 3.0;  // the largest argument [rad]
+        const double err = std::max({(got.start - direct(d, t)).norm(), (got.mid - direct(d, t + 0.5 * h)).norm(),
+                                     (got.end - direct(d, t + h)).norm()}) / scale;
+        worst = std::max(worst, err);
+        // the integrator's reference path is the direct one, bit for bit
+        const StageTorques ref = d.stages(t, h);
+        ASSERT_EQ(ref.mid, d.at(t + 0.5 * h));
+      }
+    }
+  kt::report("DisturbanceSampler vs direct, per radian of argument", worst);
+  EXPECT_LE(worst, 1e-15);
+}

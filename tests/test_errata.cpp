@@ -52,7 +52,7 @@ TEST(Errata, E6_SaddleNextToTheCone) {
     EXPECT_NEAR(ex.cones_D.angularMargin(0, R) * 180.0 / M_PI, r.margin_deg, 0.01) << "alpha " << r.alpha;
     // At a critical point J is the Riemannian Hessian: symmetric, and here of
     // index one (one negative eigenvalue): a saddle, not a minimum.
-    const Mat3& J = p.J_er_wrt_dR;
+    const Mat3 J = p.J_er_wrt_dR();
     EXPECT_LT((J - J.transpose()).norm(), 1e-9 * J.norm());
     const Vec3 ev = Eigen::SelfAdjointEigenSolver<Mat3>(0.5 * (J + J.transpose())).eigenvalues();
     EXPECT_LT(ev[0], 0.0);

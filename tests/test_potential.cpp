@@ -219,10 +219,45 @@ TEST(PotentialJacobian, MatchesFiniteDifferencesOfEr) {
         ASSERT_EQ(p.status, DomainStatus::Ok);
         auto er = [&](const Mat3& Q) { return eval(Q, cs.cones, alpha, true, false).e_r; };
         const Mat3 Jfd = kt::fdJacobianSO3(er, R, 1e-6);
-        worst = std::max(worst, kt::relErr(p.J_er_wrt_dR, Jfd));
+        worst = std::max(worst, kt::relErr(p.J_er_wrt_dR(), Jfd));
       }
     kt::report((std::string("J vs FD of e_r (h = 1e-6), ") + cs.name).c_str(), worst);
     EXPECT_LE(worst, 1e-7) << cs.name;
+  }
+}
+
+// The barrier part e_b = Psi_x B and its two Jacobians (ERRATA E7): for a
+// body-frame perturbation, and for cone axes that move as dw_i/dt = w_i x nu
+// (y_i(t) = exp(-t (R_e nu)^) y_i). And the rates the law uses, which apply
+// the Jacobians without forming them: they are the matrix products, regrouped.
+TEST(PotentialJacobian, BarrierPartAndTheAppliedRatesMatchFiniteDifferences) {
+  kt::Rng rng = kt::makeRng(107);
+  for (const Case& cs : coneCases()) {
+    double worst_R = 0.0, worst_y = 0.0, worst_apply = 0.0;
+    for (int k = 0; k < 200; ++k) {
+      const Mat3 R = kt::randomAdmissible(rng, cs.cones, 1e-2, 1e-2);
+      const PotentialEval p = eval(R, cs.cones, 20.0);
+      ASSERT_EQ(p.status, DomainStatus::Ok);
+      auto eb = [&](const Mat3& Q) { return eval(Q, cs.cones, 20.0, true, false).e_b; };
+      worst_R = std::max(worst_R, kt::relErr(p.J_eb_wrt_dR(), kt::fdJacobianSO3(eb, R, 1e-6)));
+      const Vec3 nu = kt::randomInBall(rng, 1.0);
+      const double h = 1e-6;
+      auto ebAxes = [&](double t) {
+        return eval(R, cs.cones.inFrame(so3::exp(t * (R * nu))), 20.0, true, false).e_b;
+      };
+      const Vec3 fd = (ebAxes(h) - ebAxes(-h)) / (2.0 * h);
+      worst_y = std::max(worst_y, kt::relErr(Vec3(p.J_eb_wrt_dy() * nu), fd));
+      const Vec3 e_w = kt::randomInBall(rng, 1.0);
+      worst_apply = std::max({worst_apply, kt::relErr(p.erRate(e_w), Vec3(p.J_er_wrt_dR() * e_w)),
+                              kt::relErr(p.erRateAxes(nu), Vec3(p.J_er_wrt_dy() * nu)),
+                              kt::relErr(p.ebRate(e_w, nu), Vec3(p.J_eb_wrt_dR() * e_w + p.J_eb_wrt_dy() * nu))});
+    }
+    kt::report((std::string("J_eb_wrt_dR vs FD of e_b, ") + cs.name).c_str(), worst_R);
+    kt::report((std::string("J_eb_wrt_dy nu vs FD of e_b along moving axes, ") + cs.name).c_str(), worst_y);
+    kt::report((std::string("applied rates vs the matrix products, ") + cs.name).c_str(), worst_apply);
+    EXPECT_LE(worst_R, 1e-7) << cs.name;
+    EXPECT_LE(worst_y, 1e-7) << cs.name;
+    EXPECT_LE(worst_apply, 1e-13) << cs.name;
   }
 }
 
@@ -243,7 +278,7 @@ TEST(PotentialJacobian, MatchesFiniteDifferencesNearTheCones) {
       ASSERT_EQ(p.status, DomainStatus::Ok);
       auto er = [&](const Mat3& Q) { return eval(Q, *cones, 20.0, true, false).e_r; };
       const Mat3 Jfd = kt::fdJacobianSO3_4(er, R, 2e-3 * kt::minMarginOf(*cones, R));
-      worst = std::max(worst, kt::relErr(p.J_er_wrt_dR, Jfd));
+      worst = std::max(worst, kt::relErr(p.J_er_wrt_dR(), Jfd));
     }
   kt::report("J vs FD of e_r near the cones, m in [1e-6, 1e-2]", worst);
   EXPECT_LE(worst, 1e-6);
@@ -271,7 +306,7 @@ TEST(PotentialEdge, NearIdentityClosedForms) {
         worst_er = std::max(worst_er, kt::relErr(p.e_r, er));
         // J against FD: e_r is smooth through the identity, so the stencil may straddle it
         auto erf = [&](const Mat3& Q) { return eval(Q, cs.cones, 20.0, true, false).e_r; };
-        worst_J = std::max(worst_J, kt::relErr(p.J_er_wrt_dR, kt::fdJacobianSO3(erf, R, 1e-6)));
+        worst_J = std::max(worst_J, kt::relErr(p.J_er_wrt_dR(), kt::fdJacobianSO3(erf, R, 1e-6)));
       }
   kt::report("near identity: Psi_x vs 4 sin^2(phi/4) (relative)", worst_psix);
   kt::report("near identity: e_r vs closed form (relative)", worst_er);
@@ -283,7 +318,7 @@ TEST(PotentialEdge, NearIdentityClosedForms) {
   for (const Case& cs : coneCases()) {
     const PotentialEval p = eval(Mat3::Identity(), cs.cones, 20.0);
     ASSERT_EQ(p.status, DomainStatus::Ok);
-    EXPECT_LE((p.J_er_wrt_dR - 0.5 * (1.0 - p.psi_y) * Mat3::Identity()).norm(), 1e-15);
+    EXPECT_LE((p.J_er_wrt_dR() - 0.5 * (1.0 - p.psi_y) * Mat3::Identity()).norm(), 1e-15);
   }
 }
 
@@ -302,13 +337,13 @@ TEST(PotentialEdge, NearTheAntipodeStaysFiniteAndAccurate) {
       // unconstrained: closed forms
       const PotentialEval p = eval(R, none, 20.0);
       ASSERT_EQ(p.status, DomainStatus::Ok);
-      ASSERT_TRUE(p.e_r.allFinite() && p.J_er_wrt_dR.allFinite());
+      ASSERT_TRUE(p.e_r.allFinite() && p.J_er_wrt_dR().allFinite());
       const double s2 = 4.0 * w * w;  // = 2 (1 + cos phi)
       worst_s2 = std::max(worst_s2, std::abs(p.s2 - s2) / s2);
       EXPECT_LE(std::abs(p.psi_x - (2.0 - 2.0 * w)), 1e-15);
       worst_er = std::max(worst_er, (p.e_r - qv).norm());
       const Mat3 Jcf = 0.5 * (w * Mat3::Identity() + hat(qv));
-      worst_J = std::max(worst_J, (p.J_er_wrt_dR - Jcf).norm());
+      worst_J = std::max(worst_J, (p.J_er_wrt_dR() - Jcf).norm());
       if (delta == 1e-9) {
         // The literal derivative of v/(2s), (tr R I - R^T)/(2s) + v v^T/(4 s^3), even
         // with the stable s^2 = |v|^2/(3 - tr R): two ~1/s terms cancel, and this
@@ -324,13 +359,13 @@ TEST(PotentialEdge, NearTheAntipodeStaysFiniteAndAccurate) {
       if (kt::minMarginOf(e1.cones_D, R) < 1e-2) continue;
       const PotentialEval pc = eval(R, e1.cones_D, 20.0);
       ASSERT_EQ(pc.status, DomainStatus::Ok);
-      ASSERT_TRUE(pc.e_r.allFinite() && pc.J_er_wrt_dR.allFinite());
-      EXPECT_LT(pc.J_er_wrt_dR.norm(), 1e3);
+      ASSERT_TRUE(pc.e_r.allFinite() && pc.J_er_wrt_dR().allFinite());
+      EXPECT_LT(pc.J_er_wrt_dR().norm(), 1e3);
       auto er = [&](const Mat3& Q) { return eval(Q, e1.cones_D, 20.0, true, false).e_r; };
       if (delta == 1e-6)
-        worst_fd = std::max(worst_fd, kt::relErr(pc.J_er_wrt_dR, kt::fdJacobianSO3_4(er, R, 0.3 * delta)));
+        worst_fd = std::max(worst_fd, kt::relErr(pc.J_er_wrt_dR(), kt::fdJacobianSO3_4(er, R, 0.3 * delta)));
       if (delta == 1e-3)
-        worst_fd3 = std::max(worst_fd3, kt::relErr(pc.J_er_wrt_dR, kt::fdJacobianSO3(er, R, 1e-6)));
+        worst_fd3 = std::max(worst_fd3, kt::relErr(pc.J_er_wrt_dR(), kt::fdJacobianSO3(er, R, 1e-6)));
     }
   kt::report("near antipode: s2 vs 2(1 + cos phi) (relative)", worst_s2);
   kt::report("near antipode: e_r vs quaternion vector part (abs)", worst_er);
@@ -366,7 +401,7 @@ TEST(PotentialEdge, AtTheConeBoundary) {
           const PotentialEval p = eval(R, *cones, 20.0);
           ASSERT_EQ(p.status, DomainStatus::Ok) << "m = " << m;
           EXPECT_EQ(p.worst_cone, i);
-          EXPECT_TRUE(std::isfinite(p.psi) && p.e_r.allFinite() && p.J_er_wrt_dR.allFinite());
+          EXPECT_TRUE(std::isfinite(p.psi) && p.e_r.allFinite() && p.J_er_wrt_dR().allFinite());
           const PsiParts d = psiByDefinition(R, *cones, 20.0, true);
           EXPECT_NEAR(p.psi_y, d.y, 1e-3 * std::abs(d.y));  // ln(m) with m known to ~2e-16
           ++tried;

@@ -245,7 +245,7 @@ TEST(Tracking, E7_PotentialRateWithAMovingReference) {
     worst_dropped = std::max(worst_dropped, std::abs(fd - e_w.dot(p.e_r)) / scale);
     // and the rate of e_r itself: J e_w + J_y nu
     const Vec3 der = kt::centralDiff4([&](double t) { return at(t).e_r; }, 1e-4);
-    ASSERT_LT(kt::relErr(p.J_er_wrt_dR * e_w + p.J_er_wrt_dy * nu, der), 1e-6) << "state " << k;
+    ASSERT_LT(kt::relErr(p.J_er_wrt_dR() * e_w + p.J_er_wrt_dy() * nu, der), 1e-6) << "state " << k;
   }
   EXPECT_LT(worst, 1e-7);
   EXPECT_GT(worst_dropped, 1e-2) << "the term the paper drops is not negligible";
@@ -330,7 +330,7 @@ TEST(Tracking, OnTheShiftedSurfacePsiDecreasesDespiteTheMovingAxes) {
     const Mat3 R_DB = kt::randomAdmissible(rng, cones_D, 1e-2, 1e-2, 0.1);
     const PotentialEval p = evaluatePotential(R_DB, cones_D, cfg.alpha, true, true);
     const Vec3 nu = R_DB.transpose() * ref.at(0.0).omega_DN_D;
-    const SlidingTerms st = slidingTerms(p.e_r, cfg.sliding, false);
+    const SlidingTerms st = slidingTerms(p.e_r, cfg.sliding);
     const TrackingShift sh = trackingShift(p, Vec3::Zero(), nu, Vec3::Zero(), Vec3::Zero(), cfg.tracking_epsilon);
     // the rate that puts the state on S = 0
     const Vec3 e_w = -(cfg.sliding.beta1 * st.f_p + cfg.sliding.beta2 * st.q_term + sh.kappa);

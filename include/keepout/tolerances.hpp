@@ -5,12 +5,15 @@
 namespace keepout::tol {
 
 // --- SO(3) Taylor branches (one threshold per quantity) -------------------
-// exp/log and the left Jacobian switch to their series below this rotation
-// angle [rad]. At 1e-4 the truncated series (kept to theta^4) is exact to
-// ~1e-20 relative, far below double epsilon, while the closed forms still
-// have cancellation of order eps/theta^2 ~ 2e-8 there; so the switch point is
-// where the series is exact and the closed form is not yet trusted.
-inline constexpr double kSmallAngle = 1e-4;
+// exp, log and dexpInvRight switch to their series below this rotation
+// angle [rad]. Each series is kept to theta^6, so its truncation error at
+// 1e-2 is below 3e-21 relative (the next terms are theta^8/362880 for exp,
+// 127 theta^8/1209600 for log, theta^8/47900160 for dexpInvRight), far below
+// double epsilon. The closed forms carry cancellation of order
+// eps/theta^2 ~ 2e-12 there. 1e-2 is also where the integrator's rotation
+// vectors lie (h |omega| at 100 Hz and 1 kHz), so a step takes no sin or
+// cos for them (docs/performance.md).
+inline constexpr double kSmallAngle = 1e-2;
 
 // log(R) near pi: when 1 + cos(theta) falls below this, the axis is taken from
 // the symmetric part (R + R^T)/2 = c I + (1-c) u u^T instead of (R - R^T)^vee,
@@ -118,6 +121,14 @@ inline constexpr double kOrbitNormal = 1e-6;
 // multiplied by ||e_r|| (or a higher power) and vanish to double precision.
 inline constexpr double kTinyNorm = 1e-300;
 
+// The barrier sum takes one logarithm of the product of the margins
+// (potential.hpp). The product is folded into the sum of logarithms when it
+// falls below this, before the next factor: a factor is above kMinMargin
+// (1e-14) and at most 2, so the product stays in [1e-304, 2^16], inside
+// double's normal range (2.2e-308). With 16 cones it is never folded unless
+// margins are below ~1e-18 on average, which the guard forbids.
+inline constexpr double kLogProductFloor = 1e-290;
+
 // --- The control path in float (docs/precision.md) ---------------------------
 // The control path is templated on its scalar T. Its four domain guards are
 // read through Precision<T>: for double they are the constants above, bit for
@@ -135,6 +146,7 @@ struct Precision<double> {
   static constexpr double kSafetySlack = tol::kSafetySlack;
   static constexpr double kSafetyFloor = tol::kSafetyFloor;
   static constexpr double kBoxStationarity = tol::kBoxStationarity;
+  static constexpr double kLogProductFloor = tol::kLogProductFloor;
 };
 
 template <>
@@ -160,6 +172,10 @@ struct Precision<float> {
   static constexpr float kSafetyFloor = 1e-30f;
   // ~1e3 float ulp: above the rounding of one 3x3 product and solve.
   static constexpr float kBoxStationarity = 1e-4f;
+  // A factor of the margins' product is above kMinMargin (1e-6): folding the
+  // product below 1e-30 keeps it above 1e-36, inside float's normal range
+  // (1.2e-38). Six cones at 1e-6 fold once.
+  static constexpr float kLogProductFloor = 1e-30f;
 };
 
 }  // namespace keepout::tol

@@ -106,7 +106,7 @@ py::dict evaluateBatch(const CoreScenario& c, const InArray& R, const InArray& o
         o_gam[k] = d.gamma;
         o_h[k] = d.h;
         putVec(o_erd + 3 * k, d.e_r_dot);
-        putMat(o_J + 9 * k, pot.J_er_wrt_dR);
+        putMat(o_J + 9 * k, pot.J_er_wrt_dR());
       } else {
         o_rho[k] = o_rhod[k] = o_gam[k] = o_h[k] = kNaN;
         putNaN(o_erd + 3 * k, 3);
@@ -227,7 +227,7 @@ py::dict potentialBatch(const InArray& R_DB, const InArray& axes, const InArray&
         o_psiy[k] = p.psi_y;
         putVec(o_er + 3 * k, p.e_r);
         putVec(o_eb + 3 * k, p.e_b);
-        putMat(o_J + 9 * k, p.J_er_wrt_dR);
+        putMat(o_J + 9 * k, p.J_er_wrt_dR());
       } else {
         o_psi[k] = o_psix[k] = o_psiy[k] = kNaN;
         putNaN(o_er + 3 * k, 3);

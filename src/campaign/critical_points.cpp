@@ -27,7 +27,7 @@ Solve levenbergMarquardt(Mat3 R, const ConeSet& cones_D, double alpha, bool barr
   double mu = 1e-6;
   for (int it = 0; it < o.max_iterations && p.status == DomainStatus::Ok; ++it) {
     if (p.e_r.norm() <= o.tolerance) return {true, R, p};
-    const Mat3& J = p.J_er_wrt_dR;
+    const Mat3 J = p.J_er_wrt_dR();
     const Mat3 A = J.transpose() * J + mu * Mat3::Identity();
     const Vec3 d = -A.ldlt().solve(J.transpose() * p.e_r);
     const Mat3 R_new = so3::project(R * so3::exp(d));
@@ -50,7 +50,7 @@ CriticalPoint classify(const Mat3& R, const PotentialEval& p, const ConeSet& con
   c.R_DB = R;
   c.psi = p.psi;
   c.residual = p.e_r.norm();
-  const Mat3 H = 0.5 * (p.J_er_wrt_dR + p.J_er_wrt_dR.transpose());
+  const Mat3 H = 0.5 * (p.J_er_wrt_dR() + p.J_er_wrt_dR().transpose());
   c.hessian_eigenvalues = Eigen::SelfAdjointEigenSolver<Mat3>(H).eigenvalues();
   bool degenerate = false;
   for (int k = 0; k < 3; ++k) {
@@ -94,7 +94,7 @@ CertifyReport certifyCriticalPoints(const ConeSet& cones_D, double alpha, bool b
   rep.delta = delta;
   const PotentialEval at_identity = evaluatePotential(Mat3::Identity(), cones_D, alpha, barrier, true);
   rep.hessian_at_identity = Eigen::SelfAdjointEigenSolver<Mat3>(
-                                0.5 * (at_identity.J_er_wrt_dR + at_identity.J_er_wrt_dR.transpose()))
+                                0.5 * (at_identity.J_er_wrt_dR() + at_identity.J_er_wrt_dR().transpose()))
                                 .eigenvalues();
   for (int k = 0; k < opt.starts; ++k) {
     RunRng rng(opt.seed, static_cast<std::uint64_t>(k), 0);

@@ -38,7 +38,7 @@ TrackingShiftT<T> trackingShift(const std::type_identity_t<PotentialEvalT<T>>& p
                                 const std::type_identity_t<Vec3T<T>>& e_r_dot, std::type_identity_t<T> epsilon) {
   TrackingShiftT<T> k;
   k.sigma = nu.dot(p.e_b);
-  const Vec3T<T> e_b_dot = p.J_eb_wrt_dR * e_w + p.J_eb_wrt_dy * nu;
+  const Vec3T<T> e_b_dot = p.ebRate(e_w, nu);
   const T sigma_dot = nu_dot.dot(p.e_b) + nu.dot(e_b_dot);
   const T n = p.e_r.squaredNorm() + epsilon * epsilon;
   const T n_dot = T(2) * p.e_r.dot(e_r_dot);
@@ -49,7 +49,11 @@ TrackingShiftT<T> trackingShift(const std::type_identity_t<PotentialEvalT<T>>& p
 
 template <typename T>
 FtsmcLaw<T>::FtsmcLaw(const FtsmcConfigT<T>& config, const ConeSetT<T>& cones_N)
-    : config_(config), cones_N_(cones_N), cones_D_(cones_N), cached_R_ND_(Mat3T<T>::Identity()) {}
+    : config_(config),
+      eps_pm1_(slidingEpsPower<T>(config.sliding)),
+      cones_N_(cones_N),
+      cones_D_(cones_N),
+      cached_R_ND_(Mat3T<T>::Identity()) {}
 
 template <typename T>
 const ConeSetT<T>& FtsmcLaw<T>::conesInDesired(const Mat3T<T>& R_ND) {
@@ -120,18 +124,18 @@ ControlOutputT<T> FtsmcLaw<T>::update(const AttitudeStateT<T>& x, const Attitude
 
   // The paper's law: de_r/dt = J e_w and dPsi/dt = e_w . e_r, exact for a
   // constant R_d only (ERRATA E7). ftsmc-tracking adds the moving-axes terms.
-  Vec e_r_dot = pot.J_er_wrt_dR * e_w;
+  Vec e_r_dot = pot.erRate(e_w);
   T psi_dot = e_w.dot(pot.e_r);
   TrackingShiftT<T> shift;
   if (c.tracking) {
     const Vec& nu = wd_B;  // R_e^T omega_d
-    e_r_dot += pot.J_er_wrt_dy * nu;
+    e_r_dot += pot.erRateAxes(nu);
     const Vec nu_dot = nu.cross(e_w) + R_DB.transpose() * ref.omega_dot_DN_D;
     shift = trackingShift<T>(pot, e_w, nu, nu_dot, e_r_dot, c.tracking_epsilon);
     psi_dot += shift.sigma;
   }
   d.e_r_dot = e_r_dot;
-  const SlidingTermsT<T> st = slidingTerms<T>(pot.e_r, c.sliding, true);
+  const SlidingTermsT<T> st = slidingTerms<T>(pot.e_r, c.sliding, eps_pm1_);
   const Vec S = slidingVariable<T>(e_w, st, c.sliding) + shift.kappa;
   d.S = S;
 
@@ -147,10 +151,11 @@ ControlOutputT<T> FtsmcLaw<T>::update(const AttitudeStateT<T>& x, const Attitude
 
   const Mat3T<T>& I = c.inertia_B;
   const Vec& w = x.omega_BN_B;
-  const Vec sliding_rate =
-      c.sliding.beta1 * (st.M_p * e_r_dot) + c.sliding.beta2 * (st.M_q * e_r_dot) + shift.kappa_dot;
-  out.tau_B = w.cross(I * w) - I * e_w.cross(wd_B) + I * (R_DB.transpose() * ref.omega_dot_DN_D) -
-              c.beta4 * s_q1 - c.beta3 * s_p1 - d.gamma * sgn - I * sliding_rate;
+  // The three inertia products of eq. (control_law) share one:
+  //   - I e_w^ R_e^T w_d + I R_e^T dw_d/dt - I (beta1 M_p + beta2 M_q) de_r/dt
+  const Vec sliding_rate = st.rateAlong(e_r_dot, c.sliding) + shift.kappa_dot;
+  out.tau_B = w.cross(I * w) + I * (R_DB.transpose() * ref.omega_dot_DN_D - e_w.cross(wd_B) - sliding_rate) -
+              c.beta4 * s_q1 - c.beta3 * s_p1 - d.gamma * sgn;
   if (!out.tau_B.allFinite()) {
     d.status = DomainStatus::NonFinite;
     out.tau_B.setZero();
@@ -170,7 +175,7 @@ DomainStatus FtsmcLaw<T>::smallestLambda(const AttitudeStateT<T>& x, const Attit
   const T h = config_.psi_max - pot.psi;
   if (!(h > T(0))) return DomainStatus::PsiMaxReached;
   const SlidingGainsT<T>& k = config_.sliding;
-  const SlidingTermsT<T> st = slidingTerms<T>(pot.e_r, k, false);
+  const SlidingTermsT<T> st = slidingTerms<T>(pot.e_r, k, eps_pm1_);
   Vec3T<T> S_vec = slidingVariable<T>(e_w, st, k);
   if (config_.tracking) {
     const Vec3T<T> nu = R_DB.transpose() * ref.omega_DN_D;

@@ -25,7 +25,9 @@ AttitudeReference evalSegment(const ReferenceTrajectory::Segment& g, double s, b
   AttitudeReference r;
   switch (g.kind) {
     case ReferenceTrajectory::Kind::Spin:
-      r.R_ND = g.R_start * so3::exp(s * g.omega_D);
+      // A constant reference is a spin at zero rate: R_start * exp(0) is
+      // R_start exactly, without the exp and the product every step.
+      r.R_ND = g.omega_D.isZero(0.0) ? g.R_start : Mat3(g.R_start * so3::exp(s * g.omega_D));
       r.omega_DN_D = g.omega_D;
       break;
     case ReferenceTrajectory::Kind::Slew: {

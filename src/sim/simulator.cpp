@@ -17,21 +17,87 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-// Tracks the smallest angular margin over every RK4 step.
+// Tracks the smallest angular margin over every RK4 step, with the same
+// result as taking ConeSet::minAngularMargin (an atan2 per cone) at each one.
+// A cone whose cosine to the boresight c_i = y_i . b is at most gate_i =
+// cos(theta_i + mu) - kGateSlack, for some mu >= min_rad, has an angular
+// margin of at least mu + kGateSlack (|d acos/dc| >= 1): it cannot lower
+// min_rad, and its atan2 is skipped. The gates are recomputed (a cos per
+// cone) when min_rad falls kGateRefresh below the mu they were made with.
 struct MarginTracker {
+  // The rounding of c_i, of the gate and of atan2 is ~1e-16: a slack of 1e-9
+  // leaves a gap of 1e-9 rad between a skipped cone and min_rad.
+  static constexpr double kGateSlack = 1e-9;
+  static constexpr double kGateRefresh = 1e-2;  // [rad]
   const ConeSet& cones;
   double min_rad = INFINITY;
   double t_min = 0.0;
   int cone = -1;
+  double mu = INFINITY;  // the min_rad the gates were made with [rad]
+  std::array<double, kMaxCones> gate{};
+
   void observe(const Mat3& R_NB, double t) {
+    const Vec3 b_N = R_NB * cones.boresight();
     int which = -1;
-    const double m = cones.minAngularMargin(R_NB, &which);
+    double m = INFINITY;
+    for (int i = 0; i < cones.size(); ++i) {
+      const Vec3& y = cones[i].axis;
+      if (std::isfinite(mu) && y.dot(b_N) <= gate[static_cast<std::size_t>(i)]) continue;
+      const double a = std::atan2(y.cross(b_N).norm(), y.dot(b_N)) - cones[i].half_angle;  // = ConeSet::angularMargin
+      if (a < m) {
+        m = a;
+        which = i;
+      }
+    }
     if (m < min_rad) {
       min_rad = m;
       t_min = t;
       cone = which;
+      if (!(min_rad >= mu - kGateRefresh)) refreshGates();
     }
   }
+
+  void refreshGates() {
+    mu = min_rad;
+    for (int i = 0; i < cones.size(); ++i) {
+      const double angle = cones[i].half_angle + mu;  // the axis angle below which cone i could lower min_rad
+      // Beyond pi every direction qualifies; below 0 none does (an axis
+      // angle is never negative).
+      gate[static_cast<std::size_t>(i)] = angle >= M_PI ? -INFINITY : angle < 0.0 ? INFINITY : std::cos(angle) - kGateSlack;
+    }
+  }
+};
+
+// Whether the error angle so3::angle(R_DB) [deg] exceeds settle_tol, with
+// the atan2 taken only when the cosine of the angle, c = (tr R_DB - 1)/2,
+// is within kSlack of cos(settle_tol): outside that band the comparison of
+// c decides it (|d acos/dc| >= 1 leaves a gap of kSlack rad, against ~1e-16
+// of rounding), with the same answer. A tolerance of pi or more is always
+// decided by the atan2.
+class SettleGate {
+ public:
+  explicit SettleGate(double tol_deg) : tol_deg_(tol_deg) {
+    const double tol_rad = tol_deg / kRadToDeg;
+    gated_ = tol_rad >= 0.0 && tol_rad < M_PI - 1e-6;
+    cos_tol_ = std::cos(tol_rad);
+  }
+  /// With exact (the last step), err_deg is always the atan2 angle [deg];
+  /// otherwise only when it was needed.
+  bool unsettled(const Mat3& R_DB, bool exact, double& err_deg) const {
+    if (gated_ && !exact) {
+      const double c = 0.5 * (R_DB.trace() - 1.0);
+      if (c < cos_tol_ - kSlack) return true;
+      if (c > cos_tol_ + kSlack) return false;
+    }
+    err_deg = so3::angle(R_DB) * kRadToDeg;
+    return err_deg > tol_deg_;
+  }
+
+ private:
+  static constexpr double kSlack = 1e-9;
+  double tol_deg_;
+  double cos_tol_ = 1.0;
+  bool gated_ = false;
 };
 
 // The wheels between the filter and the body (docs/actuators.md): their
@@ -168,7 +234,9 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   long last_unsettled = -1;  // last control step with error angle > settle_tol
   long k = 0;
   ControlOutput u;
-  double err_deg = 0.0;
+  double err_deg = 0.0;  // the error angle at the last control instant [deg]
+  const SettleGate settle(settle_tol);
+  const DisturbanceSampler stages(dist, h);
   Vec3 tau_prev = Vec3::Zero();  // applied torque of the previous control step
   double torque_variation = 0.0; // sum of ||tau_k - tau_(k-1)|| [N*m]
   const long progress_every = std::max(1L, n_steps / 100);
@@ -215,12 +283,10 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
       tau_hold = tau;
     }
     clipped = clipped || f.clipped;
-    const Mat3 R_DB = ref.R_ND.transpose() * x.R_NB;
-    err_deg = so3::angle(R_DB) * kRadToDeg;
-    if (err_deg > settle_tol) last_unsettled = k;
     const bool ok = u.diag.status == DomainStatus::Ok;
-    if (ok && has_S && !sum.reach_time_s && u.diag.S.norm() <= kReachTol) sum.reach_time_s = t;
     const bool last = k == n_steps || !ok;
+    if (settle.unsettled(ref.R_ND.transpose() * x.R_NB, last, err_deg)) last_unsettled = k;
+    if (ok && has_S && !sum.reach_time_s && u.diag.S.norm() <= kReachTol) sum.reach_time_s = t;
     if (opt.keep_trajectory && (k % sc.sim.output_every == 0 || last))
       res.samples.push_back(makeSample(sc, t, x, ref.R_ND, u, f, tau, dist.at(t, x.R_NB), z, body, wl ? &*wl : nullptr));
     sum.final_delta_hat = z;  // the last control instant's value is the final one
@@ -247,8 +313,9 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     Vec3 z_next = z;
     for (int j = 0; j < substeps; ++j) {
       const double ts = t + j * h;
-      x = has_z ? rk4StepAugmented(body, x, tau_hold, dist, ts, h, z_next, z_rate, stored)
-                : rk4Step(body, x, tau_hold, dist, ts, h, stored);
+      const StageTorques td = stages.at(ts);
+      x = has_z ? rk4StepAugmented(body, x, tau_hold, dist, td, ts, h, z_next, z_rate, stored)
+                : rk4Step(body, x, tau_hold, dist, td, ts, h, stored);
       margins.observe(x.R_NB, ts + h);
       if (wl) {
         wl->h += h * wl->a;  // exact: a is held over the period

@@ -130,6 +130,7 @@ class FtsmcLaw {
   const ConeSetT<T>& conesInDesired(const Mat3T<T>& R_ND);
 
   FtsmcConfigT<T> config_;
+  T eps_pm1_;                    // epsilon^(p-1) of the sliding gains [-]
   ConeSetT<T> cones_N_;
   ConeSetT<T> cones_D_;          // cache: cones_N_ expressed in the last R_ND
   Mat3T<T> cached_R_ND_;

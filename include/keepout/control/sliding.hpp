@@ -38,29 +38,42 @@ struct SlidingGainsT {
 };
 using SlidingGains = SlidingGainsT<double>;
 
+/// The sliding variable's terms at e_r. The derivative matrices are kept as
+/// their two coefficients on I and u u^T (u = e_r/|e_r|), so that the law
+/// applies them to de_r/dt without forming them (rateAlong).
 template <typename T>
 struct SlidingTermsT {
-  T r = T(0);                        // |e_r| [-]
+  using Mat = Mat3T<T>;
+  T r = T(0);                          // |e_r| [-]
+  Vec3T<T> u = Vec3T<T>::Zero();       // e_r/|e_r|, 0 at e_r = 0 [-]
   Vec3T<T> f_p = Vec3T<T>::Zero();     // regularised |e|^(p-1) e [-]
   Vec3T<T> q_term = Vec3T<T>::Zero();  // e |e|^(q-1) [-]
-  Mat3T<T> M_p = Mat3T<T>::Zero();     // d f_p / d e_r [-]
-  Mat3T<T> M_q = Mat3T<T>::Zero();     // d q_term / d e_r [-]
-  T r_pow_q = T(0);                  // |e|^q, shared with rho [-]
-  T r_pow_qm1 = T(0);                // |e|^(q-1), shared with rho_dot [-]
+  T mp_I = T(0), mp_uu = T(0);         // M_p = mp_I I + mp_uu u u^T [-]
+  T mq_I = T(0), mq_uu = T(0);         // M_q = mq_I I + mq_uu u u^T [-]
+  T r_pow_q = T(0);                    // |e|^q, shared with rho [-]
+  T r_pow_qm1 = T(0);                  // |e|^(q-1), shared with rho_dot [-]
+
+  Mat M_p() const { return mp_I * Mat::Identity() + mp_uu * (u * u.transpose()); }  // d f_p / d e_r [-]
+  Mat M_q() const { return mq_I * Mat::Identity() + mq_uu * (u * u.transpose()); }  // d q_term / d e_r [-]
+  /// beta1 M_p v + beta2 M_q v [rad/s per unit of v]: the rate of the sliding
+  /// terms along de_r/dt = v (D_p of the paper and its q counterpart).
+  Vec3T<T> rateAlong(const Vec3T<T>& v, const SlidingGainsT<T>& k) const {
+    return (k.beta1 * mp_I + k.beta2 * mq_I) * v + ((k.beta1 * mp_uu + k.beta2 * mq_uu) * u.dot(v)) * u;
+  }
 };
 using SlidingTerms = SlidingTermsT<double>;
 
-/// Domain: e_r finite; gains with 0 < p < 1 < q, epsilon > 0.
+/// Domain: e_r finite; gains with 0 < p < 1 < q, epsilon > 0; eps_pm1 =
+/// epsilon^(p-1), which a law computes once (slidingEpsPower).
 /// |e|^(p-1) and |e|^(q-1) share one logarithm. In scalar T (double unless named).
 template <typename T = double>
 SlidingTermsT<T> slidingTerms(const std::type_identity_t<Vec3T<T>>& e_r,
-                              const std::type_identity_t<SlidingGainsT<T>>& k, bool with_derivatives) {
-  using Mat = Mat3T<T>;
+                              const std::type_identity_t<SlidingGainsT<T>>& k, std::type_identity_t<T> eps_pm1) {
   SlidingTermsT<T> t;
   const T r = e_r.norm();
   t.r = r;
   if (!(r > tol::Precision<T>::kTinyNorm)) {  // e_r = 0: f_p = q_term = 0, M_q = 0
-    if (with_derivatives) t.M_p = (T(2) - k.p) * std::pow(k.epsilon, k.p - T(1)) * Mat::Identity();
+    t.mp_I = (T(2) - k.p) * eps_pm1;
     return t;
   }
   const T lr = std::log(r);
@@ -68,22 +81,35 @@ SlidingTermsT<T> slidingTerms(const std::type_identity_t<Vec3T<T>>& e_r,
   t.q_term = r_qm1 * e_r;
   t.r_pow_q = r_qm1 * r;
   t.r_pow_qm1 = r_qm1;
-  const Vec3T<T> u = e_r / r;
-  const Mat uu = u * u.transpose();
-  if (with_derivatives) t.M_q = r_qm1 * (Mat::Identity() + (k.q - T(1)) * uu);
+  t.u = e_r / r;
+  t.mq_I = r_qm1;
+  t.mq_uu = r_qm1 * (k.q - T(1));
   if (r >= k.epsilon) {
     const T r_pm1 = std::exp((k.p - T(1)) * lr);
     t.f_p = r_pm1 * e_r;
-    if (with_derivatives) t.M_p = r_pm1 * (Mat::Identity() + (k.p - T(1)) * uu);
+    t.mp_I = r_pm1;
+    t.mp_uu = r_pm1 * (k.p - T(1));
   } else {
-    const T eps_pm1 = std::pow(k.epsilon, k.p - T(1));
     const T coef = eps_pm1 * (T(2) - k.p - (T(1) - k.p) * r / k.epsilon);
     t.f_p = coef * e_r;
     // (1-p) eps^(p-2) e e^T / |e| = (1-p) eps^(p-2) |e| u u^T
-    if (with_derivatives)
-      t.M_p = coef * Mat::Identity() - ((T(1) - k.p) * eps_pm1 / k.epsilon * r) * uu;
+    t.mp_I = coef;
+    t.mp_uu = -((T(1) - k.p) * eps_pm1 / k.epsilon * r);
   }
   return t;
+}
+
+/// epsilon^(p-1), the constant of f_p's inner branch [-].
+template <typename T = double>
+T slidingEpsPower(const std::type_identity_t<SlidingGainsT<T>>& k) {
+  return std::pow(k.epsilon, k.p - T(1));
+}
+
+/// slidingTerms with epsilon^(p-1) computed here.
+template <typename T = double>
+SlidingTermsT<T> slidingTerms(const std::type_identity_t<Vec3T<T>>& e_r,
+                              const std::type_identity_t<SlidingGainsT<T>>& k) {
+  return slidingTerms<T>(e_r, k, slidingEpsPower<T>(k));
 }
 
 /// S = e_w + beta1 f_p + beta2 q_term [rad/s].

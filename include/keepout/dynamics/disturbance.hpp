@@ -42,6 +42,14 @@ struct GravityGradient {
   }
 };
 
+/// The time model's torque tau_d at the three stage times of one RK4 step,
+/// t, t + h/2 and t + h [N*m], body frame.
+struct StageTorques {
+  Vec3 start = Vec3::Zero();
+  Vec3 mid = Vec3::Zero();
+  Vec3 end = Vec3::Zero();
+};
+
 struct Disturbance {
   DisturbanceKind kind = DisturbanceKind::None;
   Vec3 vector = Vec3::Zero();     // constant: tau_d [N*m]
@@ -88,6 +96,10 @@ struct Disturbance {
     }
     return Vec3::Zero();
   }
+
+  /// at(t), at(t + h/2) and at(t + h), each evaluated directly (the
+  /// reference that DisturbanceSampler reproduces). Domain: finite t, h.
+  StageTorques stages(double t, double h) const { return {at(t), at(t + 0.5 * h), at(t + h)}; }
 
   /// A bound valid for every t and attitude: the norm of the per-axis
   /// amplitudes, plus the gravity gradient's bound [N*m].
@@ -143,6 +155,74 @@ struct Disturbance {
     }
     return "none";
   }
+};
+
+/// Disturbance::stages for steps of one length h, with one sincos per
+/// sinusoid per step instead of three sin (docs/performance.md): the
+/// mid and end values are the start's angle turned by the step's constant
+/// angles w h/2 and w h, whose sines and cosines are computed here once.
+///   sin(th + d) = sin th cos d + cos th sin d,  cos(th + d) = cos th cos d - sin th sin d
+/// The paper's model [sin 4x, cos 2x, sin x] / 2, x = pi t / 20, takes one
+/// sincos of x per stage time through the double angles:
+///   sin 2x = 2 sin x cos x, cos 2x = (cos x - sin x)(cos x + sin x), sin 4x = 2 sin 2x cos 2x.
+/// Each value is within a few ulp of its argument's rounding of the direct
+/// evaluation (tests/test_dynamics.cpp). Domain: finite h; finite t at each call.
+class DisturbanceSampler {
+ public:
+  DisturbanceSampler(const Disturbance& d, double h) : d_(d) {
+    if (d.kind == DisturbanceKind::Paper) {
+      const double dx = M_PI * h / 40.0;  // x advances by pi (h/2) / 20 per half step
+      half_ = Turn{Vec3::Constant(std::cos(dx)), Vec3::Constant(std::sin(dx))};
+      full_ = Turn{Vec3::Constant(std::cos(2.0 * dx)), Vec3::Constant(std::sin(2.0 * dx))};
+    } else if (d.kind == DisturbanceKind::Sinusoid) {
+      for (int k = 0; k < 3; ++k) {
+        half_.c[k] = std::cos(0.5 * h * d.frequency[k]);
+        half_.s[k] = std::sin(0.5 * h * d.frequency[k]);
+        full_.c[k] = std::cos(h * d.frequency[k]);
+        full_.s[k] = std::sin(h * d.frequency[k]);
+      }
+    }
+  }
+
+  /// The model's torque at t, t + h/2 and t + h [N*m].
+  StageTorques at(double t) const {
+    switch (d_.kind) {
+      case DisturbanceKind::None: return {};
+      case DisturbanceKind::Constant: return {d_.vector, d_.vector, d_.vector};
+      case DisturbanceKind::Paper: {
+        const double x = M_PI * t / 20.0;
+        const double s = std::sin(x), c = std::cos(x);
+        return {paper(s, c), paper(s * half_.c[0] + c * half_.s[0], c * half_.c[0] - s * half_.s[0]),
+                paper(s * full_.c[0] + c * full_.s[0], c * full_.c[0] - s * full_.s[0])};
+      }
+      case DisturbanceKind::Sinusoid: {
+        StageTorques out;
+        for (int k = 0; k < 3; ++k) {
+          const double th = d_.frequency[k] * t + d_.phase[k];
+          const double s = std::sin(th), c = std::cos(th);
+          out.start[k] = d_.amplitude[k] * s;
+          out.mid[k] = d_.amplitude[k] * (s * half_.c[k] + c * half_.s[k]);
+          out.end[k] = d_.amplitude[k] * (s * full_.c[k] + c * full_.s[k]);
+        }
+        return out;
+      }
+    }
+    return {};
+  }
+
+ private:
+  struct Turn {
+    Vec3 c = Vec3::Ones();  // cos of the step's angle, per component [-]
+    Vec3 s = Vec3::Zero();  // sin [-]
+  };
+  // 0.5 [sin 4x, cos 2x, sin x] from sin x and cos x.
+  static Vec3 paper(double s, double c) {
+    const double s2 = 2.0 * s * c, c2 = (c - s) * (c + s);
+    return 0.5 * Vec3(2.0 * s2 * c2, c2, s);
+  }
+
+  Disturbance d_;
+  Turn half_, full_;
 };
 
 }  // namespace keepout

@@ -54,17 +54,29 @@ namespace so3 {
 /// Domain: any finite phi [rad]. The result is orthogonal to ~1 ulp.
 inline Mat3 exp(const Vec3& phi) {
   const double th2 = phi.squaredNorm();
-  const double th = std::sqrt(th2);
   double a, b;  // R = I + a phi^ + b phi^2
-  if (th < tol::kSmallAngle) {
-    a = 1.0 - th2 / 6.0 + th2 * th2 / 120.0;
-    b = 0.5 - th2 / 24.0 + th2 * th2 / 720.0;
+  // The branch tests th^2, so that the series (the integrator's usual
+  // case) takes no square root.
+  if (th2 < tol::kSmallAngle * tol::kSmallAngle) {
+    a = 1.0 - th2 / 6.0 * (1.0 - th2 / 20.0 * (1.0 - th2 / 42.0));    // 1 - t^2/6 + t^4/120 - t^6/5040
+    b = 0.5 - th2 / 24.0 * (1.0 - th2 / 30.0 * (1.0 - th2 / 56.0));   // 1/2 - t^2/24 + t^4/720 - t^6/40320
   } else {
+    const double th = std::sqrt(th2);
     a = std::sin(th) / th;
     b = (1.0 - std::cos(th)) / th2;
   }
-  const Mat3 K = hat(phi);
-  return Mat3::Identity() + a * K + b * (K * K);
+  // I + a phi^ + b phi^2 entry by entry, with phi^2 = phi phi^T - th^2 I
+  // (its diagonal as -(y^2 + z^2) etc., without cancellation). Written out
+  // because Eigen's packets over a comma-initialised hat(phi) stall on
+  // store forwarding, which made this the costliest line of an RK4 step.
+  const double x = phi.x(), y = phi.y(), z = phi.z();
+  const double bxy = b * x * y, bxz = b * x * z, byz = b * y * z;
+  const double ax = a * x, ay = a * y, az = a * z;
+  Mat3 R;
+  R << 1.0 - b * (y * y + z * z), bxy - az, bxz + ay,  //
+      bxy + az, 1.0 - b * (x * x + z * z), byz - ax,   //
+      bxz - ay, byz + ax, 1.0 - b * (x * x + y * y);
+  return R;
 }
 
 /// log(R)^vee, the rotation vector of angle in [0, pi].
@@ -77,9 +89,9 @@ inline Vec3 log(const Mat3& R) {
   if (1.0 + c > tol::kNearPiCos) {
     const double th = std::atan2(sin_th, c);
     if (th < tol::kSmallAngle) {
-      // th / (2 sin th) = 1/2 + th^2/12 + 7 th^4/720
+      // th / (2 sin th) = 1/2 + th^2/12 + 7 th^4/720 + 31 th^6/30240
       const double th2 = th * th;
-      return (0.5 + th2 / 12.0 + 7.0 * th2 * th2 / 720.0) * v;
+      return (0.5 + th2 * (1.0 / 12.0 + th2 * (7.0 / 720.0 + th2 * (31.0 / 30240.0)))) * v;
     }
     return (th / (2.0 * sin_th)) * v;
   }
@@ -108,11 +120,11 @@ inline double angle(const Mat3& R) {
 /// Domain: |u| < 2 pi (used with |u| = O(dt |omega|) in the integrator).
 inline Vec3 dexpInvRight(const Vec3& u, const Vec3& w) {
   const double th2 = u.squaredNorm();
-  const double th = std::sqrt(th2);
   double c;  // 1/th^2 - (1 + cos th) / (2 th sin th)
-  if (th < tol::kSmallAngle) {
-    c = 1.0 / 12.0 + th2 / 720.0;
+  if (th2 < tol::kSmallAngle * tol::kSmallAngle) {  // th^2, as in exp: no square root on the series
+    c = 1.0 / 12.0 + th2 * (1.0 / 720.0 + th2 * (1.0 / 30240.0 + th2 * (1.0 / 1209600.0)));
   } else {
+    const double th = std::sqrt(th2);
     c = 1.0 / th2 - (1.0 + std::cos(th)) / (2.0 * th * std::sin(th));
   }
   const Vec3 uxw = u.cross(w);

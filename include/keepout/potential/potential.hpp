@@ -11,6 +11,7 @@
 //           a = v/(2s), J_a = (s^2 I + v^)/(4 s),
 //           b_i = c_i/(alpha m_i), c_i = g x w_i, w_i = R_e^T y_i,
 //           J_b,i = g^ w_i^/(alpha m_i) + c_i c_i^T/(alpha m_i^2)  docs/theory.md (T8), ERRATA E5
+//           (formed as g^ w^ = w g^T - (g.w) I, summed over the cones)
 //   moving axes (E7): de_r/dt|_y = (a B^T + Psi_x sum_i J_b,i) nu,  dPsi/dt|_y = e_b . nu,
 //           nu = R_e^T omega_d                                     docs/theory.md (T21)
 //   e_b = Psi_x B: J_eb_wrt_dR = B a^T + Psi_x sum_i J_b,i, J_eb_wrt_dy = Psi_x sum_i J_b,i
@@ -62,16 +63,38 @@ struct PotentialEvalT {
   T psi = T(0);         // Psi (= Psi_x without cones) [-]
   Vec e_r = Vec::Zero();  // grad Psi, body frame [-]
   Vec e_b = Vec::Zero();  // barrier part Psi_x sum b_i of e_r (ERRATA E7) [-]
-  Mat J_er_wrt_dR = Mat::Zero();  // d e_r = J d (body-frame perturbation) [1/rad]
-  // The part of J that comes from the cone axes w_i = R_e^T y_i alone: when
-  // the desired frame turns (axes y_i = R_d(t)^T y'_i move), dw_i = w_i x nu dt
-  // with nu = R_e^T omega_d, and  de_r/dt|_y = J_er_wrt_dy nu,
-  // dPsi/dt|_y = e_b . nu  (ERRATA E7). docs/theory.md T21. [1/rad]
-  Mat J_er_wrt_dy = Mat::Zero();
-  // Jacobians of the barrier part e_b = Psi_x B: d e_b = J_eb_wrt_dR d for a
-  // body-frame perturbation, d e_b|_y = J_eb_wrt_dy nu for moving axes. [1/rad]
-  Mat J_eb_wrt_dR = Mat::Zero();
-  Mat J_eb_wrt_dy = Mat::Zero();
+  // The parts the Jacobians are made of (JB only with_jacobian):
+  T s = T(0);             // sqrt(1 + tr R_e) [-]
+  Vec v = Vec::Zero();    // (R_e - R_e^T)^vee [-]
+  Vec a = Vec::Zero();    // v / (2 s) = grad Psi_x [-]
+  Vec B = Vec::Zero();    // sum_i b_i [-]
+  Mat JB = Mat::Zero();   // sum_i J_b,i [1/rad]
+
+  /// J_a = (s^2 I + v^) / (4 s): d a = J_a d [1/rad].
+  Mat J_a() const { return (s2 * Mat::Identity() + hat(v)) / (T(4) * s); }
+  /// d e_r = J d for a body-frame perturbation d [1/rad].
+  Mat J_er_wrt_dR() const { return J_er_wrt_dy() + B * a.transpose() + (T(1) - psi_y) * J_a(); }
+  /// The part of J that comes from the cone axes w_i = R_e^T y_i alone: when
+  /// the desired frame turns (axes y_i = R_d(t)^T y'_i move), dw_i = w_i x nu dt
+  /// with nu = R_e^T omega_d, and  de_r/dt|_y = J_er_wrt_dy nu,
+  /// dPsi/dt|_y = e_b . nu  (ERRATA E7). docs/theory.md T21. [1/rad]
+  Mat J_er_wrt_dy() const { return a * B.transpose() + J_eb_wrt_dy(); }
+  /// Jacobians of the barrier part e_b = Psi_x B: d e_b = J_eb_wrt_dR d for a
+  /// body-frame perturbation, d e_b|_y = J_eb_wrt_dy nu for moving axes. [1/rad]
+  Mat J_eb_wrt_dR() const { return B * a.transpose() + J_eb_wrt_dy(); }
+  Mat J_eb_wrt_dy() const { return psi_x * JB; }
+
+  // The same Jacobians applied to a rate, without forming them (the law's
+  // path). Each is the matrix product above, regrouped.
+  /// de_r/dt = J_er_wrt_dR e_w [1/s].
+  Vec erRate(const Vec& e_w) const {
+    const Vec Ja_ew = (s2 * e_w + v.cross(e_w)) / (T(4) * s);
+    return a * B.dot(e_w) + B * a.dot(e_w) + psi_x * (JB * e_w) + (T(1) - psi_y) * Ja_ew;
+  }
+  /// J_er_wrt_dy nu [1/s].
+  Vec erRateAxes(const Vec& nu) const { return a * B.dot(nu) + psi_x * (JB * nu); }
+  /// de_b/dt = J_eb_wrt_dR e_w + J_eb_wrt_dy nu [1/s].
+  Vec ebRate(const Vec& e_w, const Vec& nu) const { return B * a.dot(e_w) + psi_x * (JB * Vec(e_w + nu)); }
 };
 using PotentialEval = PotentialEvalT<double>;
 
@@ -105,19 +128,32 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
     return out;
   }
   const T s = std::sqrt(out.s2);
+  out.s = s;
+  out.v = v;
   out.psi_x = out.d / (T(2) + s);
   const Vec a = v / (T(2) * s);  // grad Psi_x, = sin(phi/2) u
+  out.a = a;
 
-  Vec B = Vec::Zero();      // sum_i b_i
-  Mat JB = Mat::Zero();     // sum_i J_b,i
-  T psi_y = T(0);
+  // The per-cone sums. hat(g) hat(w) = w g^T - (g.w) I, so the sum of the
+  // J_b,i needs only W, gw and C, with no 3x3 product per cone:
+  //   sum_i J_b,i = W g^T - gw I + C.
+  Vec B = Vec::Zero();   // sum_i b_i = sum_i c_i / (alpha m_i)
+  Vec W = Vec::Zero();   // sum_i w_i / (alpha m_i)
+  T gw = T(0);           // sum_i (g . w_i) / (alpha m_i)
+  Mat C = Mat::Zero();   // sum_i c_i c_i^T / (alpha m_i^2)
+  // Psi_y = (ln prod_i m_i - sum_i ln(1 + cos theta_i)) / alpha: one
+  // logarithm for the whole set. The product is folded into log_m whenever
+  // it falls below P::kLogProductFloor, so that it never leaves the normal
+  // range (docs/performance.md).
+  T prod = T(1), log_m = T(0), log_norm = T(0);
   if (barrier) {
     const Vec& g = cones_D.boresight();
     T worst = std::numeric_limits<T>::infinity();
     for (int i = 0; i < cones_D.size(); ++i) {
       const ConeT<T>& c = cones_D[i];
       const Vec w = R_DB.transpose() * c.axis;  // y_i in the body frame
-      const T m = c.cos_half - g.dot(w);
+      const T g_w = g.dot(w);
+      const T m = c.cos_half - g_w;
       if (m < worst) {
         worst = m;
         out.worst_cone = i;
@@ -126,24 +162,38 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
         out.status = std::isfinite(m) ? DomainStatus::InsideCone : DomainStatus::NonFinite;
         return out;
       }
+      if (prod < P::kLogProductFloor) {
+        log_m += std::log(prod);
+        prod = T(1);
+      }
+      prod *= m;
+      log_norm += c.log_norm;
       const Vec cg = g.cross(w);
       const T inv_am = T(1) / (alpha * m);
-      psi_y += (std::log(m) - c.log_norm) / alpha;
       B += inv_am * cg;
-      if (with_jacobian) JB += inv_am * (hat(g) * hat(w) + (T(1) / m) * (cg * cg.transpose()));
+      if (with_jacobian) {
+        W += inv_am * w;
+        gw += inv_am * g_w;
+        // Column by column: Eigen's temporary for the outer product is
+        // stored in halves and read back whole, a store-forwarding stall
+        // that cost more than the rest of the loop.
+        const Vec cs = (inv_am / m) * cg;
+        for (int j = 0; j < 3; ++j) C.col(j) += cg(j) * cs;
+      }
     }
+    log_m += std::log(prod);
   }
+  const T psi_y = (log_m - log_norm) / alpha;
   out.psi_y = psi_y;
   const T one_m_psiy = T(1) - psi_y;
   out.psi = out.psi_x * one_m_psiy;
   out.e_b = out.psi_x * B;
   out.e_r = one_m_psiy * a + out.e_b;
+  out.B = B;
   if (with_jacobian) {
-    const Mat Ja = (out.s2 * Mat::Identity() + hat(v)) / (T(4) * s);
-    out.J_eb_wrt_dy = out.psi_x * JB;
-    out.J_eb_wrt_dR = B * a.transpose() + out.J_eb_wrt_dy;
-    out.J_er_wrt_dy = a * B.transpose() + out.J_eb_wrt_dy;
-    out.J_er_wrt_dR = out.J_er_wrt_dy + B * a.transpose() + one_m_psiy * Ja;
+    const Vec& g = cones_D.boresight();
+    out.JB = W * g.transpose() + C;
+    out.JB.diagonal().array() -= gw;
   }
   if (!out.e_r.allFinite()) out.status = DomainStatus::NonFinite;
   return out;

@@ -50,20 +50,22 @@ struct NoInternalState {};
 /// no stage attitude is formed; otherwise rate(R, omega, z, t) -> dz/dt.
 template <class Rate>
 RigidState rk4StepImpl(const RigidBody& body, const RigidState& x, const Vec3& tau_B, const Disturbance& dist,
-                       double t, double h, Vec3* z, const Rate& rate, const StoredMomentum& stored) {
+                       const StageTorques& td, double t, double h, Vec3* z, const Rate& rate,
+                       const StoredMomentum& stored) {
   constexpr bool kAugmented = !std::is_same_v<Rate, NoInternalState>;
   [[maybe_unused]] Vec3 z0, m1, m2, m3, m4;
-  const bool at_attitude = dist.attitudeDependent();
-  // domega/dt at stage time t + c h, rate w and attitude exp(u^) from R.
-  const auto accel = [&](double c, const Vec3& w, const Vec3& u) {
-    const Vec3 tau = at_attitude ? Vec3(tau_B + dist.at(t + c * h, x.R_NB * so3::exp(u))) : Vec3(tau_B + dist.at(t + c * h));
+  const GravityGradient* gg = dist.gravity_gradient ? &*dist.gravity_gradient : nullptr;
+  // domega/dt at stage time t + c h (the model's torque there is tau_c),
+  // rate w and attitude exp(u^) from R.
+  const auto accel = [&](double c, const Vec3& tau_c, const Vec3& w, const Vec3& u) {
+    const Vec3 tau = gg ? Vec3(tau_B + (tau_c + gg->torqueB(t + c * h, x.R_NB * so3::exp(u)))) : Vec3(tau_B + tau_c);
     if (!stored.active) return body.angularAcceleration(w, tau);
     return body.angularAcceleration(w, tau, Vec3(stored.h_B + (c * h) * stored.rate_B));
   };
   const Vec3& w0 = x.omega_BN_B;
   // stage 1
   const Vec3 k1 = w0;
-  const Vec3 l1 = accel(0.0, w0, Vec3::Zero());
+  const Vec3 l1 = accel(0.0, td.start, w0, Vec3::Zero());
   if constexpr (kAugmented) {
     z0 = *z;
     m1 = rate(x.R_NB, w0, z0, t);
@@ -72,19 +74,19 @@ RigidState rk4StepImpl(const RigidBody& body, const RigidState& x, const Vec3& t
   const Vec3 u2 = 0.5 * h * k1;
   const Vec3 w2 = w0 + 0.5 * h * l1;
   const Vec3 k2 = so3::dexpInvRight(u2, w2);
-  const Vec3 l2 = accel(0.5, w2, u2);
+  const Vec3 l2 = accel(0.5, td.mid, w2, u2);
   if constexpr (kAugmented) m2 = rate(x.R_NB * so3::exp(u2), w2, Vec3(z0 + 0.5 * h * m1), t + 0.5 * h);
   // stage 3 at t + h/2, u = h/2 k2
   const Vec3 u3 = 0.5 * h * k2;
   const Vec3 w3 = w0 + 0.5 * h * l2;
   const Vec3 k3 = so3::dexpInvRight(u3, w3);
-  const Vec3 l3 = accel(0.5, w3, u3);
+  const Vec3 l3 = accel(0.5, td.mid, w3, u3);
   if constexpr (kAugmented) m3 = rate(x.R_NB * so3::exp(u3), w3, Vec3(z0 + 0.5 * h * m2), t + 0.5 * h);
   // stage 4 at t + h, u = h k3
   const Vec3 u4 = h * k3;
   const Vec3 w4 = w0 + h * l3;
   const Vec3 k4 = so3::dexpInvRight(u4, w4);
-  const Vec3 l4 = accel(1.0, w4, u4);
+  const Vec3 l4 = accel(1.0, td.end, w4, u4);
   if constexpr (kAugmented) {
     m4 = rate(x.R_NB * so3::exp(u4), w4, Vec3(z0 + h * m3), t + h);
     *z = z0 + (h / 6.0) * (m1 + 2.0 * m2 + 2.0 * m3 + m4);
@@ -103,7 +105,16 @@ RigidState rk4StepImpl(const RigidBody& body, const RigidState& x, const Vec3& t
 /// evaluated at each stage time. Domain: h > 0, finite state.
 inline RigidState rk4Step(const RigidBody& body, const RigidState& x, const Vec3& tau_B,
                           const Disturbance& dist, double t, double h, const StoredMomentum& stored = {}) {
-  return detail::rk4StepImpl(body, x, tau_B, dist, t, h, nullptr, detail::NoInternalState{}, stored);
+  return detail::rk4StepImpl(body, x, tau_B, dist, dist.stages(t, h), t, h, nullptr, detail::NoInternalState{},
+                             stored);
+}
+
+/// The same with the time model's stage torques given (a simulation takes
+/// them from a DisturbanceSampler); dist supplies only the gravity gradient.
+/// Domain: as rk4Step; td = dist's model at t, t + h/2, t + h.
+inline RigidState rk4Step(const RigidBody& body, const RigidState& x, const Vec3& tau_B, const Disturbance& dist,
+                          const StageTorques& td, double t, double h, const StoredMomentum& stored = {}) {
+  return detail::rk4StepImpl(body, x, tau_B, dist, td, t, h, nullptr, detail::NoInternalState{}, stored);
 }
 
 /// rk4Step plus an internal state z integrated by the same stages:
@@ -112,7 +123,15 @@ inline RigidState rk4Step(const RigidBody& body, const RigidState& x, const Vec3
 template <class Rate>
 RigidState rk4StepAugmented(const RigidBody& body, const RigidState& x, const Vec3& tau_B, const Disturbance& dist,
                             double t, double h, Vec3& z, const Rate& rate, const StoredMomentum& stored = {}) {
-  return detail::rk4StepImpl(body, x, tau_B, dist, t, h, &z, rate, stored);
+  return detail::rk4StepImpl(body, x, tau_B, dist, dist.stages(t, h), t, h, &z, rate, stored);
+}
+
+/// rk4StepAugmented with the time model's stage torques given, as rk4Step's.
+template <class Rate>
+RigidState rk4StepAugmented(const RigidBody& body, const RigidState& x, const Vec3& tau_B, const Disturbance& dist,
+                            const StageTorques& td, double t, double h, Vec3& z, const Rate& rate,
+                            const StoredMomentum& stored = {}) {
+  return detail::rk4StepImpl(body, x, tau_B, dist, td, t, h, &z, rate, stored);
 }
 
 }  // namespace keepout
