@@ -329,3 +329,33 @@ TEST(Precision, DoubleCastOfAConeSetIsTheSet) {
   }
   EXPECT_GT(renormalised_would_move, 0) << "the sample holds boresights that a second normalisation moves";
 }
+
+// The barrier takes one logarithm of the margins' product. Eight cones with
+// the boresight 1e-4 rad outside each (m ~ 1.7e-5) make a product of ~1e-38,
+// below float's normal range: the product must be folded into the sum of
+// logarithms (tol::Precision<float>::kLogProductFloor) and Psi_y stay that
+// of the sum of eight logarithms, here in double from the definition.
+TEST(Precision, FloatBarrierSumFoldsAProductBelowTheNormalRange) {
+  const Vec3 g = Vec3::UnitX();
+  ConeSet cones(g);
+  const double theta = 10.0 * M_PI / 180.0, delta = 1e-4;
+  for (int k = 0; k < 8; ++k) {
+    const double az = 2.0 * M_PI * k / 8.0;
+    const Vec3 n(0.0, std::cos(az), std::sin(az));  // the tilt direction, perpendicular to g
+    cones.add(Cone::fromAxisAngle(std::cos(theta + delta) * g + std::sin(theta + delta) * n, theta));
+  }
+  double want = 0.0, prod = 1.0;
+  for (int i = 0; i < cones.size(); ++i) {
+    const double m = cones.margin(i, Mat3::Identity());
+    want += (std::log(m) - cones[i].log_norm) / 20.0;
+    prod *= m;
+  }
+  ASSERT_LT(static_cast<float>(prod), tol::Precision<float>::kLogProductFloor);  // the fold is needed
+  const PotentialEvalT<float> pf = evaluatePotential<float>(Mat3T<float>::Identity(), cones.cast<float>(), 20.0f, true, true);
+  const PotentialEval pd = evaluatePotential(Mat3::Identity(), cones, 20.0, true, true);
+  ASSERT_EQ(pf.status, DomainStatus::Ok);
+  kt::report("float Psi_y with a folded product, relative to the definition", std::abs(pf.psi_y - want) / std::abs(want));
+  EXPECT_LE(std::abs(pf.psi_y - want), 1e-3 * std::abs(want));  // m itself carries float rounding of 1e-7 / 1.7e-5
+  EXPECT_LE(std::abs(pd.psi_y - want), 1e-12 * std::abs(want));
+  EXPECT_TRUE(std::isfinite(pf.psi) && pf.e_r.allFinite());
+}

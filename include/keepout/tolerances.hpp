@@ -130,7 +130,7 @@ inline constexpr double kTinyNorm = 1e-300;
 inline constexpr double kLogProductFloor = 1e-290;
 
 // --- The control path in float (docs/precision.md) ---------------------------
-// The control path is templated on its scalar T. Its four domain guards are
+// The control path is templated on its scalar T. Its guards and thresholds are
 // read through Precision<T>: for double they are the constants above, bit for
 // bit; for float (unit roundoff u = 6e-8, against 1.1e-16) each is moved to
 // where it keeps the same meaning in float arithmetic.

@@ -39,8 +39,12 @@ using AttitudeReference = AttitudeReferenceT<double>;
 /// A law returns DomainStatus::NonFinite and zero torque otherwise.
 template <typename T>
 bool finiteInputs(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, std::type_identity_t<T> t) {
-  return x.R_NB.allFinite() && x.omega_BN_B.allFinite() && ref.R_ND.allFinite() && ref.omega_DN_D.allFinite() &&
-         ref.omega_dot_DN_D.allFinite() && std::isfinite(t);
+  // v * 0 is 0 for a finite v and NaN for an infinite or NaN one, so one sum
+  // of such products tests all 28 inputs at once.
+  const T z = (x.R_NB.array() * T(0)).sum() + (ref.R_ND.array() * T(0)).sum() +
+              (x.omega_BN_B.array() * T(0)).sum() + (ref.omega_DN_D.array() * T(0)).sum() +
+              (ref.omega_dot_DN_D.array() * T(0)).sum() + t * T(0);
+  return z == T(0);
 }
 
 template <typename T>

@@ -127,8 +127,8 @@ inline Vec3 dexpInvRight(const Vec3& u, const Vec3& w) {
     const double th = std::sqrt(th2);
     c = 1.0 / th2 - (1.0 + std::cos(th)) / (2.0 * th * std::sin(th));
   }
-  const Vec3 uxw = u.cross(w);
-  return w + 0.5 * uxw + c * u.cross(uxw);
+  // u x (u x w) = u (u . w) - |u|^2 w: one cross product instead of two.
+  return (1.0 - c * th2) * w + 0.5 * u.cross(w) + (c * u.dot(w)) * u;
 }
 
 /// Nearest rotation to A in the Frobenius norm (polar factor, det = +1).
