@@ -155,3 +155,37 @@ TEST(EndToEnd, LeavingTheDomainStopsTheRunWithAStatus) {
   EXPECT_NE(csv.find(",inside_cone\n"), std::string::npos) << "the last row says why";
   EXPECT_EQ(csv.find("nan"), std::string::npos);
 }
+
+// The loop gates the atan2 of the margins and of the settle angle behind
+// cosine comparisons (simulator.cpp). With a sample at every control step the
+// summary must equal what the samples' exact angles give: the smallest
+// margin to the bit, at the same step and cone, and the settle time of the
+// last sample above settle_tol_deg. Example 1 unconstrained crosses its cone
+// (margins below zero), Example 2 has three cones.
+TEST(EndToEnd, GatedMarginsAndSettleTimeEqualTheExactAnglesAtEveryStep) {
+  for (const char* file : {"example1.toml", "example2.toml", "example1_unconstrained.toml"}) {
+    const Scenario sc = scenario(file, {{"simulation.output_every", "1"}});
+    const SimulationResult r = simulate(sc);
+    ASSERT_EQ(r.samples.size(), static_cast<std::size_t>(r.summary.steps + 1)) << file;
+    double min_deg = INFINITY, t_min = 0.0;
+    int cone = -1;
+    long last_unsettled = -1;
+    for (std::size_t k = 0; k < r.samples.size(); ++k) {
+      const TrajectorySample& s = r.samples[k];
+      for (int i = 0; i < sc.cones.size(); ++i)
+        if (s.margin_deg[static_cast<std::size_t>(i)] < min_deg) {
+          min_deg = s.margin_deg[static_cast<std::size_t>(i)];
+          t_min = s.t;
+          cone = i;
+        }
+      if (s.err_angle_deg > sc.sim.settle_tol_deg) last_unsettled = static_cast<long>(k);
+    }
+    ASSERT_TRUE(r.summary.min_margin_deg.has_value()) << file;
+    EXPECT_EQ(*r.summary.min_margin_deg, min_deg) << file;
+    EXPECT_NEAR(*r.summary.min_margin_t_s, t_min, 1e-9) << file;
+    EXPECT_EQ(r.summary.min_margin_cone, cone) << file;
+    ASSERT_TRUE(r.summary.settle_time_s.has_value()) << file;
+    EXPECT_EQ(*r.summary.settle_time_s, static_cast<double>(last_unsettled + 1) * sc.sim.control_period) << file;
+    EXPECT_EQ(r.summary.final_err_angle_deg, r.samples.back().err_angle_deg) << file;
+  }
+}
