@@ -6,7 +6,10 @@ target_link_libraries(keepout_tests PRIVATE keepout GTest::gtest GTest::gtest_ma
 target_compile_definitions(keepout_tests PRIVATE
   KEEPOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   KEEPOUT_CLI="$<TARGET_FILE:keepout_cli>")
-gtest_discover_tests(keepout_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# PRE_TEST: the test list is read when ctest starts, not by running the
+# executable right after the link, which raced with the linker ("Text file
+# busy") once in a sanitizer build.
+gtest_discover_tests(keepout_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
 # The bad-input and CLI cases run the real program: shell-level tests.
 file(GLOB KEEPOUT_SHELL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(t ${KEEPOUT_SHELL_TESTS})
