@@ -6,9 +6,9 @@ target_link_libraries(keepout_tests PRIVATE keepout GTest::gtest GTest::gtest_ma
 target_compile_definitions(keepout_tests PRIVATE
   KEEPOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   KEEPOUT_CLI="$<TARGET_FILE:keepout_cli>")
-# PRE_TEST: the test list is read when ctest starts, not by running the
-# executable right after the link, which raced with the linker ("Text file
-# busy") once in a sanitizer build.
+# PRE_TEST: the test list is read when ctest starts, so a build never runs
+# the test executable (after each link, under the sanitizers, that run is
+# slow, and two builds of one tree then fail with "Text file busy").
 gtest_discover_tests(keepout_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
 # The bad-input and CLI cases run the real program: shell-level tests.
 file(GLOB KEEPOUT_SHELL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
