@@ -121,7 +121,9 @@ BENCHMARK(BM_Potential_Example2);
 // One RK4 step of Example 1 at 100 Hz under a constant torque. The state
 // restarts every 1000 steps (10 s), so that the rates stay those of a
 // manoeuvre (0.1 to 2 rad/s) rather than spinning up without bound.
-void BM_Rk4Step(benchmark::State& st) {
+// step(body, x, tau, dist, t, h) takes the step.
+template <class Step>
+void rk4StepLoop(benchmark::State& st, const Step& step) {
   const Scenario sc = load("example1.toml");
   const RigidBody body = RigidBody::fromInertia(sc.inertia_B);
   const RigidState x0{sc.initial.R_NB, sc.initial.omega_BN_B};
@@ -130,31 +132,25 @@ void BM_Rk4Step(benchmark::State& st) {
   double t = 0.0;
   long k = 0;
   for (auto _ : st) {
-    x = rk4Step(body, x, tau, sc.disturbance, t, 0.01);
+    x = step(body, x, tau, sc.disturbance, t, 0.01);
     t += 0.01;
     if (++k % 1000 == 0) x = x0;
     benchmark::DoNotOptimize(x);
   }
 }
+
+void BM_Rk4Step(benchmark::State& st) {
+  rk4StepLoop(st, [](const RigidBody& body, const RigidState& x, const Vec3& tau, const Disturbance& d, double t,
+                     double h) { return rk4Step(body, x, tau, d, t, h); });
+}
 BENCHMARK(BM_Rk4Step);
 
-// The same step as simulate() takes it (and restarted as above): the disturbance's stage torques
+// The same step as simulate() takes it: the disturbance's stage torques
 // from a DisturbanceSampler (one sincos per step instead of twelve sin/cos).
 void BM_Rk4Step_Sampled(benchmark::State& st) {
-  const Scenario sc = load("example1.toml");
-  const RigidBody body = RigidBody::fromInertia(sc.inertia_B);
-  const DisturbanceSampler stages(sc.disturbance, 0.01);
-  const RigidState x0{sc.initial.R_NB, sc.initial.omega_BN_B};
-  RigidState x = x0;
-  const Vec3 tau(0.1, -0.2, 0.05);
-  double t = 0.0;
-  long k = 0;
-  for (auto _ : st) {
-    x = rk4Step(body, x, tau, sc.disturbance, stages.at(t), t, 0.01);
-    t += 0.01;
-    if (++k % 1000 == 0) x = x0;
-    benchmark::DoNotOptimize(x);
-  }
+  const DisturbanceSampler stages(load("example1.toml").disturbance, 0.01);
+  rk4StepLoop(st, [&](const RigidBody& body, const RigidState& x, const Vec3& tau, const Disturbance& d, double t,
+                      double h) { return rk4Step(body, x, tau, d, stages.at(t), t, h); });
 }
 BENCHMARK(BM_Rk4Step_Sampled);
 

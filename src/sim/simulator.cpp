@@ -43,7 +43,7 @@ struct MarginTracker {
     for (int i = 0; i < cones.size(); ++i) {
       const Vec3& y = cones[i].axis;
       if (std::isfinite(mu) && y.dot(b_N) <= gate[static_cast<std::size_t>(i)]) continue;
-      const double a = std::atan2(y.cross(b_N).norm(), y.dot(b_N)) - cones[i].half_angle;  // = ConeSet::angularMargin
+      const double a = cones.angularMarginOf(i, b_N);
       if (a < m) {
         m = a;
         which = i;

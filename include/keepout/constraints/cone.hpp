@@ -113,8 +113,9 @@ class ConeSetT {
 
   /// Angular margin: angle from the boresight to axis i minus theta_i [rad],
   /// > 0 outside cone i. Computed with atan2, accurate at all angles.
-  T angularMargin(int i, const Mat& R) const {
-    const Vec b = R * g_B_;
+  T angularMargin(int i, const Mat& R) const { return angularMarginOf(i, R * g_B_); }
+  /// The same for the boresight already in the axes' frame, b = R g [rad].
+  T angularMarginOf(int i, const Vec& b) const {
     const Vec& y = (*this)[i].axis;
     return std::atan2(y.cross(b).norm(), y.dot(b)) - (*this)[i].half_angle;
   }
