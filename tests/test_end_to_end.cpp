@@ -156,6 +156,29 @@ TEST(EndToEnd, LeavingTheDomainStopsTheRunWithAStatus) {
   EXPECT_EQ(csv.find("nan"), std::string::npos);
 }
 
+// A step far too long for the dynamics (gravity gradient at n = 1000 rad/s
+// on a 0.06 kg m^2 axis, h = 0.2 s) makes RK4 diverge to inf and NaN. The
+// run stops with status non_finite and says why, and every sample and every
+// summary figure comes from the finite states before it (fuzz finding).
+TEST(EndToEnd, ADivergedIntegrationStopsTheRunBeforeAnyNonFiniteSample) {
+  const SimulationResult r =
+      simulate(scenario("smallsat_sun.toml", {{"disturbance.gravity_gradient.mean_motion", "1000"}}));
+  EXPECT_EQ(r.summary.status, DomainStatus::NonFinite);
+  ASSERT_TRUE(r.summary.terminated_t_s.has_value());
+  ASSERT_FALSE(r.samples.empty());
+  EXPECT_LT(r.samples.back().t, *r.summary.terminated_t_s);
+  for (const TrajectorySample& s : r.samples) {
+    ASSERT_TRUE(s.q_NB.coeffs().allFinite() && s.omega_B.allFinite() && s.tau.allFinite()) << "t = " << s.t;
+    EXPECT_EQ(s.status, DomainStatus::Ok);
+  }
+  EXPECT_TRUE(std::isfinite(r.summary.min_margin_deg.value()) && std::isfinite(r.summary.peak_torque_Nm) &&
+              std::isfinite(r.summary.momentum_drift_Nms.value()));
+  bool said = false;
+  for (const std::string& w : r.summary.warnings) said = said || w.find("diverged to a non-finite state") != std::string::npos;
+  EXPECT_TRUE(said);
+  EXPECT_EQ(trajectoryCsv(r, 1).find("nan"), std::string::npos);
+}
+
 // The loop gates the atan2 of the margins and of the settle angle behind
 // cosine comparisons (simulator.cpp). With a sample at every control step the
 // summary must equal what the samples' exact angles give: the smallest

@@ -89,6 +89,22 @@ if timeout 10 "$bin" check "$E1" --set simulation.duration=1e6 --set simulation.
 else
   record "long_run_with_output_every_loads" fail "$(cat "$tmp/stderr")"
 fi
+# A run whose integration diverges (a fuzz finding: gravity gradient at
+# n = 1000 rad/s, RK4 at h = 0.2 s) stops with exit 3 and says why; its
+# files hold no NaN and no inf.
+nonfinite='(^|[^a-z_])-?(nan|inf)([^a-z_]|$)'  # a value, not a key such as filter_infeasible_steps
+"$bin" simulate "$src/scenarios/smallsat_sun.toml" --set disturbance.gravity_gradient.mean_motion=1000 \
+  -o "$tmp/div" >/dev/null 2>"$tmp/stderr"
+rc=$?
+if [ "$rc" -ne 3 ]; then
+  record "diverged_integration_stops" fail "exit code $rc, expected 3: $(head -c 300 "$tmp/stderr")"
+elif ! grep -q "diverged to a non-finite state" "$tmp/stderr"; then
+  record "diverged_integration_stops" fail "stderr does not say it diverged: $(head -c 300 "$tmp/stderr")"
+elif grep -Eqi "$nonfinite" "$tmp/div/trajectory.csv" "$tmp/div/summary.json"; then
+  record "diverged_integration_stops" fail "a NaN or an inf was written: $(grep -Eoi "$nonfinite" "$tmp/div"/* | head -3)"
+else
+  record "diverged_integration_stops" ok ""
+fi
 # A run that writes its files leaves no temporaries and no probe behind.
 if "$bin" simulate "$E1" --set simulation.duration=1 -o "$tmp/new/run" >/dev/null 2>&1 &&
   [ "$(ls -A "$tmp/new/run" | sort | tr '\n' ' ')" = "summary.json trajectory.csv " ]; then
