@@ -204,6 +204,51 @@ TEST(SafetyFilter, BrakingKeepsTheBarrierFromEveryViableState) {
   kt::report("largest one-step decrease of H under braking", worst_drop);
 }
 
+TEST(SafetyFilter, DirectionalBarrierKeepsUnderBrakingAndIsAtLeastS3) {
+  // S9: H'_i >= H_i everywhere, and from any state with H' >= 0 the brake
+  // -U_bar omega/|omega| under a disturbance of norm <= d_bar never lets H'
+  // decrease. The draws are states near H' = 0 whose factor is strictly
+  // inside (0, 1), where H' differs from S3's H, with random inertias,
+  // boxes and bounds, and constant disturbances of norm d_bar: random,
+  // along the closing normal, against it and along the rate at the start.
+  kt::Rng rng = kt::makeRng(1111);
+  double worst_drop = 0.0;
+  int trials = 0;
+  while (trials < 80) {
+    Case c = exampleCase(kt::uniform(rng, 0.2, 2.0), 0.0);
+    c.env.disturbance_bound = kt::uniform(rng, 0.0, 0.6) * c.env.max_torque_B.minCoeff();
+    c.J = randomInertia(rng, 50.0, 500.0);
+    const BrakeDrift drift = BrakeDrift::make(c.J, c.env);
+    AttitudeState x{randomRotation(rng), kt::randomInBall(rng, 0.05)};
+    int i = -1;
+    const double h0 = directionalBarrier(c.cones, c.J, c.env, drift, 0.0, x, &i);
+    const double h_s3 = brakingBarrier(c.cones, c.J, c.env, 0.0, x);
+    ASSERT_GE(h0, h_s3) << "H' >= H (S9)";
+    if (!(h0 >= 0.0 && h0 < 0.05) || !(h0 > h_s3 + 1e-6)) continue;
+    ++trials;
+    const ConeApproach k = coneApproach(c.cones, i, 0.0, x);
+    const double d_bar = c.env.disturbance_bound;
+    const Vec3 dirs[4] = {kt::randomUnit(rng), k.n_B, -k.n_B, x.omega_BN_B.normalized()};
+    const Disturbance d = Disturbance::constant(d_bar * dirs[trials % 4]);
+    const RigidBody body = RigidBody::fromInertia(c.J);
+    const double U_bar = c.env.max_torque_B.minCoeff();
+    double h_prev = h0;
+    const double dt = 1e-3;
+    // Until the body has (nearly) stopped, as in the S3 test above.
+    for (int s = 0; s < 400000 && x.omega_BN_B.norm() > 1e-4; ++s) {
+      const Vec3 u = -U_bar * x.omega_BN_B.normalized();
+      const RigidState next = rk4Step(body, {x.R_NB, x.omega_BN_B}, u, d, s * dt, dt);
+      x = {next.R_NB, next.omega_BN_B};
+      const double h = directionalBarrier(c.cones, c.J, c.env, drift, 0.0, x);
+      worst_drop = std::max(worst_drop, h_prev - h);
+      ASSERT_GE(h, h_prev - 1e-10) << "trial " << trials << " step " << s;
+      ASSERT_GT(c.cones.minAngularMargin(x.R_NB), 0.0);
+      h_prev = h;
+    }
+  }
+  kt::report("largest one-step decrease of H' under braking", worst_drop);
+}
+
 TEST(SafetyFilter, OneHoldPeriodKeepsTheDiscreteBarrierCondition) {
   // S5: when the row is feasible, the filtered torque held over one period
   // T gives H(t + s) >= (1 - alpha s) H(t) for every s in [0, T], under any

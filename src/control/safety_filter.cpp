@@ -66,6 +66,50 @@ T brakingBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std::ty
 }
 
 template <typename T>
+BrakeDriftT<T> BrakeDriftT<T>::make(const Mat3& inertia_B, const BrakingEnvelope& env) {
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(inertia_B);
+  const double l_min = eig.eigenvalues().minCoeff(), l_max = eig.eigenvalues().maxCoeff();
+  const double brake = env.guaranteedBrake();
+  const double U_bar = env.max_torque_B.minCoeff();
+  const double c_J = 0.5 * (1.0 / l_min - 1.0 / l_max);  // |P J^-1 w_hat| <= c_J   (S9, step 3) [1/(kg*m^2)]
+  BrakeDriftT d;
+  d.c_g = static_cast<T>(0.5 * (l_max - l_min) / l_min);
+  d.m_B = brake > 0.0 && std::isfinite(U_bar)
+              ? static_cast<T>(l_max * (U_bar * c_J + env.disturbance_bound / l_min) / (2.0 * brake))
+              : std::numeric_limits<T>::infinity();
+  return d;
+}
+
+template <typename T>
+T directionalBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std::type_identity_t<Mat3T<T>>& inertia_B,
+                     const std::type_identity_t<BrakingEnvelopeT<T>>& env, const std::type_identity_t<BrakeDriftT<T>>& drift,
+                     std::type_identity_t<T> buffer_rad, const std::type_identity_t<AttitudeStateT<T>>& x, int* cone) {
+  if (cone) *cone = -1;
+  if (cones_N.empty()) return std::numeric_limits<T>::infinity();
+  const T L = stoppingAngle<T>(inertia_B, x.omega_BN_B, env);  // S3's braking distance [rad]
+  const T wn = x.omega_BN_B.norm();
+  T best = std::numeric_limits<T>::infinity();
+  for (int i = 0; i < cones_N.size(); ++i) {
+    const ConeApproachT<T> k = coneApproach<T>(cones_N, i, buffer_rad, x);
+    // The factor is 1 (S3's H_i) where n_i is undefined, where the window
+    // of phi reaches pi (|cot| unbounded) and without guaranteed braking.
+    T factor = T(1);
+    const T lo = std::max(k.phi - L, cones_N[i].half_angle + buffer_rad), hi = k.phi + L;
+    if (std::isfinite(L) && k.sin_phi > tol::Precision<T>::kSafetyAxisSin && hi < T(M_PI) && lo > T(0)) {
+      const T A = drift.c_g + T(0.5) + std::max(std::abs(std::cos(lo) / std::sin(lo)), std::abs(std::cos(hi) / std::sin(hi)));
+      const T c = wn > T(0) ? k.v / wn : T(0);
+      factor = std::clamp(c + drift.m_B + T(0.5) * A * L, T(0), T(1));
+    }
+    const T h = L > T(0) ? k.delta - L * factor : k.delta;
+    if (h < best || (cone && *cone < 0)) {
+      best = h;
+      if (cone) *cone = i;
+    }
+  }
+  return best;
+}
+
+template <typename T>
 SafetyFilterT<T> SafetyFilterT<T>::make(const SafetyConfig& cfg, const ConeSet& cones_N, const Mat3& inertia_B,
                                         const BrakingEnvelope& env, double control_period) {
   if (!env.max_torque_B.allFinite() || !(env.max_torque_B.minCoeff() > 0.0))
@@ -400,7 +444,10 @@ template class SafetyFilterT<float>;
   template ConeApproachT<T> coneApproach<T>(const ConeSetT<T>&, int, T, const AttitudeStateT<T>&);             \
   template T stoppingAngle<T>(const Mat3T<T>&, const Vec3T<T>&, const BrakingEnvelopeT<T>&);                    \
   template T brakingBarrier<T>(const ConeSetT<T>&, const Mat3T<T>&, const BrakingEnvelopeT<T>&, T,              \
-                               const AttitudeStateT<T>&, int*);
+                               const AttitudeStateT<T>&, int*);                                               \
+  template struct BrakeDriftT<T>;                                                                              \
+  template T directionalBarrier<T>(const ConeSetT<T>&, const Mat3T<T>&, const BrakingEnvelopeT<T>&,            \
+                                   const BrakeDriftT<T>&, T, const AttitudeStateT<T>&, int*);
 KEEPOUT_SAFETY_INSTANTIATE(double)
 KEEPOUT_SAFETY_INSTANTIATE(float)
 #undef KEEPOUT_SAFETY_INSTANTIATE

@@ -83,6 +83,32 @@ T brakingBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std::ty
                  const std::type_identity_t<BrakingEnvelopeT<T>>& env, std::type_identity_t<T> buffer_rad,
                  const std::type_identity_t<AttitudeStateT<T>>& x, int* cone = nullptr);
 
+/// The constants of S9's direction-aware barrier for one inertia and
+/// envelope (docs/safety.md, S9).
+template <typename T>
+struct BrakeDriftT {
+  T c_g = T(0);  // (lambda_max - lambda_min) / (2 lambda_min): |J^-1 (w x J w)| <= c_g |w|^2 [-]
+  T m_B = T(1);  // lambda_max (U_bar c_J + d_bar / lambda_min) / (2 (U_bar - d_bar)) [-]
+
+  /// Domain: inertia_B symmetric positive-definite. With no guaranteed
+  /// braking (guaranteedBrake() <= 0) m_B is +inf: the factor is 1.
+  static BrakeDriftT make(const Mat3& inertia_B, const BrakingEnvelope& env);
+};
+using BrakeDrift = BrakeDriftT<double>;
+
+/// S9's direction-aware braking barrier min_i H'_i(x) [rad], with
+///   H'_i = delta_i - L clamp(c_i + m_B + A_i L / 2, 0, 1),   L = E / (U_bar - d_bar),
+/// c_i = v_i / |omega| and A_i = c_g + 1/2 + max |cot| over [max(phi_i - L,
+/// theta_i + beta), min(phi_i + L, pi)]. H'_i >= H_i (S3); under the brake
+/// -U_bar omega/|omega| no H'_i decreases. cone (if set) gets the index of
+/// the smallest. +inf without cones; -inf with cones and no guaranteed
+/// braking. Domain: x.R_NB in SO(3), finite state.
+template <typename T = double>
+T directionalBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std::type_identity_t<Mat3T<T>>& inertia_B,
+                     const std::type_identity_t<BrakingEnvelopeT<T>>& env, const std::type_identity_t<BrakeDriftT<T>>& drift,
+                     std::type_identity_t<T> buffer_rad, const std::type_identity_t<AttitudeStateT<T>>& x,
+                     int* cone = nullptr);
+
 /// The filter's answer for one control step.
 template <typename T>
 struct SafetyStepT {
