@@ -249,6 +249,58 @@ TEST(SafetyFilter, DirectionalBarrierKeepsUnderBrakingAndIsAtLeastS3) {
   kt::report("largest one-step decrease of H' under braking", worst_drop);
 }
 
+TEST(SafetyFilter, DirectionalBarrierRateIsItsTimeDerivativeAndTheBrakeKeepsIt) {
+  // S9's rate, a_u . u + a_d . d + b, against a central difference in time of
+  // H'_i along RK4 under a constant torque and disturbance, at random
+  // states on each piece (off the seams); and the claim of S9 in its exact
+  // form: at every state with H'_i >= 0, the brake's worst-case rate is >= 0.
+  kt::Rng rng = kt::makeRng(1112);
+  double worst_fd = 0.0, worst_brake = INFINITY;
+  int pieces[3] = {0, 0, 0}, brake_checked = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    Case c = exampleCase(kt::uniform(rng, 0.2, 2.0), 0.0);
+    c.env.disturbance_bound = kt::uniform(rng, 0.0, 0.6) * c.env.max_torque_B.minCoeff();
+    c.J = randomInertia(rng, 50.0, 500.0);
+    const BrakeDrift drift = BrakeDrift::make(c.J, c.env);
+    const AttitudeState x{randomRotation(rng), kt::randomInBall(rng, 0.05)};
+    const int i = static_cast<int>(trial % c.cones.size());
+    const BarrierRate r = directionalBarrierRate(c.cones, i, c.J, c.env, drift, 0.0, x);
+    ConeSet one(c.cones.boresight());
+    one.add(c.cones[i]);
+    const auto H = [&](const AttitudeState& y) { return directionalBarrier(one, c.J, c.env, drift, 0.0, y); };
+    const double U_bar = c.env.max_torque_B.minCoeff(), d_bar = c.env.disturbance_bound;
+    if (H(x) >= 0.0 && x.omega_BN_B.norm() > 1e-6) {
+      const Vec3 u_b = -U_bar * x.omega_BN_B.normalized();
+      worst_brake = std::min(worst_brake, r.worst(u_b, d_bar));
+      ASSERT_GE(r.worst(u_b, d_bar), -1e-12) << "trial " << trial;
+      ++brake_checked;
+    }
+    const Vec3 u = c.env.max_torque_B.cwiseProduct(Vec3::Random());
+    const Vec3 dv = d_bar * kt::randomUnit(rng);
+    const RigidBody body = RigidBody::fromInertia(c.J);
+    const Disturbance d = Disturbance::constant(dv);
+    const double h = 1e-4;
+    const RigidState xp = rk4Step(body, {x.R_NB, x.omega_BN_B}, u, d, 0.0, h);
+    const RigidState xm = rk4Step(body, {x.R_NB, x.omega_BN_B}, u, d, 0.0, -h);
+    const double hp = H({xp.R_NB, xp.omega_BN_B}), hm = H({xm.R_NB, xm.omega_BN_B}), h0 = H(x);
+    // Off the seams: the one-sided differences agree (no kink within h).
+    const double fwd = (hp - h0) / h, bwd = (h0 - hm) / h;
+    if (std::abs(fwd - bwd) > 1e-5 * (1.0 + std::abs(fwd))) continue;
+    const double fd = (hp - hm) / (2.0 * h);
+    const double rate = r.a_u.dot(u) + r.a_d.dot(dv) + r.b;
+    const double L = stoppingAngle(c.J, x.omega_BN_B, c.env);
+    pieces[L == 0.0 ? 0 : (rate == -coneApproach(c.cones, i, 0.0, x).v ? 0 : (r.a_u == r.a_d && r.a_u == -x.omega_BN_B / c.env.guaranteedBrake() ? 2 : 1))]++;
+    worst_fd = std::max(worst_fd, std::abs(fd - rate) / (1e-3 + std::abs(rate)));
+    ASSERT_NEAR(fd, rate, 1e-6 * (1e-3 + std::abs(rate))) << "trial " << trial;
+  }
+  EXPECT_GT(pieces[0], 100) << "away";
+  EXPECT_GT(pieces[1], 100) << "interior";
+  EXPECT_GT(pieces[2], 100) << "S3";
+  EXPECT_GT(brake_checked, 500);
+  kt::report("S9 rate vs central difference (relative)", worst_fd);
+  kt::report("smallest worst-case rate of H' under the brake [rad/s]", worst_brake);
+}
+
 TEST(SafetyFilter, OneHoldPeriodKeepsTheDiscreteBarrierCondition) {
   // S5: when the row is feasible, the filtered torque held over one period
   // T gives H(t + s) >= (1 - alpha s) H(t) for every s in [0, T], under any

@@ -80,6 +80,50 @@ BrakeDriftT<T> BrakeDriftT<T>::make(const Mat3& inertia_B, const BrakingEnvelope
   return d;
 }
 
+namespace {
+
+// One cone's terms of S9 at x: H'_i and what its rate needs.
+template <typename T>
+struct DirectionalTerms {
+  ConeApproachT<T> k;
+  T L, factor, s, A, w_norm, c;
+  enum class Piece { Away, Interior, S3 } piece;  // s <= 0, 0 < s < 1, factor 1 (S3's H_i)
+  enum class End { Fixed, Lower, Upper } end;     // which end of the window holds max |cot|
+  T window_end;                                   // that end [rad]
+  T h() const { return L > T(0) ? k.delta - L * factor : k.delta; }
+};
+
+template <typename T>
+DirectionalTerms<T> directionalTerms(const ConeSetT<T>& cones_N, int i, const BrakeDriftT<T>& drift, T buffer_rad, const AttitudeStateT<T>& x, T L) {
+  using D = DirectionalTerms<T>;
+  D t;
+  t.k = coneApproach<T>(cones_N, i, buffer_rad, x);
+  t.L = L;
+  t.w_norm = x.omega_BN_B.norm();
+  t.c = t.w_norm > T(0) ? t.k.v / t.w_norm : T(0);
+  t.factor = T(1);
+  t.s = T(1);
+  t.A = std::numeric_limits<T>::infinity();
+  t.piece = D::Piece::S3;
+  t.end = D::End::Fixed;
+  t.window_end = T(0);
+  // The factor is 1 (S3's H_i) where n_i is undefined, where the window of
+  // phi reaches pi (|cot| unbounded) and without guaranteed braking.
+  const T edge = cones_N[i].half_angle + buffer_rad;
+  const T lo = std::max(t.k.phi - L, edge), hi = t.k.phi + L;
+  if (!(std::isfinite(L) && t.k.sin_phi > tol::Precision<T>::kSafetyAxisSin && hi < T(M_PI) && lo > T(0))) return t;
+  const T f_lo = std::abs(std::cos(lo) / std::sin(lo)), f_hi = std::abs(std::cos(hi) / std::sin(hi));
+  t.end = f_hi > f_lo ? D::End::Upper : (t.k.phi - L > edge ? D::End::Lower : D::End::Fixed);
+  t.window_end = f_hi > f_lo ? hi : lo;
+  t.A = drift.c_g + T(0.5) + std::max(f_lo, f_hi);
+  t.s = t.c + drift.m_B + T(0.5) * t.A * L;
+  t.factor = std::clamp(t.s, T(0), T(1));
+  t.piece = t.s <= T(0) ? D::Piece::Away : (t.s < T(1) ? D::Piece::Interior : D::Piece::S3);
+  return t;
+}
+
+}  // namespace
+
 template <typename T>
 T directionalBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std::type_identity_t<Mat3T<T>>& inertia_B,
                      const std::type_identity_t<BrakingEnvelopeT<T>>& env, const std::type_identity_t<BrakeDriftT<T>>& drift,
@@ -87,26 +131,67 @@ T directionalBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std
   if (cone) *cone = -1;
   if (cones_N.empty()) return std::numeric_limits<T>::infinity();
   const T L = stoppingAngle<T>(inertia_B, x.omega_BN_B, env);  // S3's braking distance [rad]
-  const T wn = x.omega_BN_B.norm();
   T best = std::numeric_limits<T>::infinity();
   for (int i = 0; i < cones_N.size(); ++i) {
-    const ConeApproachT<T> k = coneApproach<T>(cones_N, i, buffer_rad, x);
-    // The factor is 1 (S3's H_i) where n_i is undefined, where the window
-    // of phi reaches pi (|cot| unbounded) and without guaranteed braking.
-    T factor = T(1);
-    const T lo = std::max(k.phi - L, cones_N[i].half_angle + buffer_rad), hi = k.phi + L;
-    if (std::isfinite(L) && k.sin_phi > tol::Precision<T>::kSafetyAxisSin && hi < T(M_PI) && lo > T(0)) {
-      const T A = drift.c_g + T(0.5) + std::max(std::abs(std::cos(lo) / std::sin(lo)), std::abs(std::cos(hi) / std::sin(hi)));
-      const T c = wn > T(0) ? k.v / wn : T(0);
-      factor = std::clamp(c + drift.m_B + T(0.5) * A * L, T(0), T(1));
-    }
-    const T h = L > T(0) ? k.delta - L * factor : k.delta;
+    const T h = directionalTerms<T>(cones_N, i, drift, buffer_rad, x, L).h();
     if (h < best || (cone && *cone < 0)) {
       best = h;
       if (cone) *cone = i;
     }
   }
   return best;
+}
+
+template <typename T>
+BarrierRateT<T> directionalBarrierRate(const std::type_identity_t<ConeSetT<T>>& cones_N, int i,
+                                       const std::type_identity_t<Mat3T<T>>& inertia_B,
+                                       const std::type_identity_t<BrakingEnvelopeT<T>>& env,
+                                       const std::type_identity_t<BrakeDriftT<T>>& drift, std::type_identity_t<T> buffer_rad,
+                                       const std::type_identity_t<AttitudeStateT<T>>& x) {
+  using Vec = Vec3T<T>;
+  using D = DirectionalTerms<T>;
+  const T L = stoppingAngle<T>(inertia_B, x.omega_BN_B, env);
+  const D t = directionalTerms<T>(cones_N, i, drift, buffer_rad, x, L);
+  const Vec& w = x.omega_BN_B;
+  const T brake = env.guaranteedBrake();
+  BarrierRateT<T> r;
+  r.b = -t.k.v;  // d delta_i/dt = -v_i   (S1)
+  if (t.piece == D::Piece::Away) return r;
+  // dL/dt = omega . (u + d) / (U_bar - d_bar)   (S2)
+  const Vec dL = w / brake;
+  if (t.piece == D::Piece::S3) {
+    r.a_u = -dL;
+    r.a_d = -dL;
+    return r;
+  }
+  // Interior: dH'/dt = -v - s dL/dt - L dc/dt - (L A / 2) dL/dt - (L^2 / 2) dA/dt   (S9)
+  const Mat3T<T> J_inv = inertia_B.inverse();
+  const Vec& g = cones_N.boresight();
+  const Vec& n = t.k.n_B;
+  const Vec e = n.cross(g);  // the unit of y_B normal to g: n = g x e
+  const T W = t.w_norm;
+  // dc/dt = (n - c w_hat) . omega_dot / |omega| + (w_g w_e - w_e^2 cot phi) / |omega|,
+  // omega_dot = J^-1 (-omega x J omega + u + d).
+  const Vec p = J_inv * Vec((n - t.c * (w / W)) / W);
+  const T w_g = w.dot(g), w_e = w.dot(e);
+  const T geo = (w_g * w_e - w_e * w_e * t.k.cos_phi / t.k.sin_phi) / W;
+  const Vec gyro = -w.cross(inertia_B * w);
+  const T coef_L = t.s + T(0.5) * L * t.A;  // of dL/dt
+  r.a_u = -coef_L * dL - L * p;
+  r.a_d = r.a_u;
+  r.b += -L * (p.dot(gyro) + geo);
+  if (t.end != D::End::Fixed) {
+    // dA/dt = f'(x*) dx*/dt, f = |cot|, f'(x) = -sign(cot x) / sin^2 x;
+    // the lower end phi - L moves at -v - dL/dt, the upper phi + L at -v + dL/dt.
+    const T sx = std::sin(t.window_end), cx = std::cos(t.window_end);
+    const T fp = -(cx > T(0) ? T(1) : (cx < T(0) ? T(-1) : T(0))) / (sx * sx);
+    const T kappa = -T(0.5) * L * L * fp;
+    const T sign = t.end == D::End::Upper ? T(1) : T(-1);
+    r.b += -kappa * t.k.v;
+    r.a_u += kappa * sign * dL;
+    r.a_d += kappa * sign * dL;
+  }
+  return r;
 }
 
 template <typename T>
@@ -447,7 +532,10 @@ template class SafetyFilterT<float>;
                                const AttitudeStateT<T>&, int*);                                               \
   template struct BrakeDriftT<T>;                                                                              \
   template T directionalBarrier<T>(const ConeSetT<T>&, const Mat3T<T>&, const BrakingEnvelopeT<T>&,            \
-                                   const BrakeDriftT<T>&, T, const AttitudeStateT<T>&, int*);
+                                   const BrakeDriftT<T>&, T, const AttitudeStateT<T>&, int*);                  \
+  template BarrierRateT<T> directionalBarrierRate<T>(const ConeSetT<T>&, int, const Mat3T<T>&,                 \
+                                                     const BrakingEnvelopeT<T>&, const BrakeDriftT<T>&, T,     \
+                                                     const AttitudeStateT<T>&);
 KEEPOUT_SAFETY_INSTANTIATE(double)
 KEEPOUT_SAFETY_INSTANTIATE(float)
 #undef KEEPOUT_SAFETY_INSTANTIATE

@@ -109,6 +109,28 @@ T directionalBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std
                      std::type_identity_t<T> buffer_rad, const std::type_identity_t<AttitudeStateT<T>>& x,
                      int* cone = nullptr);
 
+/// dH'_i/dt (S9) at x as an affine function of the held torque u and the
+/// disturbance d: a_u . u + a_d . d + b, exact on the piece of H'_i that x
+/// is in (away: the factor is 0; interior; S3's H_i where it is 1).
+template <typename T>
+struct BarrierRateT {
+  Vec3T<T> a_u = Vec3T<T>::Zero();  // [rad/(N*m*s)]
+  Vec3T<T> a_d = Vec3T<T>::Zero();  // [rad/(N*m*s)]
+  T b = T(0);                       // [rad/s]
+  /// The rate under the worst disturbance of norm <= d_bar [rad/s].
+  T worst(const Vec3T<T>& u, T d_bar) const { return a_u.dot(u) + b - d_bar * a_d.norm(); }
+};
+using BarrierRate = BarrierRateT<double>;
+
+/// Cone i's BarrierRateT at x. Domain: as directionalBarrier, with a
+/// finite box and guaranteedBrake() > 0, and x off the pieces' seams.
+template <typename T = double>
+BarrierRateT<T> directionalBarrierRate(const std::type_identity_t<ConeSetT<T>>& cones_N, int i,
+                                       const std::type_identity_t<Mat3T<T>>& inertia_B,
+                                       const std::type_identity_t<BrakingEnvelopeT<T>>& env,
+                                       const std::type_identity_t<BrakeDriftT<T>>& drift, std::type_identity_t<T> buffer_rad,
+                                       const std::type_identity_t<AttitudeStateT<T>>& x);
+
 /// The filter's answer for one control step.
 template <typename T>
 struct SafetyStepT {
