@@ -12,6 +12,7 @@
 #include <cstring>
 
 #include "keepout/campaign/montecarlo.hpp"
+#include "keepout/control/box_rows_qp.hpp"
 #include "keepout/control/safety_filter.hpp"
 #include "keepout/dynamics/reaction_wheels.hpp"
 #include "keepout/io/loader.hpp"
@@ -552,4 +553,84 @@ TEST(SafetyFilter, ReportsTheExactBarrierWithFarConesSkipped) {
     ++checked;
   }
   EXPECT_EQ(checked, 300);
+}
+
+TEST(SafetyFilter, BoxRowsQpIsTheExactProjectionOrReportsInfeasible) {
+  // The oracle: the minimiser of |u - u0|^2 over a non-empty polyhedron in
+  // R^3 is the projection of u0 onto the affine set of some <= 3 of its
+  // constraints, so the closest feasible one of all those projections is the
+  // answer; when none is feasible the polyhedron is empty.
+  kt::Rng rng = kt::makeRng(1113);
+  constexpr int kRows = 8;
+  int feasible = 0, infeasible = 0, multi_active = 0;
+  double worst = 0.0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Vec3 U(kt::uniform(rng, 0.2, 2.0), kt::uniform(rng, 0.2, 2.0), kt::uniform(rng, 0.2, 2.0));
+    const Vec3 u0 = 3.0 * U.cwiseProduct(Vec3::Random());
+    const int m = 1 + static_cast<int>(trial % kRows);
+    std::array<Vec3, kRows> a{};
+    std::array<double, kRows> b{};
+    const Vec3 inside = U.cwiseProduct(Vec3::Random());
+    const bool make_feasible = trial % 4 != 0;
+    for (int j = 0; j < m; ++j) {
+      a[static_cast<std::size_t>(j)] = kt::uniform(rng, 0.1, 10.0) * kt::randomUnit(rng);
+      b[static_cast<std::size_t>(j)] = make_feasible ? a[static_cast<std::size_t>(j)].dot(inside) +
+                                                            kt::uniform(rng, 0.0, 0.5) * a[static_cast<std::size_t>(j)].norm()
+                                                      : kt::uniform(rng, -20.0, 5.0);
+    }
+    const BoxRowsQpResult<double> r = solveBoxRowsQp<double, kRows>(u0, U, a, b, m, 1e-12);
+    // Brute force over every subset of at most 3 of the 6 + m constraints.
+    const int n_c = 6 + m;
+    const auto normal = [&](int c) -> Vec3 {
+      return c < 6 ? Vec3((c < 3 ? 1.0 : -1.0) * Vec3::Unit(c % 3)) : a[static_cast<std::size_t>(c - 6)];
+    };
+    const auto bound = [&](int c) { return c < 6 ? U[c % 3] : b[static_cast<std::size_t>(c - 6)]; };
+    const auto meets = [&](const Vec3& u) {
+      for (int c = 0; c < n_c; ++c)
+        if (normal(c).dot(u) - bound(c) > 1e-9 * normal(c).norm()) return false;
+      return true;
+    };
+    double best = INFINITY;
+    Vec3 best_u = Vec3::Zero();
+    int best_q = 0;
+    // Subsets {c1 < c2 < c3}, with -1 for "none" (then the later ones are -1 too).
+    for (int c1 = -1; c1 < n_c; ++c1)
+      for (int c2 = -1; c2 < n_c; ++c2)
+        for (int c3 = -1; c3 < n_c; ++c3) {
+          if ((c1 < 0 && c2 >= 0) || (c2 < 0 && c3 >= 0)) continue;
+          if ((c2 >= 0 && c2 <= c1) || (c3 >= 0 && c3 <= c2)) continue;
+          int S[3], q = 0;
+          for (const int c : {c1, c2, c3})
+            if (c >= 0) S[q++] = c;
+          Eigen::Matrix3d G = Eigen::Matrix3d::Identity();
+          Vec3 rhs = Vec3::Zero();
+          for (int i = 0; i < q; ++i) {
+            rhs[i] = normal(S[i]).dot(u0) - bound(S[i]);
+            for (int j = 0; j < q; ++j) G(i, j) = normal(S[i]).dot(normal(S[j]));
+          }
+          if (q > 0 && std::abs(G.topLeftCorner(q, q).determinant()) < 1e-9) continue;
+          const Vec3 lam = G.ldlt().solve(rhs);
+          Vec3 u = u0;
+          for (int i = 0; i < q; ++i) u -= lam[i] * normal(S[i]);
+          if (meets(u) && (u - u0).norm() < best) {
+            best = (u - u0).norm();
+            best_u = u;
+            best_q = q;
+          }
+        }
+    if (std::isfinite(best)) {
+      ++feasible;
+      multi_active += best_q >= 2;
+      ASSERT_TRUE(r.feasible) << "trial " << trial;
+      worst = std::max(worst, (r.u - best_u).norm());
+      ASSERT_LE((r.u - best_u).norm(), 1e-9 * (1.0 + u0.norm())) << "trial " << trial << " solver " << r.u.transpose() << " meets " << meets(r.u) << " dist " << (r.u-u0).norm() << " oracle " << best_u.transpose() << " dist " << best << " q " << best_q << " it " << r.iterations;
+    } else {
+      ++infeasible;
+      ASSERT_FALSE(r.feasible) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(feasible, 1500);
+  EXPECT_GT(infeasible, 200);
+  EXPECT_GT(multi_active, 500) << "the draws must exercise two and three active constraints";
+  kt::report("box-rows QP vs brute force", worst);
 }
