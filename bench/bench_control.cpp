@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "keepout/campaign/montecarlo.hpp"
+#include "keepout/control/box_rows_qp.hpp"
 #include "keepout/simulation/rk4.hpp"
 #include "keepout/simulation/simulator.hpp"
 
@@ -85,6 +86,26 @@ void BM_SafetyFilter_Example2(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_SafetyFilter_Example2)->Arg(0)->Arg(1)->Arg(2);
+
+// S9's problem (docs/safety.md, branch s9-barrier): the projection of the
+// law's torque onto the 1 N m box and three cone rows. Arg k: the law's
+// torque violates k of the rows (0: the box clip only).
+void BM_BoxRowsQp_ThreeRows(benchmark::State& st) {
+  const Vec3 U = Vec3::Ones();
+  std::array<Vec3, 3> a{Vec3(1.0, 0.2, 0.0), Vec3(0.1, 1.0, 0.3), Vec3(-0.2, 0.1, 1.0)};
+  std::array<double, 3> b{0.5, 0.5, 0.5};
+  Vec3 u0(1.2, -0.3, 0.2);  // the box clips x only
+  if (st.range(0) >= 1) u0 = Vec3(0.9, -0.3, 0.2);
+  if (st.range(0) >= 2) u0 = Vec3(0.9, 0.8, 0.2);
+  if (st.range(0) >= 3) u0 = Vec3(0.9, 0.8, 0.9);
+  const BoxRowsQpResult<double> probe = solveBoxRowsQp<double, 3>(u0, U, a, b, 3, 1e-12);
+  st.counters["iterations"] = probe.iterations;
+  for (auto _ : st) {
+    BoxRowsQpResult<double> r = solveBoxRowsQp<double, 3>(u0, U, a, b, 3, 1e-12);
+    benchmark::DoNotOptimize(r);
+  }
+}
+BENCHMARK(BM_BoxRowsQp_ThreeRows)->Arg(0)->Arg(1)->Arg(2)->Arg(3);
 
 // The wheel allocation of example1_wheels (docs/actuators.md): arg 0 a
 // torque within the limits (the minimum-norm solution), arg 1 one five

@@ -15,8 +15,6 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/Cholesky>
-
 #include "keepout/geometry/so3.hpp"
 
 namespace keepout {
@@ -29,54 +27,57 @@ struct BoxRowsQpResult {
 };
 
 /// Domain: U_k > 0 finite, m <= MaxRows, finite a_j and b_j, tol > 0 (the
-/// violation a constraint may keep, in its own units, scaled by |a_j|).
+/// violation a constraint may keep, as a distance [units of u]).
 template <typename T, int MaxRows>
 BoxRowsQpResult<T> solveBoxRowsQp(const Vec3T<T>& u0, const Vec3T<T>& U, const std::array<Vec3T<T>, MaxRows>& a,
                                   const std::array<T, MaxRows>& b, int m, T tol) {
   using Vec = Vec3T<T>;
-  constexpr int kMaxConstraints = 6 + MaxRows;
-  // Constraint c: 0..5 the box (+e_k . u <= U_k, then -e_k . u <= U_k), 6.. the rows.
-  const auto normal = [&](int c) -> Vec {
-    if (c < 6) return (c < 3 ? T(1) : T(-1)) * Vec::Unit(c % 3);
-    return a[static_cast<std::size_t>(c - 6)];
-  };
-  const auto bound = [&](int c) -> T { return c < 6 ? U[c % 3] : b[static_cast<std::size_t>(c - 6)]; };
-  const int n_c = 6 + m;
-
+  constexpr int kMax = 6 + MaxRows;
+  // Constraint c: 0..5 the box (+e_k . u <= U_k, then -e_k . u <= U_k), 6..
+  // the rows, each scaled to a unit normal so that violations are distances.
+  std::array<Vec, kMax> nrm;
+  std::array<T, kMax> bnd;
+  for (int c = 0; c < 6; ++c) {
+    nrm[static_cast<std::size_t>(c)] = (c < 3 ? T(1) : T(-1)) * Vec::Unit(c % 3);
+    bnd[static_cast<std::size_t>(c)] = U[c % 3];
+  }
   BoxRowsQpResult<T> out;
-  Vec u = u0;
-  std::array<int, 3> act{};         // active constraint indices
-  std::array<T, 3> lam{};           // their multipliers (>= 0)
-  int q = 0;
-  // The active normals' Gram matrix inverse, (N^T N)^-1, rebuilt on change.
-  const auto solveGram = [&](const Vec& v, std::array<T, 3>& r) {
-    // r = (N^T N)^-1 N^T v, for q <= 3 linearly independent normals.
-    Eigen::Matrix<T, 3, 3> G = Eigen::Matrix<T, 3, 3>::Identity();
-    Vec rhs = Vec::Zero();
-    for (int i = 0; i < q; ++i) {
-      rhs[i] = normal(act[static_cast<std::size_t>(i)]).dot(v);
-      for (int j = 0; j < q; ++j)
-        G(i, j) = normal(act[static_cast<std::size_t>(i)]).dot(normal(act[static_cast<std::size_t>(j)]));
+  int n_c = 6;
+  for (int j = 0; j < m; ++j) {
+    const T len = a[static_cast<std::size_t>(j)].norm();
+    if (!(len > T(0))) {
+      if (b[static_cast<std::size_t>(j)] < T(0)) return out;  // 0 <= b_j fails for every u
+      continue;
     }
-    const Vec sol = G.ldlt().solve(rhs);
-    for (int i = 0; i < 3; ++i) r[static_cast<std::size_t>(i)] = i < q ? sol[i] : T(0);
-  };
-  for (int guard = 0; guard < 4 * kMaxConstraints; ++guard) {
-    // The most violated constraint, relative to its normal's size.
-    int p = -1;
-    T worst = T(0);
-    for (int c = 0; c < n_c; ++c) {
-      bool is_active = false;
-      for (int i = 0; i < q; ++i) is_active = is_active || act[static_cast<std::size_t>(i)] == c;
-      if (is_active) continue;
-      const Vec nc = normal(c);
-      const T scale = nc.norm();
-      if (!(scale > T(0))) {
-        if (bound(c) < -tol) return out;  // 0 <= b_j fails for every u
-        continue;
+    nrm[static_cast<std::size_t>(n_c)] = a[static_cast<std::size_t>(j)] / len;
+    bnd[static_cast<std::size_t>(n_c)] = b[static_cast<std::size_t>(j)] / len;
+    ++n_c;
+  }
+  Vec u = u0;
+  std::array<int, 3> act{};  // active constraints
+  std::array<T, 3> lam{};    // their multipliers (>= 0)
+  int q = 0;
+  // The active normals N = Q R: Q orthonormal columns, R upper triangular.
+  Eigen::Matrix<T, 3, 3> Q, R;
+  const auto factor = [&]() {
+    for (int i = 0; i < q; ++i) {
+      Vec v = nrm[static_cast<std::size_t>(act[static_cast<std::size_t>(i)])];
+      for (int j = 0; j < i; ++j) {
+        R(j, i) = Q.col(j).dot(v);
+        v -= R(j, i) * Q.col(j);
       }
-      const T viol = (nc.dot(u) - bound(c)) / scale;
-      if (viol > tol && viol > worst) {
+      R(i, i) = v.norm();
+      Q.col(i) = v / R(i, i);
+    }
+  };
+  bool active[kMax] = {};
+  for (int guard = 0; guard < 4 * kMax; ++guard) {
+    int p = -1;
+    T worst = tol;
+    for (int c = 0; c < n_c; ++c) {
+      if (active[c]) continue;
+      const T viol = nrm[static_cast<std::size_t>(c)].dot(u) - bnd[static_cast<std::size_t>(c)];
+      if (viol > worst) {
         worst = viol;
         p = c;
       }
@@ -86,15 +87,25 @@ BoxRowsQpResult<T> solveBoxRowsQp(const Vec3T<T>& u0, const Vec3T<T>& U, const s
       out.feasible = true;
       return out;
     }
-    const Vec np = normal(p);
+    const Vec& np = nrm[static_cast<std::size_t>(p)];
     T lam_p = T(0);
     for (;;) {
       ++out.iterations;
+      // z: np's part orthogonal to the active normals; r = (N^T N)^-1 N^T np.
+      Vec qt = Vec::Zero();
+      Vec z = np;
+      for (int i = 0; i < q; ++i) {
+        qt[i] = Q.col(i).dot(np);
+        z -= qt[i] * Q.col(i);
+      }
       std::array<T, 3> r{};
-      solveGram(np, r);
-      Vec z = np;  // np's part orthogonal to the active normals
-      for (int i = 0; i < q; ++i) z -= r[static_cast<std::size_t>(i)] * normal(act[static_cast<std::size_t>(i)]);
-      const bool dependent = z.squaredNorm() <= T(64) * std::numeric_limits<T>::epsilon() * np.squaredNorm();
+      for (int i = q - 1; i >= 0; --i) {
+        T acc = qt[i];
+        for (int j = i + 1; j < q; ++j) acc -= R(i, j) * r[static_cast<std::size_t>(j)];
+        r[static_cast<std::size_t>(i)] = acc / R(i, i);
+      }
+      const T z2 = z.squaredNorm();
+      const bool dependent = z2 <= T(64) * std::numeric_limits<T>::epsilon();
       // The dual step: the first active multiplier that would reach zero.
       int k = -1;
       T t_dual = std::numeric_limits<T>::infinity();
@@ -105,11 +116,12 @@ BoxRowsQpResult<T> solveBoxRowsQp(const Vec3T<T>& u0, const Vec3T<T>& U, const s
           k = i;
         }
       }
-      const T t_primal = dependent ? std::numeric_limits<T>::infinity() : (np.dot(u) - bound(p)) / z.squaredNorm();
       if (dependent && k < 0) {
         out.u = u;
         return out;  // p cannot be met together with the active constraints: infeasible
       }
+      const T t_primal =
+          dependent ? std::numeric_limits<T>::infinity() : (np.dot(u) - bnd[static_cast<std::size_t>(p)]) / z2;
       const T t = std::min(t_dual, t_primal);
       if (!dependent) u -= t * z;
       for (int i = 0; i < q; ++i) lam[static_cast<std::size_t>(i)] -= t * r[static_cast<std::size_t>(i)];
@@ -117,15 +129,21 @@ BoxRowsQpResult<T> solveBoxRowsQp(const Vec3T<T>& u0, const Vec3T<T>& U, const s
       if (t_primal <= t_dual) {  // the full step: p becomes active
         act[static_cast<std::size_t>(q)] = p;
         lam[static_cast<std::size_t>(q)] = lam_p;
+        active[p] = true;
+        for (int j = 0; j < q; ++j) R(j, q) = qt[j];
+        R(q, q) = std::sqrt(z2);
+        Q.col(q) = z / R(q, q);
         ++q;
         break;
       }
-      // The partial step: drop constraint k and try p again.
+      // The partial step: drop constraint k, refactor, and try p again.
+      active[act[static_cast<std::size_t>(k)]] = false;
       for (int i = k; i + 1 < q; ++i) {
         act[static_cast<std::size_t>(i)] = act[static_cast<std::size_t>(i + 1)];
         lam[static_cast<std::size_t>(i)] = lam[static_cast<std::size_t>(i + 1)];
       }
       --q;
+      factor();
     }
   }
   out.u = u;
