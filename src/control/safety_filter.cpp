@@ -4,9 +4,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
+#include "keepout/control/box_rows_qp.hpp"
 #include "keepout/tolerances.hpp"
 
 namespace keepout {
@@ -225,6 +227,7 @@ SafetyFilterT<T> SafetyFilterT<T>::make(const SafetyConfig& cfg, const ConeSet& 
   f.u_norm_ = static_cast<T>(env.max_torque_B.norm());
   f.lambda_min_ = static_cast<T>(lambda_min);
   f.half_spread_ = static_cast<T>(0.5 * (eig.eigenvalues().maxCoeff() - lambda_min));
+  f.drift_ = BrakeDriftT<T>::make(inertia_B, env);
   return f;
 }
 
@@ -435,7 +438,66 @@ T SafetyFilterT<T>::powerLimit(const AttitudeStateT<T>& x, ConeTerms* cones, T t
 }
 
 template <typename T>
+SafetyStepT<T> SafetyFilterT<T>::applyDirectional(const AttitudeStateT<T>& x, const Vec& tau_nom_B, T h_w) const {
+  SafetyStepT<T> out;
+  const Vec& U = env_.max_torque_B;
+  const Vec& w = x.omega_BN_B;
+  const Vec u0 = tau_nom_B.cwiseMax(-U).cwiseMin(U);
+  out.clipped = (u0.array() != tau_nom_B.array()).any();
+  out.tau_B = u0;
+  if (cones_N_.empty()) return out;
+  const T d_bar = env_.disturbance_bound;
+  // S3's hold-margin bounds (S5) with the box's largest torque.
+  const T wn = w.norm();
+  const T N = u_norm_;
+  const T h_up = env_.stored_momentum ? h_w + T_ * (N + d_bar) : T(0);
+  const auto accel = [&](T rate) { return (N + d_bar + half_spread_ * rate * rate + rate * h_up) / lambda_min_; };
+  T w_up = wn + T(2) * T_ * accel(wn);
+  T wdot_up = accel(w_up);
+  for (int it = 0; it < 8 && wn + T_ * wdot_up > w_up; ++it) {
+    w_up = wn + T(2) * T_ * wdot_up;
+    wdot_up = accel(w_up);
+  }
+  const T nu_energy = T(0.5) * T_ * wdot_up * (N + d_bar) / brake_;
+  std::array<Vec, kMaxCones> a{};
+  std::array<T, kMaxCones> b{};
+  bool binds = false;
+  out.h_min = std::numeric_limits<T>::infinity();
+  const T L = stoppingAngle<T>(J_B_, w, env_);
+  for (int i = 0; i < cones_N_.size(); ++i) {
+    const T h = directionalTerms<T>(cones_N_, i, drift_, buffer_rad_, x, L).h();
+    if (h < out.h_min) {
+      out.h_min = h;
+      out.cone = i;
+    }
+    const BarrierRateT<T> r = directionalBarrierRate<T>(cones_N_, i, J_B_, env_, drift_, buffer_rad_, x);
+    const ConeApproachT<T> k = coneApproach<T>(cones_N_, i, buffer_rad_, x);
+    const T r_ang = T_ * w_up;
+    const T cot_up = k.sin_phi > r_ang ? (std::abs(k.cos_phi) + r_ang) / (k.sin_phi - r_ang) : T(1e6);
+    const T vdot_up = wdot_up + w_up * w_up * (T(0.5) + cot_up);
+    const T nu = nu_energy + std::min(T(0.5) * T_ * vdot_up, w_up - k.v);
+    // a_u . u + b - d_bar |a_d| >= -alpha H' + nu  <=>  (-a_u) . u <= b - d_bar |a_d| + alpha H' - nu
+    a[static_cast<std::size_t>(i)] = -r.a_u;
+    b[static_cast<std::size_t>(i)] = r.b - d_bar * r.a_d.norm() + alpha_ * h - nu;
+    binds = binds || a[static_cast<std::size_t>(i)].dot(u0) > b[static_cast<std::size_t>(i)];
+  }
+  if (!binds) return out;
+  out.active = true;
+  const BoxRowsQpResult<T> q = solveBoxRowsQp<T, kMaxCones>(tau_nom_B, U, a, b, cones_N_.size(), T(1e-12));
+  if (q.feasible) {
+    out.tau_B = q.u.cwiseMax(-U).cwiseMin(U);
+    return out;
+  }
+  out.infeasible = true;
+  const Vec n = coneApproach<T>(cones_N_, out.cone, buffer_rad_, x).n_B;
+  const Vec c = w / T_ + T(0.5) * brake_ * (J_inv_B_ * n);
+  out.tau_B = minimiseOverBox<T>(J_inv_B_, J_B_, c, U);
+  return out;
+}
+
+template <typename T>
 SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& tau_nom_B, T h_w) const {
+  if (std::getenv("KEEPOUT_S9")) return applyDirectional(x, tau_nom_B, h_w);
   using P = tol::Precision<T>;
   SafetyStepT<T> out;
   const Vec& U = env_.max_torque_B;

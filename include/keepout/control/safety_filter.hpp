@@ -206,6 +206,10 @@ class SafetyFilterT {
   T u_norm_ = T(0);               // |U|_2, the largest torque in the box [N*m]
   T lambda_min_ = T(1);           // smallest principal moment [kg*m^2]
   T half_spread_ = T(0);          // (lambda_max - lambda_min) / 2 [kg*m^2]: |w x Jw| <= this |w|^2
+  BrakeDriftT<T> drift_;          // S9's constants
+  // EXPERIMENT (branch s9-barrier): the filter on S9's barrier, one exact
+  // row per cone and the box-rows QP; the hold margin is S3's, not S9's.
+  SafetyStepT<T> applyDirectional(const AttitudeStateT<T>& x, const Vec& tau_nom_B, T h_w) const;
 };
 extern template class SafetyFilterT<double>;
 extern template class SafetyFilterT<float>;
