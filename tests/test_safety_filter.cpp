@@ -634,3 +634,50 @@ TEST(SafetyFilter, BoxRowsQpIsTheExactProjectionOrReportsInfeasible) {
   EXPECT_GT(multi_active, 500) << "the draws must exercise two and three active constraints";
   kt::report("box-rows QP vs brute force", worst);
 }
+
+TEST(SafetyFilter, ExperimentS9HoldPeriodWithS3Margin) {
+  // EXPERIMENT (branch s9-barrier): how often S3's hold margin, used for S9's
+  // rows, misses S9's discrete condition H'(t + s) >= (1 - alpha s) H'(t).
+  setenv("KEEPOUT_S9", "1", 1);
+  kt::Rng rng = kt::makeRng(1114);
+  int checked = 0, active = 0, missed = 0;
+  double worst = 0.0;
+  for (const double T : {0.01, 0.2}) {
+    for (int trial = 0; trial < 1500; ++trial) {
+      Case c = exampleCase(kt::uniform(rng, 0.3, 2.0), 0.0);
+      c.env.disturbance_bound = kt::uniform(rng, 0.0, 0.5) * c.env.max_torque_B.minCoeff();
+      c.J = randomInertia(rng, 100.0, 400.0);
+      c.T = T;
+      c.cfg.alpha = kt::uniform(rng, 0.2, 1.0 / T);
+      const SafetyFilter f = c.filter();
+      const BrakeDrift drift = BrakeDrift::make(c.J, c.env);
+      AttitudeState x0;
+      double h0 = -1.0;
+      for (int tries = 0; tries < 100000 && !(h0 >= 0.0 && h0 <= 0.01); ++tries) {
+        x0 = {randomRotation(rng), kt::randomInBall(rng, 0.05)};
+        h0 = directionalBarrier(c.cones, c.J, c.env, drift, 0.0, x0);
+      }
+      const SafetyStep s = f.apply(x0, 2.0 * c.env.max_torque_B.cwiseProduct(Vec3::Random()));
+      if (s.infeasible) continue;
+      ++checked;
+      active += s.active;
+      const ConeApproach k = coneApproach(c.cones, s.cone, 0.0, x0);
+      const Vec3 dirs[4] = {kt::randomUnit(rng), k.n_B, -k.n_B, x0.omega_BN_B.normalized()};
+      const Disturbance d = Disturbance::constant(c.env.disturbance_bound * dirs[trial % 4]);
+      const RigidBody body = RigidBody::fromInertia(c.J);
+      RigidState x{x0.R_NB, x0.omega_BN_B};
+      const int n = 200;
+      double miss = 0.0;
+      for (int j = 1; j <= n; ++j) {
+        x = rk4Step(body, x, s.tau_B, d, (j - 1) * T / n, T / n);
+        const double h = directionalBarrier(c.cones, c.J, c.env, drift, 0.0, {x.R_NB, x.omega_BN_B});
+        miss = std::max(miss, (1.0 - c.cfg.alpha * j * T / n) * h0 - h);
+      }
+      if (miss > 1e-12) ++missed;
+      worst = std::max(worst, miss);
+    }
+  }
+  unsetenv("KEEPOUT_S9");
+  std::printf("[ s9-exp  ] checked %d, active %d, missed %d, worst miss %.3e rad\n", checked, active, missed, worst);
+  EXPECT_GT(checked, 1000);
+}
