@@ -92,6 +92,7 @@ struct DirectionalTerms {
   enum class Piece { Away, Interior, S3 } piece;  // s <= 0, 0 < s < 1, factor 1 (S3's H_i)
   enum class End { Fixed, Lower, Upper } end;     // which end of the window holds max |cot|
   T window_end;                                   // that end [rad]
+  T end_sin, end_cos;                             // of that end [-]
   T h() const { return L > T(0) ? k.delta - L * factor : k.delta; }
 };
 
@@ -109,14 +110,24 @@ DirectionalTerms<T> directionalTerms(const ConeSetT<T>& cones_N, int i, const Br
   t.piece = D::Piece::S3;
   t.end = D::End::Fixed;
   t.window_end = T(0);
+  t.end_sin = T(1);
+  t.end_cos = T(0);
   // The factor is 1 (S3's H_i) where n_i is undefined, where the window of
   // phi reaches pi (|cot| unbounded) and without guaranteed braking.
   const T edge = cones_N[i].half_angle + buffer_rad;
   const T lo = std::max(t.k.phi - L, edge), hi = t.k.phi + L;
   if (!(std::isfinite(L) && t.k.sin_phi > tol::Precision<T>::kSafetyAxisSin && hi < T(M_PI) && lo > T(0))) return t;
-  const T f_lo = std::abs(std::cos(lo) / std::sin(lo)), f_hi = std::abs(std::cos(hi) / std::sin(hi));
+  // sin and cos of phi -+ L from those of phi and L; the edge's own when it clamps.
+  const T sL = std::sin(L), cL = std::cos(L);
+  const T s_hi = t.k.sin_phi * cL + t.k.cos_phi * sL, c_hi = t.k.cos_phi * cL - t.k.sin_phi * sL;
+  const bool clamped = !(t.k.phi - L > edge);
+  const T s_lo = clamped ? std::sin(edge) : t.k.sin_phi * cL - t.k.cos_phi * sL;
+  const T c_lo = clamped ? std::cos(edge) : t.k.cos_phi * cL + t.k.sin_phi * sL;
+  const T f_lo = std::abs(c_lo / s_lo), f_hi = std::abs(c_hi / s_hi);
   t.end = f_hi > f_lo ? D::End::Upper : (t.k.phi - L > edge ? D::End::Lower : D::End::Fixed);
   t.window_end = f_hi > f_lo ? hi : lo;
+  t.end_sin = f_hi > f_lo ? s_hi : s_lo;
+  t.end_cos = f_hi > f_lo ? c_hi : c_lo;
   t.A = drift.c_g + T(0.5) + std::max(f_lo, f_hi);
   t.s = t.c + drift.m_B + T(0.5) * t.A * L;
   t.factor = std::clamp(t.s, T(0), T(1));
@@ -144,18 +155,15 @@ T directionalBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std
   return best;
 }
 
+namespace {
+
+// S9's rate of one cone from its terms (see directionalBarrierRate).
 template <typename T>
-BarrierRateT<T> directionalBarrierRate(const std::type_identity_t<ConeSetT<T>>& cones_N, int i,
-                                       const std::type_identity_t<Mat3T<T>>& inertia_B,
-                                       const std::type_identity_t<BrakingEnvelopeT<T>>& env,
-                                       const std::type_identity_t<BrakeDriftT<T>>& drift, std::type_identity_t<T> buffer_rad,
-                                       const std::type_identity_t<AttitudeStateT<T>>& x) {
+BarrierRateT<T> rateFromTerms(const DirectionalTerms<T>& t, const Vec3T<T>& g, const Vec3T<T>& w,
+                              const Mat3T<T>& inertia_B, const Mat3T<T>& J_inv, T brake) {
   using Vec = Vec3T<T>;
   using D = DirectionalTerms<T>;
-  const T L = stoppingAngle<T>(inertia_B, x.omega_BN_B, env);
-  const D t = directionalTerms<T>(cones_N, i, drift, buffer_rad, x, L);
-  const Vec& w = x.omega_BN_B;
-  const T brake = env.guaranteedBrake();
+  const T L = t.L;
   BarrierRateT<T> r;
   r.b = -t.k.v;  // d delta_i/dt = -v_i   (S1)
   if (t.piece == D::Piece::Away) return r;
@@ -167,8 +175,6 @@ BarrierRateT<T> directionalBarrierRate(const std::type_identity_t<ConeSetT<T>>& 
     return r;
   }
   // Interior: dH'/dt = -v - s dL/dt - L dc/dt - (L A / 2) dL/dt - (L^2 / 2) dA/dt   (S9)
-  const Mat3T<T> J_inv = inertia_B.inverse();
-  const Vec& g = cones_N.boresight();
   const Vec& n = t.k.n_B;
   const Vec e = n.cross(g);  // the unit of y_B normal to g: n = g x e
   const T W = t.w_norm;
@@ -185,7 +191,7 @@ BarrierRateT<T> directionalBarrierRate(const std::type_identity_t<ConeSetT<T>>& 
   if (t.end != D::End::Fixed) {
     // dA/dt = f'(x*) dx*/dt, f = |cot|, f'(x) = -sign(cot x) / sin^2 x;
     // the lower end phi - L moves at -v - dL/dt, the upper phi + L at -v + dL/dt.
-    const T sx = std::sin(t.window_end), cx = std::cos(t.window_end);
+    const T sx = t.end_sin, cx = t.end_cos;
     const T fp = -(cx > T(0) ? T(1) : (cx < T(0) ? T(-1) : T(0))) / (sx * sx);
     const T kappa = -T(0.5) * L * L * fp;
     const T sign = t.end == D::End::Upper ? T(1) : T(-1);
@@ -194,6 +200,20 @@ BarrierRateT<T> directionalBarrierRate(const std::type_identity_t<ConeSetT<T>>& 
     r.a_d += kappa * sign * dL;
   }
   return r;
+}
+
+}  // namespace
+
+template <typename T>
+BarrierRateT<T> directionalBarrierRate(const std::type_identity_t<ConeSetT<T>>& cones_N, int i,
+                                       const std::type_identity_t<Mat3T<T>>& inertia_B,
+                                       const std::type_identity_t<BrakingEnvelopeT<T>>& env,
+                                       const std::type_identity_t<BrakeDriftT<T>>& drift, std::type_identity_t<T> buffer_rad,
+                                       const std::type_identity_t<AttitudeStateT<T>>& x) {
+  const T L = stoppingAngle<T>(inertia_B, x.omega_BN_B, env);
+  const DirectionalTerms<T> t = directionalTerms<T>(cones_N, i, drift, buffer_rad, x, L);
+  return rateFromTerms<T>(t, cones_N.boresight(), x.omega_BN_B, inertia_B, Mat3T<T>(inertia_B.inverse()),
+                          env.guaranteedBrake());
 }
 
 template <typename T>
@@ -465,13 +485,14 @@ SafetyStepT<T> SafetyFilterT<T>::applyDirectional(const AttitudeStateT<T>& x, co
   out.h_min = std::numeric_limits<T>::infinity();
   const T L = stoppingAngle<T>(J_B_, w, env_);
   for (int i = 0; i < cones_N_.size(); ++i) {
-    const T h = directionalTerms<T>(cones_N_, i, drift_, buffer_rad_, x, L).h();
+    const DirectionalTerms<T> dt = directionalTerms<T>(cones_N_, i, drift_, buffer_rad_, x, L);
+    const T h = dt.h();
     if (h < out.h_min) {
       out.h_min = h;
       out.cone = i;
     }
-    const BarrierRateT<T> r = directionalBarrierRate<T>(cones_N_, i, J_B_, env_, drift_, buffer_rad_, x);
-    const ConeApproachT<T> k = coneApproach<T>(cones_N_, i, buffer_rad_, x);
+    const BarrierRateT<T> r = rateFromTerms<T>(dt, cones_N_.boresight(), w, J_B_, J_inv_B_, brake_);
+    const ConeApproachT<T>& k = dt.k;
     const T r_ang = T_ * w_up;
     const T cot_up = k.sin_phi > r_ang ? (std::abs(k.cos_phi) + r_ang) / (k.sin_phi - r_ang) : T(1e6);
     const T vdot_up = wdot_up + w_up * w_up * (T(0.5) + cot_up);
