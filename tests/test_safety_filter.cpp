@@ -635,9 +635,12 @@ TEST(SafetyFilter, BoxRowsQpIsTheExactProjectionOrReportsInfeasible) {
   kt::report("box-rows QP vs brute force", worst);
 }
 
-TEST(SafetyFilter, ExperimentS9HoldPeriodWithS3Margin) {
-  // EXPERIMENT (branch s9-barrier): how often S3's hold margin, used for S9's
-  // rows, misses S9's discrete condition H'(t + s) >= (1 - alpha s) H'(t).
+TEST(SafetyFilter, DirectionalHoldPeriodKeepsTheDiscreteBarrierCondition) {
+  // S9's hold margin: when the rows are feasible, the filtered torque held
+  // over one period T gives H'(t + s) >= (1 - alpha s) H'(t) for every s in
+  // [0, T], under constant disturbances of norm d_bar in four directions,
+  // from states near H' = 0 (the filter on S9 is behind KEEPOUT_S9 on this
+  // branch). With the margin scaled by 1/4 this test fails (23 misses).
   setenv("KEEPOUT_S9", "1", 1);
   kt::Rng rng = kt::makeRng(1114);
   int checked = 0, active = 0, missed = 0;
@@ -678,6 +681,8 @@ TEST(SafetyFilter, ExperimentS9HoldPeriodWithS3Margin) {
     }
   }
   unsetenv("KEEPOUT_S9");
-  std::printf("[ s9-exp  ] checked %d, active %d, missed %d, worst miss %.3e rad\n", checked, active, missed, worst);
-  EXPECT_GT(checked, 1000);
+  EXPECT_EQ(missed, 0) << "worst miss " << worst << " rad";
+  EXPECT_GT(checked, 2500);
+  EXPECT_GT(active, 500);
+  kt::report("largest miss of H'(t + s) >= (1 - alpha s) H'(t) [rad]", worst);
 }

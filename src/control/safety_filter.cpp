@@ -76,7 +76,9 @@ BrakeDriftT<T> BrakeDriftT<T>::make(const Mat3& inertia_B, const BrakingEnvelope
   const double c_J = 0.5 * (1.0 / l_min - 1.0 / l_max);  // |P J^-1 w_hat| <= c_J   (S9, step 3) [1/(kg*m^2)]
   BrakeDriftT d;
   d.c_g = static_cast<T>(0.5 * (l_max - l_min) / l_min);
-  d.m_B = brake > 0.0 && std::isfinite(U_bar)
+  // With wheels, omega x G h adds to the drift of c_i a term that m_B does not
+  // bound (S8): the factor is 1 there, S3's barrier.
+  d.m_B = brake > 0.0 && std::isfinite(U_bar) && !env.stored_momentum
               ? static_cast<T>(l_max * (U_bar * c_J + env.disturbance_bound / l_min) / (2.0 * brake))
               : std::numeric_limits<T>::infinity();
   return d;
@@ -84,55 +86,116 @@ BrakeDriftT<T> BrakeDriftT<T>::make(const Mat3& inertia_B, const BrakingEnvelope
 
 namespace {
 
-// One cone's terms of S9 at x: H'_i and what its rate needs.
+void sinCos(double r, double& s, double& c) { ::sincos(r, &s, &c); }
+void sinCos(float r, float& s, float& c) { ::sincosf(r, &s, &c); }
+
+// sin and cos of S3's braking distance L, shared by the cones' windows.
+template <typename T>
+struct AngleSinCos {
+  T sin = T(0), cos = T(1);
+  explicit AngleSinCos(T L) {
+    if (std::isfinite(L)) sinCos(L, sin, cos);
+  }
+};
+
+// One cone's terms of S9 at x: H'_i, its branches and their rates.
+//   H'_i = min(delta, max(H_int, H_S3)),  H_int = min(H_0, H_c)          (S9)
+//   H_0  = delta - L (c + m_B) - L^2 (c_g + 1/2) / 2,  H_c = H_0 + (L^2 / 2) cot(hi),  H_S3 = delta - L
+// with hi = phi + L; the identity holds because A = c_g + 1/2 + max(0, -cot hi).
 template <typename T>
 struct DirectionalTerms {
   ConeApproachT<T> k;
-  T L, factor, s, A, w_norm, c;
-  enum class Piece { Away, Interior, S3 } piece;  // s <= 0, 0 < s < 1, factor 1 (S3's H_i)
-  enum class End { Fixed, Lower, Upper } end;     // which end of the window holds max |cot|
-  T window_end;                                   // that end [rad]
-  T end_sin, end_cos;                             // of that end [-]
-  T h() const { return L > T(0) ? k.delta - L * factor : k.delta; }
+  T L = T(0);          // S3's braking distance E / (U_bar - d_bar) [rad]
+  T w_norm = T(0);     // |omega| [rad/s]
+  T c = T(0);          // v / |omega| [-]
+  T s = T(1);          // c + m_B + A L / 2 [-]
+  T h0 = T(0);         // H_0 [rad]
+  T sin_hi = T(0), cos_hi = T(-1);  // of hi = phi + L [-]
+  bool defined = false;  // n, hi < pi and the braking are defined; else the factor is 1
+  enum class Piece { Away, Interior, S3 } piece = Piece::S3;  // s <= 0, 0 < s < 1, s >= 1 (or undefined)
+  T hc() const { return h0 + T(0.5) * L * L * cos_hi / sin_hi; }
+  T h() const {
+    if (!(L > T(0))) return k.delta;
+    if (piece == Piece::S3) return k.delta - L;
+    if (piece == Piece::Away) return k.delta;
+    return cos_hi < T(0) ? std::min(h0, hc()) : h0;  // = delta - L s
+  }
 };
 
 template <typename T>
-DirectionalTerms<T> directionalTerms(const ConeSetT<T>& cones_N, int i, const BrakeDriftT<T>& drift, T buffer_rad, const AttitudeStateT<T>& x, T L) {
+DirectionalTerms<T> directionalTerms(const ConeSetT<T>& cones_N, int i, const BrakeDriftT<T>& drift, T buffer_rad,
+                                     const AttitudeStateT<T>& x, T L, const AngleSinCos<T>& sc) {
   using D = DirectionalTerms<T>;
   D t;
   t.k = coneApproach<T>(cones_N, i, buffer_rad, x);
   t.L = L;
   t.w_norm = x.omega_BN_B.norm();
   t.c = t.w_norm > T(0) ? t.k.v / t.w_norm : T(0);
-  t.factor = T(1);
-  t.s = T(1);
-  t.A = std::numeric_limits<T>::infinity();
-  t.piece = D::Piece::S3;
-  t.end = D::End::Fixed;
-  t.window_end = T(0);
-  t.end_sin = T(1);
-  t.end_cos = T(0);
-  // The factor is 1 (S3's H_i) where n_i is undefined, where the window of
-  // phi reaches pi (|cot| unbounded) and without guaranteed braking.
-  const T edge = cones_N[i].half_angle + buffer_rad;
-  const T lo = std::max(t.k.phi - L, edge), hi = t.k.phi + L;
-  if (!(std::isfinite(L) && t.k.sin_phi > tol::Precision<T>::kSafetyAxisSin && hi < T(M_PI) && lo > T(0))) return t;
-  // sin and cos of phi -+ L from those of phi and L; the edge's own when it clamps.
-  const T sL = std::sin(L), cL = std::cos(L);
-  const T s_hi = t.k.sin_phi * cL + t.k.cos_phi * sL, c_hi = t.k.cos_phi * cL - t.k.sin_phi * sL;
-  const bool clamped = !(t.k.phi - L > edge);
-  const T s_lo = clamped ? std::sin(edge) : t.k.sin_phi * cL - t.k.cos_phi * sL;
-  const T c_lo = clamped ? std::cos(edge) : t.k.cos_phi * cL + t.k.sin_phi * sL;
-  const T f_lo = std::abs(c_lo / s_lo), f_hi = std::abs(c_hi / s_hi);
-  t.end = f_hi > f_lo ? D::End::Upper : (t.k.phi - L > edge ? D::End::Lower : D::End::Fixed);
-  t.window_end = f_hi > f_lo ? hi : lo;
-  t.end_sin = f_hi > f_lo ? s_hi : s_lo;
-  t.end_cos = f_hi > f_lo ? c_hi : c_lo;
-  t.A = drift.c_g + T(0.5) + std::max(f_lo, f_hi);
-  t.s = t.c + drift.m_B + T(0.5) * t.A * L;
-  t.factor = std::clamp(t.s, T(0), T(1));
+  // The factor is 1 (S3's H_i) where n is undefined, where hi reaches pi
+  // (cot unbounded) and without guaranteed braking (m_B infinite).
+  if (!(std::isfinite(L) && std::isfinite(drift.m_B) && t.k.sin_phi > tol::Precision<T>::kSafetyAxisSin &&
+        t.k.phi + L < T(M_PI)))
+    return t;
+  // sin and cos of phi + L from those of phi and L.
+  const T sL = sc.sin, cL = sc.cos;
+  t.sin_hi = t.k.sin_phi * cL + t.k.cos_phi * sL;
+  t.cos_hi = t.k.cos_phi * cL - t.k.sin_phi * sL;
+  if (!(t.sin_hi > T(0))) return t;
+  t.defined = true;
+  const T A = drift.c_g + T(0.5) + std::max(T(0), -t.cos_hi / t.sin_hi);
+  t.s = t.c + drift.m_B + T(0.5) * A * L;
+  t.h0 = t.k.delta - L * (t.c + drift.m_B) - T(0.5) * L * L * (drift.c_g + T(0.5));
   t.piece = t.s <= T(0) ? D::Piece::Away : (t.s < T(1) ? D::Piece::Interior : D::Piece::S3);
   return t;
+}
+
+enum class Branch { Delta, H0, Hc, S3 };
+
+// d/dt of one branch of H'_i (S9) as an affine function of the held torque
+// and the disturbance: a_u . u + a_d . d + b (a_d = a_u).
+template <typename T>
+BarrierRateT<T> branchRate(const DirectionalTerms<T>& t, Branch br, const Vec3T<T>& g, const Vec3T<T>& w,
+                           const Mat3T<T>& inertia_B, const Mat3T<T>& J_inv, const BrakeDriftT<T>& drift, T brake) {
+  using Vec = Vec3T<T>;
+  BarrierRateT<T> r;
+  r.b = -t.k.v;  // d delta/dt = -v   (S1)
+  const T W = t.w_norm;
+  if (br == Branch::Delta || !(W > T(0))) return r;  // at rest L, its rate and L dc/dt vanish
+  const Vec dL = w / brake;                          // dL/dt = omega . (u + d) / (U_bar - d_bar)   (S2)
+  if (br == Branch::S3) {
+    r.a_u = r.a_d = -dL;
+    return r;
+  }
+  // dH_0/dt = -v - (c + m_B + L (c_g + 1/2)) dL/dt - L dc/dt, and with l = L / |omega|^2, q = n - c w_hat:
+  //   L dc/dt = l |omega| (q . J^-1 (u + d + gamma) + w_g w_e - w_e^2 cot phi),  gamma = -omega x J omega.
+  const T L = t.L;
+  const T l = L / (W * W);
+  const Vec& n = t.k.n_B;
+  const Vec e = n.cross(g);  // the unit of y_B normal to g: n = g x e
+  const Vec q = n - (t.c / W) * w;
+  const Vec Jq = J_inv * q;
+  const T w_g = w.dot(g), w_e = w.dot(e);
+  const T geo = w_g * w_e - w_e * w_e * t.k.cos_phi / t.k.sin_phi;
+  const Vec gamma = -w.cross(inertia_B * w);
+  T gain = t.c + drift.m_B + L * (drift.c_g + T(0.5));  // of dL/dt
+  r.b += -l * W * (Jq.dot(gamma) + geo);
+  if (br == Branch::Hc) {
+    // + d/dt (L^2 / 2) cot(hi) = L cot(hi) dL/dt - (L^2 / 2) csc^2(hi) (dL/dt - v)
+    const T csc2 = T(1) / (t.sin_hi * t.sin_hi);
+    gain += -L * t.cos_hi / t.sin_hi + T(0.5) * L * L * csc2;
+    r.b += T(0.5) * L * L * csc2 * t.k.v;
+  }
+  r.a_u = r.a_d = -gain * dL - l * W * Jq;
+  return r;
+}
+
+// The rate of the branch that is H'_i at x.
+template <typename T>
+Branch activeBranch(const DirectionalTerms<T>& t) {
+  using D = DirectionalTerms<T>;
+  if (t.piece == D::Piece::S3) return Branch::S3;
+  if (t.piece == D::Piece::Away) return Branch::Delta;
+  return t.cos_hi < T(0) && t.hc() < t.h0 ? Branch::Hc : Branch::H0;
 }
 
 }  // namespace
@@ -144,9 +207,10 @@ T directionalBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std
   if (cone) *cone = -1;
   if (cones_N.empty()) return std::numeric_limits<T>::infinity();
   const T L = stoppingAngle<T>(inertia_B, x.omega_BN_B, env);  // S3's braking distance [rad]
+  const AngleSinCos<T> sc(L);
   T best = std::numeric_limits<T>::infinity();
   for (int i = 0; i < cones_N.size(); ++i) {
-    const T h = directionalTerms<T>(cones_N, i, drift, buffer_rad, x, L).h();
+    const T h = directionalTerms<T>(cones_N, i, drift, buffer_rad, x, L, sc).h();
     if (h < best || (cone && *cone < 0)) {
       best = h;
       if (cone) *cone = i;
@@ -155,54 +219,6 @@ T directionalBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std
   return best;
 }
 
-namespace {
-
-// S9's rate of one cone from its terms (see directionalBarrierRate).
-template <typename T>
-BarrierRateT<T> rateFromTerms(const DirectionalTerms<T>& t, const Vec3T<T>& g, const Vec3T<T>& w,
-                              const Mat3T<T>& inertia_B, const Mat3T<T>& J_inv, T brake) {
-  using Vec = Vec3T<T>;
-  using D = DirectionalTerms<T>;
-  const T L = t.L;
-  BarrierRateT<T> r;
-  r.b = -t.k.v;  // d delta_i/dt = -v_i   (S1)
-  if (t.piece == D::Piece::Away) return r;
-  // dL/dt = omega . (u + d) / (U_bar - d_bar)   (S2)
-  const Vec dL = w / brake;
-  if (t.piece == D::Piece::S3) {
-    r.a_u = -dL;
-    r.a_d = -dL;
-    return r;
-  }
-  // Interior: dH'/dt = -v - s dL/dt - L dc/dt - (L A / 2) dL/dt - (L^2 / 2) dA/dt   (S9)
-  const Vec& n = t.k.n_B;
-  const Vec e = n.cross(g);  // the unit of y_B normal to g: n = g x e
-  const T W = t.w_norm;
-  // dc/dt = (n - c w_hat) . omega_dot / |omega| + (w_g w_e - w_e^2 cot phi) / |omega|,
-  // omega_dot = J^-1 (-omega x J omega + u + d).
-  const Vec p = J_inv * Vec((n - t.c * (w / W)) / W);
-  const T w_g = w.dot(g), w_e = w.dot(e);
-  const T geo = (w_g * w_e - w_e * w_e * t.k.cos_phi / t.k.sin_phi) / W;
-  const Vec gyro = -w.cross(inertia_B * w);
-  const T coef_L = t.s + T(0.5) * L * t.A;  // of dL/dt
-  r.a_u = -coef_L * dL - L * p;
-  r.a_d = r.a_u;
-  r.b += -L * (p.dot(gyro) + geo);
-  if (t.end != D::End::Fixed) {
-    // dA/dt = f'(x*) dx*/dt, f = |cot|, f'(x) = -sign(cot x) / sin^2 x;
-    // the lower end phi - L moves at -v - dL/dt, the upper phi + L at -v + dL/dt.
-    const T sx = t.end_sin, cx = t.end_cos;
-    const T fp = -(cx > T(0) ? T(1) : (cx < T(0) ? T(-1) : T(0))) / (sx * sx);
-    const T kappa = -T(0.5) * L * L * fp;
-    const T sign = t.end == D::End::Upper ? T(1) : T(-1);
-    r.b += -kappa * t.k.v;
-    r.a_u += kappa * sign * dL;
-    r.a_d += kappa * sign * dL;
-  }
-  return r;
-}
-
-}  // namespace
 
 template <typename T>
 BarrierRateT<T> directionalBarrierRate(const std::type_identity_t<ConeSetT<T>>& cones_N, int i,
@@ -211,9 +227,9 @@ BarrierRateT<T> directionalBarrierRate(const std::type_identity_t<ConeSetT<T>>& 
                                        const std::type_identity_t<BrakeDriftT<T>>& drift, std::type_identity_t<T> buffer_rad,
                                        const std::type_identity_t<AttitudeStateT<T>>& x) {
   const T L = stoppingAngle<T>(inertia_B, x.omega_BN_B, env);
-  const DirectionalTerms<T> t = directionalTerms<T>(cones_N, i, drift, buffer_rad, x, L);
-  return rateFromTerms<T>(t, cones_N.boresight(), x.omega_BN_B, inertia_B, Mat3T<T>(inertia_B.inverse()),
-                          env.guaranteedBrake());
+  const DirectionalTerms<T> t = directionalTerms<T>(cones_N, i, drift, buffer_rad, x, L, AngleSinCos<T>(L));
+  return branchRate<T>(t, activeBranch(t), cones_N.boresight(), x.omega_BN_B, inertia_B, Mat3T<T>(inertia_B.inverse()),
+                       drift, env.guaranteedBrake());
 }
 
 template <typename T>
@@ -257,9 +273,6 @@ T SafetyFilterT<T>::barrier(const AttitudeStateT<T>& x, int* cone) const {
 }
 
 namespace {
-
-void sinCos(double r, double& s, double& c) { ::sincos(r, &s, &c); }
-void sinCos(float r, float& s, float& c) { ::sincosf(r, &s, &c); }
 
 // argmin |u - u_nom|^2 over the box |u_k| <= U_k and w . u <= row (S6),
 // given that clamp(u_nom) violates the row and the box's smallest power
@@ -467,44 +480,118 @@ SafetyStepT<T> SafetyFilterT<T>::applyDirectional(const AttitudeStateT<T>& x, co
   out.tau_B = u0;
   if (cones_N_.empty()) return out;
   const T d_bar = env_.disturbance_bound;
-  // S3's hold-margin bounds (S5) with the box's largest torque.
+  // S5's bounds over the period with the box's largest torque N: |omega| <= Om, |d omega/dt| <= Dw.
   const T wn = w.norm();
-  const T N = u_norm_;
+  const T N = u_norm_, P = N + d_bar, bk = brake_;
   const T h_up = env_.stored_momentum ? h_w + T_ * (N + d_bar) : T(0);
   const auto accel = [&](T rate) { return (N + d_bar + half_spread_ * rate * rate + rate * h_up) / lambda_min_; };
-  T w_up = wn + T(2) * T_ * accel(wn);
-  T wdot_up = accel(w_up);
-  for (int it = 0; it < 8 && wn + T_ * wdot_up > w_up; ++it) {
-    w_up = wn + T(2) * T_ * wdot_up;
-    wdot_up = accel(w_up);
+  T Om = wn + T(2) * T_ * accel(wn);
+  T Dw = accel(Om);
+  for (int it = 0; it < 8 && wn + T_ * Dw > Om; ++it) {
+    Om = wn + T(2) * T_ * Dw;
+    Dw = accel(Om);
   }
-  const T nu_energy = T(0.5) * T_ * wdot_up * (N + d_bar) / brake_;
-  std::array<Vec, kMaxCones> a{};
-  std::array<T, kMaxCones> b{};
-  bool binds = false;
-  out.h_min = std::numeric_limits<T>::infinity();
+  const T nu_energy = T(0.5) * T_ * Dw * P / bk;
+  const T kappa_L = (lambda_min_ + T(2) * half_spread_) / (T(2) * bk);  // L / |omega|^2 <= lambda_max / (2 (U_bar - d_bar))
+  const T c_g = drift_.c_g, m_B = drift_.m_B, a0 = c_g + T(0.5);
   const T L = stoppingAngle<T>(J_B_, w, env_);
+  const T L_up = std::min(L + T_ * Om * P / bk, kappa_L * Om * Om);  // L over the period [rad]
+  const T W_low = wn - T_ * Dw;                                      // |omega| over the period >= W_low
+  constexpr int kRows = 2 * kMaxCones;
+  std::array<Vec, kRows> a{};
+  std::array<T, kRows> b{};
+  int m = 0;
+  bool binds = false;
+  // A row  rate(u) - d_bar |a_d| >= -alpha value + nu  as  (-a_u) . u <= b - d_bar |a_d| + alpha value - nu.
+  const auto row = [&](const BarrierRateT<T>& r, T value, T nu) {
+    a[static_cast<std::size_t>(m)] = -r.a_u;
+    b[static_cast<std::size_t>(m)] = r.b - d_bar * r.a_d.norm() + alpha_ * value - nu;
+    binds = binds || a[static_cast<std::size_t>(m)].dot(u0) > b[static_cast<std::size_t>(m)];
+    ++m;
+  };
+  out.h_min = std::numeric_limits<T>::infinity();
+  const Vec& g = cones_N_.boresight();
+  using D = DirectionalTerms<T>;
+  // Cheap lower bounds of S3's H_i <= H'_i first (phi >= sin phi below pi/2,
+  // >= pi/2 above, with the slack of the exact filter): a cone whose bound
+  // clears both the smallest H' so far and, by one period's fall, max(H', 0)
+  // is neither the minimum nor in need of a row, and is skipped. Smallest
+  // bound first, so that the minimum is found early.
+  const T reach = T_ * Om * (T(1) + P / bk);  // S3's H_i falls by at most this in a period [rad]
+  std::array<T, kMaxCones> lb{};
+  int first = 0;
   for (int i = 0; i < cones_N_.size(); ++i) {
-    const DirectionalTerms<T> dt = directionalTerms<T>(cones_N_, i, drift_, buffer_rad_, x, L);
-    const T h = dt.h();
-    if (h < out.h_min) {
+    const Vec y_B = x.R_NB.transpose() * cones_N_[i].axis;
+    const T sin_phi = g.cross(y_B).norm(), cos_phi = g.dot(y_B);
+    const T phi_lb = cos_phi > T(0) ? sin_phi : T(0.5 * M_PI);
+    const T off = cones_N_[i].half_angle + buffer_rad_ + L;
+    T& l_i = lb[static_cast<std::size_t>(i)];
+    l_i = (phi_lb - off) - tol::Precision<T>::kSafetySlack * (phi_lb + std::abs(off)) - tol::Precision<T>::kSafetyFloor;
+    if (l_i < lb[static_cast<std::size_t>(first)]) first = i;
+  }
+  const AngleSinCos<T> sc(L);
+  for (int j = 0; j < cones_N_.size(); ++j) {
+    const int i = j == 0 ? first : (j <= first ? j - 1 : j);
+    const T l_i = lb[static_cast<std::size_t>(i)];
+    if (l_i > out.h_min && l_i - reach > std::max(out.h_min, T(0))) continue;
+    const D t = directionalTerms<T>(cones_N_, i, drift_, buffer_rad_, x, L, sc);
+    const T h = t.h();
+    if (h < out.h_min || (h == out.h_min && i < out.cone)) {
       out.h_min = h;
       out.cone = i;
     }
-    const BarrierRateT<T> r = rateFromTerms<T>(dt, cones_N_.boresight(), w, J_B_, J_inv_B_, brake_);
-    const ConeApproachT<T>& k = dt.k;
-    const T r_ang = T_ * w_up;
-    const T cot_up = k.sin_phi > r_ang ? (std::abs(k.cos_phi) + r_ang) / (k.sin_phi - r_ang) : T(1e6);
-    const T vdot_up = wdot_up + w_up * w_up * (T(0.5) + cot_up);
-    const T nu = nu_energy + std::min(T(0.5) * T_ * vdot_up, w_up - k.v);
-    // a_u . u + b - d_bar |a_d| >= -alpha H' + nu  <=>  (-a_u) . u <= b - d_bar |a_d| + alpha H' - nu
-    a[static_cast<std::size_t>(i)] = -r.a_u;
-    b[static_cast<std::size_t>(i)] = r.b - d_bar * r.a_d.norm() + alpha_ * h - nu;
-    binds = binds || a[static_cast<std::size_t>(i)].dot(u0) > b[static_cast<std::size_t>(i)];
+    // Far: H'_i >= H_i, which stays above max(H', 0) over the period.
+    const T h_s3 = t.k.delta - L;
+    if (h_s3 - reach > std::max(out.h_min, T(0))) continue;
+    // phi over the period: sin(phi) >= sin_lo, |cot(phi)| <= cot_up.
+    const T r_ang = T_ * Om;
+    const T sin_lo = t.k.sin_phi - r_ang;
+    const T cot_up = sin_lo > T(0) ? (std::abs(t.k.cos_phi) + r_ang) / sin_lo : std::numeric_limits<T>::infinity();
+    const T vdot_up = Dw + Om * Om * (T(0.5) + cot_up);  // |dv/dt|   (S5)
+    const T nu_s3 = nu_energy + std::min(T(0.5) * T_ * vdot_up, Om - t.k.v);
+    const auto rate = [&](Branch br) { return branchRate<T>(t, br, g, w, J_B_, J_inv_B_, drift_, bk); };
+    // hi = phi + L over the period: sin(hi) >= sin_hi_lo, |cot hi| <= C1, csc^2 hi <= C2.
+    const T r_hi = reach;
+    const T sin_hi_lo = t.sin_hi - r_hi;
+    if (!t.defined || t.piece == D::Piece::S3 || !(sin_lo > T(0)) || !(sin_hi_lo > T(0)) || env_.stored_momentum) {
+      // H'_i >= H_S3 always, and it is H'_i on the S3 piece: S3's row and margin (S5).
+      row(rate(Branch::S3), h_s3, nu_s3);
+      continue;
+    }
+    const T isp = T(1) / sin_lo;
+    const T G = std::min(isp, T(0.5) + cot_up);  // |w_g w_e - w_e^2 cot phi| <= G |omega|^2
+    const T C1 = (std::abs(t.cos_hi) + r_hi) / sin_hi_lo, C2 = T(1) / (sin_hi_lo * sin_hi_lo);
+    // s's change over the period: |ds/dt| <= |dc/dt| + (|dL/dt| A + L |dA/dt|) / 2.
+    const T sdot_up = W_low > T(0) ? Om * isp + Dw / W_low + T(0.5) * (Om * P / bk * (a0 + C1) + L_up * C2 * Om * (T(1) + P / bk))
+                                   : std::numeric_limits<T>::infinity();
+    const bool delta_row = t.piece == D::Piece::Away || t.s < T_ * sdot_up;
+    const bool int_rows = t.piece == D::Piece::Interior || t.s > -T_ * sdot_up;
+    if (delta_row) row(rate(Branch::Delta), t.k.delta, T(0.5) * T_ * vdot_up);
+    if (!int_rows) continue;
+    // The hold margin of H_0: nu = T K / 2 with K >= (N + d_bar) |d a_u/dt| + |db/dt| over the period.
+    const T Ldot = Om * P / bk;                                      // |dL/dt|
+    const T Wldot = P / bk + T(2) * kappa_L * Dw;                    // | |omega| dl/dt |
+    const T Wqdot = T(2) * Om * Om * isp + T(2) * Dw;                // |omega| |dq/dt|
+    const T A1 = (Om * Om * isp + Dw + Om * Ldot * a0 + (T(1) + m_B + L_up * a0) * Dw) / bk +
+                 (Wldot + kappa_L * Dw + kappa_L * Wqdot) / lambda_min_;
+    const T Z_up = Om * Om * (c_g + G);
+    const T geodot = Dw * Om + Om * (Dw + Om * Om * isp) * (T(1) + T(2) * cot_up) + Om * Om * Om * isp * isp;
+    const T Zdot = c_g * (T(2) * Om * Om * Om * isp + T(2) * Dw * Om) + T(2) * c_g * Om * Dw + geodot;
+    const T B1 = vdot_up + (Wldot + kappa_L * Dw) * Z_up + kappa_L * Om * Zdot;
+    const T K0 = P * A1 + B1;
+    row(rate(Branch::H0), t.h0, T(0.5) * T_ * K0);
+    if (t.cos_hi - r_hi < T(0)) {
+      // H_c where cot(hi) can turn negative in the period: its extra terms.
+      const T hidot = Om * (T(1) + P / bk);
+      const T A2 = (Om * (Ldot * C1 + L_up * C2 * hidot + L_up * Ldot * C2 + L_up * L_up * C1 * C2 * hidot) +
+                    (L_up * C1 + T(0.5) * L_up * L_up * C2) * Dw) / bk;
+      const T B2 = L_up * Ldot * C2 * Om + L_up * L_up * C2 * C1 * hidot * Om + T(0.5) * L_up * L_up * C2 * vdot_up;
+      row(rate(Branch::Hc), t.hc(), T(0.5) * T_ * (K0 + P * A2 + B2));
+    }
   }
   if (!binds) return out;
   out.active = true;
-  const BoxRowsQpResult<T> q = solveBoxRowsQp<T, kMaxCones>(tau_nom_B, U, a, b, cones_N_.size(), T(1e-12));
+  const BoxRowsQpResult<T> q = solveBoxRowsQp<T, kRows>(tau_nom_B, U, a, b, m, T(1e-12));
   if (q.feasible) {
     out.tau_B = q.u.cwiseMax(-U).cwiseMin(U);
     return out;

@@ -98,11 +98,11 @@ using BrakeDrift = BrakeDriftT<double>;
 
 /// S9's direction-aware braking barrier min_i H'_i(x) [rad], with
 ///   H'_i = delta_i - L clamp(c_i + m_B + A_i L / 2, 0, 1),   L = E / (U_bar - d_bar),
-/// c_i = v_i / |omega| and A_i = c_g + 1/2 + max |cot| over [max(phi_i - L,
-/// theta_i + beta), min(phi_i + L, pi)]. H'_i >= H_i (S3); under the brake
-/// -U_bar omega/|omega| no H'_i decreases. cone (if set) gets the index of
-/// the smallest. +inf without cones; -inf with cones and no guaranteed
-/// braking. Domain: x.R_NB in SO(3), finite state.
+/// c_i = v_i / |omega|, A_i = c_g + 1/2 + max(0, -cot(phi_i + L)), and the
+/// factor 1 where phi_i + L >= pi or n_i is undefined. H'_i >= H_i (S3);
+/// under the brake -U_bar omega/|omega| no H'_i decreases. cone (if set)
+/// gets the index of the smallest. +inf without cones; -inf with cones and
+/// no guaranteed braking. Domain: x.R_NB in SO(3), finite state.
 template <typename T = double>
 T directionalBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std::type_identity_t<Mat3T<T>>& inertia_B,
                      const std::type_identity_t<BrakingEnvelopeT<T>>& env, const std::type_identity_t<BrakeDriftT<T>>& drift,
@@ -110,8 +110,8 @@ T directionalBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std
                      int* cone = nullptr);
 
 /// dH'_i/dt (S9) at x as an affine function of the held torque u and the
-/// disturbance d: a_u . u + a_d . d + b, exact on the piece of H'_i that x
-/// is in (away: the factor is 0; interior; S3's H_i where it is 1).
+/// disturbance d: a_u . u + a_d . d + b, exact on the branch of H'_i that x
+/// is on (delta where the factor is 0; H_0 or H_c inside; S3's H_i where it is 1).
 template <typename T>
 struct BarrierRateT {
   Vec3T<T> a_u = Vec3T<T>::Zero();  // [rad/(N*m*s)]
