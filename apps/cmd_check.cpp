@@ -39,13 +39,14 @@ void printMargins(const Scenario& sc) {
                sc.cones.margin(i, sc.R_ND0));
 }
 
-/// The braking barrier at the start (docs/safety.md, S3): whether a bounded
+/// The filter's barrier at the start (docs/safety.md, S9): whether a bounded
 /// torque can keep every cone from there.
 void printViability(const Scenario& sc) {
   if (sc.cones.empty()) return;
   const BrakingEnvelope env = brakingEnvelope(sc);
   int cone = -1;
-  const double h = brakingBarrier(sc.cones, sc.inertia_B, env, sc.safety.buffer_rad, sc.initial, &cone);
+  const double h = directionalBarrier(sc.cones, sc.inertia_B, env, BrakeDrift::make(sc.inertia_B, env),
+                                      sc.safety.buffer_rad, sc.initial, &cone);
   const double brake = env.guaranteedBrake();
   if (!std::isfinite(brake)) {
     fmt::print("viable start: {} (no torque bound: the start's margin to keep_out {} minus buffer_deg is {:.6g} deg)\n",
@@ -55,10 +56,12 @@ void printViability(const Scenario& sc) {
                "with)\n", env.max_torque_B.minCoeff(), sc.disturbance_bound);
   } else {
     const double E = RigidBody::fromInertia(sc.inertia_B).energy(sc.initial.omega_BN_B);  // [J]
-    fmt::print("viable start: {} (barrier H = {:.6g} deg at keep_out {}: margin minus buffer minus the stopping angle "
-               "E/(U_bar - d_bar) = {:.6g} J / {:.6g} N m = {:.6g} deg)\n",
-               h >= 0.0 ? "yes" : "NO", h * kRadToDeg, cone + 1, E, brake,
-               stoppingAngle(sc.inertia_B, sc.initial.omega_BN_B, env) * kRadToDeg);
+    const double L = stoppingAngle(sc.inertia_B, sc.initial.omega_BN_B, env);           // [rad]
+    const double delta = sc.cones.angularMargin(cone, sc.initial.R_NB) - sc.safety.buffer_rad;
+    fmt::print("viable start: {} (barrier H' = {:.6g} deg at keep_out {}: margin minus buffer minus {:.3g} of the "
+               "stopping angle E/(U_bar - d_bar) = {:.6g} J / {:.6g} N m = {:.6g} deg, the share that can close on it)\n",
+               h >= 0.0 ? "yes" : "NO", h * kRadToDeg, cone + 1, L > 0.0 ? (delta - h) / L : 0.0, E, brake,
+               L * kRadToDeg);
   }
   fmt::print("safety filter: {}\n", sc.safety.enabled ? "cbf" : "none");
 }

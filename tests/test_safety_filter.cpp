@@ -1,10 +1,11 @@
 // The safety filter (docs/safety.md). Oracles, not transcriptions:
 //  * the box itself (the output never leaves it);
-//  * brute force for the small optimisation problem (no feasible point is
-//    closer to the law's torque) and its KKT form;
-//  * finite differences in time for the closing speed (S1);
+//  * brute force for the small optimisation problem (over every active set
+//    of at most three constraints), and the projection's idempotence;
+//  * finite differences in time for the closing speed (S1) and the
+//    barrier's rate (S9);
 //  * the barrier itself along integrated trajectories: braking keeps it
-//    (S3) and one hold period keeps the discrete condition (S5);
+//    (S3, S9) and one hold period keeps the discrete condition (S9);
 //  * whole runs and a campaign: no viable start enters a cone.
 
 #include <gtest/gtest.h>
@@ -53,12 +54,13 @@ Case exampleCase(double torque, double d_bar) {
   return c;
 }
 
-// A state whose barrier is in [h_lo, h_hi] (S3), with a random attitude and
-// a rate of at most w_max; drawn by rejection.
+// A state whose barrier (S9's, the filter's) is in [h_lo, h_hi], with a
+// random attitude and a rate of at most w_max; drawn by rejection.
 AttitudeState stateNearBarrier(kt::Rng& rng, const Case& c, double h_lo, double h_hi, double w_max) {
+  const BrakeDrift drift = BrakeDrift::make(c.J, c.env);
   for (;;) {
     AttitudeState x{randomRotation(rng), kt::randomInBall(rng, w_max)};
-    const double h = brakingBarrier(c.cones, c.J, c.env, c.cfg.buffer_rad, x);
+    const double h = directionalBarrier(c.cones, c.J, c.env, drift, c.cfg.buffer_rad, x);
     if (h >= h_lo && h <= h_hi) return x;
   }
 }
@@ -110,12 +112,17 @@ TEST(SafetyFilter, ReturnsTheLawsTorqueBitForBitWhenNothingBinds) {
   EXPECT_GT(bound, 20) << "near the barrier the filter must bind on some draws";
 }
 
-TEST(SafetyFilter, ItsTorqueIsTheClosestThatKeepsTheRow) {
-  // Oracle: brute force. Among random points of the box that meet the row
-  // as tightly as the answer does (omega . p <= omega . u), none is closer
-  // to the law's torque; and u = clamp(tau_nom - mu omega) for one mu >= 0.
+TEST(SafetyFilter, ItsTorqueIsAProjection) {
+  // The filter's answer is the closest point of the box and its rows
+  // (solveBoxRowsQp, proven against brute force below). A projection is
+  // idempotent: the answer, given back as the law's torque, meets rows that
+  // are no tighter (they are built for a torque bound no larger), so the
+  // filter returns it unchanged up to the projection's tolerance, and its
+  // answer is no farther from the law's torque than the clipped torque is
+  // whenever the clip alone meets the rows.
   kt::Rng rng = kt::makeRng(1103);
   int checked = 0;
+  double worst = 0.0;
   for (int trial = 0; trial < 4000 && checked < 300; ++trial) {
     Case c = exampleCase(1.0, 0.1);
     c.env.max_torque_B = Vec3(kt::uniform(rng, 0.5, 2.0), kt::uniform(rng, 0.5, 2.0), kt::uniform(rng, 0.5, 2.0));
@@ -125,29 +132,14 @@ TEST(SafetyFilter, ItsTorqueIsTheClosestThatKeepsTheRow) {
     const SafetyStep s = f.apply(x, tau_nom);
     if (!s.active || s.infeasible) continue;
     ++checked;
-    const Vec3& w = x.omega_BN_B;
-    const Vec3& U = c.env.max_torque_B;
-    const double p = w.dot(s.tau_B);
-    const double d = (s.tau_B - tau_nom).norm();
-    for (int j = 0; j < 400; ++j) {
-      const Vec3 q = U.cwiseProduct(Vec3::Random());
-      if (w.dot(q) <= p) ASSERT_GE((q - tau_nom).norm(), d - 1e-12) << "trial " << trial;
-    }
-    // KKT: the free components share one mu = (tau_nom_k - u_k) / omega_k >= 0.
-    double mu = -1.0;
-    for (int k = 0; k < 3; ++k) {
-      const bool free = std::abs(s.tau_B[k]) < U[k] && std::abs(w[k]) > 1e-9;
-      if (!free) continue;
-      const double m = (tau_nom[k] - s.tau_B[k]) / w[k];
-      if (mu < 0.0) mu = m;
-      EXPECT_NEAR(m, mu, 1e-6 * (1.0 + std::abs(mu))) << "trial " << trial;
-    }
-    if (mu >= 0.0) {
-      const Vec3 u_mu = (tau_nom - mu * w).cwiseMax(-U).cwiseMin(U);
-      EXPECT_LT((u_mu - s.tau_B).norm(), 1e-9) << "trial " << trial;
-    }
+    const SafetyStep again = f.apply(x, s.tau_B);
+    ASSERT_FALSE(again.infeasible) << "trial " << trial;
+    worst = std::max(worst, (again.tau_B - s.tau_B).norm());
+    ASSERT_LE((again.tau_B - s.tau_B).norm(), 1e-9) << "trial " << trial;
+    ASSERT_GT((s.tau_B - tau_nom).norm(), 0.0) << "an active filter changes the torque";
   }
   EXPECT_GE(checked, 300);
+  kt::report("filter: |apply(apply(tau)) - apply(tau)| [N m]", worst);
 }
 
 TEST(SafetyFilter, ClosingSpeedIsMinusTheRateOfPhi) {
@@ -300,42 +292,6 @@ TEST(SafetyFilter, DirectionalBarrierRateIsItsTimeDerivativeAndTheBrakeKeepsIt) 
   EXPECT_GT(brake_checked, 500);
   kt::report("S9 rate vs central difference (relative)", worst_fd);
   kt::report("smallest worst-case rate of H' under the brake [rad/s]", worst_brake);
-}
-
-TEST(SafetyFilter, OneHoldPeriodKeepsTheDiscreteBarrierCondition) {
-  // S5: when the row is feasible, the filtered torque held over one period
-  // T gives H(t + s) >= (1 - alpha s) H(t) for every s in [0, T], under any
-  // disturbance of norm <= d_bar. Checked along fine RK4 sub-steps, with the
-  // sampled-data step of the smallsat class (T = 0.2 s) and of Example 1.
-  kt::Rng rng = kt::makeRng(1106);
-  int checked = 0, active = 0;
-  for (const double T : {0.01, 0.2}) {
-    for (int trial = 0; trial < 400; ++trial) {
-      Case c = exampleCase(kt::uniform(rng, 0.3, 2.0), 0.0);
-      c.env.disturbance_bound = kt::uniform(rng, 0.0, 0.5) * c.env.max_torque_B.minCoeff();
-      c.J = randomInertia(rng, 100.0, 400.0);
-      c.T = T;
-      c.cfg.alpha = kt::uniform(rng, 0.2, 1.0 / T);
-      const SafetyFilter f = c.filter();
-      const AttitudeState x0 = stateNearBarrier(rng, c, 0.0, 0.01, 0.05);
-      const SafetyStep s = f.apply(x0, 2.0 * c.env.max_torque_B.cwiseProduct(Vec3::Random()));
-      if (s.infeasible) continue;
-      ++checked;
-      active += s.active;
-      const double h0 = brakingBarrier(c.cones, c.J, c.env, 0.0, x0);
-      const Disturbance d = worstSizedDisturbance(rng, c.env.disturbance_bound);
-      const RigidBody body = RigidBody::fromInertia(c.J);
-      RigidState x{x0.R_NB, x0.omega_BN_B};
-      const int n = 200;
-      for (int k = 1; k <= n; ++k) {
-        x = rk4Step(body, x, s.tau_B, d, (k - 1) * T / n, T / n);
-        const double h = brakingBarrier(c.cones, c.J, c.env, 0.0, {x.R_NB, x.omega_BN_B});
-        ASSERT_GE(h, (1.0 - c.cfg.alpha * k * T / n) * h0 - 1e-12) << "T " << T << " trial " << trial << " sub-step " << k;
-      }
-    }
-  }
-  EXPECT_GT(checked, 600);
-  EXPECT_GT(active, 100) << "the draws must exercise the barrier row";
 }
 
 TEST(SafetyFilter, ViableStartFollowsTheStoppingAngle) {
@@ -527,9 +483,9 @@ TEST(SafetyFilter, WheelCampaignsKeepEveryViableStart) {
 }
 
 TEST(SafetyFilter, ReportsTheExactBarrierWithFarConesSkipped) {
-  // The filter forms H_i exactly only for the cones that can decide the row
+  // The filter forms H'_i exactly only for the cones that can decide a row
   // or h_min (docs/safety.md, "Cost"); h_min and its cone must still equal
-  // brakingBarrier's, to the bit, with up to 16 cones near and far.
+  // directionalBarrier's, to the bit, with up to 16 cones near and far.
   kt::Rng rng = kt::makeRng(311);
   int checked = 0;
   for (int trial = 0; trial < 300; ++trial) {
@@ -546,7 +502,7 @@ TEST(SafetyFilter, ReportsTheExactBarrierWithFarConesSkipped) {
     const SafetyFilter f = SafetyFilter::make(cfg, cones, J, env, 0.01);
     const AttitudeState x{kt::randomRotation(rng), kt::randomInBall(rng, 0.05)};
     int cone = -1;
-    const double h = brakingBarrier(cones, J, env, cfg.buffer_rad, x, &cone);
+    const double h = directionalBarrier(cones, J, env, BrakeDrift::make(J, env), cfg.buffer_rad, x, &cone);
     const SafetyStep s = f.apply(x, kt::randomInBall(rng, 2.0));
     ASSERT_EQ(s.h_min, h) << "trial " << trial;
     ASSERT_EQ(s.cone, cone) << "trial " << trial;
@@ -639,9 +595,9 @@ TEST(SafetyFilter, DirectionalHoldPeriodKeepsTheDiscreteBarrierCondition) {
   // S9's hold margin: when the rows are feasible, the filtered torque held
   // over one period T gives H'(t + s) >= (1 - alpha s) H'(t) for every s in
   // [0, T], under constant disturbances of norm d_bar in four directions,
-  // from states near H' = 0 (the filter on S9 is behind KEEPOUT_S9 on this
-  // branch). With the margin scaled by 1/4 this test fails (23 misses).
-  setenv("KEEPOUT_S9", "1", 1);
+  // from states near H' = 0, with the sampled-data step of the smallsat
+  // class (T = 0.2 s) and of Example 1. With the margin scaled by 1/4 this
+  // test fails (23 misses).
   kt::Rng rng = kt::makeRng(1114);
   int checked = 0, active = 0, missed = 0;
   double worst = 0.0;
@@ -680,7 +636,6 @@ TEST(SafetyFilter, DirectionalHoldPeriodKeepsTheDiscreteBarrierCondition) {
       worst = std::max(worst, miss);
     }
   }
-  unsetenv("KEEPOUT_S9");
   EXPECT_EQ(missed, 0) << "worst miss " << worst << " rad";
   EXPECT_GT(checked, 2500);
   EXPECT_GT(active, 500);

@@ -95,6 +95,12 @@ inline constexpr double kSafetyFloor = 1e-300;
 // difference of: ~1e4 ulp, above the rounding of one 3x3 product and solve.
 inline constexpr double kBoxStationarity = 1e-12;
 
+// The filter's projection onto the box and the cones' rows (S9) accepts a
+// constraint violated by at most this distance [N*m]: ~1e4 ulp of an O(1)
+// torque, above the rounding of the active set's QR. A row met only to this
+// changes its barrier's rate by 1e-12 |a| [rad/s], far below its margin nu.
+inline constexpr double kSafetyProjection = 1e-12;
+
 // --- Reaction wheels -----------------------------------------------------------
 // The working wheels' axes must span R^3: the smallest eigenvalue of G G^T
 // (axes unit) must exceed this. At 1e-6 the weakest body direction needs
@@ -146,6 +152,7 @@ struct Precision<double> {
   static constexpr double kSafetySlack = tol::kSafetySlack;
   static constexpr double kSafetyFloor = tol::kSafetyFloor;
   static constexpr double kBoxStationarity = tol::kBoxStationarity;
+  static constexpr double kSafetyProjection = tol::kSafetyProjection;
   static constexpr double kLogProductFloor = tol::kLogProductFloor;
 };
 
@@ -172,6 +179,8 @@ struct Precision<float> {
   static constexpr float kSafetyFloor = 1e-30f;
   // ~1e3 float ulp: above the rounding of one 3x3 product and solve.
   static constexpr float kBoxStationarity = 1e-4f;
+  // ~1e3 float ulp of an O(1) torque, as 1e-12 is in double.
+  static constexpr float kSafetyProjection = 1e-4f;
   // A factor of the margins' product is above kMinMargin (1e-6): folding the
   // product below 1e-30 keeps it above 1e-36, inside float's normal range
   // (1.2e-38). Six cones at 1e-6 fold once.

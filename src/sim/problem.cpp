@@ -1,4 +1,3 @@
-#include <cstdlib>
 #include "keepout/simulation/problem.hpp"
 
 #include <cmath>
@@ -24,12 +23,9 @@ BrakingEnvelope brakingEnvelope(const Problem& p) {
 }
 
 bool viableStart(const Problem& p) {
-  if (std::getenv("KEEPOUT_S9")) {  // EXPERIMENT (branch s9-barrier)
-    const BrakingEnvelope env = brakingEnvelope(p);
-    return directionalBarrier(p.cones, p.inertia_B, env, BrakeDrift::make(p.inertia_B, env), p.safety.buffer_rad,
-                              p.initial) >= 0.0;
-  }
-  return brakingBarrier(p.cones, p.inertia_B, brakingEnvelope(p), p.safety.buffer_rad, p.initial) >= 0.0;
+  const BrakingEnvelope env = brakingEnvelope(p);
+  return directionalBarrier(p.cones, p.inertia_B, env, BrakeDrift::make(p.inertia_B, env), p.safety.buffer_rad,
+                            p.initial) >= 0.0;
 }
 
 }  // namespace keepout

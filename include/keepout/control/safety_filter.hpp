@@ -72,9 +72,10 @@ template <typename T = double>
 T stoppingAngle(const std::type_identity_t<Mat3T<T>>& inertia_B, const std::type_identity_t<Vec3T<T>>& omega_BN_B,
                 const std::type_identity_t<BrakingEnvelopeT<T>>& env);
 
-/// The braking barrier min_i H_i(x) (S3) [rad]; cone (if set) gets its
-/// index. The one place the number behind `viable_start`, `h_min` and
-/// `min_barrier` is computed. +inf without cones; -inf when the envelope
+/// S3's braking barrier min_i H_i(x) [rad], which charges every cone with
+/// the whole stopping angle; cone (if set) gets its index. It is a lower
+/// bound of S9's barrier (directionalBarrier), and the filter's row on S9's
+/// S3 piece. +inf without cones; -inf when the envelope
 /// guarantees no braking (guaranteedBrake() <= 0) and there are cones. With
 /// an unbounded box the stopping term vanishes: H_i is the angular margin
 /// minus beta. Domain: x.R_NB in SO(3), finite state.
@@ -100,9 +101,11 @@ using BrakeDrift = BrakeDriftT<double>;
 ///   H'_i = delta_i - L clamp(c_i + m_B + A_i L / 2, 0, 1),   L = E / (U_bar - d_bar),
 /// c_i = v_i / |omega|, A_i = c_g + 1/2 + max(0, -cot(phi_i + L)), and the
 /// factor 1 where phi_i + L >= pi or n_i is undefined. H'_i >= H_i (S3);
-/// under the brake -U_bar omega/|omega| no H'_i decreases. cone (if set)
-/// gets the index of the smallest. +inf without cones; -inf with cones and
-/// no guaranteed braking. Domain: x.R_NB in SO(3), finite state.
+/// under the brake -U_bar omega/|omega| no H'_i decreases. The one place the
+/// number behind `viable_start`, `h_min` and `min_barrier` is computed.
+/// cone (if set) gets the index of the smallest. +inf without cones; -inf
+/// with cones and no guaranteed braking; with an unbounded box, the angular
+/// margin minus beta. Domain: x.R_NB in SO(3), finite state.
 template <typename T = double>
 T directionalBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std::type_identity_t<Mat3T<T>>& inertia_B,
                      const std::type_identity_t<BrakingEnvelopeT<T>>& env, const std::type_identity_t<BrakeDriftT<T>>& drift,
@@ -135,10 +138,10 @@ BarrierRateT<T> directionalBarrierRate(const std::type_identity_t<ConeSetT<T>>& 
 template <typename T>
 struct SafetyStepT {
   Vec3T<T> tau_B = Vec3T<T>::Zero();  // the torque to apply, inside the box [N*m]
-  T h_min = T(0);             // min_i H_i at the step [rad]
+  T h_min = T(0);             // min_i H'_i at the step, S9's barrier [rad]
   int cone = -1;              // the cone of h_min (0-based), -1 without cones
-  bool active = false;        // the barrier row changed the torque, or no torque satisfied it
-  bool infeasible = false;    // no torque in the box satisfied the row: the best braking torque (S7) was applied
+  bool active = false;        // a barrier row changed the torque, or no torque satisfied the rows
+  bool infeasible = false;    // no torque in the box satisfied the rows: the best braking torque (S7) was applied
   bool clipped = false;       // the law's torque was outside the box
 
   template <typename U>
@@ -161,14 +164,16 @@ class SafetyFilterT {
                             const BrakingEnvelope& env, double control_period);
 
   /// The filtered torque for the law's torque tau_nom_B at state x, held
-  /// over the next control period. Returns tau_nom_B bit for bit when it is
-  /// inside the box and the barrier row holds. Never allocates. With
+  /// over the next control period: the closest torque (Euclidean) in the box
+  /// that meets every cone's rows (S9). Returns tau_nom_B bit for bit when
+  /// it is inside the box and the rows hold. Never allocates. With
   /// wheels (env.stored_momentum), h_w is |G h|, the wheels' momentum at
   /// t [N*m*s], and tau is their reaction torque (S8). Domain: finite x
   /// (R_NB in SO(3)), tau_nom_B and h_w >= 0.
   SafetyStepT<T> apply(const AttitudeStateT<T>& x, const Vec3T<T>& tau_nom_B, T h_w = T(0)) const;
 
-  /// brakingBarrier with this filter's cones, inertia, envelope and buffer.
+  /// directionalBarrier (S9, the filter's barrier) with this filter's
+  /// cones, inertia, envelope and buffer.
   T barrier(const AttitudeStateT<T>& x, int* cone = nullptr) const;
 
   const BrakingEnvelopeT<T>& envelope() const { return env_; }
@@ -176,25 +181,6 @@ class SafetyFilterT {
  private:
   using Vec = Vec3T<T>;
   using Mat = Mat3T<T>;
-  // What the row needs of one cone (S3, S4): no default initialisers, so a
-  // step's array of them costs nothing to declare. H_i needs an atan2;
-  // until a cone could decide the row or h_min, only a lower bound of it
-  // is formed (exact = false), which is what lets far cones cost little.
-  struct ConeTerms {
-    T h;                      // H_i [rad] when exact; otherwise a lower bound of it
-    T v;                      // closing speed [rad/s]
-    T cos_phi, sin_phi;       // [-]
-    T half_angle;             // theta_i [rad]
-    bool exact;
-  };
-  // Replaces a cone's lower bound by H_i itself: the operations of
-  // coneApproach and brakingBarrier, in their order, so the value is theirs.
-  void makeExact(ConeTerms& k, T stop) const;
-  // The row's right-hand side, omega . u <= powerLimit (S4), with the hold
-  // margin nu (S5) for held torques of norm <= torque_norm [N*m]. Makes
-  // exact the cones whose bound does not already clear the row.
-  T powerLimit(const AttitudeStateT<T>& x, ConeTerms* cones, T torque_norm, T h_w, T stop) const;
-
   T buffer_rad_ = T(0);           // beta [rad]
   T alpha_ = T(1);                // class-K rate [1/s]
   ConeSetT<T> cones_N_;
@@ -207,9 +193,6 @@ class SafetyFilterT {
   T lambda_min_ = T(1);           // smallest principal moment [kg*m^2]
   T half_spread_ = T(0);          // (lambda_max - lambda_min) / 2 [kg*m^2]: |w x Jw| <= this |w|^2
   BrakeDriftT<T> drift_;          // S9's constants
-  // EXPERIMENT (branch s9-barrier): the filter on S9's barrier, one exact
-  // row per cone and the box-rows QP; the hold margin is S3's, not S9's.
-  SafetyStepT<T> applyDirectional(const AttitudeStateT<T>& x, const Vec& tau_nom_B, T h_w) const;
 };
 extern template class SafetyFilterT<double>;
 extern template class SafetyFilterT<float>;
