@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <fstream>
@@ -173,9 +174,9 @@ TEST(EndToEnd, ADivergedIntegrationStopsTheRunBeforeAnyNonFiniteSample) {
   }
   EXPECT_TRUE(std::isfinite(r.summary.min_margin_deg.value()) && std::isfinite(r.summary.peak_torque_Nm) &&
               std::isfinite(r.summary.momentum_drift_Nms.value()));
-  bool said = false;
-  for (const std::string& w : r.summary.warnings) said = said || w.find("diverged to a non-finite state") != std::string::npos;
-  EXPECT_TRUE(said);
+  EXPECT_TRUE(std::any_of(r.summary.warnings.begin(), r.summary.warnings.end(), [](const std::string& w) {
+    return w.find("diverged to a non-finite state") != std::string::npos;
+  }));
   EXPECT_EQ(trajectoryCsv(r, 1).find("nan"), std::string::npos);
 }
 

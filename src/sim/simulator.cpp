@@ -17,14 +17,6 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-// The plant's state, the law's internal state and the wheels' momenta are
-// finite (v * 0 is 0 for a finite v and NaN otherwise).
-bool finitePlant(const RigidState& x, const Vec3& z, const WheelVec* h) {
-  double s = (x.R_NB.array() * 0.0).sum() + (x.omega_BN_B.array() * 0.0).sum() + (z.array() * 0.0).sum();
-  if (h) s += (h->array() * 0.0).sum();
-  return s == 0.0;
-}
-
 // Tracks the smallest angular margin over every RK4 step, with the same
 // result as taking ConeSet::minAngularMargin (an atan2 per cone) at each one.
 // A cone whose cosine to the boresight c_i = y_i . b is at most gate_i =
@@ -335,7 +327,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     // A diverged integration (a step too long for the scenario's dynamics)
     // stops here, so that no sample and no summary figure is computed from
     // a non-finite state: the samples end at the last finite instant t.
-    if (!finitePlant(x, z_next, wl ? &wl->h : nullptr)) {
+    if (!allCoeffsFinite(x.R_NB, x.omega_BN_B, z_next) || (wl && !allCoeffsFinite(wl->h))) {
       ++k;
       sum.status = DomainStatus::NonFinite;
       sum.terminated_t_s = t + T;

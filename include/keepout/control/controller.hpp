@@ -35,16 +35,19 @@ struct AttitudeReferenceT {
 };
 using AttitudeReference = AttitudeReferenceT<double>;
 
+/// Every coefficient of every Eigen argument is finite. v * 0 is 0 for a
+/// finite v and NaN for an infinite or NaN one, so one sum of such products
+/// tests them all, without a branch per coefficient.
+template <typename... M>
+bool allCoeffsFinite(const M&... m) {
+  return (... + (m.array() * typename M::Scalar(0)).sum()) == 0;
+}
+
 /// Every input of an update is finite: the state, the reference and the time.
 /// A law returns DomainStatus::NonFinite and zero torque otherwise.
 template <typename T>
 bool finiteInputs(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, std::type_identity_t<T> t) {
-  // v * 0 is 0 for a finite v and NaN for an infinite or NaN one, so one sum
-  // of such products tests all 28 inputs at once.
-  const T z = (x.R_NB.array() * T(0)).sum() + (ref.R_ND.array() * T(0)).sum() +
-              (x.omega_BN_B.array() * T(0)).sum() + (ref.omega_DN_D.array() * T(0)).sum() +
-              (ref.omega_dot_DN_D.array() * T(0)).sum() + t * T(0);
-  return z == T(0);
+  return allCoeffsFinite(x.R_NB, ref.R_ND, x.omega_BN_B, ref.omega_DN_D, ref.omega_dot_DN_D) && std::isfinite(t);
 }
 
 template <typename T>
