@@ -597,7 +597,7 @@ TEST(SafetyFilter, DirectionalHoldPeriodKeepsTheDiscreteBarrierCondition) {
   // [0, T], under constant disturbances of norm d_bar in four directions,
   // from states near H' = 0, with the sampled-data step of the smallsat
   // class (T = 0.2 s) and of Example 1. With the margin scaled by 1/4 this
-  // test fails (23 misses).
+  // test fails (39 misses).
   kt::Rng rng = kt::makeRng(1114);
   int checked = 0, active = 0, missed = 0;
   double worst = 0.0;

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -346,11 +345,16 @@ namespace {
 
 // What the rows need of one cone near enough to need one (S9, "The hold
 // margin"): its terms and the rates of its branches H_0 and H_c, which do
-// not depend on the torque bound N.
+// not depend on the torque bound N. No default initialisers: a step
+// declares kMaxCones of them and fills each one it reads.
 template <typename T>
 struct KeptCone {
-  DirectionalTerms<T> t;
-  BarrierRateT<T> r0, rc;
+  T delta, sin_phi, cos_phi, v;  // S1 [rad], [-], [-], [rad/s]
+  T s, h0, hc, sin_hi, cos_hi;   // S9's s [-], H_0 and H_c [rad], of hi = phi + L [-]
+  bool general;                  // S9's rows (defined, not on the S3 piece); else S3's row
+  bool away;                     // s <= 0: H'_i = delta
+  Vec3T<T> a0, ac;               // a_u (= a_d) of H_0 and H_c [rad/(N*m*s)]
+  T b0, bc;                      // b of H_0 and H_c [rad/s]
 };
 
 }  // namespace
@@ -371,10 +375,10 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
   // S5's bounds over one period for held torques of norm <= N: |omega| <= Om,
   // |d omega/dt| <= Dw. With wheels, |G h| grows by at most T (N + d_bar) (S8).
   struct Hold {
-    T N, P, Om, Dw, reach;
+    T P, Om, Dw, reach;  // N + d_bar [N*m], [rad/s], [rad/s^2], [rad]
   };
   const auto hold = [&](T N) {
-    Hold hb{N, N + d_bar, T(0), T(0), T(0)};
+    Hold hb{N + d_bar, T(0), T(0), T(0)};
     const T h_up = env_.stored_momentum ? h_w + T_ * hb.P : T(0);
     const auto accel = [&](T rate) { return (hb.P + half_spread_ * rate * rate + rate * h_up) / lambda_min_; };
     hb.Om = wn + T(2) * T_ * accel(wn);
@@ -405,27 +409,41 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
     if (lb[static_cast<std::size_t>(i)] < lb[static_cast<std::size_t>(first)]) first = i;
   }
   const AngleSinCos<T> sc(L);
-  // Empty optionals cost a flag each; a cone's terms are built only if kept.
-  std::array<std::optional<KeptCone<T>>, kMaxCones> kept;
+  KeptCone<T> kept[kMaxCones];  // filled for k < n_kept
   int n_kept = 0;
   out.h_min = std::numeric_limits<T>::infinity();
   for (int j = 0; j < cones_N_.size(); ++j) {
     const int i = j == 0 ? first : (j <= first ? j - 1 : j);
     const T l_i = lb[static_cast<std::size_t>(i)];
     if (l_i > out.h_min && l_i - reach_max > std::max(out.h_min, T(0))) continue;
-    KeptCone<T>& kc = kept[static_cast<std::size_t>(n_kept)].emplace();
-    kc.t = directionalTerms<T>(cones_N_, i, drift_, buffer_rad_, x, L, sc);
-    const T h = kc.t.h();
+    const D t = directionalTerms<T>(cones_N_, i, drift_, buffer_rad_, x, L, sc);
+    const T h = t.h();
     if (h < out.h_min || (h == out.h_min && i < out.cone)) {
       out.h_min = h;
       out.cone = i;
     }
-    if (kc.t.k.delta - L - reach_max > std::max(out.h_min, T(0))) continue;  // no row at any N
-    if (kc.t.defined && kc.t.piece != D::Piece::S3) {
-      kc.r0 = branchRate<T>(kc.t, Branch::H0, g, w, J_B_, J_inv_B_, drift_, bk);
-      if (kc.t.cos_hi - reach_max < T(0)) kc.rc = hcFromH0<T>(kc.t, kc.r0, w, bk);
+    if (t.k.delta - L - reach_max > std::max(out.h_min, T(0))) continue;  // no row at any N
+    KeptCone<T>& kc = kept[n_kept++];
+    kc.delta = t.k.delta;
+    kc.sin_phi = t.k.sin_phi;
+    kc.cos_phi = t.k.cos_phi;
+    kc.v = t.k.v;
+    kc.s = t.s;
+    kc.h0 = t.h0;
+    kc.sin_hi = t.sin_hi;
+    kc.cos_hi = t.cos_hi;
+    kc.general = t.defined && t.piece != D::Piece::S3;
+    kc.away = t.piece == D::Piece::Away;
+    if (!kc.general) continue;
+    const BarrierRateT<T> r0 = branchRate<T>(t, Branch::H0, g, w, J_B_, J_inv_B_, drift_, bk);
+    kc.a0 = r0.a_u;
+    kc.b0 = r0.b;
+    if (t.cos_hi - reach_max < T(0)) {
+      const BarrierRateT<T> rc = hcFromH0<T>(t, r0, w, bk);
+      kc.ac = rc.a_u;
+      kc.bc = rc.b;
+      kc.hc = t.hc();
     }
-    ++n_kept;
   }
   // The rows for held torques of norm <= N (S9, "The hold margin").
   constexpr int kRows = 2 * kMaxCones;
@@ -442,30 +460,26 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
     const T W_low = wn - T_ * Dw;                                      // |omega| over the period >= W_low
     const T Ldot = Om * P / bk;                                        // |dL/dt|
     m = 0;
-    // rate(u) - d_bar |a_d| >= -alpha value + nu  as  (-a_u) . u <= b - d_bar |a_d| + alpha value - nu
-    const auto row = [&](const BarrierRateT<T>& r, T value, T nu) {
-      a[static_cast<std::size_t>(m)] = -r.a_u;
-      b[static_cast<std::size_t>(m)] = r.b - d_bar * r.a_d.norm() + alpha_ * value - nu;
+    // rate(u) - d_bar |a_u| >= -alpha value + nu  as  (-a_u) . u <= b - d_bar |a_u| + alpha value - nu
+    const auto row = [&](const Vec& a_u, T b_r, T value, T nu) {
+      a[static_cast<std::size_t>(m)] = -a_u;
+      b[static_cast<std::size_t>(m)] = b_r - d_bar * a_u.norm() + alpha_ * value - nu;
       ++m;
     };
     for (int k = 0; k < n_kept; ++k) {
-      const KeptCone<T>& kc = *kept[static_cast<std::size_t>(k)];
-      const D& t = kc.t;
-      const T h_s3 = t.k.delta - L;
+      const KeptCone<T>& t = kept[k];
+      const T h_s3 = t.delta - L;
       if (h_s3 - hb.reach > std::max(out.h_min, T(0))) continue;  // far: H'_i >= H_i stays above
       // phi over the period: sin(phi) >= sin_lo, |cot(phi)| <= cot_up.
       const T r_ang = T_ * Om;
-      const T sin_lo = t.k.sin_phi - r_ang;
-      const T cot_up = sin_lo > T(0) ? (std::abs(t.k.cos_phi) + r_ang) / sin_lo : std::numeric_limits<T>::infinity();
+      const T sin_lo = t.sin_phi - r_ang;
+      const T cot_up = sin_lo > T(0) ? (std::abs(t.cos_phi) + r_ang) / sin_lo : std::numeric_limits<T>::infinity();
       const T vdot_up = Dw + Om * Om * (T(0.5) + cot_up);  // |dv/dt|   (S5)
       // hi = phi + L over the period: sin(hi) >= sin_hi_lo, |cot hi| <= C1, csc^2 hi <= C2.
       const T sin_hi_lo = t.sin_hi - hb.reach;
-      if (!t.defined || t.piece == D::Piece::S3 || !(sin_lo > T(0)) || !(sin_hi_lo > T(0))) {
+      if (!t.general || !(sin_lo > T(0)) || !(sin_hi_lo > T(0))) {
         // H'_i >= H_S3 always, and it is H'_i on the S3 piece: S3's row and margin (S5).
-        BarrierRateT<T> r3;
-        r3.b = -t.k.v;
-        r3.a_u = r3.a_d = -w / bk;
-        row(r3, h_s3, nu_energy + std::min(T(0.5) * T_ * vdot_up, Om - t.k.v));
+        row(Vec(-w / bk), -t.v, h_s3, nu_energy + std::min(T(0.5) * T_ * vdot_up, Om - t.v));
         continue;
       }
       const T isp = T(1) / sin_lo;
@@ -475,12 +489,8 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
       // s over the period: |ds/dt| <= |dn/dt| + |d omega_hat/dt| + (|dL/dt| A + L |dA/dt|) / 2.
       const T sdot_up = W_low > T(0) ? Om * isp + Dw / W_low + T(0.5) * (Ldot * (a0 + C1) + L_up * C2 * hidot)
                                      : std::numeric_limits<T>::infinity();
-      if (t.piece == D::Piece::Away || t.s < T_ * sdot_up) {
-        BarrierRateT<T> rd;  // d delta/dt = -v: no torque in it
-        rd.b = -t.k.v;
-        row(rd, t.k.delta, T(0.5) * T_ * vdot_up);
-      }
-      if (t.piece == D::Piece::Away && !(t.s > -T_ * sdot_up)) continue;
+      if (t.away || t.s < T_ * sdot_up) row(Vec::Zero(), -t.v, t.delta, T(0.5) * T_ * vdot_up);  // d delta/dt = -v
+      if (t.away && !(t.s > -T_ * sdot_up)) continue;
       // H_0: nu = T K / 2 with K >= (N + d_bar) |d a_u/dt| + |db/dt| over the period.
       const T Wldot = P / bk + T(2) * kappa_L * Dw;       // | |omega| dl/dt |
       const T Wqdot = T(2) * Om * Om * isp + T(2) * Dw;   // |omega| |dq/dt|
@@ -491,13 +501,13 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
       const T Zdot = c_g * (T(2) * Om * Om * Om * isp + T(2) * Dw * Om) + T(2) * c_g * Om * Dw + geodot;
       const T B1 = vdot_up + (Wldot + kappa_L * Dw) * Z_up + kappa_L * Om * Zdot;
       const T K0 = P * A1 + B1;
-      row(kc.r0, t.h0, T(0.5) * T_ * K0);
+      row(t.a0, t.b0, t.h0, T(0.5) * T_ * K0);
       if (t.cos_hi - hb.reach < T(0)) {
         // H_c, where cot(hi) can turn negative in the period: its extra terms.
         const T A2 = (Om * (Ldot * C1 + L_up * C2 * hidot + L_up * Ldot * C2 + L_up * L_up * C1 * C2 * hidot) +
                       (L_up * C1 + T(0.5) * L_up * L_up * C2) * Dw) / bk;
         const T B2 = L_up * Ldot * C2 * Om + L_up * L_up * C2 * C1 * hidot * Om + T(0.5) * L_up * L_up * C2 * vdot_up;
-        row(kc.rc, t.hc(), T(0.5) * T_ * (K0 + P * A2 + B2));
+        row(t.ac, t.bc, t.hc, T(0.5) * T_ * (K0 + P * A2 + B2));
       }
     }
   };
