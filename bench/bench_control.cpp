@@ -87,7 +87,7 @@ void BM_SafetyFilter_Example2(benchmark::State& st) {
 }
 BENCHMARK(BM_SafetyFilter_Example2)->Arg(0)->Arg(1)->Arg(2);
 
-// S9's problem (docs/safety.md, branch s9-barrier): the projection of the
+// The filter's problem (docs/safety.md, S6 and S9): the projection of the
 // law's torque onto the 1 N m box and three cone rows. Arg k: the law's
 // torque violates k of the rows (0: the box clip only).
 void BM_BoxRowsQp_ThreeRows(benchmark::State& st) {
