@@ -579,7 +579,9 @@ TEST(SafetyFilter, BoxRowsQpIsTheExactProjectionOrReportsInfeasible) {
       multi_active += best_q >= 2;
       ASSERT_TRUE(r.feasible) << "trial " << trial;
       worst = std::max(worst, (r.u - best_u).norm());
-      ASSERT_LE((r.u - best_u).norm(), 1e-9 * (1.0 + u0.norm())) << "trial " << trial << " solver " << r.u.transpose() << " meets " << meets(r.u) << " dist " << (r.u-u0).norm() << " oracle " << best_u.transpose() << " dist " << best << " q " << best_q << " it " << r.iterations;
+      ASSERT_LE((r.u - best_u).norm(), 1e-9 * (1.0 + u0.norm()))
+          << "trial " << trial << ": solver " << r.u.transpose() << " at " << (r.u - u0).norm() << ", brute force "
+          << best_u.transpose() << " at " << best << " with " << best_q << " active";
     } else {
       ++infeasible;
       ASSERT_FALSE(r.feasible) << "trial " << trial;
