@@ -224,7 +224,6 @@ T directionalBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std
   return best;
 }
 
-
 template <typename T>
 BarrierRateT<T> directionalBarrierRate(const std::type_identity_t<ConeSetT<T>>& cones_N, int i,
                                        const std::type_identity_t<Mat3T<T>>& inertia_B,
@@ -338,10 +337,6 @@ Vec3T<T> minimiseOverBox(const Mat3T<T>& H, const Mat3T<T>& H_inv, const Vec3T<T
   }
   return best;  // rounding left no pattern exactly optimal: the clipped unconstrained minimiser
 }
-
-}  // namespace
-
-namespace {
 
 // What the rows need of one cone near enough to need one (S9, "The hold
 // margin"): its terms and the rates of its branches H_0 and H_c, which do
