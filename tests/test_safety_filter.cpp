@@ -515,7 +515,9 @@ TEST(SafetyFilter, BoxRowsQpIsTheExactProjectionOrReportsInfeasible) {
   // The oracle: the minimiser of |u - u0|^2 over a non-empty polyhedron in
   // R^3 is the projection of u0 onto the affine set of some <= 3 of its
   // constraints, so the closest feasible one of all those projections is the
-  // answer; when none is feasible the polyhedron is empty.
+  // answer; when none is feasible the polyhedron is empty. One draw in
+  // eight has a single row: the closed form (projectOntoBoxAndRow) answers
+  // it; the others run the dual active-set iteration.
   kt::Rng rng = kt::makeRng(1113);
   constexpr int kRows = 8;
   int feasible = 0, infeasible = 0, multi_active = 0;

@@ -12,22 +12,38 @@
 
 namespace keepout {
 
+namespace {
+
+// The part of cone i's approach (S1) that the filter's cheap bounds share
+// with it: the axis in the body frame, g x y_B (|.| = sin phi) and g . y_B.
 template <typename T>
-ConeApproachT<T> coneApproach(const std::type_identity_t<ConeSetT<T>>& cones_N, int i,
-                              std::type_identity_t<T> buffer_rad, const std::type_identity_t<AttitudeStateT<T>>& x) {
+struct ConeGeometry {
+  Vec3T<T> c;   // g x y_B [-]
+  T sin_phi;    // |c| [-]
+  T cos_phi;    // g . y_B [-]
+};
+
+template <typename T>
+ConeGeometry<T> coneGeometry(const ConeSetT<T>& cones_N, int i, const AttitudeStateT<T>& x) {
+  const Vec3T<T>& g = cones_N.boresight();
+  const Vec3T<T> y_B = x.R_NB.transpose() * cones_N[i].axis;
+  const Vec3T<T> c = g.cross(y_B);
+  return {c, c.norm(), g.dot(y_B)};
+}
+
+template <typename T>
+ConeApproachT<T> approachFrom(const ConeSetT<T>& cones_N, int i, T buffer_rad, const AttitudeStateT<T>& x,
+                              const ConeGeometry<T>& geo) {
   using Vec = Vec3T<T>;
   ConeApproachT<T> k;
-  const ConeT<T>& cone = cones_N[i];
   const Vec& g = cones_N.boresight();
-  const Vec y_B = x.R_NB.transpose() * cone.axis;
-  const Vec c = g.cross(y_B);  // |c| = sin(phi)
-  const T s = c.norm();
-  k.cos_phi = g.dot(y_B);
+  const T s = geo.sin_phi;
+  k.cos_phi = geo.cos_phi;
   k.sin_phi = s;
   k.phi = std::atan2(s, k.cos_phi);
-  k.delta = k.phi - cone.half_angle - buffer_rad;
+  k.delta = k.phi - cones_N[i].half_angle - buffer_rad;
   if (s > tol::Precision<T>::kSafetyAxisSin) {
-    k.n_B = c / s;
+    k.n_B = geo.c / s;
     k.v = x.omega_BN_B.dot(k.n_B);
   } else {
     // g is (anti)parallel to the axis: every direction leads toward the
@@ -37,6 +53,14 @@ ConeApproachT<T> coneApproach(const std::type_identity_t<ConeSetT<T>>& cones_N, 
     k.n_B = k.v > T(0) ? Vec(w_perp / k.v) : Vec(g.unitOrthogonal());
   }
   return k;
+}
+
+}  // namespace
+
+template <typename T>
+ConeApproachT<T> coneApproach(const std::type_identity_t<ConeSetT<T>>& cones_N, int i,
+                              std::type_identity_t<T> buffer_rad, const std::type_identity_t<AttitudeStateT<T>>& x) {
+  return approachFrom<T>(cones_N, i, buffer_rad, x, coneGeometry<T>(cones_N, i, x));
 }
 
 template <typename T>
@@ -122,13 +146,13 @@ struct DirectionalTerms {
 };
 
 template <typename T>
-DirectionalTerms<T> directionalTerms(const ConeSetT<T>& cones_N, int i, const BrakeDriftT<T>& drift, T buffer_rad,
-                                     const AttitudeStateT<T>& x, T L, const AngleSinCos<T>& sc) {
+DirectionalTerms<T> directionalTerms(const ConeApproachT<T>& k, T w_norm, const BrakeDriftT<T>& drift, T L,
+                                     const AngleSinCos<T>& sc) {
   using D = DirectionalTerms<T>;
   D t;
-  t.k = coneApproach<T>(cones_N, i, buffer_rad, x);
+  t.k = k;
   t.L = L;
-  t.w_norm = x.omega_BN_B.norm();
+  t.w_norm = w_norm;
   t.c = t.w_norm > T(0) ? t.k.v / t.w_norm : T(0);
   // The factor is 1 (S3's H_i) where n is undefined, where hi reaches pi
   // (cot unbounded) and without guaranteed braking (m_B infinite).
@@ -172,7 +196,7 @@ BarrierRateT<T> branchRate(const DirectionalTerms<T>& t, Branch br, const Vec3T<
   r.b = -t.k.v;  // d delta/dt = -v   (S1)
   const T W = t.w_norm;
   if (br == Branch::Delta || !(W > T(0))) return r;  // at rest L, its rate and L dc/dt vanish
-  const Vec dL = w / brake;                          // dL/dt = omega . (u + d) / (U_bar - d_bar)   (S2)
+  const Vec dL = (T(1) / brake) * w;                 // dL/dt = omega . (u + d) / (U_bar - d_bar)   (S2)
   if (br == Branch::S3) {
     r.a_u = r.a_d = -dL;
     return r;
@@ -213,9 +237,10 @@ T directionalBarrier(const std::type_identity_t<ConeSetT<T>>& cones_N, const std
   if (cones_N.empty()) return std::numeric_limits<T>::infinity();
   const T L = stoppingAngle<T>(inertia_B, x.omega_BN_B, env);  // S3's braking distance [rad]
   const AngleSinCos<T> sc(L);
+  const T w_norm = x.omega_BN_B.norm();
   T best = std::numeric_limits<T>::infinity();
   for (int i = 0; i < cones_N.size(); ++i) {
-    const T h = directionalTerms<T>(cones_N, i, drift, buffer_rad, x, L, sc).h();
+    const T h = directionalTerms<T>(coneApproach<T>(cones_N, i, buffer_rad, x), w_norm, drift, L, sc).h();
     if (h < best || (cone && *cone < 0)) {
       best = h;
       if (cone) *cone = i;
@@ -231,7 +256,8 @@ BarrierRateT<T> directionalBarrierRate(const std::type_identity_t<ConeSetT<T>>& 
                                        const std::type_identity_t<BrakeDriftT<T>>& drift, std::type_identity_t<T> buffer_rad,
                                        const std::type_identity_t<AttitudeStateT<T>>& x) {
   const T L = stoppingAngle<T>(inertia_B, x.omega_BN_B, env);
-  const DirectionalTerms<T> t = directionalTerms<T>(cones_N, i, drift, buffer_rad, x, L, AngleSinCos<T>(L));
+  const DirectionalTerms<T> t = directionalTerms<T>(coneApproach<T>(cones_N, i, buffer_rad, x), x.omega_BN_B.norm(),
+                                                    drift, L, AngleSinCos<T>(L));
   return branchRate<T>(t, activeBranch(t), cones_N.boresight(), x.omega_BN_B, inertia_B, Mat3T<T>(inertia_B.inverse()),
                        drift, env.guaranteedBrake());
 }
@@ -266,6 +292,9 @@ SafetyFilterT<T> SafetyFilterT<T>::make(const SafetyConfig& cfg, const ConeSet& 
   f.brake_ = static_cast<T>(env.guaranteedBrake());
   f.u_norm_ = static_cast<T>(env.max_torque_B.norm());
   f.lambda_min_ = static_cast<T>(lambda_min);
+  f.inv_lambda_min_ = static_cast<T>(1.0 / lambda_min);
+  f.inv_brake_ = static_cast<T>(1.0 / env.guaranteedBrake());
+  f.kappa_L_ = static_cast<T>(eig.eigenvalues().maxCoeff() / (2.0 * env.guaranteedBrake()));
   f.half_spread_ = static_cast<T>(0.5 * (eig.eigenvalues().maxCoeff() - lambda_min));
   f.drift_ = BrakeDriftT<T>::make(inertia_B, env);
   return f;
@@ -375,14 +404,14 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
   const auto hold = [&](T N) {
     Hold hb{N + d_bar, T(0), T(0), T(0)};
     const T h_up = env_.stored_momentum ? h_w + T_ * hb.P : T(0);
-    const auto accel = [&](T rate) { return (hb.P + half_spread_ * rate * rate + rate * h_up) / lambda_min_; };
+    const auto accel = [&](T rate) { return (hb.P + half_spread_ * rate * rate + rate * h_up) * inv_lambda_min_; };
     hb.Om = wn + T(2) * T_ * accel(wn);
     hb.Dw = accel(hb.Om);
     for (int it = 0; it < 8 && wn + T_ * hb.Dw > hb.Om; ++it) {
       hb.Om = wn + T(2) * T_ * hb.Dw;
       hb.Dw = accel(hb.Om);
     }
-    hb.reach = T_ * hb.Om * (T(1) + hb.P / bk);  // S3's H_i falls by at most this in a period [rad]
+    hb.reach = T_ * hb.Om * (T(1) + hb.P * inv_brake_);  // S3's H_i falls by at most this in a period [rad]
     return hb;
   };
   const T L = stoppingAngle<T>(J_B_, w, env_);
@@ -394,10 +423,11 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
   // atan2 is skipped. Smallest bound first, so that the minimum comes early.
   const T reach_max = hold(u_norm_).reach;
   std::array<T, kMaxCones> lb;
+  std::array<ConeGeometry<T>, kMaxCones> geo;  // kept for the cones whose terms are formed
   int first = 0;
   for (int i = 0; i < cones_N_.size(); ++i) {
-    const Vec y_B = x.R_NB.transpose() * cones_N_[i].axis;
-    const T sin_phi = g.cross(y_B).norm(), cos_phi = g.dot(y_B);
+    const ConeGeometry<T>& gi = geo[static_cast<std::size_t>(i)] = coneGeometry<T>(cones_N_, i, x);
+    const T sin_phi = gi.sin_phi, cos_phi = gi.cos_phi;
     const T phi_lb = cos_phi > T(0) ? sin_phi : T(0.5 * M_PI);
     const T off = cones_N_[i].half_angle + buffer_rad_ + L;
     lb[static_cast<std::size_t>(i)] = (phi_lb - off) - P_::kSafetySlack * (phi_lb + std::abs(off)) - P_::kSafetyFloor;
@@ -406,16 +436,19 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
   const AngleSinCos<T> sc(L);
   KeptCone<T> kept[kMaxCones];  // filled for k < n_kept
   int n_kept = 0;
+  Vec n_min = Vec::Zero();  // n of out.cone (S1), for S7's braking
   out.h_min = std::numeric_limits<T>::infinity();
   for (int j = 0; j < cones_N_.size(); ++j) {
     const int i = j == 0 ? first : (j <= first ? j - 1 : j);
     const T l_i = lb[static_cast<std::size_t>(i)];
     if (l_i > out.h_min && l_i - reach_max > std::max(out.h_min, T(0))) continue;
-    const D t = directionalTerms<T>(cones_N_, i, drift_, buffer_rad_, x, L, sc);
+    const D t = directionalTerms<T>(approachFrom<T>(cones_N_, i, buffer_rad_, x, geo[static_cast<std::size_t>(i)]), wn,
+                                    drift_, L, sc);
     const T h = t.h();
     if (h < out.h_min || (h == out.h_min && i < out.cone)) {
       out.h_min = h;
       out.cone = i;
+      n_min = t.k.n_B;
     }
     if (t.k.delta - L - reach_max > std::max(out.h_min, T(0))) continue;  // no row at any N
     KeptCone<T>& kc = kept[n_kept++];
@@ -445,15 +478,15 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
   std::array<Vec, kRows> a;
   std::array<T, kRows> b;
   int m = 0;
-  const T kappa_L = (lambda_min_ + T(2) * half_spread_) / (T(2) * bk);  // L / |omega|^2 <= lambda_max / (2 (U_bar - d_bar))
   const T c_g = drift_.c_g, m_B = drift_.m_B, a0 = c_g + T(0.5);
   const auto rows = [&](T N) {
     const Hold hb = hold(N);
     const T Om = hb.Om, Dw = hb.Dw, P = hb.P;
-    const T nu_energy = T(0.5) * T_ * Dw * P / bk;
-    const T L_up = std::min(L + T_ * Om * P / bk, kappa_L * Om * Om);  // L over the period [rad]
-    const T W_low = wn - T_ * Dw;                                      // |omega| over the period >= W_low
-    const T Ldot = Om * P / bk;                                        // |dL/dt|
+    const T Pb = P * inv_brake_;  // (N + d_bar) / (U_bar - d_bar) [-]
+    const T nu_energy = T(0.5) * T_ * Dw * Pb;
+    const T L_up = std::min(L + T_ * Om * Pb, kappa_L_ * Om * Om);  // L over the period [rad]
+    const T W_low = wn - T_ * Dw;                                  // |omega| over the period >= W_low
+    const T Ldot = Om * Pb;                                        // |dL/dt|
     m = 0;
     // rate(u) - d_bar |a_u| >= -alpha value + nu  as  (-a_u) . u <= b - d_bar |a_u| + alpha value - nu
     const auto row = [&](const Vec& a_u, T b_r, T value, T nu) {
@@ -468,39 +501,40 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
       // phi over the period: sin(phi) >= sin_lo, |cot(phi)| <= cot_up.
       const T r_ang = T_ * Om;
       const T sin_lo = t.sin_phi - r_ang;
-      const T cot_up = sin_lo > T(0) ? (std::abs(t.cos_phi) + r_ang) / sin_lo : std::numeric_limits<T>::infinity();
+      const T isp = T(1) / sin_lo;  // csc(phi) over the period, where sin_lo > 0
+      const T cot_up = sin_lo > T(0) ? (std::abs(t.cos_phi) + r_ang) * isp : std::numeric_limits<T>::infinity();
       const T vdot_up = Dw + Om * Om * (T(0.5) + cot_up);  // |dv/dt|   (S5)
       // hi = phi + L over the period: sin(hi) >= sin_hi_lo, |cot hi| <= C1, csc^2 hi <= C2.
       const T sin_hi_lo = t.sin_hi - hb.reach;
       if (!t.general || !(sin_lo > T(0)) || !(sin_hi_lo > T(0))) {
         // H'_i >= H_S3 always, and it is H'_i on the S3 piece: S3's row and margin (S5).
-        row(Vec(-w / bk), -t.v, h_s3, nu_energy + std::min(T(0.5) * T_ * vdot_up, Om - t.v));
+        row(Vec(-inv_brake_ * w), -t.v, h_s3, nu_energy + std::min(T(0.5) * T_ * vdot_up, Om - t.v));
         continue;
       }
-      const T isp = T(1) / sin_lo;
       const T G = std::min(isp, T(0.5) + cot_up);  // |w_g w_e - w_e^2 cot phi| <= G |omega|^2
-      const T C1 = (std::abs(t.cos_hi) + hb.reach) / sin_hi_lo, C2 = T(1) / (sin_hi_lo * sin_hi_lo);
-      const T hidot = Om * (T(1) + P / bk);  // |d hi/dt|
+      const T ish = T(1) / sin_hi_lo;
+      const T C1 = (std::abs(t.cos_hi) + hb.reach) * ish, C2 = ish * ish;
+      const T hidot = Om * (T(1) + Pb);  // |d hi/dt|
       // s over the period: |ds/dt| <= |dn/dt| + |d omega_hat/dt| + (|dL/dt| A + L |dA/dt|) / 2.
       const T sdot_up = W_low > T(0) ? Om * isp + Dw / W_low + T(0.5) * (Ldot * (a0 + C1) + L_up * C2 * hidot)
                                      : std::numeric_limits<T>::infinity();
       if (t.away || t.s < T_ * sdot_up) row(Vec::Zero(), -t.v, t.delta, T(0.5) * T_ * vdot_up);  // d delta/dt = -v
       if (t.away && !(t.s > -T_ * sdot_up)) continue;
       // H_0: nu = T K / 2 with K >= (N + d_bar) |d a_u/dt| + |db/dt| over the period.
-      const T Wldot = P / bk + T(2) * kappa_L * Dw;       // | |omega| dl/dt |
+      const T Wldot = Pb + T(2) * kappa_L_ * Dw;           // | |omega| dl/dt |
       const T Wqdot = T(2) * Om * Om * isp + T(2) * Dw;   // |omega| |dq/dt|
-      const T A1 = (Om * Om * isp + Dw + Om * Ldot * a0 + (T(1) + m_B + L_up * a0) * Dw) / bk +
-                   (Wldot + kappa_L * Dw + kappa_L * Wqdot) / lambda_min_;
+      const T A1 = (Om * Om * isp + Dw + Om * Ldot * a0 + (T(1) + m_B + L_up * a0) * Dw) * inv_brake_ +
+                   (Wldot + kappa_L_ * Dw + kappa_L_ * Wqdot) * inv_lambda_min_;
       const T Z_up = Om * Om * (c_g + G);
       const T geodot = Dw * Om + Om * (Dw + Om * Om * isp) * (T(1) + T(2) * cot_up) + Om * Om * Om * isp * isp;
       const T Zdot = c_g * (T(2) * Om * Om * Om * isp + T(2) * Dw * Om) + T(2) * c_g * Om * Dw + geodot;
-      const T B1 = vdot_up + (Wldot + kappa_L * Dw) * Z_up + kappa_L * Om * Zdot;
+      const T B1 = vdot_up + (Wldot + kappa_L_ * Dw) * Z_up + kappa_L_ * Om * Zdot;
       const T K0 = P * A1 + B1;
       row(t.a0, t.b0, t.h0, T(0.5) * T_ * K0);
       if (t.cos_hi - hb.reach < T(0)) {
         // H_c, where cot(hi) can turn negative in the period: its extra terms.
         const T A2 = (Om * (Ldot * C1 + L_up * C2 * hidot + L_up * Ldot * C2 + L_up * L_up * C1 * C2 * hidot) +
-                      (L_up * C1 + T(0.5) * L_up * L_up * C2) * Dw) / bk;
+                      (L_up * C1 + T(0.5) * L_up * L_up * C2) * Dw) * inv_brake_;
         const T B2 = L_up * Ldot * C2 * Om + L_up * L_up * C2 * C1 * hidot * Om + T(0.5) * L_up * L_up * C2 * vdot_up;
         row(t.ac, t.bc, t.hc, T(0.5) * T_ * (K0 + P * A2 + B2));
       }
@@ -537,8 +571,7 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
   // the box that maximises the critical cone's barrier at the end of the
   // period, predicted to second order in T.
   out.infeasible = true;
-  const Vec n = coneApproach<T>(cones_N_, out.cone, buffer_rad_, x).n_B;
-  const Vec c = w / T_ + T(0.5) * brake_ * (J_inv_B_ * n);
+  const Vec c = w / T_ + T(0.5) * brake_ * (J_inv_B_ * n_min);
   out.tau_B = minimiseOverBox<T>(J_inv_B_, J_B_, c, U);
   return out;
 }

@@ -26,6 +26,64 @@ struct BoxRowsQpResult {
   int iterations = 0;             // constraints added or dropped
 };
 
+namespace detail {
+
+// The same projection with one row n . u <= bn (|n| = 1), which most active
+// filter steps have. Its KKT point is u(l) = clamp(u0 - l n) with l >= 0,
+// and f(l) = n . u(l) - bn is continuous, non-increasing and piecewise
+// linear, with a kink where a component reaches a face of the box: the
+// answer is clamp(u0) when f(0) <= tol, else the root of f, exact on the
+// segment that holds it. At most six kinks, so no iteration count to bound.
+template <typename T>
+BoxRowsQpResult<T> projectOntoBoxAndRow(const Vec3T<T>& u0, const Vec3T<T>& U, const Vec3T<T>& n, T bn, T tol) {
+  using Vec = Vec3T<T>;
+  BoxRowsQpResult<T> out;
+  const auto at = [&](T l) { return Vec((u0 - l * n).cwiseMax(-U).cwiseMin(U)); };
+  out.u = at(T(0));
+  T f_prev = n.dot(out.u) - bn;
+  out.iterations = 1;
+  if (f_prev <= tol) {
+    out.feasible = true;
+    return out;
+  }
+  // The kinks l > 0, in increasing order (insertion sort of at most six).
+  std::array<T, 6> kink;
+  int n_k = 0;
+  for (int k = 0; k < 3; ++k) {
+    if (n[k] == T(0)) continue;
+    const T inv_n = T(1) / n[k];
+    for (const T face : {-U[k], U[k]}) {
+      const T l = (u0[k] - face) * inv_n;
+      if (!(l > T(0))) continue;
+      int j = n_k++;
+      for (; j > 0 && kink[static_cast<std::size_t>(j - 1)] > l; --j)
+        kink[static_cast<std::size_t>(j)] = kink[static_cast<std::size_t>(j - 1)];
+      kink[static_cast<std::size_t>(j)] = l;
+    }
+  }
+  T l_prev = T(0);
+  for (int j = 0; j < n_k; ++j) {
+    const T l = kink[static_cast<std::size_t>(j)];
+    const Vec u = at(l);
+    const T f = n.dot(u) - bn;
+    if (f <= T(0)) {
+      // f is linear on [l_prev, l]: its root, and the point there.
+      out.u = at(l_prev + (l - l_prev) * (f_prev / (f_prev - f)));
+      out.feasible = true;
+      return out;
+    }
+    l_prev = l;
+    f_prev = f;
+    out.u = u;
+  }
+  // Past the last kink every component with n_k != 0 sits on a face: f is
+  // constant, and the row is met only to within tol, or not at all.
+  out.feasible = f_prev <= tol;
+  return out;
+}
+
+}  // namespace detail
+
 /// Domain: U_k > 0 finite, m <= MaxRows, finite a_j and b_j, tol > 0 (the
 /// violation a constraint may keep, as a distance [units of u]).
 template <typename T, int MaxRows>
@@ -37,21 +95,30 @@ BoxRowsQpResult<T> solveBoxRowsQp(const Vec3T<T>& u0, const Vec3T<T>& U, const s
   // the rows, each scaled to a unit normal so that violations are distances.
   std::array<Vec, kMax> nrm;
   std::array<T, kMax> bnd;
-  for (int c = 0; c < 6; ++c) {
-    nrm[static_cast<std::size_t>(c)] = (c < 3 ? T(1) : T(-1)) * Vec::Unit(c % 3);
-    bnd[static_cast<std::size_t>(c)] = U[c % 3];
-  }
   BoxRowsQpResult<T> out;
   int n_c = 6;
+  const Vec U_tol = U.array() + tol;
   for (int j = 0; j < m; ++j) {
     const T len = a[static_cast<std::size_t>(j)].norm();
     if (!(len > T(0))) {
       if (b[static_cast<std::size_t>(j)] < T(0)) return out;  // 0 <= b_j fails for every u
       continue;
     }
-    nrm[static_cast<std::size_t>(n_c)] = a[static_cast<std::size_t>(j)] / len;
-    bnd[static_cast<std::size_t>(n_c)] = b[static_cast<std::size_t>(j)] / len;
+    const T inv_len = T(1) / len;
+    const Vec n = inv_len * a[static_cast<std::size_t>(j)];
+    const T bn = inv_len * b[static_cast<std::size_t>(j)];
+    // A row that no point of the box meets, even with the tolerance on both:
+    // min over |u_k| <= U_k + tol of n . u is -|n| . U - tol |n|_1. The
+    // iteration would end infeasible too; this ends it before it starts.
+    if (n.cwiseAbs().dot(U_tol) + bn + tol < T(0)) return out;
+    nrm[static_cast<std::size_t>(n_c)] = n;
+    bnd[static_cast<std::size_t>(n_c)] = bn;
     ++n_c;
+  }
+  if (n_c == 7) return detail::projectOntoBoxAndRow<T>(u0, U, nrm[6], bnd[6], tol);
+  for (int c = 0; c < 6; ++c) {
+    nrm[static_cast<std::size_t>(c)] = (c < 3 ? T(1) : T(-1)) * Vec::Unit(c % 3);
+    bnd[static_cast<std::size_t>(c)] = U[c % 3];
   }
   Vec u = u0;
   std::array<int, 3> act{};  // active constraints
