@@ -57,14 +57,30 @@ void BM_ControlUpdate_Example2_Float(benchmark::State& st) {
 }
 BENCHMARK(BM_ControlUpdate_Example2_Float);
 
-// The safety filter on Example 2's three cones at 1 N m (docs/safety.md):
-// arg 0 is the mid-manoeuvre state at a fifth of its rate, where nothing
-// binds (the common step);
-// args 1 and 2 the same attitude closing on the nearest cone: 1 so fast
-// that no torque keeps the row (best braking), 2 where the row binds and
-// the box-and-row problem is solved.
+// The goals' case of the safety filter (docs/safety.md): Example 2 at 1 N m
+// with the small disturbance (bound 0.1), where S9's rows are in play; with
+// the paper's bound 0.9 the factor of S9 is 1 and only S3's row is.
+std::vector<Override> filteredExample2(const char* law = "\"ftsmc\"") {
+  return {{"actuator.max_torque", "[1, 1, 1]"},
+          {"safety.filter", "\"cbf\""},
+          {"controller.law", law},
+          {"disturbance.model", "\"sinusoid\""},
+          {"disturbance.amplitude", "[0.05, 0.05, 0.05]"},
+          {"disturbance.frequency", "[0.6283185307179586, 0.3141592653589793, 0.15707963267948966]"},
+          {"disturbance.phase", "[0, 1.5707963267948966, 0]"},
+          {"disturbance.bound", "0.1"}};
+}
+
+// The safety filter on Example 2's three cones: arg 0 is the mid-manoeuvre
+// state at a fifth of its rate, where nothing binds (the common step);
+// args 1 to 3 the same attitude closing straight on the nearest cone
+// (H' = 0.227 rad at rest): 1 at 0.036 rad/s, just past the barrier
+// (H' = -0.02 rad), where no torque keeps the rows (best braking); 2 at
+// 0.033 rad/s (H' = 0.015 rad), where a row binds and the box-and-rows
+// problem is solved; 3 at 0.12 rad/s (H' = -2.5 rad), far past it, where
+// every cone keeps its rows.
 void BM_SafetyFilter_Example2(benchmark::State& st) {
-  const Scenario sc = load("example2.toml", {{"actuator.max_torque", "[1, 1, 1]"}, {"safety.filter", "\"cbf\""}});
+  const Scenario sc = load("example2.toml", filteredExample2());
   const SafetyFilter f = SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period);
   AttitudeState x = midState(sc);
   if (st.range(0) == 0) x.omega_BN_B *= 0.2;  // slow: far from every braking limit
@@ -72,9 +88,8 @@ void BM_SafetyFilter_Example2(benchmark::State& st) {
     int i = -1;
     f.barrier(x, &i);
     const ConeApproach a = coneApproach(sc.cones, i, 0.0, x);
-    // Straight at the nearest cone: at 0.12 rad/s no torque keeps the row;
-    // at 0.01 rad/s it binds and is met.
-    x.omega_BN_B = (st.range(0) == 1 ? 0.12 : 0.01) * a.n_B;
+    constexpr double kSpeed[] = {0.0, 0.036, 0.033, 0.12};  // [rad/s]
+    x.omega_BN_B = kSpeed[st.range(0)] * a.n_B;
   }
   const Vec3 tau(0.4, -0.3, 0.2);
   const SafetyStep probe = f.apply(x, tau);
@@ -85,7 +100,36 @@ void BM_SafetyFilter_Example2(benchmark::State& st) {
     benchmark::DoNotOptimize(s);
   }
 }
-BENCHMARK(BM_SafetyFilter_Example2)->Arg(0)->Arg(1)->Arg(2);
+BENCHMARK(BM_SafetyFilter_Example2)->DenseRange(0, 3);
+
+// The filter's cost per step of a whole filtered run (docs/safety.md,
+// "Cost"): the same case from Example 2's start, 200 s at 100 Hz; each
+// iteration replays one of the run's 20 001 control steps, in order (the
+// law's torque at the recorded state). Arg 0: ftsmc; 1: geometric-pd,
+// which leans on the filter the most. Counters: the replayed steps' share
+// where a row bound (active) and where none could be met (infeasible).
+void BM_SafetyFilter_Example2_Run(benchmark::State& st) {
+  const Scenario sc = load("example2.toml", filteredExample2(st.range(0) == 0 ? "\"ftsmc\"" : "\"geometric-pd\""));
+  const SafetyFilter f = SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period);
+  const std::vector<TrajectorySample> run = simulate(sc).samples;
+  std::vector<AttitudeState> x(run.size());
+  for (std::size_t k = 0; k < run.size(); ++k) x[k] = {so3::fromQuaternion(run[k].q_NB), run[k].omega_B};
+  double active = 0.0, infeasible = 0.0;
+  for (std::size_t k = 0; k < run.size(); ++k) {
+    const SafetyStep s = f.apply(x[k], run[k].tau_nom);
+    active += s.active;
+    infeasible += s.infeasible;
+  }
+  st.counters["active"] = active / static_cast<double>(run.size());
+  st.counters["infeasible"] = infeasible / static_cast<double>(run.size());
+  std::size_t k = 0;
+  for (auto _ : st) {
+    SafetyStep s = f.apply(x[k], run[k].tau_nom);
+    benchmark::DoNotOptimize(s);
+    if (++k == run.size()) k = 0;
+  }
+}
+BENCHMARK(BM_SafetyFilter_Example2_Run)->Arg(0)->Arg(1);
 
 // The filter's problem (docs/safety.md, S6 and S9): the projection of the
 // law's torque onto the 1 N m box and three cone rows. Arg k: the law's
