@@ -33,8 +33,6 @@ constexpr Default value(double x, std::string_view doc = {}) { return {DefaultKi
 constexpr Default text(std::string_view t) { return {DefaultKind::Value, 0.0, t, {}}; }
 constexpr Default computed(std::string_view doc) { return {DefaultKind::Computed, 0.0, {}, doc}; }
 
-constexpr std::string_view kUnitNote = "normalised, with a warning when its norm is not 1 to within `tol::kUnitNorm` (1e-9)";
-
 // The order is the docs' and the did-you-mean's (ties go to the first).
 constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "name", .type = T::String,

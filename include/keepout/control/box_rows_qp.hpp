@@ -9,6 +9,8 @@
 // the method ends in finitely many steps at the exact minimiser or with a
 // constraint that no point of the others can meet (the problem is
 // infeasible). Three unknowns: at most three constraints are active.
+// Two cases end before the iteration: a row that no point of the box meets
+// (infeasible), and a single row, solved in closed form.
 // Deterministic (ties go to the lower index), and it never allocates.
 
 #include <array>
