@@ -595,6 +595,56 @@ TEST(SafetyFilter, BoxRowsQpIsTheExactProjectionOrReportsInfeasible) {
   kt::report("box-rows QP vs brute force", worst);
 }
 
+TEST(SafetyFilter, BoxRowsQpOneRowClosedFormAgreesWithTheIteration) {
+  // Two independent algorithms on one problem: a single row takes the
+  // closed form, and the same row given twice takes the dual active-set
+  // iteration (the copy is met once the first is active). Starts inside
+  // and outside the box, normals with zero components (fewer kinks), rows
+  // that do not bind, bind, or no box point meets.
+  kt::Rng rng = kt::makeRng(1114);
+  int unbound = 0, bound = 0, past_a_kink = 0, empty = 0;
+  double worst = 0.0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const Vec3 U(kt::uniform(rng, 0.2, 2.0), kt::uniform(rng, 0.2, 2.0), kt::uniform(rng, 0.2, 2.0));
+    const Vec3 u0 = 3.0 * U.cwiseProduct(Vec3(kt::uniform(rng, -1.0, 1.0), kt::uniform(rng, -1.0, 1.0),
+                                              kt::uniform(rng, -1.0, 1.0)));
+    Vec3 n = kt::randomUnit(rng);
+    if (trial % 4 == 1) n[trial % 3] = 0.0;
+    if (trial % 4 == 2) n[(trial + 1) % 3] = n[(trial + 2) % 3] = 0.0;
+    n.normalize();
+    const double reach = n.cwiseAbs().dot(U);  // max of n . u over the box
+    const double scale = kt::uniform(rng, 0.1, 10.0);
+    const std::array<Vec3, 2> a{scale * n, scale * n};
+    const std::array<double, 2> b{scale * kt::uniform(rng, -reach - 0.2, reach + 0.2),
+                                  scale * kt::uniform(rng, -reach - 0.2, reach + 0.2)};
+    const std::array<double, 2> b2{b[0], b[0]};
+    const BoxRowsQpResult<double> closed = solveBoxRowsQp<double, 2>(u0, U, a, b, 1, 1e-12);
+    const BoxRowsQpResult<double> iter = solveBoxRowsQp<double, 2>(u0, U, a, b2, 2, 1e-12);
+    ASSERT_EQ(closed.feasible, iter.feasible) << "trial " << trial;
+    if (!closed.feasible) {
+      ++empty;
+      continue;
+    }
+    const Vec3 clip = u0.cwiseMax(-U).cwiseMin(U);
+    if (n.dot(clip) <= b[0] / scale) {
+      ++unbound;
+      ASSERT_EQ(closed.u, clip) << "trial " << trial << ": the clipped torque meets the row";
+    } else {
+      ++bound;
+      for (int k = 0; k < 3; ++k)
+        past_a_kink += std::abs(closed.u[k]) == U[k] && std::abs(clip[k]) < U[k];
+    }
+    worst = std::max(worst, (closed.u - iter.u).norm());
+    ASSERT_LE((closed.u - iter.u).norm(), 1e-12 * (1.0 + u0.norm()))
+        << "trial " << trial << ": closed form " << closed.u.transpose() << ", iteration " << iter.u.transpose();
+  }
+  EXPECT_GT(unbound, 2000);
+  EXPECT_GT(bound, 5000);
+  EXPECT_GT(past_a_kink, 1000) << "the draws must carry the root past a kink of clamp(u0 - l n)";
+  EXPECT_GT(empty, 1000);
+  kt::report("one-row closed form vs the iteration", worst);
+}
+
 TEST(SafetyFilter, DirectionalHoldPeriodKeepsTheDiscreteBarrierCondition) {
   // S9's hold margin: when the rows are feasible, the filtered torque held
   // over one period T gives H'(t + s) >= (1 - alpha s) H'(t) for every s in
