@@ -75,9 +75,9 @@ std::vector<Override> filteredExample2(const char* law = "\"ftsmc\"") {
 // state at a fifth of its rate, where nothing binds (the common step);
 // args 1 to 3 the same attitude closing straight on the nearest cone
 // (H' = 0.227 rad at rest): 1 at 0.036 rad/s, just past the barrier
-// (H' = -0.02 rad), where no torque keeps the rows (best braking); 2 at
+// (H' = -0.026 rad), where no torque keeps the rows (best braking); 2 at
 // 0.033 rad/s (H' = 0.015 rad), where a row binds and the box-and-rows
-// problem is solved; 3 at 0.12 rad/s (H' = -2.5 rad), far past it, where
+// problem is solved; 3 at 0.12 rad/s (H' = -2.58 rad), far past it, where
 // every cone keeps its rows.
 void BM_SafetyFilter_Example2(benchmark::State& st) {
   const Scenario sc = load("example2.toml", filteredExample2());
