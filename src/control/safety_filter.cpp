@@ -291,7 +291,6 @@ SafetyFilterT<T> SafetyFilterT<T>::make(const SafetyConfig& cfg, const ConeSet& 
   f.T_ = static_cast<T>(control_period);
   f.brake_ = static_cast<T>(env.guaranteedBrake());
   f.u_norm_ = static_cast<T>(env.max_torque_B.norm());
-  f.lambda_min_ = static_cast<T>(lambda_min);
   f.inv_lambda_min_ = static_cast<T>(1.0 / lambda_min);
   f.inv_brake_ = static_cast<T>(1.0 / env.guaranteedBrake());
   f.kappa_L_ = static_cast<T>(eig.eigenvalues().maxCoeff() / (2.0 * env.guaranteedBrake()));

@@ -190,7 +190,6 @@ class SafetyFilterT {
   T T_ = T(0.01);                 // control period [s]
   T brake_ = T(0);                // U_bar - d_bar [N*m]
   T u_norm_ = T(0);               // |U|_2, the largest torque in the box [N*m]
-  T lambda_min_ = T(1);           // smallest principal moment [kg*m^2]
   T inv_lambda_min_ = T(1);       // 1 / lambda_min [1/(kg*m^2)]
   T inv_brake_ = T(0);            // 1 / (U_bar - d_bar) [1/(N*m)]
   T kappa_L_ = T(0);              // lambda_max / (2 (U_bar - d_bar)) >= L / |omega|^2 [s^2]
