@@ -19,6 +19,7 @@
 #include "keepout/io/loader.hpp"
 #include "keepout/simulation/rk4.hpp"
 #include "keepout/simulation/simulator.hpp"
+#include "keepout/tolerances.hpp"
 #include "test_support.hpp"
 
 using namespace keepout;
@@ -163,6 +164,70 @@ TEST(SafetyFilter, ClosingSpeedIsMinusTheRateOfPhi) {
     }
   }
   kt::report("closing speed vs -dphi/dt (central difference)", worst);
+}
+
+TEST(SafetyFilter, ConeAngleIsTheAtan2OfItsSinAndCos) {
+  // S1's phi comes from asin or acos, whichever is well conditioned; it must
+  // be atan2(sin phi, cos phi) over the whole of [0, pi], across the switch
+  // at |cos phi| = sin phi and next to the axis and its antipode.
+  kt::Rng rng = kt::makeRng(1105);
+  const ConeSet cones = kt::example2().cones_N;
+  const Vec3& g = cones.boresight();
+  double worst = 0.0;
+  int near_switch = 0, obtuse = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    // A boresight at a chosen angle from the axis of cone 0: R = exp(psi n) R_0 puts it at psi.
+    const Vec3 y = cones[0].axis;
+    const Vec3 n = y.unitOrthogonal();
+    const double pick = kt::uniform(rng, 0.0, 1.0);
+    const double psi = trial % 4 == 0 ? 0.25 * M_PI * (trial % 8 == 0 ? 1.0 : 3.0) + kt::uniform(rng, -1e-9, 1e-9)
+                       : trial % 4 == 1 ? (pick < 0.5 ? kt::uniform(rng, 0.0, 1e-6) : M_PI - kt::uniform(rng, 0.0, 1e-6))
+                                        : kt::uniform(rng, 0.0, M_PI);
+    // R_NB maps g to the direction at psi from y, about n.
+    const Vec3 target = so3::exp(psi * n) * y;
+    const Vec3 axis = g.cross(target);
+    const double ang = std::atan2(axis.norm(), g.dot(target));
+    const Mat3 R = axis.norm() > 0.0 ? so3::exp(ang * axis.normalized()) : Mat3::Identity();
+    const AttitudeState x{R * so3::exp(1e-3 * g * kt::uniform(rng, -1, 1)), Vec3::Zero()};
+    const ConeApproach a = coneApproach(cones, 0, 0.0, x);
+    const double err = std::abs(a.phi - std::atan2(a.sin_phi, a.cos_phi));
+    worst = std::max(worst, err);
+    ASSERT_LE(err, 1e-15) << "trial " << trial << " psi " << psi;
+    EXPECT_NEAR(a.phi, psi, 1e-8) << "trial " << trial;
+    near_switch += std::abs(std::abs(a.cos_phi) - a.sin_phi) < 1e-8;
+    obtuse += a.cos_phi < -a.sin_phi;
+  }
+  EXPECT_GE(near_switch, 800);
+  EXPECT_GE(obtuse, 800);
+  kt::report("phi vs atan2(sin phi, cos phi) [rad]", worst);
+}
+
+TEST(SafetyFilter, BrakingAngleSeriesRoundsLikeSinAndCos) {
+  // The filter takes sin and cos of L from their series up to
+  // tol::kSafetySeriesAngle: within 2 ulp of the library's, in double and
+  // in float, at every one of 100 001 points up to it.
+  double worst_d = 0.0, worst_f = 0.0;
+  for (int k = 0; k <= 100000; ++k) {
+    const double L = tol::kSafetySeriesAngle * k / 100000.0;
+    double s, c;
+    detail::brakingAngleSeries(L, s, c);
+    const double eps = std::numeric_limits<double>::epsilon();
+    const double es = std::abs(s - std::sin(L)) / (eps * std::max(std::sin(L), 1e-300)), ec = std::abs(c - std::cos(L)) / eps;
+    worst_d = std::max({worst_d, L > 0.0 ? es : 0.0, ec});
+    ASSERT_TRUE(L == 0.0 ? s == 0.0 : es <= 2.0) << "L " << L;
+    ASSERT_LE(ec, 2.0) << "L " << L;
+    float sf, cf;
+    const float Lf = static_cast<float>(L);
+    detail::brakingAngleSeries(Lf, sf, cf);
+    const double epsf = std::numeric_limits<float>::epsilon();
+    const double efs = Lf > 0.0f ? std::abs(sf - std::sin(double(Lf))) / (epsf * std::sin(double(Lf))) : 0.0;
+    const double efc = std::abs(cf - std::cos(double(Lf))) / epsf;
+    worst_f = std::max({worst_f, efs, efc});
+    ASSERT_LE(efs, 2.0) << "L " << L;
+    ASSERT_LE(efc, 2.0) << "L " << L;
+  }
+  kt::report("series sin, cos of L vs the library's, double [ulp]", worst_d);
+  kt::report("series sin, cos of L vs the library's, float [ulp]", worst_f);
 }
 
 TEST(SafetyFilter, BrakingKeepsTheBarrierFromEveryViableState) {

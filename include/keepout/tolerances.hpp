@@ -81,14 +81,21 @@ inline constexpr double kReferenceStepAngle = 1e-5;
 inline constexpr double kSafetyAxisSin = 1e-9;
 
 // The filter forms cheap lower bounds of H_i and of a cone's row term, and
-// skips the exact (atan2) value while the bound clears the decision. Each
-// bound is lowered by this much relative to the magnitudes it is made of,
-// plus kSafetyFloor: the expressions compared round by a few ulp (~1e-15
-// relative), so 1e-12 keeps every bound below the value it stands for with
-// three orders to spare, and the decisions are those of the exact values.
+// skips the exact value (its asin or acos) while the bound clears the
+// decision. Each bound is lowered by this much relative to the magnitudes it
+// is made of, plus kSafetyFloor: the expressions compared round by a few ulp
+// (~1e-15 relative), so 1e-12 keeps every bound below the value it stands
+// for with three orders to spare, and the decisions are those of the exact
+// values.
 // kSafetyFloor keeps the slack positive when every magnitude is 0.
 inline constexpr double kSafetySlack = 1e-12;
 inline constexpr double kSafetyFloor = 1e-300;
+
+// sin and cos of S3's braking distance L (S9's hi = phi + L) are taken from
+// their series to L^13 and L^14 below this [rad]: the first terms left out,
+// L^15/15! and L^16/16!, are below 3e-21 of the values there, so the series
+// round like sincos itself (test: SafetyFilter.BrakingAngleSeriesRoundsLikeSinAndCos).
+inline constexpr double kSafetySeriesAngle = 0.25;
 
 // The filter's exact box QP (S7) accepts a free component as stationary
 // when its gradient is below this times the magnitudes it is the

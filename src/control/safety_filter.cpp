@@ -23,12 +23,15 @@ struct ConeGeometry {
   T cos_phi;    // g . y_B [-]
 };
 
+// Written in place: a returned copy is reloaded in wider pieces than it was
+// stored in, which stalls the filter's first loop on store forwarding.
 template <typename T>
-ConeGeometry<T> coneGeometry(const ConeSetT<T>& cones_N, int i, const AttitudeStateT<T>& x) {
+void coneGeometry(const ConeSetT<T>& cones_N, int i, const AttitudeStateT<T>& x, ConeGeometry<T>& out) {
   const Vec3T<T>& g = cones_N.boresight();
   const Vec3T<T> y_B = x.R_NB.transpose() * cones_N[i].axis;
-  const Vec3T<T> c = g.cross(y_B);
-  return {c, c.norm(), g.dot(y_B)};
+  out.c = g.cross(y_B);
+  out.sin_phi = out.c.norm();
+  out.cos_phi = g.dot(y_B);
 }
 
 template <typename T>
@@ -40,7 +43,11 @@ ConeApproachT<T> approachFrom(const ConeSetT<T>& cones_N, int i, T buffer_rad, c
   const T s = geo.sin_phi;
   k.cos_phi = geo.cos_phi;
   k.sin_phi = s;
-  k.phi = std::atan2(s, k.cos_phi);
+  // phi = atan2(s, cos phi), through whichever of asin and acos is well
+  // conditioned: each argument stays below 0.7072 in magnitude, away from
+  // the ends where their slopes blow up, and both cost a third of atan2.
+  const T c = k.cos_phi;
+  k.phi = std::abs(c) <= s ? std::acos(c) : (c > T(0) ? std::asin(s) : T(M_PI) - std::asin(s));
   k.delta = k.phi - cones_N[i].half_angle - buffer_rad;
   if (s > tol::Precision<T>::kSafetyAxisSin) {
     k.n_B = geo.c / s;
@@ -60,7 +67,9 @@ ConeApproachT<T> approachFrom(const ConeSetT<T>& cones_N, int i, T buffer_rad, c
 template <typename T>
 ConeApproachT<T> coneApproach(const std::type_identity_t<ConeSetT<T>>& cones_N, int i,
                               std::type_identity_t<T> buffer_rad, const std::type_identity_t<AttitudeStateT<T>>& x) {
-  return approachFrom<T>(cones_N, i, buffer_rad, x, coneGeometry<T>(cones_N, i, x));
+  ConeGeometry<T> geo;
+  coneGeometry<T>(cones_N, i, x, geo);
+  return approachFrom<T>(cones_N, i, buffer_rad, x, geo);
 }
 
 template <typename T>
@@ -117,7 +126,11 @@ template <typename T>
 struct AngleSinCos {
   T sin = T(0), cos = T(1);
   explicit AngleSinCos(T L) {
-    if (std::isfinite(L)) sinCos(L, sin, cos);
+    if (L >= T(0) && L <= T(tol::kSafetySeriesAngle)) {
+      detail::brakingAngleSeries(L, sin, cos);  // where L usually lies; a third of sincos's cost
+    } else if (std::isfinite(L)) {
+      sinCos(L, sin, cos);
+    }
   }
 };
 
@@ -415,19 +428,22 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
   };
   const T L = stoppingAngle<T>(J_B_, w, env_);
   const Vec& g = cones_N_.boresight();
-  // Cheap lower bounds of S3's H_i <= H'_i first (phi >= sin phi below pi/2,
-  // >= pi/2 above, lowered by kSafetySlack): a cone whose bound clears both
-  // the smallest H' so far and, by one period's fall at the box's largest
-  // torque, max(H', 0) is neither the minimum nor in need of a row, and its
-  // atan2 is skipped. Smallest bound first, so that the minimum comes early.
+  // Cheap lower bounds of S3's H_i <= H'_i first (from bounds of asin,
+  // lowered by kSafetySlack): a cone whose bound clears both the smallest H'
+  // so far and, by one period's fall at the box's largest torque, max(H', 0)
+  // is neither the minimum nor in need of a row, and its angle phi is never
+  // formed. Smallest bound first, so that the minimum comes early.
   const T reach_max = hold(u_norm_).reach;
   std::array<T, kMaxCones> lb;
   std::array<ConeGeometry<T>, kMaxCones> geo;  // kept for the cones whose terms are formed
   int first = 0;
   for (int i = 0; i < cones_N_.size(); ++i) {
-    const ConeGeometry<T>& gi = geo[static_cast<std::size_t>(i)] = coneGeometry<T>(cones_N_, i, x);
+    ConeGeometry<T>& gi = geo[static_cast<std::size_t>(i)];
+    coneGeometry<T>(cones_N_, i, x, gi);
     const T sin_phi = gi.sin_phi, cos_phi = gi.cos_phi;
-    const T phi_lb = cos_phi > T(0) ? sin_phi : T(0.5 * M_PI);
+    // asin(s) >= s + s^3 / 6 (its series has no negative term); asin(s) <= s pi / 2 (it is convex).
+    const T phi_lb =
+        cos_phi > T(0) ? sin_phi * (T(1) + sin_phi * sin_phi * T(1.0 / 6.0)) : T(M_PI) - T(0.5 * M_PI) * sin_phi;
     const T off = cones_N_[i].half_angle + buffer_rad_ + L;
     lb[static_cast<std::size_t>(i)] = (phi_lb - off) - P_::kSafetySlack * (phi_lb + std::abs(off)) - P_::kSafetyFloor;
     if (lb[static_cast<std::size_t>(i)] < lb[static_cast<std::size_t>(first)]) first = i;
@@ -553,11 +569,28 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
   rows(bound);
   if (meets(u0)) return out;  // nothing binds: u0 (= tau_nom_B unless clipped)
   out.active = true;
-  for (int pass = 0; pass < 3; ++pass) {
+  int pass = 0;
+  if (m == 1 && !out.clipped) {
+    // One row and tau_nom in the box: where u0 moved onto the row's plane is
+    // in the box too, it is the first pass's answer (solveBoxRowsQp's closed
+    // form). When its norm exceeds the bound, the first pass would fail and
+    // set the second's bound from it: start there, and solve once, not twice.
+    const Vec& a1 = a[0];
+    const T a2 = a1.squaredNorm(), viol = a1.dot(u0) - b[0], tol = P_::kSafetyProjection;
+    if (a2 > T(0) && viol * viol > tol * tol * a2) {  // else the first pass keeps u0
+      const Vec p = u0 - (viol / a2) * a1;
+      if ((p.cwiseAbs().array() <= U.array()).all() && p.squaredNorm() > bound * bound) {
+        bound = std::min(u_norm_, T(1.05) * p.norm());
+        rows(bound);
+        pass = 1;
+      }
+    }
+  }
+  for (; pass < 3; ++pass) {
     const BoxRowsQpResult<T> q = solveBoxRowsQp<T, kRows>(tau_nom_B, U, a, b, m, P_::kSafetyProjection);
     if (!q.feasible) break;
     const Vec u = q.u.cwiseMax(-U).cwiseMin(U);
-    if (u.norm() <= bound || pass == 2) {
+    if (u.squaredNorm() <= bound * bound || pass == 2) {
       out.tau_B = u;
       return out;
     }

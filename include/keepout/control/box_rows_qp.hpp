@@ -48,6 +48,14 @@ BoxRowsQpResult<T> projectOntoBoxAndRow(const Vec3T<T>& u0, const Vec3T<T>& U, c
     out.feasible = true;
     return out;
   }
+  // u0 and u0 - f(0) n both in the box: so is the segment between them, where
+  // u(l) = u0 - l n and f falls at slope |n|^2 = 1, so l = f(0) is the root.
+  const Vec u_root = u0 - f_prev * n;
+  if ((u0.cwiseAbs().array() <= U.array()).all() && (u_root.cwiseAbs().array() <= U.array()).all()) {
+    out.u = u_root;
+    out.feasible = true;
+    return out;
+  }
   // The kinks l > 0, in increasing order (insertion sort of at most six).
   std::array<T, 6> kink;
   int n_k = 0;

@@ -56,6 +56,20 @@ using ConeApproach = ConeApproachT<double>;
 // The functions and the filter below are templated on the scalar T, float or
 // double (docs/precision.md); T is double unless named.
 
+namespace detail {
+/// sin and cos of S3's braking distance, by their series to L^13 and L^14.
+/// Domain: 0 <= L <= tol::kSafetySeriesAngle, where the series round like
+/// sin and cos themselves; the filter takes sincos elsewhere.
+template <typename T>
+void brakingAngleSeries(T L, T& sin_L, T& cos_L) {
+  const T z = L * L;
+  sin_L = L * (T(1) + z * (T(-1.0 / 6) + z * (T(1.0 / 120) + z * (T(-1.0 / 5040) + z * (T(1.0 / 362880) +
+          z * (T(-1.0 / 39916800) + z * T(1.0 / 6227020800)))))));
+  cos_L = T(1) + z * (T(-0.5) + z * (T(1.0 / 24) + z * (T(-1.0 / 720) + z * (T(1.0 / 40320) +
+          z * (T(-1.0 / 3628800) + z * (T(1.0 / 479001600) + z * T(-1.0 / 87178291200)))))));
+}
+}  // namespace detail
+
 /// Cone i's approach at x. Where sin(phi) <= tol::Precision<T>::kSafetyAxisSin
 /// (g along the axis or its antipode) n is the direction of the boresight's
 /// motion and v its whole speed |omega x g|. Domain: 0 <= i < cones_N.size(),
