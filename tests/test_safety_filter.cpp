@@ -173,12 +173,12 @@ TEST(SafetyFilter, ConeAngleIsTheAtan2OfItsSinAndCos) {
   kt::Rng rng = kt::makeRng(1105);
   const ConeSet cones = kt::example2().cones_N;
   const Vec3& g = cones.boresight();
+  // A boresight at a chosen angle psi from the axis y of cone 0, turned about n.
+  const Vec3 y = cones[0].axis;
+  const Vec3 n = y.unitOrthogonal();
   double worst = 0.0;
   int near_switch = 0, obtuse = 0;
   for (int trial = 0; trial < 4000; ++trial) {
-    // A boresight at a chosen angle from the axis of cone 0: R = exp(psi n) R_0 puts it at psi.
-    const Vec3 y = cones[0].axis;
-    const Vec3 n = y.unitOrthogonal();
     const double pick = kt::uniform(rng, 0.0, 1.0);
     const double psi = trial % 4 == 0 ? 0.25 * M_PI * (trial % 8 == 0 ? 1.0 : 3.0) + kt::uniform(rng, -1e-9, 1e-9)
                        : trial % 4 == 1 ? (pick < 0.5 ? kt::uniform(rng, 0.0, 1e-6) : M_PI - kt::uniform(rng, 0.0, 1e-6))
@@ -186,8 +186,8 @@ TEST(SafetyFilter, ConeAngleIsTheAtan2OfItsSinAndCos) {
     // R_NB maps g to the direction at psi from y, about n.
     const Vec3 target = so3::exp(psi * n) * y;
     const Vec3 axis = g.cross(target);
-    const double ang = std::atan2(axis.norm(), g.dot(target));
-    const Mat3 R = axis.norm() > 0.0 ? so3::exp(ang * axis.normalized()) : Mat3::Identity();
+    const double s_axis = axis.norm(), ang = std::atan2(s_axis, g.dot(target));
+    const Mat3 R = s_axis > 0.0 ? so3::exp((ang / s_axis) * axis) : Mat3::Identity();
     const AttitudeState x{R * so3::exp(1e-3 * g * kt::uniform(rng, -1, 1)), Vec3::Zero()};
     const ConeApproach a = coneApproach(cones, 0, 0.0, x);
     const double err = std::abs(a.phi - std::atan2(a.sin_phi, a.cos_phi));
