@@ -24,17 +24,18 @@ struct CheckArgs {
 
 void printMargins(const Scenario& sc) {
   if (sc.cones.empty()) {
-    fmt::print("keep-out cones: none\n");
+    fmt::print("constraints: none\n");
     return;
   }
-  fmt::print("margins: the angle from the boresight to each cone's edge (> 0 outside), and m_i = cos theta_i - "
-             "y_i . R g (cos units)\n");
-  fmt::print("{:>6} {:<16} {:>10} {:>19} {:>19} {:>14} {:>14}\n", "cone", "name", "theta_deg", "initial_margin_deg",
-             "desired_margin_deg", "initial_m", "desired_m");
+  fmt::print("margins: the angle from the sensor's boresight to each constraint's edge (> 0 where it holds: outside a "
+             "keep_out cone, inside a keep_in zone), and m_i = cos theta_i - y_i . R g_i (cos units; a keep_in zone "
+             "in its keep-out form, docs/constraints.md)\n");
+  fmt::print("{:>6} {:<16} {:<8} {:<12} {:>10} {:>19} {:>19} {:>14} {:>14}\n", "cone", "name", "kind", "sensor",
+             "theta_deg", "initial_margin_deg", "desired_margin_deg", "initial_m", "desired_m");
   for (int i = 0; i < sc.cones.size(); ++i)
-    fmt::print("{:>6} {:<16} {:>10.4f} {:>19.6f} {:>19.6f} {:>14.6e} {:>14.6e}\n", i + 1,
-               static_cast<std::size_t>(i) < sc.cone_names.size() ? sc.cone_names[static_cast<std::size_t>(i)] : "",
-               sc.cones[i].half_angle * kRadToDeg, sc.cones.angularMargin(i, sc.initial.R_NB) * kRadToDeg,
+    fmt::print("{:>6} {:<16} {:<8} {:<12} {:>10.4f} {:>19.6f} {:>19.6f} {:>14.6e} {:>14.6e}\n", i + 1,
+               constraintName(sc, i), toString(sc.cones[i].kind), sensorName(sc, sc.cones[i].sensor),
+               sc.cones[i].zoneHalfAngle() * kRadToDeg, sc.cones.angularMargin(i, sc.initial.R_NB) * kRadToDeg,
                sc.cones.angularMargin(i, sc.R_ND0) * kRadToDeg, sc.cones.margin(i, sc.initial.R_NB),
                sc.cones.margin(i, sc.R_ND0));
 }
@@ -49,8 +50,8 @@ void printViability(const Scenario& sc) {
                                       sc.safety.buffer_rad, sc.initial, &cone);
   const double brake = env.guaranteedBrake();
   if (!std::isfinite(brake)) {
-    fmt::print("viable start: {} (no torque bound: the start's margin to keep_out {} minus buffer_deg is {:.6g} deg)\n",
-               h >= 0.0 ? "yes" : "NO", cone + 1, h * kRadToDeg);
+    fmt::print("viable start: {} (no torque bound: the start's margin to {} minus buffer_deg is {:.6g} deg)\n",
+               h >= 0.0 ? "yes" : "NO", constraintLabel(sc, cone), h * kRadToDeg);
   } else if (!(brake > 0.0)) {
     fmt::print("viable start: NO (min max_torque {:.6g} N m <= disturbance.bound {:.6g} N m: nothing is left to brake "
                "with)\n", env.max_torque_B.minCoeff(), sc.disturbance_bound);
@@ -58,9 +59,9 @@ void printViability(const Scenario& sc) {
     const double E = RigidBody::fromInertia(sc.inertia_B).energy(sc.initial.omega_BN_B);  // [J]
     const double L = stoppingAngle(sc.inertia_B, sc.initial.omega_BN_B, env);           // [rad]
     const double delta = sc.cones.angularMargin(cone, sc.initial.R_NB) - sc.safety.buffer_rad;
-    fmt::print("viable start: {} (barrier H' = {:.6g} deg at keep_out {}: margin minus buffer minus {:.3g} of the "
+    fmt::print("viable start: {} (barrier H' = {:.6g} deg at {}: margin minus buffer minus {:.3g} of the "
                "stopping angle E/(U_bar - d_bar) = {:.6g} J / {:.6g} N m = {:.6g} deg, the share that can close on it)\n",
-               h >= 0.0 ? "yes" : "NO", h * kRadToDeg, cone + 1, L > 0.0 ? (delta - h) / L : 0.0, E, brake,
+               h >= 0.0 ? "yes" : "NO", h * kRadToDeg, constraintLabel(sc, cone), L > 0.0 ? (delta - h) / L : 0.0, E, brake,
                L * kRadToDeg);
   }
   fmt::print("safety filter: {}\n", sc.safety.enabled ? "cbf" : "none");

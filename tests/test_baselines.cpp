@@ -439,7 +439,7 @@ TEST(BaselineScenario, OutputsCarryTheEstimateAndTheChatteringIndex) {
   double tv = 0.0;
   for (std::size_t k = 1; k + 1 < r.samples.size(); ++k) tv += (r.samples[k].tau - r.samples[k - 1].tau).norm();
   EXPECT_NEAR(r.summary.chattering_Nm_per_s, tv / 0.5, 1e-12 * tv);
-  const std::string csv = trajectoryCsv(r, sc.cones.size());
+  const std::string csv = trajectoryCsv(r, sc);
   EXPECT_NE(csv.find(",S_z,dhat_x,dhat_y,dhat_z,b_x,"), std::string::npos);
   const nlohmann::ordered_json j = summaryJson(sc, r.summary);
   EXPECT_EQ(j["final_delta_hat"].size(), 3u);

@@ -95,7 +95,7 @@ TEST(EndToEnd, ReproducesTheReferenceFigures) {
 TEST(EndToEnd, DeterministicOutputs) {
   const Scenario sc = scenario("example2.toml", {{"simulation.duration", "20"}});
   const SimulationResult a = simulate(sc), b = simulate(sc);
-  EXPECT_EQ(trajectoryCsv(a, 3), trajectoryCsv(b, 3));
+  EXPECT_EQ(trajectoryCsv(a, sc), trajectoryCsv(b, sc));
   nlohmann::ordered_json ja = summaryJson(sc, a.summary), jb = summaryJson(sc, b.summary);
   ja.erase("wall_time_s");
   jb.erase("wall_time_s");
@@ -112,7 +112,7 @@ TEST(EndToEnd, WritesTrajectoryAndSummary) {
   std::string header;
   std::getline(csv, header);
   for (const char* col : {"t", "q_w", "omega_x", "tr_Re", "err_angle_deg", "psi", "psi_x", "ew_x", "tau_cmd_x",
-                          "tau_x", "taud_x", "S_x", "b_x", "margin_deg", "margin_1_deg", "margin_3_deg"})
+                          "tau_x", "taud_x", "S_x", "b_x", "margin_deg", "margin_keep_out_1_deg", "margin_keep_out_3_deg"})
     EXPECT_NE(("," + header + ",").find("," + std::string(col) + ","), std::string::npos) << col;
   long rows = 0;
   for (std::string line; std::getline(csv, line);) ++rows;
@@ -143,8 +143,9 @@ TEST(EndToEnd, ActuatorLimitClipsTheAppliedTorqueOnly) {
 // A weak actuator cannot stop a fast spin into the cone: the constrained run
 // must stop with a status, write finite rows and never a NaN torque.
 TEST(EndToEnd, LeavingTheDomainStopsTheRunWithAStatus) {
-  const SimulationResult r = simulate(scenario(
-      "example1.toml", {{"initial.omega", "[0.0, 0.0, -0.05]"}, {"actuator.max_torque", "[0.01, 0.01, 0.01]"}}));
+  const Scenario sc = scenario(
+      "example1.toml", {{"initial.omega", "[0.0, 0.0, -0.05]"}, {"actuator.max_torque", "[0.01, 0.01, 0.01]"}});
+  const SimulationResult r = simulate(sc);
   EXPECT_EQ(r.summary.status, DomainStatus::InsideCone);
   ASSERT_TRUE(r.summary.terminated_t_s.has_value());
   EXPECT_TRUE(r.summary.violated);
@@ -152,7 +153,7 @@ TEST(EndToEnd, LeavingTheDomainStopsTheRunWithAStatus) {
   for (const TrajectorySample& s : r.samples) ASSERT_TRUE(s.tau_cmd.allFinite());
   EXPECT_EQ(r.samples.back().status, DomainStatus::InsideCone);
   EXPECT_EQ(r.samples.back().tau_cmd, Vec3::Zero()) << "no torque outside the domain";
-  const std::string csv = trajectoryCsv(r, 1);
+  const std::string csv = trajectoryCsv(r, sc);
   EXPECT_NE(csv.find(",inside_cone\n"), std::string::npos) << "the last row says why";
   EXPECT_EQ(csv.find("nan"), std::string::npos);
 }
@@ -162,8 +163,8 @@ TEST(EndToEnd, LeavingTheDomainStopsTheRunWithAStatus) {
 // run stops with status non_finite and says why, and every sample and every
 // summary figure comes from the finite states before it (fuzz finding).
 TEST(EndToEnd, ADivergedIntegrationStopsTheRunBeforeAnyNonFiniteSample) {
-  const SimulationResult r =
-      simulate(scenario("smallsat_sun.toml", {{"disturbance.gravity_gradient.mean_motion", "1000"}}));
+  const Scenario sc = scenario("smallsat_sun.toml", {{"disturbance.gravity_gradient.mean_motion", "1000"}});
+  const SimulationResult r = simulate(sc);
   EXPECT_EQ(r.summary.status, DomainStatus::NonFinite);
   ASSERT_TRUE(r.summary.terminated_t_s.has_value());
   ASSERT_FALSE(r.samples.empty());
@@ -177,7 +178,7 @@ TEST(EndToEnd, ADivergedIntegrationStopsTheRunBeforeAnyNonFiniteSample) {
   EXPECT_TRUE(std::any_of(r.summary.warnings.begin(), r.summary.warnings.end(), [](const std::string& w) {
     return w.find("diverged to a non-finite state") != std::string::npos;
   }));
-  EXPECT_EQ(trajectoryCsv(r, 1).find("nan"), std::string::npos);
+  EXPECT_EQ(trajectoryCsv(r, sc).find("nan"), std::string::npos);
 }
 
 // The loop gates the atan2 of the margins and of the settle angle behind

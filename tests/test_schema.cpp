@@ -174,6 +174,21 @@ sigma_deg = 3
 desired_rate_max = 0.001
 )";
 
+// kFull with two [[sensor]] tables and a [[keep_in]] zone in place of
+// spacecraft.boresight, every key of the three tables given.
+std::string fullWithSensors() {
+  std::string t = kFull;
+  const std::string bore = "boresight = [1.0, 0.0, 0.0]\n";
+  t.replace(t.find(bore), bore.size(), "");
+  const std::string cone = "[[keep_out]]\n";
+  t.replace(t.find(cone), cone.size(),
+            "[[sensor]]\nname = \"tracker\"\nboresight = [1, 0, 0]\n[[sensor]]\nname = \"antenna\"\n"
+            "boresight = [0, 0, 1]\n[[keep_in]]\nname = \"earth\"\nsensor = \"antenna\"\naxis = [0, 0, 1]\n"
+            "half_angle_deg = 30\n[[keep_out]]\nname = \"sun\"\nsensor = \"tracker\"\n");
+  return t;
+}
+const std::string kFullSensors = fullWithSensors();
+
 // Wheel and gravity-gradient tables that give every one of their keys.
 const std::string kWheelKeys =
     "spin_inertia = 0.08, max_torque = 0.2, max_speed_rpm = 6000, initial_speed_rpm = 100, viscous = 1e-6, "
@@ -230,6 +245,7 @@ TEST(SchemaLoader, EveryKeyIsReadThroughTheSchema) {
       {parseOverride("desired={model = \"sequence\", segment = [{model = \"hold\", duration_s = 1}, {model = \"slew\", "
                      "final_attitude = {rotvec = [0, 0, 0.1]}, duration_s = 2}]}")});
   collectPatterns(seg.settings, "", read);
+  collectPatterns(parseScenario(kFullSensors, "full.toml").settings, "", read);
   for (const std::string& leaf : schemaLeaves()) {
     // An attitude table is read when any one of its forms is.
     const std::string table = leaf.substr(0, leaf.rfind('.'));
@@ -288,9 +304,9 @@ TEST(SchemaSettings, MonteCarloSummaryEchoesEveryDispersionKey) {
 
 // ---- one range check, its message generated from the entry -----------------------
 
-std::string errorOf(const std::vector<Override>& overrides) {
+std::string errorOf(const std::vector<Override>& overrides, const std::string& text = kFull) {
   try {
-    parseScenario(kFull, "full.toml", overrides);
+    parseScenario(text, "full.toml", overrides);
   } catch (const ScenarioError& e) {
     return e.what();
   }
@@ -307,6 +323,8 @@ TEST(SchemaLoader, EveryRangeIsCheckedWithItsGeneratedMessage) {
     if (path.starts_with("desired.segment")) continue;
     // The tables that are not in kFull come first, with every key given.
     std::vector<Override> base;
+    // keep_in.# is only in the variant with sensors.
+    const std::string& text = path.starts_with("keep_in.") ? kFullSensors : kFull;
     if (path.starts_with("actuator.wheels.wheel.")) base = {customWheels()};
     else if (path.starts_with("actuator.wheels.")) base = {pyramidWheels()};
     else if (path.starts_with("disturbance.gravity_gradient.")) base = {gravityGradient()};
@@ -316,7 +334,7 @@ TEST(SchemaLoader, EveryRangeIsCheckedWithItsGeneratedMessage) {
       const std::string v = fmt::format("{}", bad);
       std::vector<Override> with = base;
       with.push_back(parseOverride(path + "=" + v));
-      EXPECT_EQ(errorOf(with), fmt::format("full.toml: {} = {}: {}", path, v, mustText(k)));
+      EXPECT_EQ(errorOf(with, text), fmt::format("full.toml: {} = {}: {}", path, v, mustText(k)));
       ++checked;
     }
   }

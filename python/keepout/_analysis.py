@@ -119,10 +119,12 @@ def margins(scenario: Scenario, R: ArrayLike) -> Dict[str, Any]:
     """Per-cone admissibility margins at attitude R (R_NB, body -> inertial, shape (..., 3, 3)).
 
     Returns ``{"deg": (..., K), "cos": (..., K), "min_deg": (...)}`` for the
-    scenario's K cones (index i = "keep_out i+1"):
-      - ``deg``: angle from the inertial boresight R g to the axis minus the
-        half-angle [deg] (atan2 form; the CSV's ``margin_<i+1>_deg``);
-      - ``cos``: m_i = cos(theta_i) - y'_i . R g [-] (> 0 outside cone i);
+    scenario's K constraints (index i, in the order of ``Scenario.cones``):
+      - ``deg``: angle from the constraint's inertial boresight R g_i to the axis minus the
+        half-angle [deg] (atan2 form; the CSV's ``margin_<name>_deg``); for a keep-in zone the
+        half-angle minus that angle; > 0 where the constraint holds;
+      - ``cos``: m_i = cos(theta_i) - y'_i . R g_i [-] for a keep-out cone,
+        y'_i . R g_i - cos(theta_i) for a keep-in zone (> 0 where it holds);
       - ``min_deg``: the smallest ``deg`` (the CSV's ``margin_deg``), NaN without cones
         and NaN wherever a ``deg`` is (an R with a NaN in it).
     """
@@ -153,30 +155,48 @@ def is_admissible(scenario: Scenario, R: ArrayLike, t: ArrayLike = 0.0) -> Union
 ConeSpec = Union[Mapping[str, Any], Tuple[ArrayLike, float]]
 
 
-def _cone_arrays(cones: Iterable[ConeSpec]) -> Tuple[np.ndarray, np.ndarray]:
-    axes, half = [], []
+def _cone_arrays(cones: Iterable[ConeSpec], boresight: np.ndarray):
+    """Axes (K, 3), half-angles (K,) [deg], keep-in flags (K,) and boresights (K, 3)."""
+    axes, half, keep_in, bores = [], [], [], []
     for c in cones:
         if isinstance(c, Mapping):
             axes.append(c["axis"])
             half.append(c["half_angle_deg"])
+            kind = c.get("kind", "keep_out")
+            if kind not in ("keep_out", "keep_in"):
+                raise ValueError(f"cone kind must be 'keep_out' or 'keep_in', not {kind!r}")
+            keep_in.append(1 if kind == "keep_in" else 0)
+            bores.append(c.get("boresight", boresight))
         else:
             a, h = c
             axes.append(a)
             half.append(h)
-    ax = _f64(axes, "cone axes").reshape(len(axes), 3) if axes else np.zeros((0, 3))
-    return np.ascontiguousarray(ax), np.ascontiguousarray(_f64(half, "half_angle_deg").reshape(len(half)))
+            keep_in.append(0)
+            bores.append(boresight)
+    k = len(axes)
+    ax = _f64(axes, "cone axes").reshape(k, 3) if axes else np.zeros((0, 3))
+    bo = _f64(bores, "cone boresights").reshape(k, 3) if bores else np.zeros((0, 3))
+    return (np.ascontiguousarray(ax), np.ascontiguousarray(_f64(half, "half_angle_deg").reshape(k)),
+            np.asarray(keep_in, dtype=np.int64).reshape(k), np.ascontiguousarray(bo))
 
 
 def potential(R_e: ArrayLike, cones: Sequence[ConeSpec] = (), alpha: float = 20.0,
               boresight: ArrayLike = (1.0, 0.0, 0.0), barrier: bool = True) -> Dict[str, Any]:
     """The barrier potential Psi, its gradient e_r and the Jacobian J at error attitudes R_e.
 
-    ``evaluatePotential`` of the C++ library, for explicit cones:
+    ``evaluatePotential`` of the C++ library, for explicit constraints:
       - ``R_e``: error attitude R_d^T R, body -> desired, (..., 3, 3);
       - ``cones``: ``[{"axis": (3,), "half_angle_deg": float}]`` or ``[(axis, half_angle_deg)]``
         with the axes **in the desired frame** (y_i = R_ND^T y'_i; equal to the
-        inertial axes of ``Scenario.cones`` when R_ND = I); axes are normalised;
-      - ``alpha``: barrier weight (> 0); ``boresight``: g, body frame (normalised);
+        inertial axes of ``Scenario.cones`` when R_ND = I); axes are normalised.
+        A dict may also give ``"kind"``: ``"keep_out"`` (the default) or
+        ``"keep_in"`` (the boresight must stay within the half-angle of the
+        axis), and ``"boresight"``: that constraint's sensor g_i, body frame
+        (default: the ``boresight`` argument). ``Scenario.cones`` has every
+        one of these keys, so ``potential(R_e, scenario.cones)`` is the
+        scenario's Psi over every (sensor, constraint) pair when R_ND = I;
+      - ``alpha``: barrier weight (> 0); ``boresight``: g, body frame
+        (normalised), for the cones that name none;
       - ``barrier=False`` (or no cones) gives Psi = Psi_x.
 
     Returns ``status``, ``worst_cone`` (0-based, -1 none), ``s2`` = 1 + tr R_e
@@ -185,7 +205,7 @@ def potential(R_e: ArrayLike, cones: Sequence[ConeSpec] = (), alpha: float = 20.
     """
     R_e = _f64(R_e, "R_e")
     lead = _tail(R_e, (3, 3), "R_e")
-    axes, half = _cone_arrays(cones)
     g = np.ascontiguousarray(_f64(boresight, "boresight").reshape(3))
-    raw = _core.potential(_flat(R_e, lead, (3, 3)), axes, half, float(alpha), g, bool(barrier))
+    axes, half, keep_in, bores = _cone_arrays(cones, g)
+    raw = _core.potential(_flat(R_e, lead, (3, 3)), axes, half, keep_in, bores, float(alpha), bool(barrier))
     return _unflat(raw, lead)

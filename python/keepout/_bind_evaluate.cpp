@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -190,21 +191,37 @@ py::array_t<bool> admissibleBatch(const CoreScenario& c, const InArray& R, const
 }
 
 /// The potential alone at N error attitudes R_e [N,3,3] for explicit cones
-/// (axes [K,3] in the desired frame, half-angles [K] in deg).
-py::dict potentialBatch(const InArray& R_DB, const InArray& axes, const InArray& half_deg, double alpha,
-                        const InArray& boresight, bool barrier) {
+/// (axes [K,3] in the desired frame, half-angles [K] in deg, keep_in [K]
+/// flags, boresights [K,3] in the body frame: each cone's sensor).
+py::dict potentialBatch(const InArray& R_DB, const InArray& axes, const InArray& half_deg,
+                        const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& keep_in,
+                        const InArray& boresights, double alpha, bool barrier) {
   const py::ssize_t n = batchSize(R_DB, {3, 3}, "R_e");
   const py::ssize_t nc = batchSize(axes, {3}, "cone axes");
   if (half_deg.ndim() != 1 || half_deg.shape(0) != nc)
     throw py::value_error("need one half_angle_deg per cone axis");
-  if (boresight.ndim() != 1 || boresight.shape(0) != 3) throw py::value_error("boresight must have shape (3,)");
-  if (nc > kMaxCones) throw py::value_error("at most " + std::to_string(kMaxCones) + " keep-out cones are supported");
+  if (keep_in.ndim() != 1 || keep_in.shape(0) != nc) throw py::value_error("need one kind per cone axis");
+  if (batchSize(boresights, {3}, "boresights") != nc) throw py::value_error("need one boresight per cone axis");
+  if (nc > kMaxCones) throw py::value_error("at most " + std::to_string(kMaxCones) + " constraints are supported");
   if (!(alpha > 0.0) || !std::isfinite(alpha)) throw py::value_error("alpha must be a finite number > 0");
-  ConeSet cones(vecAt(boresight.data()));
+  // One sensor per distinct boresight, in order of first use.
+  ConeSet cones = nc > 0 ? ConeSet(vecAt(boresights.data())) : ConeSet();
+  std::vector<Vec3> seen;
   for (py::ssize_t i = 0; i < nc; ++i) {
     const double hd = half_deg.data()[i];
     if (!(hd > 0.0 && hd < 180.0)) throw py::value_error("half_angle_deg must be in (0, 180) deg");
-    cones.add(Cone::fromAxisAngle(vecAt(axes.data() + 3 * i), hd * kDegToRad));
+    const Vec3 g = vecAt(boresights.data() + 3 * i);
+    const auto at = std::find(seen.begin(), seen.end(), g);
+    int sensor = static_cast<int>(at - seen.begin());
+    if (at == seen.end()) {
+      if (seen.size() >= static_cast<std::size_t>(kMaxSensors))
+        throw py::value_error("at most " + std::to_string(kMaxSensors) + " distinct boresights are supported");
+      sensor = seen.empty() ? 0 : cones.addSensor(g);  // sensor 0 is the set's own
+      seen.push_back(g);
+    }
+    const Vec3 axis = vecAt(axes.data() + 3 * i);
+    cones.add(keep_in.data()[i] ? Cone::keepIn(axis, hd * kDegToRad) : Cone::fromAxisAngle(axis, hd * kDegToRad),
+              sensor);
   }
   OutArray psi = outArray(n, {}), psi_x = outArray(n, {}), psi_y = outArray(n, {}), s2 = outArray(n, {});
   OutArray e_r = outArray(n, {3}), e_b = outArray(n, {3}), J = outArray(n, {3, 3});
@@ -255,8 +272,8 @@ void bindEvaluate(py::module_& m) {
   m.def("evaluate", &evaluateBatch, py::arg("scenario"), py::arg("R"), py::arg("omega"), py::arg("t"));
   m.def("margins", &marginsBatch, py::arg("scenario"), py::arg("R"));
   m.def("admissible", &admissibleBatch, py::arg("scenario"), py::arg("R"), py::arg("t"));
-  m.def("potential", &potentialBatch, py::arg("R_e"), py::arg("axes"), py::arg("half_angle_deg"), py::arg("alpha"),
-        py::arg("boresight"), py::arg("barrier"));
+  m.def("potential", &potentialBatch, py::arg("R_e"), py::arg("axes"), py::arg("half_angle_deg"), py::arg("keep_in"),
+        py::arg("boresights"), py::arg("alpha"), py::arg("barrier"));
 }
 
 }  // namespace keepout::bind

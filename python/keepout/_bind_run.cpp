@@ -37,7 +37,7 @@ CoreResult runSimulation(const CoreScenario& c, bool keep_trajectory) {
 /// str), from the one table that trajectory.csv is written from
 /// (keepout::trajectoryColumns). Cells the CSV leaves empty are NaN.
 py::tuple resultColumns(const CoreResult& res) {
-  const py::tuple cols = columnArrays(trajectoryColumns(res.n_cones, res.r.summary.filter, res.r.summary.n_wheels), res.r.samples);
+  const py::tuple cols = columnArrays(trajectoryColumns(TrajectoryLayout::of(res.problem)), res.r.samples);
   py::dict arrays = cols[1];
   const py::object status = arrays.attr("pop")("status");
   return py::make_tuple(cols[0], arrays, status);
@@ -59,13 +59,13 @@ void bindRun(py::module_& m) {
       .def_property_readonly("status", [](const CoreResult& r) { return std::string(toString(r.r.summary.status)); })
       .def("columns", &resultColumns)
       .def("summary_json", &summaryText)
-      .def("csv_text", [](const CoreResult& r) { return trajectoryCsv(r.r, r.n_cones); })
+      .def("csv_text", [](const CoreResult& r) { return trajectoryCsv(r.r, r.problem); })
       .def("write", &writeResult, py::arg("dir"));
 
   m.def("simulate", &runSimulation, py::arg("scenario"), py::arg("keep_trajectory") = true);
   m.def("trajectory_header", [](int n_cones) { return trajectoryHeader(n_cones); }, py::arg("n_cones"));
   m.def("trajectory_columns",
-        [](int n_cones, int n_wheels) { return columnInfo(trajectoryColumns(n_cones, false, n_wheels)); },
+        [](int n_cones, int n_wheels) { return columnInfo(trajectoryColumns(TrajectoryLayout::keepOut(n_cones, false, n_wheels))); },
         py::arg("n_cones"), py::arg("n_wheels") = 0);
 }
 

@@ -77,12 +77,31 @@ CoreScenario withOverrides(const CoreScenario& base, const std::vector<std::stri
   return c;
 }
 
-py::list conesList(const ConeSet& cones) {
+// Each constraint as summary.json states it: the zone's own axis and
+// half-angle, its kind, its sensor's name and boresight (what
+// keepout.potential takes per cone).
+py::list conesList(const Problem& p) {
   py::list out;
-  for (int i = 0; i < cones.size(); ++i) {
+  for (int i = 0; i < p.cones.size(); ++i) {
+    const Cone& c = p.cones[i];
     py::dict d;
-    d["axis"] = vector3(cones[i].axis);
-    d["half_angle_deg"] = cones[i].half_angle * kRadToDeg;  // as in summary.json
+    d["name"] = constraintName(p, i);
+    d["kind"] = toString(c.kind);
+    d["sensor"] = sensorName(p, c.sensor);
+    d["boresight"] = vector3(c.g);
+    d["axis"] = vector3(c.zoneAxis());
+    d["half_angle_deg"] = c.zoneHalfAngle() * kRadToDeg;
+    out.append(d);
+  }
+  return out;
+}
+
+py::list sensorsList(const Problem& p) {
+  py::list out;
+  for (int k = 0; k < p.cones.sensorCount(); ++k) {
+    py::dict d;
+    d["name"] = sensorName(p, k);
+    d["boresight"] = vector3(p.cones.boresight(k));
     out.append(d);
   }
   return out;
@@ -148,7 +167,8 @@ void bindScenario(py::module_& m) {
       .def_property_readonly("law", [](const CoreScenario& c) { return std::string(toString(c.sc.controller.law)); })
       .def_property_readonly("inertia", [](const CoreScenario& c) { return matrix(c.sc.inertia_B); })
       .def_property_readonly("boresight", [](const CoreScenario& c) { return vector3(c.sc.cones.boresight()); })
-      .def_property_readonly("cones", [](const CoreScenario& c) { return conesList(c.sc.cones); })
+      .def_property_readonly("cones", [](const CoreScenario& c) { return conesList(c.sc); })
+      .def_property_readonly("sensors", [](const CoreScenario& c) { return sensorsList(c.sc); })
       .def_property_readonly("initial_R", [](const CoreScenario& c) { return matrix(c.sc.initial.R_NB); })
       .def_property_readonly("initial_omega", [](const CoreScenario& c) { return vector3(c.sc.initial.omega_BN_B); })
       .def_property_readonly("desired_R", [](const CoreScenario& c) { return matrix(c.sc.R_ND0); })

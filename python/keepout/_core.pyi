@@ -33,6 +33,8 @@ class Scenario:
     @property
     def cones(self) -> List[Dict[str, Any]]: ...
     @property
+    def sensors(self) -> List[Dict[str, Any]]: ...
+    @property
     def initial_R(self) -> npt.NDArray[np.float64]: ...
     @property
     def initial_omega(self) -> npt.NDArray[np.float64]: ...
@@ -110,8 +112,9 @@ def potential(
     R_e: npt.NDArray[np.float64],
     axes: npt.NDArray[np.float64],
     half_angle_deg: npt.NDArray[np.float64],
+    keep_in: npt.NDArray[np.int64],
+    boresights: npt.NDArray[np.float64],
     alpha: float,
-    boresight: npt.NDArray[np.float64],
     barrier: bool,
 ) -> Dict[str, Any]: ...
 def so3_exp(rotvec: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...

@@ -131,12 +131,22 @@ class Scenario:
 
     @property
     def boresight(self) -> np.ndarray:
-        """Unit boresight g, (3,), body frame."""
+        """Unit boresight g, (3,), body frame: the first sensor's (``spacecraft.boresight`` or the first ``[[sensor]]``)."""
         return self._c.boresight
 
     @property
+    def sensors(self) -> List[dict]:
+        """The sensors: ``[{"name": str, "boresight": (3,) unit, body frame}]``, file order
+        (one, named ``"boresight"``, without ``[[sensor]]`` tables)."""
+        return self._c.sensors
+
+    @property
     def cones(self) -> List[dict]:
-        """Keep-out cones: ``[{"axis": (3,) unit inertial axis, "half_angle_deg": float}]``, file order (index 0 = "keep_out 1")."""
+        """The constraints, ``[[keep_out]]`` tables first, then ``[[keep_in]]``, each in file order:
+        ``[{"name": str, "kind": "keep_out" | "keep_in", "sensor": str, "boresight": (3,) the
+        sensor's, body frame, "axis": (3,) unit inertial axis, "half_angle_deg": float}]``; a
+        keep-in zone keeps its own axis and half-angle. :func:`keepout.potential` takes the list
+        as it is."""
         return self._c.cones
 
     @property

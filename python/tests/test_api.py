@@ -73,7 +73,7 @@ def test_round_trip(example1):
     assert cols["t"][0] == 0.0 and cols["t"][-1] == 20.0
     assert cols["status"].dtype.kind == "U" and set(cols["status"]) == {"ok"}
     assert cols["psi"].dtype == np.float64
-    assert np.array_equal(cols["margin_deg"], cols["margin_1_deg"])
+    assert np.array_equal(cols["margin_deg"], cols["margin_keep_out_1_deg"])
     s = res.summary
     for k in ("scenario", "law", "steps", "wall_time_s", "status", "min_margin_deg", "settle_time_s",
               "peak_torque_Nm", "effort_Nms", "lambda", "lambda_smallest", "T_r_bound_s", "warnings", "cones",
@@ -397,6 +397,40 @@ def test_potential_matches_evaluate_and_gradient(example1):
     assert np.allclose(grad, pot["e_r"][k], rtol=1e-6, atol=1e-8)
     free = keepout.potential(R[3:], barrier=False)  # R[2] is antipodal: NaN
     assert np.allclose(free["psi"], 2 - np.sqrt(1 + np.trace(R[3:], axis1=1, axis2=2)), rtol=1e-12, atol=1e-12)
+
+
+def test_every_constraint_kind_through_evaluate_and_potential(source_dir):
+    # Two sensors, two keep-out cones on one, a keep-in zone on the other (R_ND = I: R_e = R).
+    sc = keepout.load_scenario(source_dir / "scenarios" / "multi_sensor.toml")
+    assert [s["name"] for s in sc.sensors] == ["tracker", "antenna"]
+    assert [(c["name"], c["kind"], c["sensor"]) for c in sc.cones] == [
+        ("sun", "keep_out", "tracker"), ("earth", "keep_out", "tracker"), ("earth_link", "keep_in", "antenna")]
+    assert np.array_equal(sc.cones[2]["boresight"], [0.0, 0.0, -1.0])
+    rng = np.random.default_rng(12)
+    R = random_rotations(rng, 400)
+    omega = rng.normal(scale=0.02, size=(400, 3))
+    ev = keepout.evaluate(sc, R, omega)
+    pot = keepout.potential(R, sc.cones, alpha=sc.alpha)
+    assert list(pot["status"]) == list(ev["status"])
+    ok = ev["status"] == "ok"
+    assert 20 <= ok.sum() < 400  # uniform attitudes leave the antenna's zone three times in four
+    for key in ("psi", "psi_x", "psi_y", "e_r", "J"):
+        assert np.allclose(pot[key][ok], ev[key][ok], rtol=1e-12, atol=1e-15), key
+    # the margins' signs are admissibility, the keep-in zone's included
+    m = keepout.margins(sc, R)
+    assert np.array_equal(np.all(m["cos"] > 0, axis=1), keepout.is_admissible(sc, R))
+    # e_r is the body-frame gradient of Psi (central differences), at every admissible state
+    h = 1e-6
+    for k in np.flatnonzero(ok)[:20]:
+        grad = [(keepout.potential(R[k] @ keepout.so3.exp(h * e), sc.cones)["psi"]
+                 - keepout.potential(R[k] @ keepout.so3.exp(-h * e), sc.cones)["psi"]) / (2 * h) for e in np.eye(3)]
+        assert np.allclose(grad, pot["e_r"][k], rtol=1e-5, atol=1e-8)
+    # a keep-in zone given by hand is the same as the scenario's
+    zone = {"axis": [0, 0, -1], "half_angle_deg": 60.0, "kind": "keep_in", "boresight": [0, 0, -1]}
+    alone = keepout.potential(R[ok], [zone])
+    assert np.allclose(alone["psi"], keepout.potential(R[ok], [sc.cones[2]])["psi"], rtol=1e-12)
+    with pytest.raises(ValueError, match="kind"):
+        keepout.potential(np.eye(3), [dict(zone, kind="keep_near")])
 
 
 def test_so3_helpers():

@@ -75,7 +75,7 @@ CriticalPoint classify(const Mat3& R, const PotentialEval& p, const ConeSet& con
 Mat3 boundaryStart(RunRng& rng, const ConeSet& cones_D, int i) {
   const Mat3 R = rng.uniformRotation().toRotationMatrix();
   const Vec3 y = cones_D[i].axis;
-  const Vec3 b = R * cones_D.boresight();
+  const Vec3 b = R * cones_D[i].g;
   const Vec3 n = (b - b.dot(y) * y).normalized();
   const double m = std::exp(rng.uniform(std::log(1e-6), std::log(0.3)));
   const double c = std::max(-1.0, cones_D[i].cos_half - m);

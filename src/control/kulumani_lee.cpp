@@ -23,10 +23,10 @@ KulumaniLeeEvalT<T> evaluateKulumaniLee(const std::type_identity_t<Mat3T<T>>& R_
     out.status = DomainStatus::NonFinite;
     return out;
   }
-  const Vec& r = cones_N.boresight();
   T smallest = std::numeric_limits<T>::infinity();
   for (int i = 0; i < cones_N.size(); ++i) {
     const ConeT<T>& cone = cones_N[i];
+    const Vec& r = cone.g;  // the cone's sensor boresight
     const Vec v_B = R_NB.transpose() * cone.axis;  // R^T v_i
     const T m = cone.cos_half - v_B.dot(r);        // = cos theta_i - v_i^T R r
     if (m < smallest) {

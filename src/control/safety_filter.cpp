@@ -27,7 +27,7 @@ struct ConeGeometry {
 // stored in, which stalls the filter's first loop on store forwarding.
 template <typename T>
 void coneGeometry(const ConeSetT<T>& cones_N, int i, const AttitudeStateT<T>& x, ConeGeometry<T>& out) {
-  const Vec3T<T>& g = cones_N.boresight();
+  const Vec3T<T>& g = cones_N[i].g;
   const Vec3T<T> y_B = x.R_NB.transpose() * cones_N[i].axis;
   out.c = g.cross(y_B);
   out.sin_phi = out.c.norm();
@@ -39,7 +39,7 @@ ConeApproachT<T> approachFrom(const ConeSetT<T>& cones_N, int i, T buffer_rad, c
                               const ConeGeometry<T>& geo) {
   using Vec = Vec3T<T>;
   ConeApproachT<T> k;
-  const Vec& g = cones_N.boresight();
+  const Vec& g = cones_N[i].g;
   const T s = geo.sin_phi;
   k.cos_phi = geo.cos_phi;
   k.sin_phi = s;
@@ -271,7 +271,7 @@ BarrierRateT<T> directionalBarrierRate(const std::type_identity_t<ConeSetT<T>>& 
   const T L = stoppingAngle<T>(inertia_B, x.omega_BN_B, env);
   const DirectionalTerms<T> t = directionalTerms<T>(coneApproach<T>(cones_N, i, buffer_rad, x), x.omega_BN_B.norm(),
                                                     drift, L, AngleSinCos<T>(L));
-  return branchRate<T>(t, activeBranch(t), cones_N.boresight(), x.omega_BN_B, inertia_B, Mat3T<T>(inertia_B.inverse()),
+  return branchRate<T>(t, activeBranch(t), cones_N[i].g, x.omega_BN_B, inertia_B, Mat3T<T>(inertia_B.inverse()),
                        drift, env.guaranteedBrake());
 }
 
@@ -427,7 +427,6 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
     return hb;
   };
   const T L = stoppingAngle<T>(J_B_, w, env_);
-  const Vec& g = cones_N_.boresight();
   // Cheap lower bounds of S3's H_i <= H'_i first (from bounds of asin,
   // lowered by kSafetySlack): a cone whose bound clears both the smallest H'
   // so far and, by one period's fall at the box's largest torque, max(H', 0)
@@ -478,7 +477,7 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
     kc.general = t.defined && t.piece != D::Piece::S3;
     kc.away = t.piece == D::Piece::Away;
     if (!kc.general) continue;
-    const BarrierRateT<T> r0 = branchRate<T>(t, Branch::H0, g, w, J_B_, J_inv_B_, drift_, bk);
+    const BarrierRateT<T> r0 = branchRate<T>(t, Branch::H0, cones_N_[i].g, w, J_B_, J_inv_B_, drift_, bk);
     kc.a0 = r0.a_u;
     kc.b0 = r0.b;
     if (t.cos_hi - reach_max < T(0)) {

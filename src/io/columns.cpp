@@ -42,6 +42,14 @@ class Table {
            },
            empty_when);
   }
+  /// stem_x, stem_y, stem_z of a vector the row gives through get.
+  void vec3(const std::string& stem, const std::string& unit, const std::string& description,
+            std::function<Vec3(const Row&)> get) {
+    static constexpr const char* kAxes[] = {"x", "y", "z"};
+    for (int k = 0; k < 3; ++k)
+      real(stem + "_" + kAxes[k], unit, description + ", " + kAxes[k],
+           [get, k](const Row& r) -> std::optional<double> { return get(r)[k]; });
+  }
   /// stem_w, stem_x, stem_y, stem_z (Hamilton, scalar first).
   void quat(const std::string& stem, const std::string& description, Quat Row::*m) {
     real(stem + "_w", "-", description + ", w", [m](const Row& r) { return (r.*m).w(); });
@@ -89,7 +97,34 @@ void appendCell(std::string& out, const Column<Row>& c, const Row& r) {
 
 }  // namespace
 
-std::vector<TrajectoryColumn> trajectoryColumns(int n_cones, bool filter, int n_wheels) {
+TrajectoryLayout TrajectoryLayout::of(const Problem& p) {
+  TrajectoryLayout l;
+  for (int i = 0; i < p.cones.size(); ++i) {
+    l.constraints.push_back(constraintName(p, i));
+    l.labels.push_back(constraintLabel(p, i));
+  }
+  if (p.cones.sensorCount() > 1)
+    for (int k = 0; k < p.cones.sensorCount(); ++k) l.sensors.push_back(sensorName(p, k));
+  l.filter = p.safety.enabled;
+  l.n_wheels = p.wheels ? p.wheels->size() : 0;
+  return l;
+}
+
+TrajectoryLayout TrajectoryLayout::keepOut(int n_cones, bool filter, int n_wheels) {
+  TrajectoryLayout l;
+  for (int i = 0; i < n_cones; ++i) {
+    l.constraints.push_back(fmt::format("keep_out_{}", i + 1));
+    l.labels.push_back(fmt::format("keep_out {}", i + 1));
+  }
+  l.filter = filter;
+  l.n_wheels = n_wheels;
+  return l;
+}
+
+std::vector<TrajectoryColumn> trajectoryColumns(const TrajectoryLayout& layout) {
+  const int n_cones = static_cast<int>(layout.constraints.size());
+  const bool filter = layout.filter;
+  const int n_wheels = layout.n_wheels;
   using S = TrajectorySample;
   const auto ok = [](const S& s) { return s.status == DomainStatus::Ok; };
   const std::string not_ok = "the status is not ok (Psi and S are undefined outside the law's domain)";
@@ -112,12 +147,19 @@ std::vector<TrajectoryColumn> trajectoryColumns(int n_cones, bool filter, int n_
   t.vec3("taud", "N*m", "disturbance torque at t, body frame", &S::tau_d);
   t.vec3("S", "rad/s", "sliding variable (zero for geometric-pd)", &S::S, ok, not_ok);
   t.vec3("dhat", "N*m", "the law's internal state (kulumani-lee's estimate; zero without)", &S::delta_hat);
-  t.vec3("b", "-", "boresight, inertial frame", &S::b_N);
-  t.real("margin_deg", "deg", "smallest angular margin over the cones",
+  t.vec3("b", "-", layout.sensors.empty() ? "boresight, inertial frame"
+                                            : fmt::format("boresight of sensor {}, inertial frame", layout.sensors[0]),
+         &S::b_N);
+  for (std::size_t k = 0; k < layout.sensors.size(); ++k)
+    t.vec3(fmt::format("b_{}", layout.sensors[k]), "-",
+           fmt::format("boresight of sensor {}, inertial frame", layout.sensors[k]),
+           [k](const S& s) { return s.sensor_b_N[k]; });
+  t.real("margin_deg", "deg", "smallest angular margin over the constraints",
          [n_cones](const S& s) { return n_cones > 0 ? std::optional(s.min_margin_deg) : std::nullopt; },
-         "the scenario has no cones");
+         "the scenario has no constraints");
   for (int i = 0; i < n_cones; ++i)
-    t.real(fmt::format("margin_{}_deg", i + 1), "deg", fmt::format("angular margin to keep_out {}", i + 1),
+    t.real(fmt::format("margin_{}_deg", layout.constraints[static_cast<std::size_t>(i)]), "deg",
+           fmt::format("angular margin to {} (> 0 where it holds)", layout.labels[static_cast<std::size_t>(i)]),
            [i](const S& s) { return s.margin_deg[static_cast<std::size_t>(i)]; });
   t.integer("filter_active", "1 if the safety filter changed the torque at this step", CellKind::Flag,
             [](const S& s) { return s.filter_active ? 1L : 0L; });

@@ -31,9 +31,10 @@ void applyOverride(toml::table& root, const Override& o);
 Mat3 readInertia(const Section& spacecraft);
 /// A required direction: finite, non-zero; normalised, with a warning when it was not unit.
 Vec3 readDirection(const Section& s, std::string_view k, std::vector<std::string>& warnings);
-/// The cones, and their names into names (keep_out.#.name, checked).
-ConeSet readCones(const Section& top, const Vec3& boresight_B, std::vector<std::string>& warnings,
-                  std::vector<std::string>& names);
+/// The sensors ([[sensor]], or spacecraft.boresight alone) and the
+/// constraints on them ([[keep_out]], then [[keep_in]]), with their names,
+/// into s.cones, s.sensor_names and s.cone_names (docs/constraints.md).
+void readConstraints(const Section& top, Scenario& s);
 /// Overlapping cones break Assumption 3 (ERRATA E9): a warning, or an error in strict mode.
 void checkOverlaps(const Section& constraints, Scenario& s);
 /// parent.<key>: a table with exactly one of rotvec, quaternion, matrix;

@@ -22,10 +22,10 @@ nlohmann::ordered_json optionalJson(const std::optional<T>& v) {
 
 }  // namespace
 
-std::string trajectoryHeader(int n_cones) { return csvHeader(trajectoryColumns(n_cones, false)); }
+std::string trajectoryHeader(int n_cones) { return csvHeader(trajectoryColumns(TrajectoryLayout::keepOut(n_cones, false))); }
 
-std::string trajectoryCsv(const SimulationResult& r, int n_cones) {
-  return csvText(trajectoryColumns(n_cones, r.summary.filter, r.summary.n_wheels), r.samples);
+std::string trajectoryCsv(const SimulationResult& r, const Problem& p) {
+  return csvText(trajectoryColumns(TrajectoryLayout::of(p)), r.samples);
 }
 
 nlohmann::ordered_json boundsJson(const PaperBounds& b) {
@@ -53,6 +53,8 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s) {
   j["min_margin_deg"] = optionalJson(s.min_margin_deg);
   j["min_margin_t_s"] = optionalJson(s.min_margin_t_s);
   j["min_margin_cone"] = s.min_margin_cone >= 0 ? nlohmann::ordered_json(s.min_margin_cone + 1) : nlohmann::ordered_json(nullptr);
+  j["min_margin_constraint"] =
+      s.min_margin_cone >= 0 ? nlohmann::ordered_json(constraintName(p, s.min_margin_cone)) : nlohmann::ordered_json(nullptr);
   j["violated"] = s.violated;
   j["assumption3_holds"] = s.assumption3_holds;
   j["settle_time_s"] = optionalJson(s.settle_time_s);
@@ -86,13 +88,25 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s) {
   j["warnings"] = s.warnings;
   const auto vec = [](const Vec3& v) { return nlohmann::ordered_json::array({v.x(), v.y(), v.z()}); };
   j["boresight"] = vec(p.cones.boresight());
+  nlohmann::ordered_json sensors = nlohmann::ordered_json::array();
+  for (int k = 0; k < p.cones.sensorCount(); ++k)
+    sensors.push_back({{"name", sensorName(p, k)}, {"boresight", vec(p.cones.boresight(k))}});
+  j["sensors"] = sensors;
+  // Each constraint as its file states it (a keep-in zone's own axis and
+  // half-angle, not its keep-out form), with its smallest margin of the run.
   nlohmann::ordered_json cones = nlohmann::ordered_json::array();
-  for (int i = 0; i < p.cones.size(); ++i)
-    cones.push_back({{"name", static_cast<std::size_t>(i) < p.cone_names.size()
-                                  ? p.cone_names[static_cast<std::size_t>(i)]
-                                  : "keep_out_" + std::to_string(i + 1)},
-                     {"axis", vec(p.cones[i].axis)},
-                     {"half_angle_deg", p.cones[i].half_angle * 180.0 / M_PI}});
+  const bool margins = s.min_margin_deg.has_value();
+  for (int i = 0; i < p.cones.size(); ++i) {
+    const std::size_t ui = static_cast<std::size_t>(i);
+    const Cone& c = p.cones[i];
+    cones.push_back({{"name", constraintName(p, i)},
+                     {"kind", toString(c.kind)},
+                     {"sensor", sensorName(p, c.sensor)},
+                     {"axis", vec(c.zoneAxis())},
+                     {"half_angle_deg", c.zoneHalfAngle() * 180.0 / M_PI},
+                     {"min_margin_deg", margins ? nlohmann::ordered_json(s.cone_min_margin_deg[ui]) : nullptr},
+                     {"min_margin_t_s", margins ? nlohmann::ordered_json(s.cone_min_margin_t_s[ui]) : nullptr}});
+  }
   j["cones"] = cones;
   nlohmann::ordered_json wheels = nlohmann::ordered_json::array();
   for (int i = 0; p.wheels && i < p.wheels->size(); ++i) {
@@ -115,12 +129,12 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s) {
 
 double trajectoryBytesEstimate(const Problem& p) {
   const double rows = static_cast<double>(p.sim.trajectoryRows());
-  const double cols = static_cast<double>(trajectoryColumns(p.cones.size(), p.safety.enabled, p.wheels ? p.wheels->size() : 0).size());
+  const double cols = static_cast<double>(trajectoryColumns(TrajectoryLayout::of(p)).size());
   return rows * cols * kTrajectoryBytesPerCell;
 }
 
 int outputEveryFor(const Problem& p, double bytes) {
-  const double cols = static_cast<double>(trajectoryColumns(p.cones.size(), p.safety.enabled, p.wheels ? p.wheels->size() : 0).size());
+  const double cols = static_cast<double>(trajectoryColumns(TrajectoryLayout::of(p)).size());
   const double rows = std::max(1.0, std::floor(bytes / (cols * kTrajectoryBytesPerCell)) - 2.0);
   Problem q = p;
   q.sim.output_every = static_cast<int>(std::max(1.0, std::ceil(static_cast<double>(p.sim.steps()) / rows)));
@@ -133,7 +147,7 @@ OutputFiles prepareRun(const std::string& option, const std::string& dir) {
 }
 
 void writeRun(OutputFiles& out, const Problem& p, const SimulationResult& r) {
-  out.write("trajectory.csv", trajectoryCsv(r, p.cones.size()));
+  out.write("trajectory.csv", trajectoryCsv(r, p));
   out.write("summary.json", summaryJson(p, r.summary).dump(2) + "\n");
   out.commit();
 }

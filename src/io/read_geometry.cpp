@@ -41,25 +41,72 @@ Vec3 readDirection(const Section& s, std::string_view k, std::vector<std::string
   return v / n;
 }
 
-ConeSet readCones(const Section& top, const Vec3& boresight_B, std::vector<std::string>& warnings,
-                  std::vector<std::string>& names) {
-  ConeSet cones(boresight_B);
-  const std::size_t n = top.tableCount("keep_out");
-  names.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Section c = top.subAt("keep_out", i);
-    const std::string name = c.string("name", fmt::format("keep_out_{}", i + 1));
-    if (name.empty() || name.size() > 32 ||
-        name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") != std::string::npos)
-      c.fail("name", "must be 1 to 32 letters, digits, '_' or '-' (it becomes part of column names)");
-    for (std::size_t j = 0; j < names.size(); ++j)
-      if (names[j] == name) c.fail("name", fmt::format("is already the name of keep_out {}: names must be unique", j + 1));
-    names.push_back(name);
-    const Vec3 axis_N = readDirection(c, "axis", warnings);
-    const double half_deg = c.number("half_angle_deg");
-    cones.add(Cone::fromAxisAngle(axis_N, half_deg * kRadPerDeg));
+namespace {
+
+/// A name of a sensor or a constraint: it becomes part of column names.
+std::string readName(const Section& t, std::string_view kind, std::size_t i, std::vector<std::string>& taken,
+                     std::string_view among) {
+  const std::string name = t.string("name", fmt::format("{}_{}", kind, i + 1));
+  if (name.empty() || name.size() > 32 ||
+      name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") != std::string::npos)
+    t.fail("name", "must be 1 to 32 letters, digits, '_' or '-' (it becomes part of column names)");
+  for (const std::string& other : taken)
+    if (other == name) t.fail("name", fmt::format("is already the name of another {}: names must be unique", among));
+  taken.push_back(name);
+  return name;
+}
+
+/// The sensor a constraint names (its index), the first one by default.
+int readSensorRef(const Section& c, const std::vector<std::string>& sensors) {
+  const std::string ref = c.string("sensor", sensors.front());
+  for (std::size_t k = 0; k < sensors.size(); ++k)
+    if (sensors[k] == ref) return static_cast<int>(k);
+  std::string known;
+  for (const std::string& n : sensors) known += (known.empty() ? "" : ", ") + n;
+  c.fail("sensor", fmt::format("is not a sensor; the sensors are: {}", known));
+}
+
+}  // namespace
+
+void readConstraints(const Section& top, Scenario& s) {
+  const Section sc = top.sub("spacecraft");
+  const std::size_t n_sensors = top.tableCount("sensor");
+  s.sensor_names.clear();
+  s.cone_names.clear();
+  if (n_sensors == 0) {
+    if (!sc.has("boresight"))
+      sc.fail("boresight", "required: give spacecraft.boresight = [x, y, z] (body frame), or [[sensor]] tables");
+    s.cones = ConeSet(readDirection(sc, "boresight", s.warnings));
+    s.sensor_names.push_back("boresight");
+  } else {
+    if (sc.has("boresight"))
+      sc.fail("boresight", "give either spacecraft.boresight (one sensor) or [[sensor]] tables, not both");
+    for (std::size_t k = 0; k < n_sensors; ++k) {
+      const Section t = top.subAt("sensor", k);
+      readName(t, "sensor", k, s.sensor_names, "sensor");
+      const Vec3 g_B = readDirection(t, "boresight", s.warnings);
+      if (k == 0)
+        s.cones = ConeSet(g_B);
+      else
+        s.cones.addSensor(g_B);
+    }
   }
-  return cones;
+  const std::size_t n_out = top.tableCount("keep_out"), n_in = top.tableCount("keep_in");
+  if (n_out + n_in > static_cast<std::size_t>(kMaxCones))
+    top.failAs("keep_in", fmt::format("{} tables", n_in),
+               fmt::format("{} keep_out and {} keep_in tables: at most {} constraints in all", n_out, n_in, kMaxCones));
+  for (const ConstraintKind kind : {ConstraintKind::KeepOut, ConstraintKind::KeepIn}) {
+    const char* key = toString(kind);
+    for (std::size_t i = 0; i < (kind == ConstraintKind::KeepOut ? n_out : n_in); ++i) {
+      const Section c = top.subAt(key, i);
+      readName(c, key, i, s.cone_names, "constraint (keep_out or keep_in)");
+      const int sensor = readSensorRef(c, s.sensor_names);
+      const Vec3 axis_N = readDirection(c, "axis", s.warnings);
+      const double half_rad = c.number("half_angle_deg") * kRadPerDeg;
+      s.cones.add(kind == ConstraintKind::KeepIn ? Cone::keepIn(axis_N, half_rad) : Cone::fromAxisAngle(axis_N, half_rad),
+                  sensor);
+    }
+  }
 }
 
 void checkOverlaps(const Section& constraints, Scenario& s) {
@@ -67,11 +114,34 @@ void checkOverlaps(const Section& constraints, Scenario& s) {
   const int n = s.cones.overlaps(pairs);
   for (int k = 0; k < n; ++k) {
     const ConeOverlap& o = pairs[static_cast<std::size_t>(k)];
-    const std::string text = fmt::format(
-        "keep_out {} and {} overlap: axes {:.3g} deg apart {} {:.3g} + {:.3g} = {:.3g} deg (Assumption 3 fails, "
-        "ERRATA E9)",
-        o.i + 1, o.j + 1, o.separation / kRadPerDeg, o.separation < o.half_angle_sum ? "<" : "<=",
-        s.cones[o.i].half_angle / kRadPerDeg, s.cones[o.j].half_angle / kRadPerDeg, o.half_angle_sum / kRadPerDeg);
+    const Cone& a = s.cones[o.i];
+    const Cone& b = s.cones[o.j];
+    const auto deg = [](double r) { return r / kRadPerDeg; };
+    std::string text;
+    if (a.kind == ConstraintKind::KeepOut && b.kind == ConstraintKind::KeepOut) {
+      // "keep_out 1 and 2", "keep_out sun and moon"
+      const std::size_t cut = std::string("keep_out ").size();
+      text = fmt::format("keep_out {} and {} overlap: axes {:.3g} deg apart {} {:.3g} + {:.3g} = {:.3g} deg",
+                         constraintLabel(s, o.i).substr(cut), constraintLabel(s, o.j).substr(cut), deg(o.separation), o.separation < o.half_angle_sum ? "<" : "<=",
+                         deg(a.half_angle), deg(b.half_angle), deg(o.half_angle_sum));
+    } else {
+      // In the keep-out forms (constraints/cone.hpp) a keep-in zone is the
+      // cone around -y of pi - theta: the pair's closures meet where a
+      // keep-out cone reaches the zone's edge, and two zones on one sensor
+      // always do (their admissible set has corners).
+      const int in = a.kind == ConstraintKind::KeepIn ? o.i : o.j;
+      const int other = in == o.i ? o.j : o.i;
+      const Cone& z = s.cones[in];
+      const Cone& c = s.cones[other];
+      const Vec3 za = z.zoneAxis(), ca = c.zoneAxis();
+      const double sep = std::atan2(za.cross(ca).norm(), za.dot(ca));
+      text = c.kind == ConstraintKind::KeepOut
+                 ? fmt::format("{} reaches the edge of {}: axes {:.3g} deg apart + {:.3g} >= {:.3g} deg", constraintLabel(s, other),
+                               constraintLabel(s, in), deg(sep), deg(c.half_angle), deg(z.zoneHalfAngle()))
+                 : fmt::format("{} and {} are both keep-in zones of sensor {}: the admissible set has edges that meet",
+                               constraintLabel(s, in), constraintLabel(s, other), sensorName(s, z.sensor));
+    }
+    text += " (Assumption 3 fails, ERRATA E9)";
     if (s.strict_assumption3)
       constraints.fail("strict_assumption3", text + "; set it to false to run with overlapping cones");
     s.warnings.push_back(text);

@@ -21,16 +21,49 @@ namespace detail {
 
 namespace {
 
-/// The boresight at attitude R (body -> inertial) must be strictly outside
-/// every cone (Assumption 2).
-void checkOutsideCones(const Section& parent, const Mat3& R, const ConeSet& cones) {
+/// At attitude R (body -> inertial) every sensor must be strictly outside
+/// its keep-out cones and strictly inside its keep-in zones (Assumption 2).
+void checkAdmissible(const Section& parent, const Mat3& R, const Scenario& s) {
+  const ConeSet& cones = s.cones;
   for (int i = 0; i < cones.size(); ++i) {
     if (cones.margin(i, R) > tol::kBoundaryMargin) continue;
+    const bool in = cones[i].kind == ConstraintKind::KeepIn;
     const std::string what = fmt::format(
-        "the boresight is inside or on the boundary of keep_out {} (angular margin {:.6g} deg, must be > 0): "
-        "choose an attitude outside every cone",
-        i + 1, cones.angularMargin(i, R) / kRadPerDeg);
+        "{} is {} or on the boundary of {} (angular margin {:.6g} deg, must be > 0): choose an attitude {}",
+        s.cones.sensorCount() > 1 ? fmt::format("sensor {}", sensorName(s, cones[i].sensor)) : "the boresight",
+        in ? "outside" : "inside", constraintLabel(s, i), cones.angularMargin(i, R) / kRadPerDeg,
+        "that keeps every keep_out and keep_in constraint");
     parent.failAs("attitude", "identity", what);
+  }
+}
+
+/// The sensor directions some pairs of constraints leave empty on their
+/// own, whatever the attitude: two disjoint keep-in zones, or a keep-in zone
+/// inside a keep-out cone, on one sensor (docs/constraints.md, C4).
+void checkNonEmpty(const Section& top, const Scenario& s) {
+  const ConeSet& c = s.cones;
+  for (int i = 0; i < c.size(); ++i) {
+    if (c[i].kind != ConstraintKind::KeepIn) continue;
+    for (int j = 0; j < c.size(); ++j) {
+      if (j == i || c[j].sensor != c[i].sensor) continue;
+      const Vec3 a = c[i].zoneAxis(), b = c[j].zoneAxis();
+      const double sep = std::atan2(a.cross(b).norm(), a.dot(b));  // [rad]
+      const double th_i = c[i].zoneHalfAngle(), th_j = c[j].zoneHalfAngle();
+      const bool empty = c[j].kind == ConstraintKind::KeepIn ? (j > i && sep >= th_i + th_j) : sep + th_i <= th_j;
+      if (!empty) continue;
+      const std::string why =
+          c[j].kind == ConstraintKind::KeepIn
+              ? fmt::format("{} and {} do not intersect (axes {:.6g} deg apart >= {:.6g} + {:.6g} deg)",
+                            constraintLabel(s, i), constraintLabel(s, j), sep / kRadPerDeg, th_i / kRadPerDeg,
+                            th_j / kRadPerDeg)
+              : fmt::format("{} lies inside {} (axes {:.6g} deg apart + {:.6g} deg <= {:.6g} deg)",
+                            constraintLabel(s, i), constraintLabel(s, j), sep / kRadPerDeg, th_i / kRadPerDeg,
+                            th_j / kRadPerDeg);
+      top.subAt("keep_in", static_cast<std::size_t>(i - (c.size() - static_cast<int>(top.tableCount("keep_in")))))
+          .fail("half_angle_deg", fmt::format("{}: no attitude keeps sensor {} admissible, the target's included; "
+                                              "widen or move the zones",
+                                              why, sensorName(s, c[i].sensor)));
+    }
   }
 }
 
@@ -38,8 +71,9 @@ void checkOutsideCones(const Section& parent, const Mat3& R, const ConeSet& cone
 /// cones, Psi(R_e(0)) < Psi_max.
 void checkStart(const Section& top, const Scenario& s) {
   const Section initial = top.sub("initial");
-  checkOutsideCones(initial, s.initial.R_NB, s.cones);
-  checkOutsideCones(top.sub("desired"), s.R_ND0, s.cones);
+  checkNonEmpty(top, s);
+  checkAdmissible(initial, s.initial.R_NB, s);
+  checkAdmissible(top.sub("desired"), s.R_ND0, s);
   const Mat3 R_DB = s.R_ND0.transpose() * s.initial.R_NB;
   const double s2 = evaluatePotential(R_DB, ConeSet(), s.controller.ftsmc.alpha, false, false).s2;
   if (s2 <= tol::kAntipodeInput)
@@ -89,10 +123,12 @@ void checkReference(const Section& desired, const Scenario& s) {
   const auto hit = firstConeContact(s.reference, s.cones, s.sim.duration);
   if (!hit) return;
   desired.failAs("model", fmt::format("\"{}\"", s.reference.model),
-                 fmt::format("the reference enters or touches keep_out {} at t = {:.6g} s (angular margin {:.4g} deg): "
-                             "Assumption 2 needs R_d(t) outside every cone for the whole run; change the reference "
+                 fmt::format("the reference {} {} at t = {:.6g} s (angular margin {:.4g} deg): "
+                             "Assumption 2 needs R_d(t) admissible for the whole run; change the reference "
                              "or the duration",
-                             hit->cone + 1, hit->t, hit->margin_deg));
+                             s.cones[hit->cone].kind == ConstraintKind::KeepIn ? "leaves or touches the edge of"
+                                                                               : "enters or touches",
+                             constraintLabel(s, hit->cone), hit->t, hit->margin_deg));
 }
 
 void warnLowBound(const Section& d, Scenario& s) {
@@ -126,8 +162,7 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   const Section sc = top.sub("spacecraft");
   s.inertia_B = readInertia(sc);
   readActuator(top.sub("actuator"), s);
-  const Vec3 boresight_B = readDirection(sc, "boresight", s.warnings);
-  s.cones = readCones(top, boresight_B, s.warnings, s.cone_names);
+  readConstraints(top, s);
   const Section constraints = top.sub("constraints");
   s.strict_assumption3 = constraints.boolean("strict_assumption3");
   checkOverlaps(constraints, s);

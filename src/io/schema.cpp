@@ -41,15 +41,30 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "spacecraft.inertia", .type = T::Mat3, .def = required(), .unit = "kg m^2",
      .also = "must meet all four conditions below",
      .description = "the inertia matrix, body frame, by rows; the loader uses its symmetric part"},
-    {.path = "spacecraft.boresight", .type = T::Vec3, .def = required(), .also = "non-zero",
-     .description = "the sensor axis g, body frame; normalised, with a warning when its norm is not 1 to within "
-                    "`tol::kUnitNorm` (1e-9)"},
+    {.path = "spacecraft.boresight", .type = T::Vec3, .def = computed("**required** without `[[sensor]]` tables; "
+                                                                      "not allowed with them"),
+     .also = "non-zero",
+     .description = "the sensor axis g, body frame, when the spacecraft has one sensor; normalised, with a warning "
+                    "when its norm is not 1 to within `tol::kUnitNorm` (1e-9)"},
+    {.path = "sensor", .type = T::TableArray, .range = closed(0, kMaxSensors),
+     .description = "the sensors whose boresights the constraints name, one `[[sensor]]` table each "
+                    "(`kMaxSensors` = 8 at most; see [constraints.md](constraints.md))"},
+    {.path = "sensor.#.name", .type = T::String, .def = computed("`sensor_<i>`, i from 1"),
+     .also = "letters, digits, `_` and `-`, at most 32, unique among the sensors",
+     .description = "the sensor's name, in messages, outputs and the constraints' `sensor` keys"},
+    {.path = "sensor.#.boresight", .type = T::Vec3, .def = required(), .also = "non-zero",
+     .description = "the sensor's boresight g_k, body frame; normalised, with a warning when its norm is not 1 to "
+                    "within 1e-9"},
     {.path = "keep_out", .type = T::TableArray, .range = closed(0, kMaxCones),
-     .description = "the keep-out cones, one `[[keep_out]]` table each (`kMaxCones` = 16 at most)"},
+     .description = "the keep-out cones, one `[[keep_out]]` table each (`kMaxCones` = 16 constraints at most, "
+                    "keep-out and keep-in together)"},
     {.path = "keep_out.#.name", .type = T::String, .def = computed("`keep_out_<i>`, i from 1"),
-     .also = "letters, digits, `_` and `-`, at most 32, unique among the cones",
+     .also = "letters, digits, `_` and `-`, at most 32, unique among the constraints",
      .description = "the cone's name, in messages and outputs (it becomes part of column names, hence the "
                     "characters)"},
+    {.path = "keep_out.#.sensor", .type = T::String, .def = computed("the first sensor"),
+     .also = "a `[[sensor]]` name (`boresight` without `[[sensor]]` tables)",
+     .description = "the sensor whose boresight must stay outside the cone"},
     {.path = "keep_out.#.axis", .type = T::Vec3, .def = required(), .also = "non-zero",
      .description = "the cone axis y', inertial frame; normalised, with a warning when its norm is not 1 to within "
                     "1e-9"},
@@ -57,6 +72,21 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
      .range = closedOpen(limits::kMinHalfAngleDeg, 180), .unit = "deg",
      .also = "the lower end is `limits::kMinHalfAngleDeg`, 3.6 arcsec (see \"Limits\")",
      .description = "the half-angle theta: the boresight must stay this far from the axis"},
+    {.path = "keep_in", .type = T::TableArray, .range = closed(0, kMaxCones),
+     .description = "the keep-in zones, one `[[keep_in]]` table each (see [constraints.md](constraints.md))"},
+    {.path = "keep_in.#.name", .type = T::String, .def = computed("`keep_in_<i>`, i from 1"),
+     .also = "letters, digits, `_` and `-`, at most 32, unique among the constraints",
+     .description = "the zone's name, in messages and outputs"},
+    {.path = "keep_in.#.sensor", .type = T::String, .def = computed("the first sensor"),
+     .also = "a `[[sensor]]` name (`boresight` without `[[sensor]]` tables)",
+     .description = "the sensor whose boresight must stay inside the zone"},
+    {.path = "keep_in.#.axis", .type = T::Vec3, .def = required(), .also = "non-zero",
+     .description = "the zone's axis y, inertial frame; normalised, with a warning when its norm is not 1 to within "
+                    "1e-9"},
+    {.path = "keep_in.#.half_angle_deg", .type = T::Number, .def = required(),
+     .range = closedOpen(limits::kMinHalfAngleDeg, 180), .unit = "deg",
+     .also = "the lower end is `limits::kMinHalfAngleDeg`, 3.6 arcsec",
+     .description = "the half-angle theta: the boresight must stay within this angle of the axis"},
     {.path = "initial.attitude", .type = T::Attitude, .def = required(),
      .description = "`R_NB(0)`, body to inertial; see \"Attitudes\" below"},
     {.path = "initial.omega", .type = T::Vec3, .def = value(0), .unit = "rad/s",

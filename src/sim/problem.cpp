@@ -8,6 +8,26 @@ long SimulationSettings::steps() const { return std::lround(duration / control_p
 
 void resolveAutoLambda(Problem& p) { resolveAutoLambda(p.controller, p.cones, p.initial, p.referenceAt(0.0)); }
 
+std::string constraintName(const Problem& p, int i) {
+  const std::size_t ui = static_cast<std::size_t>(i);
+  if (ui < p.cone_names.size()) return p.cone_names[ui];
+  return std::string(toString(p.cones[i].kind)) + "_" + std::to_string(i + 1);
+}
+
+std::string constraintLabel(const Problem& p, int i) {
+  const std::string kind = toString(p.cones[i].kind);
+  const std::string name = constraintName(p, i);
+  // A default name is the kind and the index: say it as "keep_out 2".
+  if (name == kind + "_" + std::to_string(i + 1)) return kind + " " + std::to_string(i + 1);
+  return kind + " " + name;
+}
+
+std::string sensorName(const Problem& p, int k) {
+  const std::size_t uk = static_cast<std::size_t>(k);
+  if (uk < p.sensor_names.size()) return p.sensor_names[uk];
+  return k == 0 ? "boresight" : "sensor_" + std::to_string(k + 1);
+}
+
 BrakingEnvelope brakingEnvelope(const Problem& p) {
   BrakingEnvelope env;
   if (p.actuator.enabled) env.max_torque_B = p.actuator.max_torque;

@@ -19,11 +19,15 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 
 // Tracks the smallest angular margin over every RK4 step, with the same
 // result as taking ConeSet::minAngularMargin (an atan2 per cone) at each one.
-// A cone whose cosine to the boresight c_i = y_i . b is at most gate_i =
+// A cone whose cosine to its boresight c_i = y_i . b_i is at most gate_i =
 // cos(theta_i + mu) - kGateSlack, for some mu >= min_rad, has an angular
 // margin of at least mu + kGateSlack (|d acos/dc| >= 1): it cannot lower
 // min_rad, and its atan2 is skipped. The gates are recomputed (a cos per
 // cone) when min_rad falls kGateRefresh below the mu they were made with.
+// Each cone's own minimum is taken at the step of its largest c_i: the
+// atan2 there is the smallest to within the rounding of c_i (1.1e-16 /
+// sin(phi) rad), and the cone of min_rad gets min_rad itself
+// (docs/constraints.md, C6).
 struct MarginTracker {
   // The rounding of c_i, of the gate and of atan2 is ~1e-16: a slack of 1e-9
   // leaves a gap of 1e-9 rad between a skipped cone and min_rad.
@@ -35,15 +39,28 @@ struct MarginTracker {
   int cone = -1;
   double mu = INFINITY;  // the min_rad the gates were made with [rad]
   std::array<double, kMaxCones> gate{};
+  std::array<double, kMaxCones> c_max;  // each cone's largest c_i so far [-]
+  std::array<double, kMaxCones> t_c_max{};  // ... and its time [s]
+  std::array<Vec3, kMaxCones> b_c_max;  // ... and its boresight b_i [-]
+
+  explicit MarginTracker(const ConeSet& c) : cones(c) { c_max.fill(-INFINITY); }
 
   void observe(const Mat3& R_NB, double t) {
-    const Vec3 b_N = R_NB * cones.boresight();
+    std::array<Vec3, kMaxSensors> b_N;  // each sensor's boresight, inertial frame
+    for (int k = 0; k < cones.sensorCount(); ++k) b_N[static_cast<std::size_t>(k)] = R_NB * cones.boresight(k);
     int which = -1;
     double m = INFINITY;
     for (int i = 0; i < cones.size(); ++i) {
-      const Vec3& y = cones[i].axis;
-      if (std::isfinite(mu) && y.dot(b_N) <= gate[static_cast<std::size_t>(i)]) continue;
-      const double a = cones.angularMarginOf(i, b_N);
+      const std::size_t ui = static_cast<std::size_t>(i);
+      const Vec3& b = b_N[static_cast<std::size_t>(cones[i].sensor)];
+      const double c = cones[i].axis.dot(b);
+      if (c > c_max[ui]) {
+        c_max[ui] = c;
+        t_c_max[ui] = t;
+        b_c_max[ui] = b;
+      }
+      if (std::isfinite(mu) && c <= gate[ui]) continue;
+      const double a = cones.angularMarginOf(i, b);
       if (a < m) {
         m = a;
         which = i;
@@ -55,6 +72,13 @@ struct MarginTracker {
       cone = which;
       if (!(min_rad >= mu - kGateRefresh)) refreshGates();
     }
+  }
+
+  /// Cone i's smallest angular margin [rad] and its time [s].
+  std::pair<double, double> coneMin(int i) const {
+    if (i == cone) return {min_rad, t_min};
+    const std::size_t ui = static_cast<std::size_t>(i);
+    return {cones.angularMarginOf(i, b_c_max[ui]), t_c_max[ui]};
   }
 
   void refreshGates() {
@@ -142,6 +166,7 @@ TrajectorySample makeSample(const Problem& sc, double t, const RigidState& x, co
   s.delta_hat = delta_hat;
   s.status = u.diag.status;
   s.b_N = x.R_NB * sc.cones.boresight();
+  for (int k = 0; k < sc.cones.sensorCount(); ++k) s.sensor_b_N[static_cast<std::size_t>(k)] = x.R_NB * sc.cones.boresight(k);
   s.min_margin_deg = INFINITY;
   for (int i = 0; i < sc.cones.size(); ++i) {
     s.margin_deg[static_cast<std::size_t>(i)] = sc.cones.angularMargin(i, x.R_NB) * kRadToDeg;
@@ -293,7 +318,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     if (!ok) {
       sum.status = u.diag.status;
       sum.terminated_t_s = t;
-      std::string where = u.diag.cone >= 0 ? " (keep_out " + std::to_string(u.diag.cone + 1) + ")" : "";
+      std::string where = u.diag.cone >= 0 ? " (" + constraintLabel(sc, u.diag.cone) + ")" : "";
       sum.warnings.push_back(fmt::format("run stopped at t = {:.6g} s: the state left the domain of {}: {}{}", t,
                                          toString(sum.law), toString(sum.status), where));
       break;
@@ -353,6 +378,11 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     sum.min_margin_t_s = margins.t_min;
     sum.min_margin_cone = margins.cone;
     sum.violated = margins.min_rad <= 0.0;
+    for (int i = 0; i < sc.cones.size(); ++i) {
+      const auto [m, t_m] = margins.coneMin(i);
+      sum.cone_min_margin_deg[static_cast<std::size_t>(i)] = m * kRadToDeg;
+      sum.cone_min_margin_t_s[static_cast<std::size_t>(i)] = t_m;
+    }
   }
   if ((filter || filter_float) && std::isfinite(min_barrier)) sum.min_barrier = min_barrier;
   if (wl) {

@@ -1,6 +1,13 @@
 #pragma once
-// Keep-out cones: an inertial axis y'_i and a half-angle theta_i that the body
-// boresight g must stay outside of (paper, Sec. II-C, set O_i).
+// Pointing constraints: a body boresight g_i (one of the spacecraft's
+// sensors) and an inertial axis y'_i with a half-angle theta_i.
+//   keep-out: g_i must stay outside the cone (paper, Sec. II-C, set O_i);
+//   keep-in:  g_i must stay inside it (docs/constraints.md, C1).
+// A keep-in zone (y, theta) is stored as the keep-out cone (-y, pi - theta):
+// angle(g, y) < theta exactly when angle(g, -y) > pi - theta, and the margin
+// cos(pi - theta) - (-y).b = y.b - cos(theta) is the keep-in margin itself.
+// So the potential, the laws, the safety filter and every margin treat both
+// kinds with the keep-out formulas (docs/constraints.md, C2).
 
 #include <array>
 #include <cmath>
@@ -11,33 +18,66 @@
 
 namespace keepout {
 
-/// Most cones a ConeSet holds. Fixed so that the control path never
+/// Most constraints a ConeSet holds. Fixed so that the control path never
 /// allocates; scenario validation rejects files with more.
 inline constexpr int kMaxCones = 16;
+/// Most sensors (boresights) a ConeSet holds.
+inline constexpr int kMaxSensors = 8;
+
+/// Which side of the cone the boresight must stay on.
+enum class ConstraintKind { KeepOut = 0, KeepIn = 1 };
+
+inline const char* toString(ConstraintKind k) { return k == ConstraintKind::KeepIn ? "keep_in" : "keep_out"; }
 
 template <typename T>
 struct ConeT {
+  // The keep-out form (for a keep-in zone, its mirror: see the file's head).
   Vec3T<T> axis = Vec3T<T>::Zero();  // unit axis y'_i, inertial frame (or desired frame after inFrame) [-]
   T half_angle = T(0);   // theta_i [rad]
   T cos_half = T(1);     // cos(theta_i) [-]
   T log_norm = T(0);     // ln(1 + cos theta_i), the barrier's normaliser [-]
+  T zone_half_angle = T(0);  // the half-angle as stated: theta_i, or a keep-in zone's own [rad]
+  Vec3T<T> g = Vec3T<T>::UnitX();  // the constrained boresight g_i, body frame, unit (set by ConeSetT::add) [-]
+  int sensor = 0;                  // index of g_i among the set's sensors
+  ConstraintKind kind = ConstraintKind::KeepOut;
 
-  /// Domain: axis finite and non-zero (normalised here), half_angle in (0, pi).
-  /// Throws std::invalid_argument outside it. (double only: a float cone is
-  /// the cast of a double one, whose cosine and logarithm are then exact.)
+  /// A keep-out cone. Domain: axis finite and non-zero (normalised here),
+  /// half_angle in (0, pi). Throws std::invalid_argument outside it. (double
+  /// only: a float cone is the cast of a double one, whose cosine and
+  /// logarithm are then exact.)
   static ConeT fromAxisAngle(const Vec3& axis, double half_angle_rad) {
-    const double n = axis.norm();
-    if (!std::isfinite(n) || n == 0.0)
-      throw std::invalid_argument("cone axis must be finite and non-zero");
-    if (!(half_angle_rad > 0.0 && half_angle_rad < M_PI))
-      throw std::invalid_argument("cone half-angle must be in (0, pi) rad");
+    const double n = checkedNorm(axis, half_angle_rad);
     ConeT c;
     c.axis = axis / n;
     c.half_angle = half_angle_rad;
+    c.zone_half_angle = half_angle_rad;
     c.cos_half = std::cos(half_angle_rad);
     c.log_norm = std::log1p(c.cos_half);
     return c;
   }
+
+  /// A keep-in zone: the boresight must stay within half_angle_rad of axis.
+  /// Stored as its mirror, the keep-out cone (-axis, pi - half_angle_rad);
+  /// cos_half = -cos(theta) and log_norm = ln(1 - cos theta) = ln(2 sin^2(theta/2))
+  /// are formed from theta itself, so a narrow zone keeps its precision.
+  /// Domain and throws as fromAxisAngle.
+  static ConeT keepIn(const Vec3& axis, double half_angle_rad) {
+    const double n = checkedNorm(axis, half_angle_rad);
+    ConeT c;
+    c.axis = -axis / n;
+    c.half_angle = M_PI - half_angle_rad;
+    c.zone_half_angle = half_angle_rad;
+    c.cos_half = -std::cos(half_angle_rad);
+    const double sh = std::sin(0.5 * half_angle_rad);
+    c.log_norm = std::log(2.0 * sh * sh);
+    c.kind = ConstraintKind::KeepIn;
+    return c;
+  }
+
+  /// The zone as a user states it: the axis the boresight must stay away
+  /// from (keep-out) or near (keep-in) [-], and that half-angle [rad].
+  Vec3T<T> zoneAxis() const { return kind == ConstraintKind::KeepIn ? Vec3T<T>(-axis) : axis; }
+  T zoneHalfAngle() const { return zone_half_angle; }
 
   /// The cone in scalar U, each field rounded from this one.
   template <typename U>
@@ -47,55 +87,102 @@ struct ConeT {
     c.half_angle = static_cast<U>(half_angle);
     c.cos_half = static_cast<U>(cos_half);
     c.log_norm = static_cast<U>(log_norm);
+    c.zone_half_angle = static_cast<U>(zone_half_angle);
+    c.g = g.template cast<U>();
+    c.sensor = sensor;
+    c.kind = kind;
     return c;
+  }
+
+ private:
+  static double checkedNorm(const Vec3& axis, double half_angle_rad) {
+    const double n = axis.norm();
+    if (!std::isfinite(n) || n == 0.0)
+      throw std::invalid_argument("cone axis must be finite and non-zero");
+    if (!(half_angle_rad > 0.0 && half_angle_rad < M_PI))
+      throw std::invalid_argument("cone half-angle must be in (0, pi) rad");
+    return n;
   }
 };
 using Cone = ConeT<double>;
 
-/// A pair of cones whose closures intersect (Assumption 3 fails, ERRATA E9).
+/// A pair of cones on one sensor whose closures intersect, in their
+/// keep-out forms (Assumption 3 fails, ERRATA E9; docs/constraints.md, C4).
 struct ConeOverlap {
   int i = -1, j = -1;           // cone indices (0-based)
   double separation = 0.0;      // angle between the axes [rad]
   double half_angle_sum = 0.0;  // theta_i + theta_j [rad]
 };
 
-/// Up to kMaxCones cones plus the body boresight they constrain.
+/// Up to kMaxCones constraints on up to kMaxSensors body boresights. Each
+/// cone carries a copy of its boresight (ConeT::g), so the control path
+/// reads one record per cone.
 template <typename T>
 class ConeSetT {
  public:
   using Vec = Vec3T<T>;
   using Mat = Mat3T<T>;
 
-  ConeSetT() = default;
-  /// Domain: boresight_B finite, non-zero (normalised here).
-  explicit ConeSetT(const Vec& boresight_B) {
-    const T n = boresight_B.norm();
-    if (!std::isfinite(n) || n == T(0))
-      throw std::invalid_argument("boresight must be finite and non-zero");
-    g_B_ = boresight_B / n;
-  }
+  /// An empty set whose sensor 0 is +x.
+  ConeSetT() { sensors_.fill(Vec::UnitX()); }
+  /// An empty set whose sensor 0 is boresight_B. Domain: boresight_B finite,
+  /// non-zero (normalised here).
+  explicit ConeSetT(const Vec& boresight_B) : ConeSetT() { sensors_[0] = unit(boresight_B); }
 
-  /// The set in scalar U, each cone and the boresight rounded from this one
-  /// and not normalised again (cast<double>() of a double set is the set,
-  /// bit for bit).
+  /// The set in scalar U, each cone and boresight rounded from this one and
+  /// not normalised again (cast<double>() of a double set is the set, bit
+  /// for bit).
   template <typename U>
   ConeSetT<U> cast() const {
     ConeSetT<U> out;
-    out.g_B_ = g_B_.template cast<U>();
-    for (int i = 0; i < n_; ++i) out.add((*this)[i].template cast<U>());
+    out.n_sensors_ = n_sensors_;
+    for (int k = 0; k < n_sensors_; ++k)
+      out.sensors_[static_cast<std::size_t>(k)] = sensors_[static_cast<std::size_t>(k)].template cast<U>();
+    for (int i = 0; i < n_; ++i) out.cones_[static_cast<std::size_t>(i)] = (*this)[i].template cast<U>();
+    out.n_ = n_;
     return out;
   }
 
-  /// Throws std::invalid_argument when the set already holds kMaxCones.
-  void add(const ConeT<T>& c) {
+  /// Adds a sensor and returns its index. Domain: boresight_B finite and
+  /// non-zero (normalised here). Throws std::invalid_argument outside it or
+  /// when the set already holds kMaxSensors. (The set starts with sensor 0,
+  /// the constructor's boresight: the first call gives 1.)
+  int addSensor(const Vec& boresight_B) {
+    if (n_sensors_ >= kMaxSensors) throw std::invalid_argument("at most 8 sensors are supported");
+    sensors_[static_cast<std::size_t>(n_sensors_)] = unit(boresight_B);
+    return n_sensors_++;
+  }
+  /// Replaces sensor k's boresight (k < sensorCount()), and the copy in
+  /// every cone on it. Same domain as addSensor.
+  void setSensor(int k, const Vec& boresight_B) {
+    sensors_[static_cast<std::size_t>(k)] = unit(boresight_B);
+    for (int i = 0; i < n_; ++i)
+      if (cones_[static_cast<std::size_t>(i)].sensor == k) cones_[static_cast<std::size_t>(i)].g = sensors_[static_cast<std::size_t>(k)];
+  }
+
+  /// Adds cone c on sensor k (0 <= k < sensorCount()). Throws
+  /// std::invalid_argument when the set already holds kMaxCones or k is not
+  /// a sensor.
+  void add(ConeT<T> c, int sensor = 0) {
     if (n_ >= kMaxCones) throw std::invalid_argument("at most 16 keep-out cones are supported");
+    if (sensor < 0 || sensor >= n_sensors_) throw std::invalid_argument("a cone's sensor must be one of the set's");
+    c.sensor = sensor;
+    c.g = sensors_[static_cast<std::size_t>(sensor)];
     cones_[static_cast<std::size_t>(n_++)] = c;
   }
 
   int size() const { return n_; }
   bool empty() const { return n_ == 0; }
   const ConeT<T>& operator[](int i) const { return cones_[static_cast<std::size_t>(i)]; }
-  const Vec& boresight() const { return g_B_; }  // g, body frame, unit [-]
+  int sensorCount() const { return n_sensors_; }
+  /// Sensor k's boresight g, body frame, unit [-] (sensor 0 by default).
+  const Vec& boresight(int k = 0) const { return sensors_[static_cast<std::size_t>(k)]; }
+  /// Whether every cone is keep-out and on sensor 0: the paper's problem.
+  bool singleBoresightKeepOut() const {
+    for (int i = 0; i < n_; ++i)
+      if ((*this)[i].sensor != 0 || (*this)[i].kind != ConstraintKind::KeepOut) return false;
+    return true;
+  }
 
   /// The same cones with their axes expressed in frame D: y_i = R_ND^T y'_i.
   /// Domain: R_ND in SO(3).
@@ -108,13 +195,14 @@ class ConeSetT {
   /// Admissibility margin m_i = cos(theta_i) - y_i^T R g [-], > 0 outside
   /// cone i. R maps body to the frame the axes are in. Domain: R in SO(3).
   T margin(int i, const Mat& R) const {
-    return (*this)[i].cos_half - (*this)[i].axis.dot(R * g_B_);
+    return (*this)[i].cos_half - (*this)[i].axis.dot(R * (*this)[i].g);
   }
 
   /// Angular margin: angle from the boresight to axis i minus theta_i [rad],
-  /// > 0 outside cone i. Computed with atan2, accurate at all angles.
-  T angularMargin(int i, const Mat& R) const { return angularMarginOf(i, R * g_B_); }
-  /// The same for the boresight already in the axes' frame, b = R g [rad].
+  /// > 0 outside cone i (for a keep-in zone: theta minus the angle to its
+  /// axis, > 0 inside it). Computed with atan2, accurate at all angles.
+  T angularMargin(int i, const Mat& R) const { return angularMarginOf(i, R * (*this)[i].g); }
+  /// The same for cone i's boresight already in the axes' frame, b = R g_i [rad].
   T angularMarginOf(int i, const Vec& b) const {
     const Vec& y = (*this)[i].axis;
     return std::atan2(y.cross(b).norm(), y.dot(b)) - (*this)[i].half_angle;
@@ -133,13 +221,16 @@ class ConeSetT {
     return best;
   }
 
-  /// Pairs whose closures intersect: separation <= theta_i + theta_j.
-  /// Writes up to out.size() pairs, returns how many pairs overlap.
+  /// Pairs on one sensor whose closures intersect, in their keep-out forms:
+  /// separation <= theta_i + theta_j. Writes up to out.size() pairs, returns
+  /// how many pairs overlap. (Cones on different sensors constrain different
+  /// directions; Assumption 3 does not speak of them.)
   template <std::size_t N>
   int overlaps(std::array<ConeOverlap, N>& out) const {
     int k = 0;
     for (int i = 0; i < n_; ++i)
       for (int j = i + 1; j < n_; ++j) {
+        if ((*this)[i].sensor != (*this)[j].sensor) continue;
         const Vec& a = (*this)[i].axis;
         const Vec& b = (*this)[j].axis;
         const T sep = std::atan2(a.cross(b).norm(), a.dot(b));
@@ -154,11 +245,18 @@ class ConeSetT {
 
  private:
   template <typename>
-  friend class ConeSetT;  // cast() sets another scalar's boresight as it is
+  friend class ConeSetT;  // cast() sets another scalar's boresights as they are
+
+  static Vec unit(const Vec& v) {
+    const T n = v.norm();
+    if (!std::isfinite(n) || n == T(0)) throw std::invalid_argument("boresight must be finite and non-zero");
+    return v / n;
+  }
 
   std::array<ConeT<T>, kMaxCones> cones_{};
   int n_ = 0;
-  Vec g_B_ = Vec::UnitX();
+  std::array<Vec, kMaxSensors> sensors_;
+  int n_sensors_ = 1;
 };
 using ConeSet = ConeSetT<double>;
 

@@ -43,11 +43,25 @@ struct Column {
 using TrajectoryColumn = Column<TrajectorySample>;
 using McColumn = Column<McRow>;
 
-/// trajectory.csv's columns, in order, for a run with n_cones cones
-/// (margin_<i>_deg for i = 1 .. n_cones); h_min is empty unless filter
-/// (the run had `[safety] filter = "cbf"`); with n_wheels reaction wheels,
+/// What trajectory.csv's columns depend on besides the rows.
+struct TrajectoryLayout {
+  std::vector<std::string> constraints;  // names, in cone order: margin_<name>_deg
+  std::vector<std::string> labels;       // "keep_out sun", for the descriptions
+  std::vector<std::string> sensors;      // names, when there are two or more: b_<name>_x/y/z
+  bool filter = false;                   // `[safety] filter = "cbf"`: h_min is filled
+  int n_wheels = 0;                      // reaction wheels: their speeds, torques and H_N
+
+  /// The layout of problem p's run.
+  static TrajectoryLayout of(const Problem& p);
+  /// n_cones keep-out cones named keep_out_<i> (i from 1) on one sensor.
+  static TrajectoryLayout keepOut(int n_cones, bool filter, int n_wheels = 0);
+};
+
+/// trajectory.csv's columns, in order: margin_<name>_deg per constraint;
+/// b_<name>_x/y/z per sensor after b_x/y/z (sensor 0) when there are two or
+/// more; h_min empty unless the filter ran; with n_wheels reaction wheels,
 /// wheel_speed_rpm_<i>, wheel_torque_Nm_<i> (i = 1 .. n_wheels) and H_N_x/y/z.
-std::vector<TrajectoryColumn> trajectoryColumns(int n_cones, bool filter, int n_wheels = 0);
+std::vector<TrajectoryColumn> trajectoryColumns(const TrajectoryLayout& layout);
 
 /// runs.csv's columns, in order.
 const std::vector<McColumn>& monteCarloColumns();

@@ -13,8 +13,9 @@
 
 namespace keepout {
 
-/// trajectory.csv's header line (no newline) for a run with n_cones cones:
-/// the names of trajectoryColumns(n_cones) (keepout/io/columns.hpp).
+/// trajectory.csv's header line (no newline) for a run with n_cones
+/// keep-out cones on one sensor, named keep_out_<i>: the names of
+/// trajectoryColumns(TrajectoryLayout::keepOut(n_cones)) (keepout/io/columns.hpp).
 std::string trajectoryHeader(int n_cones);
 
 /// The size trajectory.csv of the problem's run will have, estimated before
@@ -41,9 +42,10 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s);
 /// T_s_bound_s, T_s_bound_printed_s.
 nlohmann::ordered_json boundsJson(const PaperBounds& b);
 
-/// trajectory.csv content, cell by cell from trajectoryColumns(n_cones).
-/// Numbers use the shortest round-trip form.
-std::string trajectoryCsv(const SimulationResult& r, int n_cones);
+/// trajectory.csv content of problem p's run r, cell by cell from
+/// trajectoryColumns(TrajectoryLayout::of(p)). Numbers use the shortest
+/// round-trip form.
+std::string trajectoryCsv(const SimulationResult& r, const Problem& p);
 
 /// The output set of one run, dir/trajectory.csv and dir/summary.json,
 /// checked before the run (OutputFiles::prepare; `option` names the flag

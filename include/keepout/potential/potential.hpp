@@ -9,9 +9,11 @@
 //   dPsi/dt = e_r . e_w  (constant R_d)                            eq. (4)
 //   de_r/dt = J e_w,  J = a B^T + B a^T + (1 - Psi_y) J_a + Psi_x sum_i J_b,i
 //           a = v/(2s), J_a = (s^2 I + v^)/(4 s),
-//           b_i = c_i/(alpha m_i), c_i = g x w_i, w_i = R_e^T y_i,
-//           J_b,i = g^ w_i^/(alpha m_i) + c_i c_i^T/(alpha m_i^2)  docs/theory.md (T8), ERRATA E5
+//           b_i = c_i/(alpha m_i), c_i = g_i x w_i, w_i = R_e^T y_i,
+//           J_b,i = g_i^ w_i^/(alpha m_i) + c_i c_i^T/(alpha m_i^2)  docs/theory.md (T8), ERRATA E5
 //           (formed as g^ w^ = w g^T - (g.w) I, summed over the cones)
+//   each cone i on its own sensor's boresight g_i; a keep-in zone in its
+//   keep-out form (constraints/cone.hpp, docs/constraints.md C2)
 //   moving axes (E7): de_r/dt|_y = (a B^T + Psi_x sum_i J_b,i) nu,  dPsi/dt|_y = e_b . nu,
 //           nu = R_e^T omega_d                                     docs/theory.md (T21)
 //   e_b = Psi_x B: J_eb_wrt_dR = B a^T + Psi_x sum_i J_b,i, J_eb_wrt_dy = Psi_x sum_i J_b,i
@@ -135,11 +137,11 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
   out.a = a;
 
   // The per-cone sums. hat(g) hat(w) = w g^T - (g.w) I, so the sum of the
-  // J_b,i needs only W, gw and C, with no 3x3 product per cone:
-  //   sum_i J_b,i = W g^T - gw I + C.
+  // J_b,i needs only WG, gw and C, with no 3x3 product per cone:
+  //   sum_i J_b,i = WG - gw I + C.
   Vec B = Vec::Zero();   // sum_i b_i = sum_i c_i / (alpha m_i)
-  Vec W = Vec::Zero();   // sum_i w_i / (alpha m_i)
-  T gw = T(0);           // sum_i (g . w_i) / (alpha m_i)
+  Mat WG = Mat::Zero();  // sum_i w_i g_i^T / (alpha m_i)
+  T gw = T(0);           // sum_i (g_i . w_i) / (alpha m_i)
   Mat C = Mat::Zero();   // sum_i c_i c_i^T / (alpha m_i^2)
   // Psi_y = (ln prod_i m_i - sum_i ln(1 + cos theta_i)) / alpha: one
   // logarithm for the whole set. The product is folded into log_m whenever
@@ -147,10 +149,10 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
   // range (docs/performance.md).
   T prod = T(1), log_m = T(0), log_norm = T(0);
   if (barrier) {
-    const Vec& g = cones_D.boresight();
     T worst = std::numeric_limits<T>::infinity();
     for (int i = 0; i < cones_D.size(); ++i) {
       const ConeT<T>& c = cones_D[i];
+      const Vec& g = c.g;
       const Vec w = R_DB.transpose() * c.axis;  // y_i in the body frame
       const T g_w = g.dot(w);
       const T m = c.cos_half - g_w;
@@ -172,13 +174,16 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
       const T inv_am = T(1) / (alpha * m);
       B += inv_am * cg;
       if (with_jacobian) {
-        W += inv_am * w;
+        const Vec ws = inv_am * w;
         gw += inv_am * g_w;
         // Column by column: Eigen's temporary for the outer product is
         // stored in halves and read back whole, a store-forwarding stall
         // that cost more than the rest of the loop.
         const Vec cs = (inv_am / m) * cg;
-        for (int j = 0; j < 3; ++j) C.col(j) += cg(j) * cs;
+        for (int j = 0; j < 3; ++j) {
+          WG.col(j) += g(j) * ws;
+          C.col(j) += cg(j) * cs;
+        }
       }
     }
     log_m += std::log(prod);
@@ -191,8 +196,7 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
   out.e_r = one_m_psiy * a + out.e_b;
   out.B = B;
   if (with_jacobian) {
-    const Vec& g = cones_D.boresight();
-    out.JB = W * g.transpose() + C;
+    out.JB = WG + C;
     out.JB.diagonal().array() -= gw;
   }
   if (!out.e_r.allFinite()) out.status = DomainStatus::NonFinite;

@@ -38,8 +38,9 @@ struct Problem {
 
   Mat3 inertia_B = Mat3::Identity();  // plant inertia J of (W1), body frame [kg*m^2]: with wheels, the
                                       // locked inertia minus the wheels' spin inertia about their axes
-  ConeSet cones;                      // inertial axes + body boresight (unit)
-  std::vector<std::string> cone_names;  // one per cone ([[keep_out]] name); empty for a problem built in code
+  ConeSet cones;                      // the constraints (keep-out and keep-in) on the sensors' boresights
+  std::vector<std::string> cone_names;  // one per cone ([[keep_out]] / [[keep_in]] name); empty for a problem built in code
+  std::vector<std::string> sensor_names;  // one per sensor ([[sensor]] name); empty for a problem built in code
 
   AttitudeState initial;              // R_NB(0), omega_BN_B(0)
   ReferenceTrajectory reference{Mat3::Identity()};  // R_ND(t)
@@ -61,6 +62,16 @@ struct Problem {
   /// The reference at time t (reference.at(t)).
   AttitudeReference referenceAt(double t) const { return reference.at(t); }
 };
+
+/// Constraint i's name: its [[keep_out]] / [[keep_in]] name, else
+/// "keep_out_<i+1>" or "keep_in_<i+1>". Domain: 0 <= i < cones.size().
+std::string constraintName(const Problem& p, int i);
+/// Constraint i's kind and name, for messages: "keep_in antenna_earth", or
+/// "keep_out 2" for a default name.
+std::string constraintLabel(const Problem& p, int i);
+/// Sensor k's name: its [[sensor]] name, else "boresight" for sensor 0 and
+/// "sensor_<k+1>" otherwise. Domain: 0 <= k < cones.sensorCount().
+std::string sensorName(const Problem& p, int k);
 
 /// What the problem's actuator and disturbance bound guarantee the safety
 /// filter and the viability check (docs/safety.md, S2): the box when

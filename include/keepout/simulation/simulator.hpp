@@ -31,7 +31,8 @@ struct TrajectorySample {
   Vec3 tau_d = Vec3::Zero();       // disturbance at t [N*m]
   Vec3 S = Vec3::Zero();           // sliding variable [rad/s]
   Vec3 delta_hat = Vec3::Zero();   // the law's internal state at t (kulumani-lee's estimate) [N*m]
-  Vec3 b_N = Vec3::Zero();         // boresight, inertial frame [-]
+  Vec3 b_N = Vec3::Zero();         // sensor 0's boresight, inertial frame [-]
+  std::array<Vec3, kMaxSensors> sensor_b_N{};  // each sensor's boresight, inertial frame [-]
   std::array<double, kMaxCones> margin_deg{};  // per-cone angular margin [deg]
   double min_margin_deg = 0.0;     // smallest over the cones [deg] (meaningless without cones)
   DomainStatus status = DomainStatus::Ok;  // the control's status; psi, psi_x, S are undefined unless Ok
@@ -54,6 +55,8 @@ struct RunSummary {
   std::optional<double> min_margin_deg; // over every RK4 step [deg]; none without cones
   std::optional<double> min_margin_t_s; // [s]
   int min_margin_cone = -1;             // 0-based
+  std::array<double, kMaxCones> cone_min_margin_deg{};  // each constraint's smallest margin [deg] (n_cones used)
+  std::array<double, kMaxCones> cone_min_margin_t_s{};  // ... and its time [s]
   bool violated = false;                // some margin <= 0 at some RK4 step
   bool assumption3_holds = true;
   std::optional<double> settle_time_s;  // first t after which err angle <= settle_tol_deg [s]
