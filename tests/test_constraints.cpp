@@ -513,3 +513,113 @@ TEST(Constraints, CertifyClassifiesTheCriticalPointsOfAKeepInScenario) {
     for (int i = 0; i < cones_D.size(); ++i) EXPECT_GT(c.margin[static_cast<std::size_t>(i)], 0.0);
   }
 }
+
+// ---------------------------------------------------------------------------
+// Turning axes (C7)
+// ---------------------------------------------------------------------------
+
+// The whole configuration moves at once: the body at a constant rate, the
+// desired frame at a constant rate, and each axis at its own axis_rate. The
+// law's rates of e_r, Psi and sigma (ftsmc-tracking's, with the turning
+// axes' terms) against central differences in time of the potential
+// evaluated at each instant.
+TEST(Constraints, TurningAxesTermsMatchCentralDifferencesInTime) {
+  kt::Rng rng = kt::makeRng(407);
+  std::vector<Zone> zones = zonesOfThreeSensors();
+  double worst_er = 0.0, worst_psi = 0.0, worst_sigma = 0.0, worst_kappa = 0.0, size_own = 0.0;
+  int tried = 0;
+  for (int k = 0; k < 200; ++k) {
+    ConeSet cones_N = coneSetOf(zones);
+    {
+      ConeSet turned(cones_N.boresight(0));
+      for (int s = 1; s < cones_N.sensorCount(); ++s) turned.addSensor(cones_N.boresight(s));
+      for (int i = 0; i < cones_N.size(); ++i) {
+        Cone c = cones_N[i];
+        if (i != 3) c.axis_rate = kt::uniform(rng, 0.0, 0.3) * kt::randomUnit(rng);  // one axis stays fixed
+        turned.add(c, c.sensor);
+      }
+      cones_N = turned;
+    }
+    const Mat3 R0 = randomAdmissibleFor(rng, zones, 2e-2, 1e-1);
+    const Mat3 Rd0 = kt::expq(kt::randomInBall(rng, 0.3));
+    const Vec3 w0 = kt::uniform(rng, 0.0, 0.3) * kt::randomUnit(rng);   // body rate, body frame [rad/s]
+    const Vec3 wd = kt::uniform(rng, 0.0, 0.3) * kt::randomUnit(rng);   // desired rate, desired frame [rad/s]
+    const auto at = [&](double t) {
+      const Mat3 R_NB = R0 * kt::expq(t * w0), R_ND = Rd0 * kt::expq(t * wd);
+      const Mat3 R_DB = R_ND.transpose() * R_NB;
+      return std::make_pair(R_DB, evaluatePotential(R_DB, cones_N.atTime(t).inFrame(R_ND), 20.0, true, true));
+    };
+    const auto [R_DB, p] = at(0.0);
+    if (p.status != DomainStatus::Ok) continue;
+    const Vec3 nu = R_DB.transpose() * wd, e_w = w0 - nu;
+    const Vec3 er_dot = p.erRate(e_w) + p.erRateAxes(nu) + p.erRateOwnAxes();
+    const double psi_dot = e_w.dot(p.e_r) + nu.dot(p.e_b) + p.psiRateOwnAxes();
+    const Vec3 nu_dot = nu.cross(e_w);  // constant omega_d in the desired frame
+    const TrackingShift sh = trackingShift(p, e_w, nu, nu_dot, er_dot, 0.5);
+    // sigma and kappa at time t, from the same formulas at that instant
+    const auto shiftAt = [&](double t) {
+      const auto [Rt, pt] = at(t);
+      const Vec3 nut = Rt.transpose() * wd, ewt = w0 - nut;
+      const Vec3 ert = pt.erRate(ewt) + pt.erRateAxes(nut) + pt.erRateOwnAxes();
+      return trackingShift(pt, ewt, nut, nut.cross(ewt), ert, 0.5);
+    };
+    const double h = 1e-4;
+    const Vec3 er_fd = kt::centralDiff4([&](double t) { return at(t).second.e_r; }, h);
+    const double psi_fd = kt::centralDiff4Scalar([&](double t) { return at(t).second.psi; }, h);
+    const double sigma_fd = kt::centralDiff4Scalar([&](double t) { return shiftAt(t).sigma; }, h);
+    const Vec3 kappa_fd = kt::centralDiff4([&](double t) { return shiftAt(t).kappa; }, h);
+    const double scale_er = 1.0 + er_dot.norm(), scale_psi = 1.0 + std::abs(psi_dot);
+    worst_er = std::max(worst_er, (er_fd - er_dot).norm() / scale_er);
+    worst_psi = std::max(worst_psi, std::abs(psi_fd - psi_dot) / scale_psi);
+    worst_sigma = std::max(worst_sigma, std::abs(sigma_fd - sh.sigma_dot) / (1.0 + std::abs(sh.sigma_dot)));
+    worst_kappa = std::max(worst_kappa, (kappa_fd - sh.kappa_dot).norm() / (1.0 + sh.kappa_dot.norm()));
+    size_own = std::max(size_own, p.erRateOwnAxes().norm() / (1.0 + er_dot.norm()));
+    ++tried;
+  }
+  kt::report("de_r/dt with turning axes vs FD in time", worst_er);
+  kt::report("dPsi/dt with turning axes vs FD in time", worst_psi);
+  kt::report("dsigma/dt with turning axes vs FD in time", worst_sigma);
+  kt::report("dkappa/dt with turning axes vs FD in time", worst_kappa);
+  kt::report("largest share of the turning axes' own term in de_r/dt", size_own);
+  EXPECT_GE(tried, 150);
+  EXPECT_LE(worst_er, 1e-8);
+  EXPECT_LE(worst_psi, 1e-8);
+  EXPECT_LE(worst_sigma, 1e-8);
+  EXPECT_LE(worst_kappa, 1e-8);
+  EXPECT_GT(size_own, 0.1) << "the test must exercise the axes' own term";
+}
+
+TEST(Constraints, TurningAxesAreCheckedOverTheRun) {
+  // the Earth zone turns away from a fixed target: it leaves the antenna at
+  // 60 deg / 0.2 rad/s = 5.236 s
+  const std::string turning = replaced(kTwoSensors, "axis = [0, 0, -1]\nhalf_angle_deg = 60",
+                                       "axis = [0, 0, -1]\naxis_rate = [0, 0.2, 0]\nhalf_angle_deg = 60");
+  EXPECT_EQ(errorOf(turning),
+            "c.toml: desired.model = \"constant\" (default): the reference leaves or touches the edge of keep_in "
+            "earth_link at t = 5.23599 s (angular margin 2.544e-14 deg): Assumption 2 needs R_d(t) admissible for the "
+            "whole run; change the reference or the duration");
+  const std::string slow = replaced(turning, "axis_rate = [0, 0.2, 0]", "axis_rate = [0, 0.001, 0]");
+  const Scenario s = parseScenario(slow, "c.toml");
+  EXPECT_TRUE(s.cones.moving());
+  EXPECT_EQ(s.cones[1].axis_rate, Vec3(0, 0.001, 0));
+  EXPECT_NEAR((s.cones.atTime(10.0)[1].zoneAxis() - Vec3(-std::sin(0.01), 0, -std::cos(0.01))).norm(), 0.0, 1e-15);
+  EXPECT_NE(s.warnings.back().find("takes them as fixed"), std::string::npos) << "ftsmc drops the terms";
+  EXPECT_NE(errorOf(slow + "[actuator]\nmax_torque = [1, 1, 1]\n[safety]\nfilter = \"cbf\"\n")
+                .find("safety.filter = \"cbf\": does not take turning constraint axes"),
+            std::string::npos);
+}
+
+// A nadir-pointing campaign with the Earth's direction turning at the orbit
+// rate: ftsmc-tracking keeps every pair in every run.
+TEST(Constraints, AnOrbitCampaignWithTurningAxesKeepsEveryPair) {
+  const Scenario sc = scenario("multi_sensor_orbit.toml");
+  ASSERT_TRUE(sc.cones.moving());
+  const std::vector<McRow> rows = runMonteCarlo(sc, sc.montecarlo, 1, 0, 200, 2);
+  double worst = INFINITY;
+  for (const McRow& row : rows) {
+    EXPECT_EQ(row.status, McOutcome::Ok) << "run " << row.run << ": " << row.detail;
+    worst = std::min(worst, row.min_margin_deg.value_or(INFINITY));
+  }
+  kt::report("multi_sensor_orbit.toml, 200 runs: smallest margin [deg]", worst);
+  EXPECT_GT(worst, 0.0);
+}

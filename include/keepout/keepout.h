@@ -31,8 +31,8 @@ extern "C" {
 #define KEEPOUT_MAX_CONES 16
 
 /** Bytes of an instance's storage: enough for any law or filter, checked at compile time. */
-#define KEEPOUT_LAW_STORAGE_BYTES 4096
-#define KEEPOUT_FILTER_STORAGE_BYTES 2048
+#define KEEPOUT_LAW_STORAGE_BYTES 8192
+#define KEEPOUT_FILTER_STORAGE_BYTES 4096
 
 typedef enum keepout_status {
   KEEPOUT_OK = 0,

@@ -91,6 +91,7 @@ py::list conesList(const Problem& p) {
     d["boresight"] = vector3(c.g);
     d["axis"] = vector3(c.zoneAxis());
     d["half_angle_deg"] = c.zoneHalfAngle() * kRadToDeg;
+    d["axis_rate"] = vector3(c.axis_rate);
     out.append(d);
   }
   return out;

@@ -6,6 +6,12 @@ A run directory is what ``keepout simulate SCENARIO -o DIR`` writes: ``DIR/traje
 A run with reaction wheels (``[actuator] type = "wheels"``) has the optional columns
 ``wheel_speed_rpm_<i>`` and ``wheel_torque_Nm_<i>`` (i = 1 .. N): :attr:`RunData.n_wheels` counts them.
 A run without wheels has none of them.
+
+Pointing constraints (summary.json ``"cones"``, :attr:`RunData.constraints`) are keep-out cones (the sensor's
+boresight stays outside) or keep-in zones (it stays inside), each of one sensor (:attr:`RunData.sensors`); the
+margin of each is the column ``margin_<name>_deg``, > 0 where the constraint holds. A run directory written
+before sensors and keep-in zones existed (no ``"sensors"``, no ``"kind"``, columns ``margin_1_deg`` ...)
+reads as one sensor ``"boresight"`` with keep-out cones only.
 """
 
 from __future__ import annotations
@@ -28,6 +34,10 @@ REQUIRED_SUMMARY_KEYS = ("law", "scenario", "status", "boresight", "cones")
 # The per-wheel columns of a run with reaction wheels, numbered from 1: prefix + "1", ...
 WHEEL_SPEED_PREFIX = "wheel_speed_rpm_"
 WHEEL_TORQUE_PREFIX = "wheel_torque_Nm_"
+# summary.json "kind" of a constraint; a cone without one is a keep-out cone.
+CONSTRAINT_KINDS = ("keep_out", "keep_in")
+# The sensor of a run directory without "sensors" (and the name keepout gives a scenario's only sensor).
+DEFAULT_SENSOR = "boresight"
 
 
 class PlotInputError(ValueError):
@@ -37,6 +47,35 @@ class PlotInputError(ValueError):
 # --------------------------------------------------------------------------------------------
 # Reading run directories; checking output paths
 # --------------------------------------------------------------------------------------------
+
+
+class Constraint:
+    """One entry of summary.json ``"cones"``: ``index`` (0-based, in summary order), ``name``, ``kind``
+    (``"keep_out"``: the boresight stays outside the cone; ``"keep_in"``: inside the zone), ``sensor`` (its
+    sensor's name), ``axis`` (unit (3,), inertial frame), ``half_angle_deg`` [deg] and ``column`` (its margin
+    column in trajectory.csv [deg], > 0 where the constraint holds)."""
+
+    def __init__(self, index: int, name: str, kind: str, sensor: str, axis, half_angle_deg: float, column: str):
+        self.index = int(index)
+        self.name = str(name)
+        self.kind = str(kind)
+        self.sensor = str(sensor)
+        self.axis = np.asarray(axis, float)
+        self.half_angle_deg = float(half_angle_deg)
+        self.column = str(column)
+
+    @property
+    def keep_in(self) -> bool:
+        return self.kind == "keep_in"
+
+    @property
+    def kind_text(self) -> str:
+        """``"keep-out"`` or ``"keep-in"`` (for labels)."""
+        return self.kind.replace("_", "-")
+
+    def __repr__(self) -> str:
+        return (f"Constraint({self.name!r}, {self.kind}, sensor={self.sensor!r}, "
+                f"half_angle_deg={self.half_angle_deg:g})")
 
 
 class RunData:
@@ -77,14 +116,52 @@ class RunData:
 
     @property
     def cones(self) -> list:
-        """[(unit axis (3,), half angle in deg), ...] from summary.json."""
-        return [(np.asarray(c["axis"], float), float(c["half_angle_deg"])) for c in self.summary["cones"]]
+        """[(unit axis (3,), half angle in deg), ...] from summary.json, keep-out and keep-in alike (see
+        :attr:`constraints` for their kind, name and sensor)."""
+        return [(c.axis, c.half_angle_deg) for c in self.constraints]
+
+    @property
+    def sensors(self) -> list:
+        """[(name, body-frame boresight (3,)), ...] from summary.json ``"sensors"``; without it, one sensor
+        named ``"boresight"`` with summary.json ``"boresight"``."""
+        entries = self.summary.get("sensors") or [{"name": DEFAULT_SENSOR, "boresight": self.summary["boresight"]}]
+        return [(str(e["name"]), np.asarray(e["boresight"], float)) for e in entries]
+
+    @property
+    def constraints(self) -> list:
+        """The :class:`Constraint` of each summary.json ``"cones"`` entry, in that order. Defaults for a
+        summary written before keep-in zones: kind ``"keep_out"``, the first sensor, the name
+        ``<kind>_<i>`` (i counted within the kind from 1), and the column ``margin_<i>_deg`` when
+        trajectory.csv has that rather than ``margin_<name>_deg``."""
+        first = self.sensors[0][0]
+        out, counts = [], {}
+        for i, c in enumerate(self.summary["cones"]):
+            kind = c.get("kind", "keep_out")
+            counts[kind] = counts.get(kind, 0) + 1
+            name = c.get("name")
+            column = f"margin_{name}_deg" if name is not None else f"margin_{kind}_{counts[kind]}_deg"
+            if name is None and column not in self.columns and f"margin_{i + 1}_deg" in self.columns:
+                column = f"margin_{i + 1}_deg"  # an older run directory: margins numbered 1, 2, ...
+            out.append(Constraint(i, name if name is not None else f"{kind}_{counts[kind]}", kind,
+                                  c.get("sensor", first), c["axis"], c["half_angle_deg"], column))
+        return out
 
     @property
     def margin_columns(self) -> list:
-        """Names of the per-cone margin columns, in cone order (margin_1_deg, ...)."""
-        names = [k for k in self.columns if k.startswith("margin_") and k != "margin_deg"]
-        return sorted(names, key=lambda k: int(k.split("_")[1]))
+        """Names of the per-constraint margin columns in summary.json ``"cones"`` order
+        (``margin_<name>_deg``, ...)."""
+        return [c.column for c in self.constraints]
+
+    def sensor_path(self, name: str) -> np.ndarray:
+        """(n, 3) inertial boresight of sensor ``name``: the ``b_<name>_x|y|z`` columns; without them, the
+        first sensor's ``b_x, b_y, b_z``, and any other sensor's R(t) g from the CSV quaternion."""
+        if f"b_{name}_x" in self.columns:
+            return self.vec(f"b_{name}_")
+        sensors = self.sensors
+        if name == sensors[0][0]:
+            return self.vec("b_")
+        g = dict(sensors)[name]
+        return body_axes(self) @ (g / np.linalg.norm(g))
 
     def numbered_columns(self, prefix: str) -> list:
         """Names of the columns ``prefix + "1"``, ``prefix + "2"``, ..., in number order."""
@@ -129,6 +206,7 @@ def _load_summary(path: Path) -> dict:
             raise ValueError
     except (TypeError, ValueError):
         raise PlotInputError(f"{path}: 'boresight' must be a list of 3 numbers") from None
+    names = _check_sensors(path, summary)
     if not isinstance(summary["cones"], list):
         raise PlotInputError(f"{path}: 'cones' must be a list")
     for i, c in enumerate(summary["cones"]):
@@ -141,6 +219,13 @@ def _load_summary(path: Path) -> dict:
             raise PlotInputError(f"{path}: cones[{i}] must be {{\"axis\": [x, y, z] (nonzero), "
                                  f"\"half_angle_deg\": number}}") from None
         c["axis"] = list(a / np.linalg.norm(a))
+        if c.get("kind", "keep_out") not in CONSTRAINT_KINDS:
+            raise PlotInputError(f"{path}: cones[{i}].kind must be \"keep_out\" or \"keep_in\", not {c['kind']!r}")
+        if c.get("name") is not None and not isinstance(c["name"], str):
+            raise PlotInputError(f"{path}: cones[{i}].name must be a string")
+        if c.get("sensor", names[0]) not in names:
+            raise PlotInputError(f"{path}: cones[{i}].sensor {c['sensor']!r} is not one of 'sensors' "
+                                 f"({', '.join(names)})")
     q = summary.get("desired_quaternion")
     if q is not None:
         try:
@@ -149,6 +234,25 @@ def _load_summary(path: Path) -> dict:
         except (TypeError, ValueError):
             raise PlotInputError(f"{path}: 'desired_quaternion' must be [w, x, y, z]") from None
     return summary
+
+
+def _check_sensors(path: Path, summary: dict) -> list:
+    """Check summary.json ``"sensors"`` (optional: a list of {"name": str, "boresight": [x, y, z]});
+    returns the sensor names (``["boresight"]`` without it)."""
+    sensors = summary.get("sensors")
+    if sensors is None:
+        return [DEFAULT_SENSOR]
+    if not isinstance(sensors, list) or not sensors:
+        raise PlotInputError(f"{path}: 'sensors' must be a non-empty list")
+    for i, e in enumerate(sensors):
+        try:
+            g = np.asarray(e["boresight"], float)
+            if not isinstance(e["name"], str) or g.shape != (3,) or not np.all(np.isfinite(g)) or not g.any():
+                raise ValueError
+        except (TypeError, ValueError, KeyError):
+            raise PlotInputError(f"{path}: sensors[{i}] must be {{\"name\": string, \"boresight\": [x, y, z] "
+                                 f"(nonzero)}}") from None
+    return [e["name"] for e in sensors]
 
 
 def _float_or_nan(cell: str) -> float:
@@ -224,11 +328,16 @@ def load_run(run_dir) -> RunData:
         raise PlotInputError(f"{p}: not a directory (expected a run directory written by `keepout simulate`)")
     summary = _load_summary(p / "summary.json")
     columns, status, nonfinite = _load_trajectory(p / "trajectory.csv")
+    run = RunData(p, summary, columns, status, nonfinite)
+    for c in run.constraints:  # every constraint of summary.json has its margin column
+        if c.column not in columns:
+            raise PlotInputError(f"{p / 'trajectory.csv'}: missing column '{c.column}' (the margin of "
+                                 f"{c.kind_text} constraint '{c.name}' of summary.json)")
     if nonfinite:
         warnings.warn(f"{p / 'trajectory.csv'}: {len(nonfinite)} of {len(status)} rows hold a NaN or infinite "
                       f"value (the first is data row {nonfinite[0] + 1}); keepout never writes one, so the file is "
                       f"damaged or not keepout's; the figures draw those rows as gaps", RuntimeWarning, stacklevel=2)
-    return RunData(p, summary, columns, status, nonfinite)
+    return run
 
 
 def check_out_path(out_path, formats) -> Path:
@@ -269,12 +378,13 @@ def body_axes(run: RunData) -> np.ndarray:
     return quat_to_matrix(q)
 
 
-def desired_boresight(run: RunData):
-    """R_d g in the inertial frame (from summary desired_quaternion and boresight), or None."""
+def desired_boresight(run: RunData, boresight=None):
+    """R_d g in the inertial frame (from summary desired_quaternion and ``boresight``, a body-frame
+    vector; default summary.json "boresight", the first sensor's), or None."""
     q = run.summary.get("desired_quaternion")
     if q is None:
         return None
-    g = np.asarray(run.summary["boresight"], float)
+    g = np.asarray(run.summary["boresight"] if boresight is None else boresight, float)
     g = g / np.linalg.norm(g)
     return quat_to_matrix(np.asarray(q, float))[0] @ g
 

@@ -183,18 +183,42 @@ def panel_torque(fig, spec, runs, labels, xlim, max_points, mean_window_s=1.0):
     return axes
 
 
+def constraint_label(c, n_sensors: int) -> str:
+    """Legend text of a constraint's margin line: its name and kind, and its sensor when the run has
+    several, e.g. ``sun (keep-out, tracker)``."""
+    return f"{c.name} ({c.kind_text}" + (f", {c.sensor})" if n_sensors > 1 else ")")
+
+
+def _constraint_handles(runs) -> list:
+    """One legend line per constraint position (colour = position in summary.json "cones"); runs that
+    name it differently are listed together, ``a / b``."""
+    texts = []
+    for r in runs:
+        n_sensors = len(r.sensors)
+        for j, c in enumerate(r.constraints):
+            if j == len(texts):
+                texts.append([])
+            text = constraint_label(c, n_sensors)
+            if text not in texts[j]:
+                texts[j].append(text)
+    return [Line2D([], [], color=cone_colour(j), lw=1.4, label=" / ".join(t)) for j, t in enumerate(texts)]
+
+
 def panel_margin(ax, runs, labels, xlim, max_points):
-    """(g) every margin_i_deg column, the zero line, and the smallest margin of summary.json; with the
-    safety filter, its barrier h_min (dotted) and the steps where it acted (shaded)."""
+    """(g) every constraint's margin column margin_<name>_deg [deg] (> 0: the constraint holds), labelled
+    with its name and kind, the zero line, and the smallest margin of summary.json with the constraint it
+    is of; with the safety filter, its barrier h_min (dotted) and the steps where it acted (shaded)."""
     any_cone = False
+    any_keep_in = False
     run_handles = []
     barrier_handles = []
     ylo, yhi = 0.0, 0.0
     for i, r in enumerate(runs):
-        for j, name in enumerate(r.margin_columns):
+        for c in r.constraints:
             any_cone = True
-            t, y = envelope(r.t, r.columns[name], max_points)
-            ax.plot(t, y, color=cone_colour(j), ls=run_style(i), lw=1.3)
+            any_keep_in = any_keep_in or c.keep_in
+            t, y = envelope(r.t, r.columns[c.column], max_points)
+            ax.plot(t, y, color=cone_colour(c.index), ls=run_style(i), lw=1.3)
             if np.any(np.isfinite(y)):
                 ylo, yhi = min(ylo, float(np.nanmin(y))), max(yhi, float(np.nanmax(y)))
         h = r.columns.get("h_min")
@@ -215,17 +239,18 @@ def panel_margin(ax, runs, labels, xlim, max_points):
             tm = r.summary.get("min_margin_t_s")
             if tm is None:
                 tm = float(r.t[int(np.nanargmin(r.columns["margin_deg"]))])
-            cone = r.summary.get("min_margin_cone")
             ax.plot([tm], [mm], marker="v", ms=8, color=run_colour(i), mec="white", zorder=5)
             ylo = min(ylo, float(mm))
-            label += f": min {float(mm):.3f}° at {float(tm):.1f} s" + (f", cone {cone}" if cone is not None else "")
+            label += f": min {float(mm):.3f}° at {float(tm):.1f} s" + _smallest_of(r.summary)
         run_handles.append(Line2D([], [], color="0.2", ls=run_style(i), lw=1.3, marker="v", ms=7,
                                   mfc=run_colour(i), mec="white", label=label))
-    _style_time_axis(ax, xlim, "margin [deg]", "(g) angular margin to each keep-out cone (< 0: inside it)")
+    title = ("(g) angular margin to each constraint (< 0: violated)" if any_keep_in
+             else "(g) angular margin to each keep-out cone (< 0: inside it)")
+    _style_time_axis(ax, xlim, "margin [deg]", title)
     _stop_lines(ax, runs)
     ax.axhline(0.0, color="black", lw=1.0)
     if not any_cone:
-        ax.text(0.5, 0.5, "no keep-out cones in these runs", transform=ax.transAxes, ha="center",
+        ax.text(0.5, 0.5, "no pointing constraints in these runs", transform=ax.transAxes, ha="center",
                 va="center", fontsize=10, color="0.4")
         ax.set_ylim(-1.0, 1.0)
         return
@@ -233,9 +258,17 @@ def panel_margin(ax, runs, labels, xlim, max_points):
     bottom = min(-1.0, ylo - 0.05 * (yhi - ylo + 1))
     ax.set_ylim(bottom, top)
     ax.axhspan(bottom, 0.0, color="tab:red", alpha=0.08)
-    cone_handles = [Line2D([], [], color=cone_colour(j), lw=1.4, label=f"cone {j + 1}")
-                    for j in range(max((len(r.margin_columns) for r in runs), default=0))]
-    ax.legend(handles=cone_handles + run_handles + barrier_handles, fontsize=7.5, loc="best")
+    ax.legend(handles=_constraint_handles(runs) + run_handles + barrier_handles, fontsize=7.5, loc="best")
+
+
+def _smallest_of(summary: dict) -> str:
+    """``, <constraint name>`` from summary.json min_margin_constraint (``, cone <i>`` from an older
+    summary's min_margin_cone), or ``""``."""
+    name = summary.get("min_margin_constraint")
+    if name is not None:
+        return f", {name}"
+    cone = summary.get("min_margin_cone")
+    return f", cone {cone}" if cone is not None else ""
 
 
 def panel_s(ax, runs, labels, xlim, max_points):

@@ -1,6 +1,8 @@
-"""The unit-sphere panels of keepout.plot: keep-out cone caps, the view, and the 3-D paths.
+"""The unit-sphere panels of keepout.plot: keep-out cone caps, keep-in zones, the view, and the 3-D paths.
 
 Each path is drawn in two parts: the hemisphere facing the viewer solid, the far one thin and dashed.
+A keep-out cone is an opaque shaded cap with a solid rim; a keep-in zone (the boresight must stay
+inside) is a translucent light cap with a dashed rim. Each sensor's boresight path has its own colour.
 """
 
 from __future__ import annotations
@@ -10,7 +12,8 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from ._plot_data import RunData, body_axes, desired_boresight
-from ._plot_style import BORESIGHT_COLOUR, COMPONENT_COLOURS, cone_colour, run_colour, tint
+from ._plot_style import (COMPONENT_COLOURS, KEEP_IN_ALPHA, KEEP_IN_RIM, cone_colour, run_colour, sensor_colour,
+                          tint)
 
 
 # --------------------------------------------------------------------------------------------
@@ -29,7 +32,7 @@ def _perpendicular_basis(a: np.ndarray):
 
 
 def cone_cap(axis, half_angle_deg: float, n_around: int = 73, n_radial: int = 4) -> dict:
-    """Geometry of a keep-out cone on the unit sphere, as drawn.
+    """Geometry of a keep-out cone (or a keep-in zone) on the unit sphere, as drawn.
 
     Returns a dict with ``axis`` (unit, (3,)), ``half_angle_deg``, ``rim`` ((n_around, 3): the
     circle of directions exactly ``half_angle_deg`` from the axis) and ``surface`` (X, Y, Z
@@ -50,17 +53,23 @@ def cone_cap(axis, half_angle_deg: float, n_around: int = 73, n_radial: int = 4)
     }
 
 
+def cap_rows(half_angle_deg: float) -> int:
+    """Rings of a drawn cap: 4, or one per 15 deg of a wider one (keep-in zones can be wide)."""
+    return max(4, int(np.ceil(float(half_angle_deg) / 15.0)) + 1)
+
+
 def auto_view(runs) -> tuple:
     """(elev, azim) in degrees for the sphere panels: looking at the sphere from the mean of the
-    cone axes and of the boresight paths of all runs (the same view for every run)."""
+    cone axes and of the boresight paths of every sensor of all runs (the same view for every run)."""
     d = np.zeros(3)
     for run in runs:
-        b = run.vec("b_")
-        b = b[np.all(np.isfinite(b), axis=1)]
-        if b.size:
-            m = b.mean(axis=0)
-            if np.linalg.norm(m) > 1e-9:
-                d += m / np.linalg.norm(m)
+        for name, _ in run.sensors:
+            b = run.sensor_path(name)
+            b = b[np.all(np.isfinite(b), axis=1)]
+            if b.size:
+                m = b.mean(axis=0)
+                if np.linalg.norm(m) > 1e-9:
+                    d += m / np.linalg.norm(m)
         for a, _ in run.cones:
             d += a / np.linalg.norm(a) / max(1, len(runs))
     if np.linalg.norm(d) < 1e-9:
@@ -146,42 +155,86 @@ def _split_front_back(points: np.ndarray, view_dir: np.ndarray):
     return near, far
 
 
-def draw_path(ax, points, view_dir, colour, lw, label, zfront, zback, alpha=1.0):
+def draw_path(ax, points, view_dir, colour, lw, label, zfront, zback, alpha=1.0, ls="-", far_ls=(0, (2, 2))):
+    """A path (m, 3) as two Line3D: the near-hemisphere part (line style ``ls``) and the far part, thinner,
+    fainter and in ``far_ls``. Returns (near, far)."""
     near, far = _split_front_back(points, view_dir)
-    (l_near,) = ax.plot(near[:, 0], near[:, 1], near[:, 2], color=colour, lw=lw, alpha=alpha,
+    (l_near,) = ax.plot(near[:, 0], near[:, 1], near[:, 2], color=colour, lw=lw, alpha=alpha, ls=ls,
                         label=label, zorder=zfront, solid_capstyle="round")
     (l_far,) = ax.plot(far[:, 0], far[:, 1], far[:, 2], color=colour, lw=max(0.6, lw * 0.6),
-                       alpha=0.35 * alpha, ls=(0, (2, 2)), zorder=zback)
+                       alpha=0.35 * alpha, ls=far_ls, zorder=zback)
     return l_near, l_far
 
 
-def _draw_cones(ax, cones, view_dir) -> list:
-    """Each keep-out cone as a shaded cap with its rim and number: far caps under the far
-    paths, near caps under the near paths. Returns ``[{"geometry", "cap", "rim"}]``."""
+def _label_point(geo: dict, keep_in: bool, view_dir) -> np.ndarray:
+    """Where a constraint's name goes: beyond its axis for a keep-out cone; for a keep-in zone (often
+    around the same axis as a keep-out cone) beyond the rim point nearest the viewer."""
+    if not keep_in:
+        return 1.06 * geo["axis"]
+    return 1.06 * geo["rim"][int(np.argmax(geo["rim"] @ view_dir))]
+
+
+def draw_constraints(ax, constraints, view_dir, fontsize=8) -> list:
+    """Each constraint (:class:`Constraint`) as a cap with its rim and its name. A keep-out cone: an
+    opaque shaded cap, solid rim; a keep-in zone: a translucent light cap (alpha ``KEEP_IN_ALPHA``),
+    dashed rim, under the keep-out caps. Far caps go under the far paths, near caps under the near paths.
+    Returns ``[{"constraint", "name", "kind", "sensor", "colour", "geometry": cone_cap(..), "cap": Poly3D,
+    "rim": (near, far), "label": Text}]``."""
     out = []
-    for i, (a, half) in enumerate(cones):
-        geo = cone_cap(a, half)
+    for c in constraints:
+        geo = cone_cap(c.axis, c.half_angle_deg, n_radial=cap_rows(c.half_angle_deg))
         near_cap = float(geo["axis"] @ view_dir) >= 0.0
-        colour = cone_colour(i)
+        colour = cone_colour(c.index)
         X, Y, Z = geo["surface"]
-        cap = ax.plot_surface(X, Y, Z, color=tint(colour, 0.45 if near_cap else 0.8), linewidth=0,
-                              edgecolor="none", antialiased=False, shade=False, zorder=3 if near_cap else 2)
-        rim = draw_path(ax, geo["rim"], view_dir, colour, 1.2, None, 3, 2)
-        tip = 1.06 * geo["axis"]
-        ax.text(tip[0], tip[1], tip[2], f"{i + 1}", color=colour, fontsize=8, fontweight="bold",
-                ha="center", va="center", zorder=6)
-        out.append({"geometry": geo, "cap": cap, "rim": rim})
+        if c.keep_in:
+            cap = ax.plot_surface(X, Y, Z, color=tint(colour, 0.35), alpha=KEEP_IN_ALPHA * (1.0 if near_cap else 0.5),
+                                  linewidth=0, edgecolor="none", antialiased=False, shade=False,
+                                  zorder=2.5 if near_cap else 1.5)
+            rim = draw_path(ax, geo["rim"], view_dir, colour, 1.3, None, 3, 2, ls=KEEP_IN_RIM, far_ls=(0, (1, 2)))
+        else:
+            cap = ax.plot_surface(X, Y, Z, color=tint(colour, 0.45 if near_cap else 0.8), linewidth=0,
+                                  edgecolor="none", antialiased=False, shade=False, zorder=3 if near_cap else 2)
+            rim = draw_path(ax, geo["rim"], view_dir, colour, 1.2, None, 3, 2)
+        tip = _label_point(geo, c.keep_in, view_dir)
+        label = ax.text(tip[0], tip[1], tip[2], c.name, color=colour, fontsize=fontsize, fontweight="bold",
+                        fontstyle="italic" if c.keep_in else "normal", ha="center", va="center", zorder=6)
+        out.append({"constraint": c, "name": c.name, "kind": c.kind, "sensor": c.sensor, "colour": colour,
+                    "geometry": geo, "cap": cap, "rim": rim, "label": label})
     return out
 
 
+def constraint_handles(constraints) -> list:
+    """Legend patches for the kinds of constraint drawn: keep-out cone, keep-in zone."""
+    handles = []
+    if any(not c.keep_in for c in constraints):
+        handles.append(Patch(color=tint(cone_colour(0), 0.45), label="keep-out cone"))
+    first_in = next((c for c in constraints if c.keep_in), None)
+    if first_in is not None:
+        colour = cone_colour(first_in.index)
+        handles.append(Patch(facecolor=(*tint(colour, 0.35), KEEP_IN_ALPHA), edgecolor=colour, ls="--",
+                             label="keep-in zone (stay inside)"))
+    return handles
+
+
+def _smallest_margin_row(run: RunData) -> list:
+    m = run.columns["margin_deg"]
+    return [int(np.nanargmin(m))] if np.any(np.isfinite(m)) else []
+
+
+def _sensor_label(name: str, n_sensors: int) -> str:
+    return "boresight $b = Rg$" if n_sensors == 1 else f"{name}: $b = Rg$"
+
+
 def draw_sphere(ax, run: RunData, view, max_points=1500, legend=True) -> dict:
-    """Draw one run on a 3-D axes: unit sphere, keep-out caps (from summary.json cones), the
-    boresight path (b_* columns), the body-axis paths (columns of R(t)), start/end markers.
+    """Draw one run on a 3-D axes: unit sphere, keep-out caps and keep-in zones (from summary.json
+    cones) with their names, every sensor's boresight path (b_<name>_* columns, or b_* for a run with
+    one sensor) in its own colour, the body-axis paths (columns of R(t)), start/end markers.
 
     Returns the artists and the data they were drawn from:
-    ``{"boresight": (near_line, far_line), "boresight_points": (m, 3), "indices": rows used,
-    "axes": {"x_b": (near, far), ...}, "cones": [{"geometry": cone_cap(..), "cap": Poly3D,
-    "rim": (near, far)}], "view": (elev, azim)}``. The far-hemisphere part of each path is drawn
+    ``{"boresight": (near_line, far_line), "boresight_points": (m, 3)`` (both of the first sensor)
+    ``, "sensors": [{"name", "colour", "lines": (near, far), "points": (m, 3)}]`` (every sensor, in
+    summary.json order) ``, "indices": rows used, "axes": {"x_b": (near, far), ...}, "cones":``
+    :func:`draw_constraints` ``, "view": (elev, azim)}``. The far-hemisphere part of each path is drawn
     thin and dashed."""
     elev, azim = view
     view_dir = view_direction(elev, azim)
@@ -189,14 +242,10 @@ def draw_sphere(ax, run: RunData, view, max_points=1500, legend=True) -> dict:
     ax.view_init(elev=elev, azim=azim)
     draw_sphere_frame(ax, view_dir)
 
-    out = {"view": (elev, azim), "cones": _draw_cones(ax, run.cones, view_dir), "axes": {}}
+    constraints = run.constraints
+    out = {"view": (elev, azim), "cones": draw_constraints(ax, constraints, view_dir), "axes": {}, "sensors": []}
 
-    b = run.vec("b_")
-    keep = []
-    m = run.columns["margin_deg"]
-    if np.any(np.isfinite(m)):
-        keep.append(int(np.nanargmin(m)))
-    idx = path_indices(run.n_rows, max_points, keep)
+    idx = path_indices(run.n_rows, max_points, _smallest_margin_row(run))
     R = body_axes(run)[idx]
     for k, name in enumerate(("x_b", "y_b", "z_b")):
         pts = R[:, :, k]
@@ -204,28 +253,32 @@ def draw_sphere(ax, run: RunData, view, max_points=1500, legend=True) -> dict:
         ax.scatter(*pts[0], s=22, facecolors="white", edgecolors=COMPONENT_COLOURS[k], linewidths=1.2,
                    zorder=7, depthshade=False)
         ax.scatter(*pts[-1], s=22, color=COMPONENT_COLOURS[k], zorder=7, depthshade=False)
-    bp = b[idx]
-    out["boresight"] = draw_path(ax, bp, view_dir, BORESIGHT_COLOUR, 3.2, "boresight $b = Rg$", 4, 2, alpha=0.55)
-    out["boresight_points"] = bp
+    sensors = run.sensors
+    for i, (name, g) in enumerate(sensors):
+        colour = sensor_colour(i)
+        bp = run.sensor_path(name)[idx]
+        lines = draw_path(ax, bp, view_dir, colour, 3.2, _sensor_label(name, len(sensors)), 4, 2, alpha=0.55)
+        ax.scatter(*bp[0], s=50, facecolors="white", edgecolors=colour, linewidths=1.5, zorder=8, depthshade=False)
+        ax.scatter(*bp[-1], s=50, color=colour, zorder=8, depthshade=False)
+        out["sensors"].append({"name": name, "colour": colour, "lines": lines, "points": bp})
+        bd = desired_boresight(run, g)
+        if bd is not None:
+            ax.scatter(*bd, s=70, marker="x", color="tab:purple", linewidths=2, zorder=9, depthshade=False)
+    out["boresight"] = out["sensors"][0]["lines"]
+    out["boresight_points"] = out["sensors"][0]["points"]
     out["indices"] = idx
-    ax.scatter(*bp[0], s=50, facecolors="white", edgecolors="black", linewidths=1.5, zorder=8,
-               depthshade=False)
-    ax.scatter(*bp[-1], s=50, color="black", zorder=8, depthshade=False)
-    bd = desired_boresight(run)
-    if bd is not None:
-        ax.scatter(*bd, s=70, marker="x", color="tab:purple", linewidths=2, zorder=9, depthshade=False)
 
     if legend:
         handles = [
-            Line2D([], [], color=BORESIGHT_COLOUR, lw=3.2, alpha=0.55, label="boresight $b=Rg$"),
+            *[Line2D([], [], color=s["colour"], lw=3.2, alpha=0.55, label=_sensor_label(s["name"], len(sensors)))
+              for s in out["sensors"]],
             *[Line2D([], [], color=COMPONENT_COLOURS[k], lw=1.1, label=f"${n}_b$") for k, n in enumerate("xyz")],
             Line2D([], [], ls="none", marker="o", mfc="white", mec="black", label="start"),
             Line2D([], [], ls="none", marker="o", color="black", label="end"),
             Line2D([], [], ls="none", marker="x", color="tab:purple", mew=2, label="target $R_d g$"),
             Line2D([], [], color="0.4", lw=0.8, ls=(0, (2, 2)), label="far side"),
+            *constraint_handles(constraints),
         ]
-        if run.cones:
-            handles.append(Patch(color=tint(cone_colour(0), 0.45), label="keep-out cone"))
         leg = ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.03), fontsize=7.5, ncol=5,
                         frameon=False, handlelength=1.5, columnspacing=1.0, labelspacing=0.3,
                         title="unit sphere; vectors in the inertial frame N (dimensionless)", title_fontsize=7.5)
@@ -234,36 +287,43 @@ def draw_sphere(ax, run: RunData, view, max_points=1500, legend=True) -> dict:
 
 
 def draw_overlay_sphere(ax, runs, labels, view, max_points=1500) -> dict:
-    """Draw several runs on one sphere: the cones of the first run (all runs of a comparison
-    share them) and each run's boresight path b(t) in its own colour, start and end marked.
-    Body axes are left out so that the paths stay readable. Returns ``{"boresight_points": [(m, 3)
-    per run], "cones": [...], "view": (elev, azim)}``."""
+    """Draw several runs on one sphere: the constraints of the first run (all runs of a comparison
+    share them) and each run's boresight path b(t) of every sensor, each (run, sensor) in its own
+    colour, start and end marked. Body axes are left out so that the paths stay readable. Returns
+    ``{"boresight_points": [(m, 3) of the first sensor, per run], "sensors": [{"run": index, "name",
+    "colour", "points": (m, 3)}], "cones": [...], "view": (elev, azim)}``."""
     elev, azim = view
     view_dir = view_direction(elev, azim)
     ax.computed_zorder = False
     ax.view_init(elev=elev, azim=azim)
     draw_sphere_frame(ax, view_dir)
-    out = {"view": (elev, azim), "cones": _draw_cones(ax, runs[0].cones, view_dir), "boresight_points": []}
+    constraints = runs[0].constraints
+    out = {"view": (elev, azim), "cones": draw_constraints(ax, constraints, view_dir), "boresight_points": [],
+           "sensors": []}
     handles = []
     for i, run in enumerate(runs):
-        b = run.vec("b_")
-        keep = []
-        m = run.columns["margin_deg"]
-        if np.any(np.isfinite(m)):
-            keep.append(int(np.nanargmin(m)))
-        bp = b[path_indices(run.n_rows, max_points, keep)]
-        colour = run_colour(i)
-        draw_path(ax, bp, view_dir, colour, 2.2, None, 4, 2, alpha=0.8)
-        ax.scatter(*bp[0], s=40, facecolors="white", edgecolors=colour, linewidths=1.5, zorder=8, depthshade=False)
-        ax.scatter(*bp[-1], s=40, color=colour, zorder=8, depthshade=False)
-        out["boresight_points"].append(bp)
-        handles.append(Line2D([], [], color=colour, lw=2.2, label=f"boresight, {labels[i]}"))
-    bd = desired_boresight(runs[0])
-    if bd is not None:
-        ax.scatter(*bd, s=70, marker="x", color="tab:purple", linewidths=2, zorder=9, depthshade=False)
+        idx = path_indices(run.n_rows, max_points, _smallest_margin_row(run))
+        sensors = run.sensors
+        for j, (name, _) in enumerate(sensors):
+            bp = run.sensor_path(name)[idx]
+            colour = run_colour(len(out["sensors"]))
+            draw_path(ax, bp, view_dir, colour, 2.2, None, 4, 2, alpha=0.8)
+            ax.scatter(*bp[0], s=40, facecolors="white", edgecolors=colour, linewidths=1.5, zorder=8,
+                       depthshade=False)
+            ax.scatter(*bp[-1], s=40, color=colour, zorder=8, depthshade=False)
+            if j == 0:
+                out["boresight_points"].append(bp)
+            out["sensors"].append({"run": i, "name": name, "colour": colour, "points": bp})
+            what = "boresight" if len(sensors) == 1 else name
+            handles.append(Line2D([], [], color=colour, lw=2.2, label=f"{what}, {labels[i]}"))
+    for _, g in runs[0].sensors:
+        bd = desired_boresight(runs[0], g)
+        if bd is not None:
+            ax.scatter(*bd, s=70, marker="x", color="tab:purple", linewidths=2, zorder=9, depthshade=False)
     handles += [Line2D([], [], ls="none", marker="o", mfc="white", mec="black", label="start"),
                 Line2D([], [], ls="none", marker="o", color="black", label="end"),
-                Line2D([], [], ls="none", marker="x", color="tab:purple", mew=2, label="target $R_d g$")]
+                Line2D([], [], ls="none", marker="x", color="tab:purple", mew=2, label="target $R_d g$"),
+                *(constraint_handles(constraints) if any(c.keep_in for c in constraints) else [])]
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.03), fontsize=7.5, ncol=3,
               frameon=False, handlelength=1.5, columnspacing=1.0, labelspacing=0.3,
               title="unit sphere; inertial frame N", title_fontsize=7.5)

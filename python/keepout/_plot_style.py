@@ -13,6 +13,11 @@ CONE_COLOURS = ("tab:orange", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", 
 # Reaction wheels 1..8 (the most a scenario can have) by colour, in the wheel panels.
 WHEEL_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:gray")
 BORESIGHT_COLOUR = "black"
+# Sensors by colour on the spheres: the first sensor's boresight is BORESIGHT_COLOUR, as with one sensor.
+SENSOR_COLOURS = (BORESIGHT_COLOUR, "darkcyan", "darkmagenta", "darkgoldenrod", "navy", "maroon")
+# Keep-in zones ("stay inside"): a translucent light fill and a dashed rim, unlike the opaque keep-out caps.
+KEEP_IN_ALPHA = 0.3
+KEEP_IN_RIM = (0, (5, 3))
 
 
 def run_style(i: int) -> str:
@@ -25,6 +30,10 @@ def run_colour(i: int) -> str:
 
 def cone_colour(i: int) -> str:
     return CONE_COLOURS[i % len(CONE_COLOURS)]
+
+
+def sensor_colour(i: int) -> str:
+    return SENSOR_COLOURS[i % len(SENSOR_COLOURS)]
 
 
 def wheel_colour(i: int) -> str:

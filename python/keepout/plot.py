@@ -20,9 +20,13 @@ Function API:
   returns the matplotlib ``Figure``. ``fig.keepout`` holds the drawn artists
   and the data they were drawn from (see :func:`make_figure`).
 * :func:`animate_run` writes a GIF of the boresight moving among the cones.
-* :func:`cone_cap` is the keep-out cap geometry that the drawing uses;
-  :func:`body_axes` turns the CSV quaternions into the body axes in the
-  inertial frame.
+* :func:`cone_cap` is the cap geometry that the drawing uses, for keep-out
+  cones and keep-in zones alike; :func:`body_axes` turns the CSV quaternions
+  into the body axes in the inertial frame.
+* ``RunData.sensors`` and ``RunData.constraints`` (:class:`Constraint`: name,
+  kind, sensor, axis, half angle, margin column) say what a run's spheres
+  draw: every sensor's boresight path in its own colour, keep-out cones as
+  opaque caps and keep-in zones as translucent caps with a dashed rim.
 
 Exit codes of :func:`main`: 0 success, 2 bad input (one line on stderr that
 names the file), 1 any other failure. See docs/figures.md.
@@ -49,6 +53,7 @@ from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers projection="3d
 __all__ = [
     "PlotInputError",
     "RunData",
+    "Constraint",
     "load_run",
     "body_axes",
     "cone_cap",
@@ -80,6 +85,7 @@ else:
 PlotInputError = _plot_data.PlotInputError
 PlotInputError.__module__ = __name__  # tracebacks name it where it is imported from: keepout.plot
 RunData = _plot_data.RunData
+Constraint = _plot_data.Constraint
 load_run = _plot_data.load_run
 run_labels = _plot_data.run_labels
 quat_to_matrix = _plot_data.quat_to_matrix
@@ -93,6 +99,7 @@ cone_cap = _plot_sphere.cone_cap
 auto_view = _plot_sphere.auto_view
 draw_sphere = _plot_sphere.draw_sphere
 draw_overlay_sphere = _plot_sphere.draw_overlay_sphere
+draw_constraints = _plot_sphere.draw_constraints
 frame_indices = _plot_animate.frame_indices
 animate_run = _plot_animate.animate_run
 COMPONENT_COLOURS = _plot_style.COMPONENT_COLOURS
@@ -100,6 +107,7 @@ RUN_STYLES = _plot_style.RUN_STYLES
 RUN_COLOURS = _plot_style.RUN_COLOURS
 CONE_COLOURS = _plot_style.CONE_COLOURS
 BORESIGHT_COLOUR = _plot_style.BORESIGHT_COLOUR
+SENSOR_COLOURS = _plot_style.SENSOR_COLOURS
 _envelope = _plot_panels.envelope  # python/tests/test_plot.py checks the 2-D decimation through this name
 
 # Default sheet growth [in]: per extra row of spheres (3+ runs), and for the row of wheel panels.
@@ -116,8 +124,9 @@ def make_figure(runs, *, title=None, figsize=None, dpi=100, view=None, tmax=None
                 max_points_3d=1500, max_points_2d=4000, sphere_legend=True, one_sphere=False) -> Figure:
     """Draw the comparison sheet for already loaded runs (a list of :class:`RunData`).
 
-    Panels: (a)/(c) one sphere per run (same view), (b) tr(R_e), (d) e_omega, (e) Psi and
-    Psi_x, (f) applied torque (one strip per run, common y scale), (g) per-cone margins,
+    Panels: (a)/(c) one sphere per run (same view; every sensor's boresight path, keep-out cones,
+    keep-in zones), (b) tr(R_e), (d) e_omega, (e) Psi and Psi_x, (f) applied torque (one strip per
+    run, common y scale), (g) per-constraint margins,
     (h) ||S|| (log) with reaching times and the T_r bound, (i) summary table. Only when at
     least one run has reaction wheels: a further row (below the time panels, above the table
     when the table has a row of its own) with (j) the wheel speeds [rpm] and (k) the net
@@ -129,7 +138,7 @@ def make_figure(runs, *, title=None, figsize=None, dpi=100, view=None, tmax=None
     per drawn line (None: every row); 2-D lines use a min/max envelope and 3-D paths keep the
     smallest-margin row, so extremes are never decimated away.
 
-    With ``one_sphere`` every run's boresight path is drawn on a single sphere
+    With ``one_sphere`` every run's boresight paths (of every sensor) are drawn on a single sphere
     (:func:`draw_overlay_sphere`), as `keepout compare` does for its laws.
 
     The returned figure has ``fig.keepout``: ``{"runs", "labels", "view", "spheres"`` (one

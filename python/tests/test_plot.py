@@ -2,6 +2,9 @@
 
 The runs are real: they come from the keepout CLI (env KEEPOUT_CLI, default build/keepout
 in the repository), shortened with --set simulation.duration=40 (the reaction-wheel run to 20 s).
+scenarios/multi_sensor.toml gives a run with two sensors and a keep-in zone; a copy of a run
+rewritten to the older format (no "sensors", no "kind", margin_1_deg ...) checks that old run
+directories still plot.
 plot.py is loaded from its file, so these tests do not need the compiled extension
 (keepout/__init__.py may import it).
 """
@@ -71,6 +74,12 @@ def runs(tmp_path_factory):
         "ex1u": _simulate(base / "example1_unconstrained", "example1_unconstrained"),
         "ex2": _simulate(base / "example2", "example2"),
     }
+
+
+@pytest.fixture(scope="session")
+def multi_run(tmp_path_factory):
+    # Two sensors: tracker (keep-outs "sun", "earth") and antenna (keep-in "earth_link", 60 deg).
+    return _simulate(tmp_path_factory.mktemp("multi") / "multi_sensor", "multi_sensor")
 
 
 @pytest.fixture(scope="session")
@@ -216,7 +225,7 @@ def test_cone_geometry_follows_summary_json(runs, tmp_path):
 
 def test_cone_moved_by_the_scenario_matches_the_margin_column(runs, tmp_path):
     # --set keep_out.0.axis moves the cone in the simulation itself; the drawn cone must be the
-    # one the margins were computed against: margin_1 = angle(b, drawn axis) - drawn half angle.
+    # one the margins were computed against: margin = angle(b, drawn axis) - drawn half angle.
     moved = _simulate(tmp_path / "moved_run", "example1", "keep_out.0.axis=[0.8,0.5,0.33166247903554]",
                       "keep_out.0.half_angle_deg=8")
     run = plot.load_run(moved)
@@ -225,23 +234,194 @@ def test_cone_moved_by_the_scenario_matches_the_margin_column(runs, tmp_path):
     np.testing.assert_allclose(geo["axis"], np.array([0.8, 0.5, 0.33166247903554]), atol=1e-9)
     assert geo["half_angle_deg"] == 8.0
     b = np.column_stack([run.columns[c] for c in ("b_x", "b_y", "b_z")])
-    np.testing.assert_allclose(_angle_deg(b, geo["axis"]) - geo["half_angle_deg"], run.columns["margin_1_deg"],
-                               atol=1e-6)
+    assert run.margin_columns[0] == "margin_keep_out_1_deg"
+    np.testing.assert_allclose(_angle_deg(b, geo["axis"]) - geo["half_angle_deg"],
+                               run.columns["margin_keep_out_1_deg"], atol=1e-6)
 
 
 def test_three_cones_drawn_with_their_margins(runs):
     fig = plot.plot_runs([runs["ex2"]])
     run = fig.keepout["runs"][0]
-    assert run.margin_columns == ["margin_1_deg", "margin_2_deg", "margin_3_deg"]
+    # Scenarios without [[sensor]] or names: one sensor "boresight", cones keep_out_1, keep_out_2, ...
+    assert run.margin_columns == ["margin_keep_out_1_deg", "margin_keep_out_2_deg", "margin_keep_out_3_deg"]
+    assert [name for name, _ in run.sensors] == ["boresight"]
     cones = fig.keepout["spheres"][0]["cones"]
     assert len(cones) == 3
     for c, (axis, half) in zip(cones, run.cones):
         np.testing.assert_allclose(c["geometry"]["axis"], axis / np.linalg.norm(axis))
         assert c["geometry"]["half_angle_deg"] == half
+    assert [c["label"].get_text() for c in cones] == ["keep_out_1", "keep_out_2", "keep_out_3"]
+    assert [c["kind"] for c in cones] == ["keep_out"] * 3
     legend = [t.get_text() for t in fig.keepout["axes"]["margin"].get_legend().get_texts()]
-    assert ["cone 1", "cone 2", "cone 3"] == legend[:3]
+    assert ["keep_out_1 (keep-out)", "keep_out_2 (keep-out)", "keep_out_3 (keep-out)"] == legend[:3]
     mm = run.summary["min_margin_deg"]
-    assert any(f"min {mm:.3f}°" in t for t in legend), legend
+    assert any(f"min {mm:.3f}°" in t and t.endswith(", keep_out_1") for t in legend), legend
+
+
+# ----------------------------------------------------------------------------------------------
+# Several sensors and keep-in zones (scenarios/multi_sensor.toml)
+# ----------------------------------------------------------------------------------------------
+
+
+def test_multi_sensor_run_reads_sensors_and_constraints(multi_run):
+    run = plot.load_run(multi_run)
+    summary = json.loads((multi_run / "summary.json").read_text())
+    assert [name for name, _ in run.sensors] == ["tracker", "antenna"]
+    np.testing.assert_array_equal(run.sensors[1][1], [0.0, 0.0, -1.0])
+    assert [(c.name, c.kind, c.sensor) for c in run.constraints] == [
+        ("sun", "keep_out", "tracker"), ("earth", "keep_out", "tracker"), ("earth_link", "keep_in", "antenna")]
+    assert run.margin_columns == ["margin_sun_deg", "margin_earth_deg", "margin_earth_link_deg"]
+    assert [c.name for c in run.constraints] == [c["name"] for c in summary["cones"]]
+    # The first sensor's path is also b_x, b_y, b_z.
+    np.testing.assert_array_equal(run.sensor_path("tracker"), run.vec("b_"))
+    np.testing.assert_array_equal(run.sensor_path("antenna"), run.vec("b_antenna_"))
+
+
+def test_every_sensor_path_drawn_in_its_own_colour(multi_run):
+    run = plot.load_run(multi_run)
+    fig = plot.make_figure([run], max_points_3d=None)
+    sph = fig.keepout["spheres"][0]
+    assert [s["name"] for s in sph["sensors"]] == ["tracker", "antenna"]
+    colours = [s["colour"] for s in sph["sensors"]]
+    assert len(set(colours)) == 2
+    for s in sph["sensors"]:
+        drawn = _joined(s["lines"])
+        np.testing.assert_allclose(drawn, run.vec(f"b_{s['name']}_"), rtol=0, atol=1e-12)
+        assert all(line.get_color() == s["colour"] for line in s["lines"])
+    # The sensor paths are told apart from each other and from the body axes.
+    axis_colours = {line.get_color() for lines in sph["axes"].values() for line in lines}
+    assert not set(colours) & axis_colours
+    np.testing.assert_array_equal(_joined(sph["boresight"]), _joined(sph["sensors"][0]["lines"]))
+    legend = [t.get_text() for t in fig.keepout["axes"]["sphere0"].get_legend().get_texts()]
+    assert "tracker: $b = Rg$" in legend and "antenna: $b = Rg$" in legend, legend
+    assert "keep-out cone" in legend and "keep-in zone (stay inside)" in legend, legend
+
+
+def test_keep_in_zone_drawn_as_keep_in_cap_matching_its_margin(multi_run):
+    run = plot.load_run(multi_run)
+    fig = plot.make_figure([run])
+    cones = fig.keepout["spheres"][0]["cones"]
+    assert [c["name"] for c in cones] == ["sun", "earth", "earth_link"]
+    assert [c["kind"] for c in cones] == ["keep_out", "keep_out", "keep_in"]
+    assert [c["label"].get_text() for c in cones] == ["sun", "earth", "earth_link"]
+    keep_in = cones[2]
+    assert keep_in["sensor"] == "antenna"
+    # Keep-in: a translucent cap with a dashed rim; keep-out: opaque caps, solid rims.
+    assert 0 < keep_in["cap"].get_alpha() < 1
+    assert keep_in["rim"][0].get_linestyle() == "--"
+    for c in cones[:2]:
+        assert c["cap"].get_alpha() in (None, 1.0)
+        assert c["rim"][0].get_linestyle() == "-"
+    # The drawn zone is the one the margin column was computed against:
+    # margin = half angle - angle(b_antenna, axis) > 0 inside the zone.
+    geo = keep_in["geometry"]
+    assert geo["half_angle_deg"] == pytest.approx(60.0, abs=1e-9)
+    np.testing.assert_allclose(geo["axis"], [0.0, 0.0, -1.0], atol=1e-12)
+    b = run.vec("b_antenna_")
+    np.testing.assert_allclose(geo["half_angle_deg"] - _angle_deg(b, geo["axis"]),
+                               run.columns["margin_earth_link_deg"], atol=1e-6)
+    np.testing.assert_allclose(_angle_deg(_joined(keep_in["rim"]), geo["axis"]), 60.0, atol=1e-9)
+    X, Y, Z = geo["surface"]
+    cap = np.stack([X, Y, Z], axis=-1).reshape(-1, 3)
+    assert np.all(_angle_deg(cap, geo["axis"]) <= 60.0 + 1e-9)
+    # The keep-outs of the tracker match theirs, too.
+    bt = run.vec("b_tracker_")
+    for c, column in zip(cones[:2], ("margin_sun_deg", "margin_earth_deg")):
+        g = c["geometry"]
+        np.testing.assert_allclose(_angle_deg(bt, g["axis"]) - g["half_angle_deg"], run.columns[column], atol=1e-6)
+
+
+def test_margin_panel_names_each_constraint(multi_run):
+    run = plot.load_run(multi_run)
+    fig = plot.make_figure([run], max_points_2d=None)
+    ax = fig.keepout["axes"]["margin"]
+    for column in run.margin_columns:
+        assert _drawn(ax, run.columns[column]), column
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert legend[:3] == ["sun (keep-out, tracker)", "earth (keep-out, tracker)", "earth_link (keep-in, antenna)"]
+    assert legend[3].endswith(f", {run.summary['min_margin_constraint']}"), legend
+    assert "constraint" in ax.get_title(loc="left")
+
+
+def test_multi_sensor_one_sphere_and_animation(multi_run, runs, tmp_path):
+    from PIL import Image
+
+    fig = plot.make_figure([plot.load_run(multi_run), plot.load_run(runs["ex1"])], one_sphere=True, dpi=40)
+    sph = fig.keepout["spheres"][0]
+    assert [(s["run"], s["name"]) for s in sph["sensors"]] == [(0, "tracker"), (0, "antenna"), (1, "boresight")]
+    assert len({s["colour"] for s in sph["sensors"]}) == 3
+    assert [c["kind"] for c in sph["cones"]] == ["keep_out", "keep_out", "keep_in"]
+    out = tmp_path / "multi.gif"
+    r = _run_plot_cli("--animate", multi_run, "-o", out, "--frames", "20", "--dpi", "40")
+    assert r.returncode == 0, r.stderr
+    with Image.open(out) as im:
+        assert im.format == "GIF" and 2 <= im.n_frames <= 20
+
+
+def _to_old_format(src: Path, dst: Path) -> Path:
+    """A copy of run directory ``src`` as keepout wrote it before sensors and keep-in zones: summary.json
+    without "sensors", "min_margin_constraint" and the cones' name/kind/sensor/min_margin_*, and the
+    margin columns numbered margin_1_deg, margin_2_deg, ..."""
+    shutil.copytree(src, dst)
+    summary = json.loads((dst / "summary.json").read_text())
+    for key in ("sensors", "min_margin_constraint"):
+        summary.pop(key, None)
+    names = []
+    for c in summary["cones"]:
+        names.append(c.pop("name"))
+        for key in ("kind", "sensor", "min_margin_deg", "min_margin_t_s"):
+            c.pop(key, None)
+    (dst / "summary.json").write_text(json.dumps(summary))
+    csv = dst / "trajectory.csv"
+    head, rest = csv.read_text(encoding="utf-8").split("\n", 1)
+    for i, name in enumerate(names):
+        head = head.replace(f"margin_{name}_deg", f"margin_{i + 1}_deg")
+    csv.write_text(head + "\n" + rest, encoding="utf-8")
+    return dst
+
+
+def test_old_format_run_directory_still_plots(runs, tmp_path):
+    old = _to_old_format(runs["ex2"], tmp_path / "old_ex2")
+    run = plot.load_run(old)
+    assert "sensors" not in run.summary and all("kind" not in c for c in run.summary["cones"])
+    assert run.margin_columns == ["margin_1_deg", "margin_2_deg", "margin_3_deg"]
+    assert [(c.name, c.kind, c.sensor) for c in run.constraints] == [
+        ("keep_out_1", "keep_out", "boresight"), ("keep_out_2", "keep_out", "boresight"),
+        ("keep_out_3", "keep_out", "boresight")]
+    assert [name for name, _ in run.sensors] == ["boresight"]
+    out = tmp_path / "old.png"
+    fig = plot.plot_runs([old], out, max_points_3d=None)
+    assert out.stat().st_size > 10_000
+    sph = fig.keepout["spheres"][0]
+    assert [c["kind"] for c in sph["cones"]] == ["keep_out"] * 3
+    assert [s["name"] for s in sph["sensors"]] == ["boresight"]
+    np.testing.assert_allclose(_joined(sph["boresight"]), run.vec("b_"), rtol=0, atol=1e-12)
+    legend = [t.get_text() for t in fig.keepout["axes"]["margin"].get_legend().get_texts()]
+    assert legend[0] == "keep_out_1 (keep-out)" and legend[3].endswith(", cone 1"), legend
+    r = _run_plot_cli(old, "-o", tmp_path / "old_cli.png", "--dpi", "40")
+    assert r.returncode == 0, r.stderr
+
+
+def test_constraint_of_unknown_sensor_or_without_margin_column_exits_2(multi_run, tmp_path):
+    bad = tmp_path / "bad_sensor"
+    shutil.copytree(multi_run, bad)
+    summary = json.loads((bad / "summary.json").read_text())
+    summary["cones"][2]["sensor"] = "camera"
+    (bad / "summary.json").write_text(json.dumps(summary))
+    line = _one_line_error(_run_plot_cli(bad, "-o", tmp_path / "x.png"), bad / "summary.json")
+    assert "camera" in line
+    summary["cones"][2]["sensor"] = "antenna"
+    summary["cones"][2]["kind"] = "keep_near"
+    (bad / "summary.json").write_text(json.dumps(summary))
+    line = _one_line_error(_run_plot_cli(bad, "-o", tmp_path / "x.png"), bad / "summary.json")
+    assert "kind" in line
+    missing = tmp_path / "no_margin_column"
+    shutil.copytree(multi_run, missing)
+    csv = missing / "trajectory.csv"
+    csv.write_text(csv.read_text(encoding="utf-8").replace("margin_earth_link_deg,", "margin_link_deg,", 1),
+                   encoding="utf-8")
+    line = _one_line_error(_run_plot_cli(missing, "-o", tmp_path / "x.png"), csv)
+    assert "margin_earth_link_deg" in line
 
 
 def test_envelope_keeps_extremes():

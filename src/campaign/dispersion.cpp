@@ -58,7 +58,7 @@ ReferenceTrajectory drawReference(const Problem& s, const DispersionSpec& d, Run
       while (w.squaredNorm() > 1.0);
       ref = ReferenceTrajectory::constant(R0, d.desired_rate_max * w);
     }
-    if (!ref.isStatic() && firstConeContact(ref, s.cones, s.sim.duration)) continue;
+    if ((!ref.isStatic() || s.cones.moving()) && firstConeContact(ref, s.cones, s.sim.duration)) continue;
     return ref;
   }
   throw DispersionError(

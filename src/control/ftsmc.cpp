@@ -37,9 +37,13 @@ TrackingShiftT<T> trackingShift(const std::type_identity_t<PotentialEvalT<T>>& p
                                 const std::type_identity_t<Vec3T<T>>& nu_dot,
                                 const std::type_identity_t<Vec3T<T>>& e_r_dot, std::type_identity_t<T> epsilon) {
   TrackingShiftT<T> k;
-  k.sigma = nu.dot(p.e_b);
-  const Vec3T<T> e_b_dot = p.ebRate(e_w, nu);
-  const T sigma_dot = nu_dot.dot(p.e_b) + nu.dot(e_b_dot);
+  // sigma = sum_i e_b,i . (nu - rho_i) and its rate, with the turning axes'
+  // sums (zero when no axis turns; docs/constraints.md C7).
+  k.sigma = nu.dot(p.e_b) + p.psiRateOwnAxes();
+  const Vec3T<T> e_b_dot = p.ebRate(e_w, nu) - p.psi_x * p.K_rho;
+  const Vec3T<T> omega = e_w + nu;  // the body's rate [rad/s]
+  const T sigma_dot = k.sigma_dot = nu_dot.dot(p.e_b) + nu.dot(e_b_dot) - p.a.dot(e_w) * p.B_rho -
+                      p.psi_x * (p.KT_rho.dot(omega) - p.rho_J_rho + omega.dot(p.b_x_rho));
   const T n = p.e_r.squaredNorm() + epsilon * epsilon;
   const T n_dot = T(2) * p.e_r.dot(e_r_dot);
   k.kappa = (k.sigma / n) * p.e_r;
@@ -56,7 +60,12 @@ FtsmcLaw<T>::FtsmcLaw(const FtsmcConfigT<T>& config, const ConeSetT<T>& cones_N)
       cached_R_ND_(Mat3T<T>::Identity()) {}
 
 template <typename T>
-const ConeSetT<T>& FtsmcLaw<T>::conesInDesired(const Mat3T<T>& R_ND) {
+const ConeSetT<T>& FtsmcLaw<T>::conesInDesired(const Mat3T<T>& R_ND, T t) {
+  if (cones_N_.moving()) {  // the axes turn: a new set at every instant
+    cones_D_ = cones_N_.atTime(t).inFrame(R_ND);
+    cache_valid_ = false;
+    return cones_D_;
+  }
   if (!cache_valid_ || R_ND != cached_R_ND_) {
     cones_D_ = cones_N_.inFrame(R_ND);
     cached_R_ND_ = R_ND;
@@ -106,7 +115,7 @@ ControlOutputT<T> FtsmcLaw<T>::update(const AttitudeStateT<T>& x, const Attitude
   d.tr_Re = R_DB.trace();
 
   const PotentialEvalT<T> pot =
-      evaluatePotential<T>(R_DB, conesInDesired(ref.R_ND), c.alpha, c.constrained, true);
+      evaluatePotential<T>(R_DB, conesInDesired(ref.R_ND, t), c.alpha, c.constrained, true);
   d.cone = pot.worst_cone;
   d.psi = pot.psi;
   d.psi_x = pot.psi_x;
@@ -129,7 +138,7 @@ ControlOutputT<T> FtsmcLaw<T>::update(const AttitudeStateT<T>& x, const Attitude
   TrackingShiftT<T> shift;
   if (c.tracking) {
     const Vec& nu = wd_B;  // R_e^T omega_d
-    e_r_dot += pot.erRateAxes(nu);
+    e_r_dot += pot.erRateAxes(nu) + pot.erRateOwnAxes();
     const Vec nu_dot = nu.cross(e_w) + R_DB.transpose() * ref.omega_dot_DN_D;
     shift = trackingShift<T>(pot, e_w, nu, nu_dot, e_r_dot, c.tracking_epsilon);
     psi_dot += shift.sigma;
@@ -170,7 +179,7 @@ DomainStatus FtsmcLaw<T>::smallestLambda(const AttitudeStateT<T>& x, const Attit
   const Mat3T<T> R_DB = ref.R_ND.transpose() * x.R_NB;
   const Vec3T<T> e_w = x.omega_BN_B - R_DB.transpose() * ref.omega_DN_D;
   const PotentialEvalT<T> pot =
-      evaluatePotential<T>(R_DB, conesInDesired(ref.R_ND), config_.alpha, config_.constrained, config_.tracking);
+      evaluatePotential<T>(R_DB, conesInDesired(ref.R_ND, T(0)), config_.alpha, config_.constrained, config_.tracking);
   if (pot.status != DomainStatus::Ok) return pot.status;
   const T h = config_.psi_max - pot.psi;
   if (!(h > T(0))) return DomainStatus::PsiMaxReached;

@@ -278,6 +278,8 @@ BarrierRateT<T> directionalBarrierRate(const std::type_identity_t<ConeSetT<T>>& 
 template <typename T>
 SafetyFilterT<T> SafetyFilterT<T>::make(const SafetyConfig& cfg, const ConeSet& cones_N, const Mat3& inertia_B,
                                         const BrakingEnvelope& env, double control_period) {
+  if (cones_N.moving())
+    throw std::invalid_argument("the safety filter's braking barrier holds for fixed cone axes only: no axis_rate");
   if (!env.max_torque_B.allFinite() || !(env.max_torque_B.minCoeff() > 0.0))
     throw std::invalid_argument(
         "the safety filter needs a finite torque box with every component > 0: set [actuator] max_torque");

@@ -104,6 +104,7 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s) {
                      {"sensor", sensorName(p, c.sensor)},
                      {"axis", vec(c.zoneAxis())},
                      {"half_angle_deg", c.zoneHalfAngle() * 180.0 / M_PI},
+                     {"axis_rate", vec(c.axis_rate)},
                      {"min_margin_deg", margins ? nlohmann::ordered_json(s.cone_min_margin_deg[ui]) : nullptr},
                      {"min_margin_t_s", margins ? nlohmann::ordered_json(s.cone_min_margin_t_s[ui]) : nullptr}});
   }

@@ -103,8 +103,9 @@ void readConstraints(const Section& top, Scenario& s) {
       const int sensor = readSensorRef(c, s.sensor_names);
       const Vec3 axis_N = readDirection(c, "axis", s.warnings);
       const double half_rad = c.number("half_angle_deg") * kRadPerDeg;
-      s.cones.add(kind == ConstraintKind::KeepIn ? Cone::keepIn(axis_N, half_rad) : Cone::fromAxisAngle(axis_N, half_rad),
-                  sensor);
+      Cone cone = kind == ConstraintKind::KeepIn ? Cone::keepIn(axis_N, half_rad) : Cone::fromAxisAngle(axis_N, half_rad);
+      cone.axis_rate = c.vec3("axis_rate");
+      s.cones.add(cone, sensor);
     }
   }
 }

@@ -65,6 +65,10 @@ SafetyConfig readSafety(const Section& f, const Scenario& s) {
     f.failAs("alpha", fmt::format("{:.6g}", cfg.alpha),
              fmt::format("must be <= 1 / simulation.control_period = {:.6g} 1/s", 1.0 / s.sim.control_period));
   if (!cfg.enabled) return cfg;
+  if (s.cones.moving())
+    f.failAs("filter", "\"cbf\"",
+             "does not take turning constraint axes (axis_rate) yet: its braking barrier holds for fixed axes "
+             "only (docs/constraints.md, C7); set filter = \"none\" or the axis rates to zero");
   if (!s.actuator.enabled && !s.wheels)
     f.failAs("filter", "\"cbf\"",
              "needs a torque bound to brake with: add [actuator] max_torque = [Ux, Uy, Uz] (N m), or wheels");

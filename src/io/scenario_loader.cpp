@@ -119,7 +119,7 @@ void checkReferenceRates(const Section& top, const Scenario& s) {
 /// Assumption 2 for a moving reference: R_d(t) outside every cone over the
 /// whole run (sampled, see firstConeContact).
 void checkReference(const Section& desired, const Scenario& s) {
-  if (s.reference.isStatic()) return;  // the t = 0 check in checkStart covers it
+  if (s.reference.isStatic() && !s.cones.moving()) return;  // the t = 0 check in checkStart covers it
   const auto hit = firstConeContact(s.reference, s.cones, s.sim.duration);
   if (!hit) return;
   desired.failAs("model", fmt::format("\"{}\"", s.reference.model),
@@ -175,6 +175,11 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   checkStart(top, s);
   checkReferenceRates(top, s);
   checkReference(top.sub("desired"), s);
+  if (s.cones.moving() && (s.controller.law == LawKind::Ftsmc || s.controller.law == LawKind::KulumaniLee))
+    s.warnings.push_back(fmt::format(
+        "some constraint axes turn (axis_rate) and controller.law = \"{}\" takes them as fixed: it drops their "
+        "terms of dPsi/dt and de_r/dt (docs/constraints.md, C7); law = \"ftsmc-tracking\" takes them in",
+        toString(s.controller.law)));
   if (s.controller.law == LawKind::Ftsmc && !s.reference.isStatic() && !s.cones.empty())
     s.warnings.push_back(
         "controller.law = \"ftsmc\" with a moving reference: the paper's law drops the moving-axes term "

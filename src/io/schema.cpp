@@ -68,6 +68,9 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "keep_out.#.axis", .type = T::Vec3, .def = required(), .also = "non-zero",
      .description = "the cone axis y', inertial frame; normalised, with a warning when its norm is not 1 to within "
                     "1e-9"},
+    {.path = "keep_out.#.axis_rate", .type = T::Vec3, .def = value(0), .unit = "rad/s",
+     .description = "the axis turns at this constant angular velocity, inertial frame (the Earth's direction in a "
+                    "circular orbit: the orbit rate about the orbit normal); see [constraints.md](constraints.md), C7"},
     {.path = "keep_out.#.half_angle_deg", .type = T::Number, .def = required(),
      .range = closedOpen(limits::kMinHalfAngleDeg, 180), .unit = "deg",
      .also = "the lower end is `limits::kMinHalfAngleDeg`, 3.6 arcsec (see \"Limits\")",
@@ -83,6 +86,9 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "keep_in.#.axis", .type = T::Vec3, .def = required(), .also = "non-zero",
      .description = "the zone's axis y, inertial frame; normalised, with a warning when its norm is not 1 to within "
                     "1e-9"},
+    {.path = "keep_in.#.axis_rate", .type = T::Vec3, .def = value(0), .unit = "rad/s",
+     .description = "the axis turns at this constant angular velocity, inertial frame (the Earth's direction in a "
+                    "circular orbit: the orbit rate about the orbit normal); see [constraints.md](constraints.md), C7"},
     {.path = "keep_in.#.half_angle_deg", .type = T::Number, .def = required(),
      .range = closedOpen(limits::kMinHalfAngleDeg, 180), .unit = "deg",
      .also = "the lower end is `limits::kMinHalfAngleDeg`, 3.6 arcsec",

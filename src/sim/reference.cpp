@@ -137,11 +137,25 @@ std::optional<ReferenceContact> firstConeContact(const ReferenceTrajectory& ref,
                                                  double t_end) {
   if (cones_N.empty()) return std::nullopt;
   const double tol = tol::kReferenceStepAngle;
-  const auto& segs = ref.segments();
+  // Turning axes (docs/constraints.md, C7) move each margin at most their
+  // rate more: the march takes the sum, and evaluates the cones at time t.
+  const bool turning = cones_N.moving();
+  const double axis_rate = cones_N.maxAxisRate();  // [rad/s]
+  const auto marginAt = [&](const Mat3& R_ND, double t, int& which) {
+    return turning ? cones_N.atTime(t).minAngularMargin(R_ND, &which) : cones_N.minAngularMargin(R_ND, &which);
+  };
+  std::vector<ReferenceTrajectory::Segment> segs = ref.segments();
   if (segs.empty()) {
     int which = -1;
-    const double m = cones_N.minAngularMargin(ref.at(0.0).R_ND, &which);
-    return m <= tol ? std::optional(ReferenceContact{0.0, which, m * 180.0 / M_PI}) : std::nullopt;
+    const double m = marginAt(ref.at(0.0).R_ND, 0.0, which);
+    if (m <= tol) return ReferenceContact{0.0, which, m * 180.0 / M_PI};
+    if (!turning) return std::nullopt;
+    // A constant reference among turning axes: one hold over the run.
+    ReferenceTrajectory::Segment hold;
+    hold.kind = ReferenceTrajectory::Kind::Hold;
+    hold.R_start = ref.at(0.0).R_ND;
+    hold.duration = t_end;
+    segs.push_back(hold);
   }
   for (std::size_t i = 0; i < segs.size(); ++i) {
     const ReferenceTrajectory::Segment& g = segs[i];
@@ -150,22 +164,24 @@ std::optional<ReferenceContact> firstConeContact(const ReferenceTrajectory& ref,
     // The march runs in the segment's local time s, so that a segment of
     // 1e-300 s late in a long run is still resolved. It covers the part of
     // the segment inside [0, t_end]; a spin repeats after 2 pi/|omega|, so
-    // one turn covers it however long it lasts; a hold or a finished slew
-    // is one attitude.
-    double s_end = std::min(last && g.kind == ReferenceTrajectory::Kind::Spin ? t_end - g.t_start : g.duration,
-                            t_end - g.t_start);
-    const double rate = g.maxRate();  // bounds the boresight's angular speed over the segment [rad/s]
-    if (g.kind == ReferenceTrajectory::Kind::Spin && rate > 0.0) s_end = std::min(s_end, 2.0 * M_PI / rate);
+    // one turn covers it however long it lasts (not among turning axes);
+    // a hold or a finished slew is one attitude (or, among turning axes,
+    // one attitude for the rest of the run).
+    const bool open_ended = last && (g.kind == ReferenceTrajectory::Kind::Spin || turning);
+    double s_end = std::min(open_ended ? t_end - g.t_start : g.duration, t_end - g.t_start);
+    const double rate = g.maxRate() + axis_rate;  // bounds the margins' rates over the segment [rad/s]
+    if (g.kind == ReferenceTrajectory::Kind::Spin && rate > 0.0 && !turning) s_end = std::min(s_end, 2.0 * M_PI / rate);
     if (!(rate > 0.0)) s_end = 0.0;
     for (double s = 0.0;;) {
       int which = -1;
-      const double m = cones_N.minAngularMargin(evalSegment(g, s, last).R_ND, &which);
+      const double m = marginAt(evalSegment(g, s, last).R_ND, g.t_start + s, which);
       if (m <= tol) return ReferenceContact{g.t_start + s, which, m * 180.0 / M_PI};
       if (s >= s_end) break;
-      // The margin is 1-Lipschitz in the boresight angle, which moves at
-      // most `rate` rad/s: it stays above tol for (m - tol)/rate seconds.
-      // Each step turns the reference by at least tol, so a segment takes
-      // at most (its turn angle)/tol steps, whatever its duration.
+      // The margin is 1-Lipschitz in the boresight's and the axis's angles,
+      // which move at most `rate` rad/s together: it stays above tol for
+      // (m - tol)/rate seconds. Each step turns them by at least tol, so a
+      // segment takes at most (its turn angle)/tol steps, whatever its
+      // duration.
       s = std::min(s + std::max(m - tol, tol) / rate, s_end);
     }
   }

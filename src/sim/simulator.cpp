@@ -34,6 +34,7 @@ struct MarginTracker {
   static constexpr double kGateSlack = 1e-9;
   static constexpr double kGateRefresh = 1e-2;  // [rad]
   const ConeSet& cones;
+  ConeSet now;  // the cones at the last observed time, when their axes turn
   double min_rad = INFINITY;
   double t_min = 0.0;
   int cone = -1;
@@ -42,25 +43,29 @@ struct MarginTracker {
   std::array<double, kMaxCones> c_max;  // each cone's largest c_i so far [-]
   std::array<double, kMaxCones> t_c_max{};  // ... and its time [s]
   std::array<Vec3, kMaxCones> b_c_max;  // ... and its boresight b_i [-]
+  std::array<Vec3, kMaxCones> y_c_max;  // ... and its axis y_i [-]
 
   explicit MarginTracker(const ConeSet& c) : cones(c) { c_max.fill(-INFINITY); }
 
   void observe(const Mat3& R_NB, double t) {
+    if (cones.moving()) now = cones.atTime(t);
+    const ConeSet& set = cones.moving() ? now : cones;
     std::array<Vec3, kMaxSensors> b_N;  // each sensor's boresight, inertial frame
-    for (int k = 0; k < cones.sensorCount(); ++k) b_N[static_cast<std::size_t>(k)] = R_NB * cones.boresight(k);
+    for (int k = 0; k < set.sensorCount(); ++k) b_N[static_cast<std::size_t>(k)] = R_NB * set.boresight(k);
     int which = -1;
     double m = INFINITY;
-    for (int i = 0; i < cones.size(); ++i) {
+    for (int i = 0; i < set.size(); ++i) {
       const std::size_t ui = static_cast<std::size_t>(i);
-      const Vec3& b = b_N[static_cast<std::size_t>(cones[i].sensor)];
-      const double c = cones[i].axis.dot(b);
+      const Vec3& b = b_N[static_cast<std::size_t>(set[i].sensor)];
+      const double c = set[i].axis.dot(b);
       if (c > c_max[ui]) {
         c_max[ui] = c;
         t_c_max[ui] = t;
         b_c_max[ui] = b;
+        y_c_max[ui] = set[i].axis;
       }
       if (std::isfinite(mu) && c <= gate[ui]) continue;
-      const double a = cones.angularMarginOf(i, b);
+      const double a = set.angularMarginOf(i, b);
       if (a < m) {
         m = a;
         which = i;
@@ -78,7 +83,9 @@ struct MarginTracker {
   std::pair<double, double> coneMin(int i) const {
     if (i == cone) return {min_rad, t_min};
     const std::size_t ui = static_cast<std::size_t>(i);
-    return {cones.angularMarginOf(i, b_c_max[ui]), t_c_max[ui]};
+    const Vec3& y = y_c_max[ui];
+    const Vec3& b = b_c_max[ui];
+    return {std::atan2(y.cross(b).norm(), y.dot(b)) - cones[i].half_angle, t_c_max[ui]};  // angularMarginOf's form
   }
 
   void refreshGates() {
@@ -168,8 +175,10 @@ TrajectorySample makeSample(const Problem& sc, double t, const RigidState& x, co
   s.b_N = x.R_NB * sc.cones.boresight();
   for (int k = 0; k < sc.cones.sensorCount(); ++k) s.sensor_b_N[static_cast<std::size_t>(k)] = x.R_NB * sc.cones.boresight(k);
   s.min_margin_deg = INFINITY;
-  for (int i = 0; i < sc.cones.size(); ++i) {
-    s.margin_deg[static_cast<std::size_t>(i)] = sc.cones.angularMargin(i, x.R_NB) * kRadToDeg;
+  const ConeSet at_t = sc.cones.moving() ? sc.cones.atTime(t) : ConeSet();
+  const ConeSet& cones = sc.cones.moving() ? at_t : sc.cones;
+  for (int i = 0; i < cones.size(); ++i) {
+    s.margin_deg[static_cast<std::size_t>(i)] = cones.angularMargin(i, x.R_NB) * kRadToDeg;
     s.min_margin_deg = std::min(s.min_margin_deg, s.margin_deg[static_cast<std::size_t>(i)]);
   }
   if (wl) {

@@ -9,6 +9,7 @@
 // So the potential, the laws, the safety filter and every margin treat both
 // kinds with the keep-out formulas (docs/constraints.md, C2).
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -40,6 +41,9 @@ struct ConeT {
   Vec3T<T> g = Vec3T<T>::UnitX();  // the constrained boresight g_i, body frame, unit (set by ConeSetT::add) [-]
   int sensor = 0;                  // index of g_i among the set's sensors
   ConstraintKind kind = ConstraintKind::KeepOut;
+  // The axis turns at this constant angular velocity: y'_i(t) = exp(t w^) y'_i(0),
+  // in the axis's frame (inertial; the desired frame after inFrame) [rad/s].
+  Vec3T<T> axis_rate = Vec3T<T>::Zero();
 
   /// A keep-out cone. Domain: axis finite and non-zero (normalised here),
   /// half_angle in (0, pi). Throws std::invalid_argument outside it. (double
@@ -91,7 +95,19 @@ struct ConeT {
     c.g = g.template cast<U>();
     c.sensor = sensor;
     c.kind = kind;
+    c.axis_rate = axis_rate.template cast<U>();
     return c;
+  }
+
+  /// The axis at time t [s] of a turning axis: exp(t w^) axis, by
+  /// Rodrigues' formula (the axis itself when w = 0).
+  Vec3T<T> axisAt(T t) const {
+    const T rate = axis_rate.norm();
+    const T angle = rate * t;  // [rad]
+    if (!(angle != T(0))) return axis;
+    const Vec3T<T> k = axis_rate / rate;
+    const T c = std::cos(angle), s = std::sin(angle);
+    return c * axis + s * k.cross(axis) + ((T(1) - c) * k.dot(axis)) * k;
   }
 
  private:
@@ -140,6 +156,7 @@ class ConeSetT {
       out.sensors_[static_cast<std::size_t>(k)] = sensors_[static_cast<std::size_t>(k)].template cast<U>();
     for (int i = 0; i < n_; ++i) out.cones_[static_cast<std::size_t>(i)] = (*this)[i].template cast<U>();
     out.n_ = n_;
+    out.moving_ = moving_;
     return out;
   }
 
@@ -168,6 +185,7 @@ class ConeSetT {
     if (sensor < 0 || sensor >= n_sensors_) throw std::invalid_argument("a cone's sensor must be one of the set's");
     c.sensor = sensor;
     c.g = sensors_[static_cast<std::size_t>(sensor)];
+    moving_ = moving_ || c.axis_rate != Vec::Zero();
     cones_[static_cast<std::size_t>(n_++)] = c;
   }
 
@@ -177,6 +195,25 @@ class ConeSetT {
   int sensorCount() const { return n_sensors_; }
   /// Sensor k's boresight g, body frame, unit [-] (sensor 0 by default).
   const Vec& boresight(int k = 0) const { return sensors_[static_cast<std::size_t>(k)]; }
+  /// Whether some axis turns (a non-zero ConeT::axis_rate).
+  bool moving() const { return moving_; }
+  /// The set at time t [s]: each turning axis at axisAt(t), with the same
+  /// rate. Domain: t finite.
+  ConeSetT atTime(T t) const {
+    ConeSetT out = *this;
+    for (int i = 0; i < n_; ++i) {
+      ConeT<T>& c = out.cones_[static_cast<std::size_t>(i)];
+      c.axis = (*this)[i].axisAt(t);
+    }
+    return out;
+  }
+  /// The largest |axis_rate| [rad/s] (0 without turning axes).
+  T maxAxisRate() const {
+    T r = T(0);
+    for (int i = 0; i < n_; ++i) r = std::max(r, (*this)[i].axis_rate.norm());
+    return r;
+  }
+
   /// Whether every cone is keep-out and on sensor 0: the paper's problem.
   bool singleBoresightKeepOut() const {
     for (int i = 0; i < n_; ++i)
@@ -184,11 +221,15 @@ class ConeSetT {
     return true;
   }
 
-  /// The same cones with their axes expressed in frame D: y_i = R_ND^T y'_i.
-  /// Domain: R_ND in SO(3).
+  /// The same cones with their axes, and the axes' rates, expressed in
+  /// frame D: y_i = R_ND^T y'_i. Domain: R_ND in SO(3).
   ConeSetT inFrame(const Mat& R_ND) const {
     ConeSetT out = *this;
-    for (int i = 0; i < n_; ++i) out.cones_[static_cast<std::size_t>(i)].axis = R_ND.transpose() * cones_[static_cast<std::size_t>(i)].axis;
+    for (int i = 0; i < n_; ++i) {
+      const std::size_t ui = static_cast<std::size_t>(i);
+      out.cones_[ui].axis = R_ND.transpose() * cones_[ui].axis;
+      if (cones_[ui].axis_rate != Vec::Zero()) out.cones_[ui].axis_rate = R_ND.transpose() * cones_[ui].axis_rate;
+    }
     return out;
   }
 
@@ -257,6 +298,7 @@ class ConeSetT {
   int n_ = 0;
   std::array<Vec, kMaxSensors> sensors_;
   int n_sensors_ = 1;
+  bool moving_ = false;  // some cone's axis_rate is non-zero
 };
 using ConeSet = ConeSetT<double>;
 

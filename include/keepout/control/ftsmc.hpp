@@ -21,7 +21,10 @@
 // so that on S = 0, dPsi/dt = -beta1 e_r.f_p - beta2 |e_r|^(q+1) + (nu . e_b) eps_k^2/(|e_r|^2 + eps_k^2).
 // eps_k (tracking_epsilon) caps |kappa| at |nu . e_b| / (2 eps_k), which matters
 // near the E6 saddles, where e_r = 0 while e_b does not vanish.
-// With omega_d = 0 it is the paper's law exactly.
+// Axes that turn on their own (axis_rate) move each w_i at nu - rho_i instead
+// of nu; ftsmc-tracking takes that in (sigma = sum_i e_b,i . (nu - rho_i),
+// docs/constraints.md C7), ftsmc does not (the paper's fixed cones).
+// With omega_d = 0 and fixed axes it is the paper's law exactly.
 
 #include "keepout/constraints/cone.hpp"
 #include "keepout/control/controller.hpp"
@@ -74,7 +77,8 @@ template <typename T>
 struct TrackingShiftT {
   Vec3T<T> kappa = Vec3T<T>::Zero();      // [rad/s]
   Vec3T<T> kappa_dot = Vec3T<T>::Zero();  // [rad/s^2]
-  T sigma = T(0);                         // nu . e_b = dPsi/dt|_y [1/s]
+  T sigma = T(0);                         // nu . e_b = dPsi/dt|_y [1/s] (with turning axes: sum_i e_b,i . (nu - rho_i))
+  T sigma_dot = T(0);                     // its rate [1/s^2]
 };
 using TrackingShift = TrackingShiftT<double>;
 
@@ -127,7 +131,9 @@ class FtsmcLaw {
   }
 
  private:
-  const ConeSetT<T>& conesInDesired(const Mat3T<T>& R_ND);
+  /// The cones at time t [s] in the frame of R_ND (cached while R_ND is
+  /// unchanged and no axis turns).
+  const ConeSetT<T>& conesInDesired(const Mat3T<T>& R_ND, T t);
 
   FtsmcConfigT<T> config_;
   T eps_pm1_;                    // epsilon^(p-1) of the sliding gains [-]

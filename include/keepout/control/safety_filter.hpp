@@ -170,7 +170,8 @@ class SafetyFilterT {
  public:
   /// Domain: a finite box with every U_k > 0, env.guaranteedBrake() > 0,
   /// inertia_B symmetric positive-definite, control_period > 0,
-  /// 0 < alpha <= 1 / control_period, buffer_rad >= 0. Throws
+  /// 0 < alpha <= 1 / control_period, buffer_rad >= 0, no turning cone axis
+  /// (ConeSet::moving). Throws
   /// std::invalid_argument outside it, naming what to change. The inputs are
   /// double for every T: they are checked, and the filter's inverse inertia
   /// and principal moments formed, in double; a float filter rounds them.

@@ -17,6 +17,9 @@
 //   moving axes (E7): de_r/dt|_y = (a B^T + Psi_x sum_i J_b,i) nu,  dPsi/dt|_y = e_b . nu,
 //           nu = R_e^T omega_d                                     docs/theory.md (T21)
 //   e_b = Psi_x B: J_eb_wrt_dR = B a^T + Psi_x sum_i J_b,i, J_eb_wrt_dy = Psi_x sum_i J_b,i
+//   turning axes (axis_rate, rho_i = R_DB^T w_i in the body frame): dw_i = w_i x (nu - rho_i) dt,
+//           de_r/dt|_own = -(a sum_i b_i.rho_i + Psi_x sum_i J_b,i rho_i),
+//           dPsi/dt|_own = -Psi_x sum_i b_i.rho_i                   docs/constraints.md (C7)
 //
 // The cone axes y_i are in the desired frame (ConeSet::inFrame(R_ND)).
 // Numerics (ERRATA "numerical traps"): s^2 and d = 3 - tr R_e are formed from
@@ -71,6 +74,13 @@ struct PotentialEvalT {
   Vec a = Vec::Zero();    // v / (2 s) = grad Psi_x [-]
   Vec B = Vec::Zero();    // sum_i b_i [-]
   Mat JB = Mat::Zero();   // sum_i J_b,i [1/rad]
+  // Turning axes' sums (only with_jacobian, and only when some axis turns;
+  // rho_i = R_DB^T axis_rate_i, body frame [rad/s]), docs/constraints.md C7:
+  T B_rho = T(0);            // sum_i b_i . rho_i [rad/s]
+  Vec K_rho = Vec::Zero();   // sum_i J_b,i rho_i [1/s]
+  Vec KT_rho = Vec::Zero();  // sum_i J_b,i^T rho_i [1/s]
+  T rho_J_rho = T(0);        // sum_i rho_i^T J_b,i rho_i [rad/s^2]
+  Vec b_x_rho = Vec::Zero(); // sum_i b_i x rho_i [rad/s]
 
   /// J_a = (s^2 I + v^) / (4 s): d a = J_a d [1/rad].
   Mat J_a() const { return (s2 * Mat::Identity() + hat(v)) / (T(4) * s); }
@@ -97,6 +107,10 @@ struct PotentialEvalT {
   Vec erRateAxes(const Vec& nu) const { return a * B.dot(nu) + psi_x * (JB * nu); }
   /// de_b/dt = J_eb_wrt_dR e_w + J_eb_wrt_dy nu [1/s].
   Vec ebRate(const Vec& e_w, const Vec& nu) const { return B * a.dot(e_w) + psi_x * (JB * Vec(e_w + nu)); }
+  /// What the axes' own turning adds to de_r/dt [1/s] and dPsi/dt [1/s]
+  /// (zero when no axis turns).
+  Vec erRateOwnAxes() const { return -(a * B_rho + psi_x * K_rho); }
+  T psiRateOwnAxes() const { return -psi_x * B_rho; }
 };
 using PotentialEval = PotentialEvalT<double>;
 
@@ -148,6 +162,7 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
   // it falls below P::kLogProductFloor, so that it never leaves the normal
   // range (docs/performance.md).
   T prod = T(1), log_m = T(0), log_norm = T(0);
+  const bool turning = with_jacobian && cones_D.moving();
   if (barrier) {
     T worst = std::numeric_limits<T>::infinity();
     for (int i = 0; i < cones_D.size(); ++i) {
@@ -183,6 +198,17 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
         for (int j = 0; j < 3; ++j) {
           WG.col(j) += g(j) * ws;
           C.col(j) += cg(j) * cs;
+        }
+        if (turning && c.axis_rate != Vec::Zero()) {
+          // J_b,i rho = (w (g.rho) - (g.w) rho) / (alpha m) + c (c.rho) / (alpha m^2), and its transpose
+          const Vec rho = R_DB.transpose() * c.axis_rate;
+          const T g_rho = g.dot(rho), w_rho = w.dot(rho), c_rho = cg.dot(rho);
+          const Vec b = inv_am * cg;
+          out.B_rho += b.dot(rho);
+          out.K_rho += inv_am * (g_rho * w - g_w * rho) + c_rho * cs;
+          out.KT_rho += inv_am * (w_rho * g - g_w * rho) + c_rho * cs;
+          out.rho_J_rho += inv_am * (w_rho * g_rho - g_w * rho.squaredNorm()) + c_rho * cs.dot(rho);
+          out.b_x_rho += b.cross(rho);
         }
       }
     }
