@@ -127,6 +127,8 @@ def margins(scenario: Scenario, R: ArrayLike) -> Dict[str, Any]:
         y'_i . R g_i - cos(theta_i) for a keep-in zone (> 0 where it holds);
       - ``min_deg``: the smallest ``deg`` (the CSV's ``margin_deg``), NaN without cones
         and NaN wherever a ``deg`` is (an R with a NaN in it).
+    Turning axes (``axis_rate``) are taken where they are at t = 0; :func:`is_admissible`
+    takes them at its t.
     """
     c = _scenario(scenario)
     R = _f64(R, "R")
@@ -138,7 +140,7 @@ def margins(scenario: Scenario, R: ArrayLike) -> Dict[str, Any]:
 def is_admissible(scenario: Scenario, R: ArrayLike, t: ArrayLike = 0.0) -> Union[bool, np.ndarray]:
     """Whether attitude R (R_NB, (..., 3, 3)) is in the admissible set.
 
-    Admissible means: every cone margin ``margins(...)["cos"]`` is > 0, and
+    Admissible means: every constraint margin ``margins(...)["cos"]`` is > 0 (turning axes at time t), and
     R_e = R_ND(t)^T R is not antipodal (1 + tr R_e > ``tol kMinS2`` = 1e-24,
     the law's guard), with the desired attitude at time t [s] (default 0).
     Non-finite R is not admissible. Returns a bool for one attitude, else a

@@ -166,7 +166,8 @@ py::dict marginsBatch(const CoreScenario& c, const InArray& R) {
 }
 
 /// Admissible: every cone margin m_i > 0 (cos units, the numbers of
-/// marginsBatch) and R_e = R_ND(t)^T R not antipodal (s^2 > tol::kMinS2).
+/// marginsBatch; turning axes taken at t) and R_e = R_ND(t)^T R not
+/// antipodal (s^2 > tol::kMinS2).
 py::array_t<bool> admissibleBatch(const CoreScenario& c, const InArray& R, const InArray& t) {
   const py::ssize_t n = batchSize(R, {3, 3}, "R");
   if (t.ndim() != 1 || t.shape(0) != n) throw py::value_error("t must have shape (N,)");
@@ -179,7 +180,9 @@ py::array_t<bool> admissibleBatch(const CoreScenario& c, const InArray& R, const
     for (py::ssize_t k = 0; k < n; ++k) {
       const Mat3 Rk = matAt(pR + 9 * k);
       bool ok = Rk.allFinite();
-      for (int i = 0; ok && i < sc.cones.size(); ++i) ok = sc.cones.margin(i, Rk) > 0.0;
+      const ConeSet cones_t = sc.cones.moving() ? sc.cones.atTime(pt[k]) : ConeSet();  // turning axes at t
+      const ConeSet& cones = sc.cones.moving() ? cones_t : sc.cones;
+      for (int i = 0; ok && i < cones.size(); ++i) ok = cones.margin(i, Rk) > 0.0;
       if (ok) {
         const Mat3 R_DB = sc.referenceAt(pt[k]).R_ND.transpose() * Rk;
         ok = evaluatePotential(R_DB, ConeSet(), sc.controller.ftsmc.alpha, false, false).s2 > tol::kMinS2;

@@ -433,6 +433,14 @@ def test_every_constraint_kind_through_evaluate_and_potential(source_dir):
         keepout.potential(np.eye(3), [dict(zone, kind="keep_near")])
 
 
+def test_turning_axes_are_taken_at_their_time(source_dir):
+    # The Earth zone turns at 0.0011 rad/s: the identity keeps the antenna on the Earth at t = 0 and has it
+    # 1.1 rad (63 deg > 60 deg) off it at t = 1000 s.
+    sc = keepout.load_scenario(source_dir / "scenarios" / "multi_sensor_orbit.toml")
+    assert np.array_equal(sc.cones[2]["axis_rate"], [0.0, 0.0011, 0.0])
+    assert list(keepout.is_admissible(sc, np.stack([np.eye(3)] * 2), [0.0, 1000.0])) == [True, False]
+
+
 def test_so3_helpers():
     rng = np.random.default_rng(7)
     phi = rng.normal(size=(20, 3))
