@@ -211,7 +211,8 @@ TEST(Constraints, EveryConeReadsItsOwnSensor) {
   // At the identity sensor 1 sits on the axis (inside), sensor 0 is 90 deg off.
   EXPECT_NEAR(set.angularMargin(0, Mat3::Identity()), -kt::deg(10), 1e-15);
   EXPECT_NEAR(set.angularMargin(1, Mat3::Identity()), kt::deg(80), 1e-15);
-  EXPECT_FALSE(set.singleBoresightKeepOut());
+  EXPECT_FALSE(set.oneSensor());
+  EXPECT_TRUE(ConeSet(Vec3::UnitX()).oneSensor());
   set.setSensor(1, Vec3::UnitZ());
   EXPECT_EQ(set[0].g, Vec3::UnitZ()) << "the cones on a sensor follow it";
   EXPECT_THROW(set.add(Cone::fromAxisAngle(Vec3::UnitY(), 0.1), 2), std::invalid_argument);

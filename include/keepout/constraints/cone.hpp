@@ -37,10 +37,10 @@ struct ConeT {
   T half_angle = T(0);   // theta_i [rad]
   T cos_half = T(1);     // cos(theta_i) [-]
   T log_norm = T(0);     // ln(1 + cos theta_i), the barrier's normaliser [-]
-  T zone_half_angle = T(0);  // the half-angle as stated: theta_i, or a keep-in zone's own [rad]
   Vec3T<T> g = Vec3T<T>::UnitX();  // the constrained boresight g_i, body frame, unit (set by ConeSetT::add) [-]
   int sensor = 0;                  // index of g_i among the set's sensors
   ConstraintKind kind = ConstraintKind::KeepOut;
+  T zone_half_angle = T(0);  // the half-angle as stated: theta_i, or a keep-in zone's own [rad]
   // The axis turns at this constant angular velocity: y'_i(t) = exp(t w^) y'_i(0),
   // in the axis's frame (inertial; the desired frame after inFrame) [rad/s].
   Vec3T<T> axis_rate = Vec3T<T>::Zero();
@@ -157,6 +157,7 @@ class ConeSetT {
     for (int i = 0; i < n_; ++i) out.cones_[static_cast<std::size_t>(i)] = (*this)[i].template cast<U>();
     out.n_ = n_;
     out.moving_ = moving_;
+    out.one_sensor_ = one_sensor_;
     return out;
   }
 
@@ -186,6 +187,7 @@ class ConeSetT {
     c.sensor = sensor;
     c.g = sensors_[static_cast<std::size_t>(sensor)];
     moving_ = moving_ || c.axis_rate != Vec::Zero();
+    one_sensor_ = one_sensor_ && sensor == 0;
     cones_[static_cast<std::size_t>(n_++)] = c;
   }
 
@@ -197,6 +199,8 @@ class ConeSetT {
   const Vec& boresight(int k = 0) const { return sensors_[static_cast<std::size_t>(k)]; }
   /// Whether some axis turns (a non-zero ConeT::axis_rate).
   bool moving() const { return moving_; }
+  /// Whether every cone is on sensor 0 (the potential then forms sum_i w_i g^T once).
+  bool oneSensor() const { return one_sensor_; }
   /// The set at time t [s]: each turning axis at axisAt(t), with the same
   /// rate. Domain: t finite.
   ConeSetT atTime(T t) const {
@@ -214,12 +218,6 @@ class ConeSetT {
     return r;
   }
 
-  /// Whether every cone is keep-out and on sensor 0: the paper's problem.
-  bool singleBoresightKeepOut() const {
-    for (int i = 0; i < n_; ++i)
-      if ((*this)[i].sensor != 0 || (*this)[i].kind != ConstraintKind::KeepOut) return false;
-    return true;
-  }
 
   /// The same cones with their axes, and the axes' rates, expressed in
   /// frame D: y_i = R_ND^T y'_i. Domain: R_ND in SO(3).
@@ -298,7 +296,8 @@ class ConeSetT {
   int n_ = 0;
   std::array<Vec, kMaxSensors> sensors_;
   int n_sensors_ = 1;
-  bool moving_ = false;  // some cone's axis_rate is non-zero
+  bool moving_ = false;     // some cone's axis_rate is non-zero
+  bool one_sensor_ = true;  // every cone is on sensor 0
 };
 using ConeSet = ConeSetT<double>;
 

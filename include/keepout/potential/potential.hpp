@@ -154,7 +154,9 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
   // J_b,i needs only WG, gw and C, with no 3x3 product per cone:
   //   sum_i J_b,i = WG - gw I + C.
   Vec B = Vec::Zero();   // sum_i b_i = sum_i c_i / (alpha m_i)
-  Mat WG = Mat::Zero();  // sum_i w_i g_i^T / (alpha m_i)
+  Mat WG = Mat::Zero();  // sum_i w_i g_i^T / (alpha m_i), with several sensors
+  Vec W = Vec::Zero();   // sum_i w_i / (alpha m_i), with one: WG = W g^T, formed once
+  const bool one_sensor = cones_D.oneSensor();
   T gw = T(0);           // sum_i (g_i . w_i) / (alpha m_i)
   Mat C = Mat::Zero();   // sum_i c_i c_i^T / (alpha m_i^2)
   // Psi_y = (ln prod_i m_i - sum_i ln(1 + cos theta_i)) / alpha: one
@@ -162,12 +164,15 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
   // it falls below P::kLogProductFloor, so that it never leaves the normal
   // range (docs/performance.md).
   T prod = T(1), log_m = T(0), log_norm = T(0);
-  const bool turning = with_jacobian && cones_D.moving();
-  if (barrier) {
+  // The loop in one of four forms, chosen once per call: one sensor or
+  // several, turning axes or none (the common case pays for neither).
+  const auto sums = [&](auto one_tag, auto turning_tag) {
+    constexpr bool kOneSensor = decltype(one_tag)::value;
+    constexpr bool kTurning = decltype(turning_tag)::value;
     T worst = std::numeric_limits<T>::infinity();
     for (int i = 0; i < cones_D.size(); ++i) {
       const ConeT<T>& c = cones_D[i];
-      const Vec& g = c.g;
+      const Vec& g = kOneSensor ? cones_D.boresight() : c.g;
       const Vec w = R_DB.transpose() * c.axis;  // y_i in the body frame
       const T g_w = g.dot(w);
       const T m = c.cos_half - g_w;
@@ -177,7 +182,7 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
       }
       if (!(m > P::kMinMargin)) {
         out.status = std::isfinite(m) ? DomainStatus::InsideCone : DomainStatus::NonFinite;
-        return out;
+        return false;
       }
       if (prod < P::kLogProductFloor) {
         log_m += std::log(prod);
@@ -195,24 +200,36 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
         // stored in halves and read back whole, a store-forwarding stall
         // that cost more than the rest of the loop.
         const Vec cs = (inv_am / m) * cg;
+        if constexpr (kOneSensor) W += ws;
         for (int j = 0; j < 3; ++j) {
-          WG.col(j) += g(j) * ws;
+          if constexpr (!kOneSensor) WG.col(j) += g(j) * ws;
           C.col(j) += cg(j) * cs;
         }
-        if (turning && c.axis_rate != Vec::Zero()) {
-          // J_b,i rho = (w (g.rho) - (g.w) rho) / (alpha m) + c (c.rho) / (alpha m^2), and its transpose
-          const Vec rho = R_DB.transpose() * c.axis_rate;
-          const T g_rho = g.dot(rho), w_rho = w.dot(rho), c_rho = cg.dot(rho);
-          const Vec b = inv_am * cg;
-          out.B_rho += b.dot(rho);
-          out.K_rho += inv_am * (g_rho * w - g_w * rho) + c_rho * cs;
-          out.KT_rho += inv_am * (w_rho * g - g_w * rho) + c_rho * cs;
-          out.rho_J_rho += inv_am * (w_rho * g_rho - g_w * rho.squaredNorm()) + c_rho * cs.dot(rho);
-          out.b_x_rho += b.cross(rho);
+        if constexpr (kTurning) {
+          if (c.axis_rate != Vec::Zero()) {
+            // J_b,i rho = (w (g.rho) - (g.w) rho) / (alpha m) + c (c.rho) / (alpha m^2), and its transpose
+            const Vec rho = R_DB.transpose() * c.axis_rate;
+            const T g_rho = g.dot(rho), w_rho = w.dot(rho), c_rho = cg.dot(rho);
+            const Vec b = inv_am * cg;
+            out.B_rho += b.dot(rho);
+            out.K_rho += inv_am * (g_rho * w - g_w * rho) + c_rho * cs;
+            out.KT_rho += inv_am * (w_rho * g - g_w * rho) + c_rho * cs;
+            out.rho_J_rho += inv_am * (w_rho * g_rho - g_w * rho.squaredNorm()) + c_rho * cs.dot(rho);
+            out.b_x_rho += b.cross(rho);
+          }
         }
       }
     }
     log_m += std::log(prod);
+    return true;
+  };
+  if (barrier) {
+    using Yes = std::true_type;
+    using No = std::false_type;
+    const bool turning = with_jacobian && cones_D.moving();
+    const bool ok = one_sensor ? (turning ? sums(Yes{}, Yes{}) : sums(Yes{}, No{}))
+                               : (turning ? sums(No{}, Yes{}) : sums(No{}, No{}));
+    if (!ok) return out;
   }
   const T psi_y = (log_m - log_norm) / alpha;
   out.psi_y = psi_y;
@@ -222,7 +239,7 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
   out.e_r = one_m_psiy * a + out.e_b;
   out.B = B;
   if (with_jacobian) {
-    out.JB = WG + C;
+    out.JB = (one_sensor ? Mat(W * cones_D.boresight().transpose()) : WG) + C;
     out.JB.diagonal().array() -= gw;
   }
   if (!out.e_r.allFinite()) out.status = DomainStatus::NonFinite;
