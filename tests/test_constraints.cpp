@@ -624,3 +624,19 @@ TEST(Constraints, AnOrbitCampaignWithTurningAxesKeepsEveryPair) {
   kt::report("multi_sensor_orbit.toml, 200 runs: smallest margin [deg]", worst);
   EXPECT_GT(worst, 0.0);
 }
+
+// A turning axis is refused at load, in milliseconds, where it would alias
+// or make the run's march unbounded (docs/scenario.md, "Limits").
+TEST(Constraints, TurningAxesHaveLimits) {
+  const std::string turning = replaced(kTwoSensors, "axis = [-1, 0, 0]\nhalf_angle_deg = 25",
+                                       "axis = [-1, 0, 0]\naxis_rate = [0, 0, 1e6]\nhalf_angle_deg = 25");
+  EXPECT_NE(errorOf(turning).find("c.toml: keep_out.0.axis_rate = [0, 0, 1e+06]: the reference turns up to 1e+04 rad "
+                                  "per control period"),
+            std::string::npos)
+      << errorOf(turning);
+  const std::string long_run = replaced(replaced(turning, "axis_rate = [0, 0, 1e6]", "axis_rate = [0, 0, 1e-3]"),
+                                        "duration = 10", "duration = 1e9\ncontrol_period = 1");
+  EXPECT_EQ(errorOf(long_run), "c.toml: keep_out.0.axis_rate = [0, 0, 0.001]: the axis turns 1e+06 rad over the run "
+                               "(0.001 rad/s * 1e+09 s); at most 100000 rad is allowed (docs/scenario.md, \"Limits\"): "
+                               "lower the rate or shorten simulation.duration");
+}

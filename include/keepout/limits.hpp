@@ -31,6 +31,12 @@ inline constexpr double kMaxTrajectoryRows = 2e6;
 // samples is not tracked but aliased (at pi per period it looks static).
 inline constexpr double kMaxReferenceTurnPerPeriod = 0.5;
 
+// A turning constraint axis (axis_rate) may turn at most this angle over a
+// run [rad], about 16 000 turns (a LEO orbit's Earth direction for 2.9
+// years): the loader's march over the run takes a step per margin's worth
+// of turn, so the total turn bounds its time (about 0.1 s here).
+inline constexpr double kMaxAxisTurn = 1e5;
+
 // The smallest keep-out cone half-angle [deg]: 3.6 arcsec, finer than any
 // attitude knowledge. Its cosine is 1 - 1.5e-10, still resolved; below
 // about 1e-6 deg the cosine rounds to 1 and the cone is empty in double

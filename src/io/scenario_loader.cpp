@@ -114,6 +114,20 @@ void checkReferenceRates(const Section& top, const Scenario& s) {
   }
   checkReferenceTurn(top.sub("montecarlo"), "desired_rate_max", s.montecarlo.desired_rate_max, T,
                      "lower the dispersed rate or shorten simulation.control_period");
+  // Turning axes: aliased like a reference, and bounded over the run.
+  const int n_in = static_cast<int>(top.tableCount("keep_in")), n_out = s.cones.size() - n_in;
+  for (int i = 0; i < s.cones.size(); ++i) {
+    const double rate = s.cones[i].axis_rate.norm();  // [rad/s]
+    if (rate == 0.0) continue;
+    const Section c = i < n_out ? top.subAt("keep_out", static_cast<std::size_t>(i))
+                                : top.subAt("keep_in", static_cast<std::size_t>(i - n_out));
+    checkReferenceTurn(c, "axis_rate", rate, T, "lower the rate or shorten simulation.control_period");
+    if (rate * s.sim.duration > limits::kMaxAxisTurn)
+      c.fail("axis_rate", fmt::format("the axis turns {:.3g} rad over the run ({:.3g} rad/s * {:.6g} s); at most "
+                                      "{:g} rad is allowed (docs/scenario.md, \"Limits\"): lower the rate or "
+                                      "shorten simulation.duration",
+                                      rate * s.sim.duration, rate, s.sim.duration, limits::kMaxAxisTurn));
+  }
 }
 
 /// Assumption 2 for a moving reference: R_d(t) outside every cone over the
