@@ -37,6 +37,19 @@ inline constexpr double kMaxReferenceTurnPerPeriod = 0.5;
 // of turn, so the total turn bounds its time (about 0.1 s here).
 inline constexpr double kMaxAxisTurn = 1e5;
 
+// A reference profile ([desired] model = "table") has at most this many
+// rows, and its file at most kMaxProfileBytes: a day at 10 Hz is 864 000
+// rows. Each row becomes a segment of about 250 bytes, so the limit bounds
+// the memory at about 250 MB and the load at about a second.
+inline constexpr std::size_t kMaxProfileRows = 1'000'000;
+inline constexpr std::size_t kMaxProfileBytes = 128u << 20;
+
+// Two consecutive rows of a profile may differ by at most this rotation
+// [rad], a quarter turn. The interpolant joins them in the chart
+// log(R_k^T R_k+1), which is ambiguous at pi; and rows a quarter turn
+// apart no longer say which way the attitude went between them.
+inline constexpr double kMaxProfileRowTurn = 1.5707963267948966;
+
 // The smallest keep-out cone half-angle [deg]: 3.6 arcsec, finer than any
 // attitude knowledge. Its cosine is 1 - 1.5e-10, still resolved; below
 // about 1e-6 deg the cosine rounds to 1 and the cone is empty in double

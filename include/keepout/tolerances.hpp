@@ -15,6 +15,13 @@ namespace keepout::tol {
 // cos for them (docs/performance.md).
 inline constexpr double kSmallAngle = 1e-2;
 
+// so3::rightJacobianRate switches to its series below this angle [rad]: its
+// coefficients a_th/th = (th sin th - 2(1 - cos th))/th^4 and
+// b_th/th = ((1 - cos th) th - 3(th - sin th))/th^5 cancel as eps/th^4 and
+// eps/th^5 in closed form (1e-13 relative at 0.1, but 1e-6 at kSmallAngle),
+// while their series to th^6 are exact to 1e-17 relative at 0.1.
+inline constexpr double kJacobianRateSeriesAngle = 0.1;
+
 // log(R) near pi: when 1 + cos(theta) falls below this, the axis is taken from
 // the symmetric part (R + R^T)/2 = c I + (1-c) u u^T instead of (R - R^T)^vee,
 // whose norm 2 sin(theta) has lost all relative precision.
@@ -65,6 +72,16 @@ inline constexpr double kStepCount = 1e-9;
 // to this absolute tolerance [rad/s]: rates are given with ~7 digits, and a
 // real jump is a discontinuity of omega_d the law cannot follow.
 inline constexpr double kRateJump = 1e-9;
+
+// A profile's given omega must agree with the rate its attitudes imply to
+// this fraction of the profile's peak rate: the implied rate is a
+// second-order estimate, off by about (2 pi h / P)^2 / 3 of the peak for a
+// motion of period P sampled every h, under 10 % down to 6 rows a period;
+// rates in another frame or in deg/s are off by far more. The peak is at
+// least kProfileRateFloor [rad/s], so that a profile at rest is not judged
+// on its rounding.
+inline constexpr double kProfileRateMismatch = 0.1;
+inline constexpr double kProfileRateFloor = 1e-6;
 
 // Reference validation: an angular margin of R_d(t) at or below this counts
 // as touching the cone [rad]. The march steps by (margin - this)/max rate,

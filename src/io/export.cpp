@@ -2,30 +2,19 @@
 
 #include <fmt/format.h>
 
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 
+#include "csv.hpp"
 #include "keepout/io/loader.hpp"
 #include "keepout/tolerances.hpp"
 
 namespace keepout {
 
 namespace {
-
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    out.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) return out;
-    start = comma + 1;
-  }
-}
 
 // Days from 1970-01-01 to the proleptic Gregorian date y-m-d (the civil
 // calendar; exact for every year of interest).
@@ -104,7 +93,8 @@ AttitudeHistory readAttitudeHistory(const std::string& dir) {
   if (!f) throw ScenarioError(csv + ": cannot open file (a run directory written by `keepout simulate`)");
   std::string line;
   if (!std::getline(f, line)) throw ScenarioError(csv + ": empty file (no header)");
-  const std::vector<std::string> header = splitCsv(line);
+  const std::string header_line = line;  // the header's cells view it while `line` reads the rows
+  const std::vector<std::string_view> header = detail::splitCsvLine(header_line);
   const auto column = [&](const char* name) {
     for (std::size_t i = 0; i < header.size(); ++i)
       if (header[i] == name) return i;
@@ -116,16 +106,14 @@ AttitudeHistory readAttitudeHistory(const std::string& dir) {
   while (std::getline(f, line)) {
     ++n;
     if (line.empty()) continue;
-    const std::vector<std::string> cells = splitCsv(line);
+    const std::vector<std::string_view> cells = detail::splitCsvLine(line);
     const auto number = [&](std::size_t i) {
       if (i >= cells.size()) throw ScenarioError(fmt::format("{}: line {}: missing column '{}'", csv, n, header[i]));
-      double v = 0.0;
-      const char* b = cells[i].data();
-      const auto r = std::from_chars(b, b + cells[i].size(), v);
-      if (r.ec != std::errc() || r.ptr != b + cells[i].size() || !std::isfinite(v))
+      const std::optional<double> v = detail::csvNumber(cells[i]);
+      if (!v)
         throw ScenarioError(fmt::format("{}: line {}, column '{}' = '{}': not a finite number", csv, n, header[i],
                                         cells[i]));
-      return v;
+      return *v;
     };
     const double t = number(it);
     if (!h.t_s.empty() && !(t > h.t_s.back()))

@@ -1,7 +1,10 @@
 // The loader's states: [initial] and the reference trajectory of [desired]
 // with its [[desired.segment]] tables (docs/scenario.md, tracking.md).
 
+#include <filesystem>
+
 #include "loader_parts.hpp"
+#include "keepout/io/profile.hpp"
 #include "keepout/tolerances.hpp"
 
 namespace keepout::detail {
@@ -27,10 +30,28 @@ void appendSegment(const Section& g, ReferenceTrajectory& r, std::vector<std::st
                                 r.segments()[i].t_start));
 }
 
+/// [desired] model = "table": the profile file, relative to the scenario's
+/// directory (docs/scenario.md, "Reference profiles").
+void readTable(const Section& d, Scenario& s) {
+  const std::string given = d.string("file", "");
+  if (given.empty()) d.fail("file", "required for model = \"table\": the profile's CSV file");
+  const std::filesystem::path file = std::filesystem::path(given).is_absolute()
+                                         ? std::filesystem::path(given)
+                                         : std::filesystem::path(s.source).parent_path() / given;
+  const ReferenceProfile p = readProfile(file.string());
+  s.reference = ReferenceTrajectory::table(p.t_s, p.R_ND, p.omega_D);
+}
+
 /// [desired]: the reference trajectory.
 void readReference(const Section& d, Scenario& s) {
   const std::string model = d.choice("model");
   d.rejectUnused(model);
+  if (model == "table") {
+    readTable(d, s);
+    s.R_ND0 = s.reference.at(0.0).R_ND;
+    s.omega_DN_D = s.reference.at(0.0).omega_DN_D;
+    return;
+  }
   const Mat3 R0 = readAttitude(d, s.warnings);
   if (model == "constant" || model == "spin") {
     if (model == "spin" && !d.has("omega"))

@@ -105,12 +105,23 @@ void checkReferenceRates(const Section& top, const Scenario& s) {
   const double T = s.sim.control_period;
   const Section desired = top.sub("desired");
   const auto& segs = s.reference.segments();
-  for (std::size_t i = 0; i < segs.size(); ++i) {
-    const bool spin = segs[i].kind == ReferenceTrajectory::Kind::Spin;
-    checkReferenceTurn(s.reference.model == "sequence" ? desired.subAt("segment", i) : desired,
-                       spin ? "omega" : "duration_s", segs[i].maxRate(), T,
-                       spin ? "lower the rate or shorten simulation.control_period"
-                            : "lengthen duration_s or shorten simulation.control_period");
+  if (s.reference.model == "table") {
+    // A bound over every interval of the profile; the worst one is named.
+    std::size_t worst = 0;
+    for (std::size_t i = 0; i < segs.size(); ++i)
+      if (segs[i].maxRate() > segs[worst].maxRate()) worst = i;
+    checkReferenceTurn(desired, "file", segs[worst].maxRate(), T,
+                       fmt::format("the profile is fastest from t = {:.6g} s; slow it or shorten "
+                                   "simulation.control_period",
+                                   segs[worst].t_start));
+  } else {
+    for (std::size_t i = 0; i < segs.size(); ++i) {
+      const bool spin = segs[i].kind == ReferenceTrajectory::Kind::Spin;
+      checkReferenceTurn(s.reference.model == "sequence" ? desired.subAt("segment", i) : desired,
+                         spin ? "omega" : "duration_s", segs[i].maxRate(), T,
+                         spin ? "lower the rate or shorten simulation.control_period"
+                              : "lengthen duration_s or shorten simulation.control_period");
+    }
   }
   checkReferenceTurn(top.sub("montecarlo"), "desired_rate_max", s.montecarlo.desired_rate_max, T,
                      "lower the dispersed rate or shorten simulation.control_period");
@@ -132,7 +143,17 @@ void checkReferenceRates(const Section& top, const Scenario& s) {
 
 /// Assumption 2 for a moving reference: R_d(t) outside every cone over the
 /// whole run (sampled, see firstConeContact).
-void checkReference(const Section& desired, const Scenario& s) {
+void checkReference(const Section& desired, Scenario& s) {
+  if (s.reference.model == "table") {
+    // The table's last segment is the spin that follows its last row.
+    const ReferenceTrajectory::Segment& after = s.reference.segments().back();
+    if (s.sim.duration > after.t_start)
+      s.warnings.push_back(fmt::format(
+          "{} ends at t = {:.6g} s, before simulation.duration = {:.6g} s: after its last row the reference "
+          "spins at that row's rate [{:.6g}, {:.6g}, {:.6g}] rad/s (give the last row omega = 0 to hold)",
+          desired.key("file"), after.t_start, s.sim.duration, after.omega_D.x(), after.omega_D.y(),
+          after.omega_D.z()));
+  }
   if (s.reference.isStatic() && !s.cones.moving()) return;  // the t = 0 check in checkStart covers it
   const auto hit = firstConeContact(s.reference, s.cones, s.sim.duration);
   if (!hit) return;

@@ -98,12 +98,18 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "initial.omega", .type = T::Vec3, .def = value(0), .unit = "rad/s",
      .description = "`omega_BN_B(0)`, body frame"},
     {.path = "desired.attitude", .type = T::Attitude, .def = value(0, "identity"),
+     .used_with = "constant spin slew sequence",
      .description = "`R_ND0`, the reference at t = 0; see \"Attitudes\" below"},
     {.path = "desired.omega", .type = T::Vec3, .def = value(0, "`[0, 0, 0]`; **required** for `spin`"),
      .unit = "rad/s", .used_with = "constant spin",
      .description = "desired frame: the reference is the constant-rate spin `R_ND0 exp(t omega^)`"},
-    {.path = "desired.model", .type = T::Enum, .choices = "constant spin slew sequence", .def = text("constant"),
-     .description = "the reference `R_ND(t)`: analytic, see below and [tracking.md](tracking.md)"},
+    {.path = "desired.model", .type = T::Enum, .choices = "constant spin slew sequence table", .def = text("constant"),
+     .description = "the reference `R_ND(t)`: analytic, or `table`, a profile from a file; see below and "
+                    "[tracking.md](tracking.md)"},
+    {.path = "desired.file", .type = T::String, .def = required(), .used_with = "table",
+     .description = "the profile's CSV, relative to the scenario's directory: rows of `t, q_w, q_x, q_y, q_z` "
+                    "(`q_ND`, Hamilton, scalar first) from t = 0, optionally `omega_x, omega_y, omega_z` "
+                    "(rad/s, desired frame); see \"Reference profiles\" below"},
     {.path = "desired.final_attitude", .type = T::Attitude, .def = required(), .used_with = "slew",
      .description = "the slew's target"},
     {.path = "desired.start_s", .type = T::Number, .def = value(0), .range = ge(0), .unit = "s", .used_with = "slew",

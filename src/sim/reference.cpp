@@ -1,7 +1,10 @@
 #include "keepout/simulation/reference.hpp"
 
+#include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "keepout/tolerances.hpp"
 
@@ -40,8 +43,45 @@ AttitudeReference evalSegment(const ReferenceTrajectory::Segment& g, double s, b
       break;
     }
     case ReferenceTrajectory::Kind::Hold: r.R_ND = g.R_start; break;
+    case ReferenceTrajectory::Kind::Table: {
+      // p(tau) and its tau-derivatives by Horner, then dp/dt = p_tau / T and
+      // d2p/dt2 = p_tautau / T^2; omega = J_r(p) dp/dt and its derivative.
+      const double tau = std::clamp(s / g.duration, 0.0, 1.0);
+      Vec3 p = Vec3::Zero(), dp = Vec3::Zero(), ddp = Vec3::Zero();
+      for (int k = 5; k >= 1; --k) {
+        const Vec3& c = g.poly[static_cast<std::size_t>(k - 1)];
+        if (k >= 2) ddp = ddp * tau + double(k * (k - 1)) * c;
+        dp = dp * tau + double(k) * c;
+        p = p * tau + c;
+      }
+      p *= tau;
+      dp /= g.duration;
+      ddp /= g.duration * g.duration;
+      r.R_ND = tau == 0.0 ? g.R_start : Mat3(g.R_start * so3::exp(p));  // the row itself, exactly
+      r.omega_DN_D = so3::rightJacobian(p, dp);
+      r.omega_dot_DN_D = so3::rightJacobian(p, ddp) + so3::rightJacobianRate(p, dp);
+      break;
+    }
   }
   return r;
+}
+
+// The quadratic y(s) = alpha s + beta s^2 through (0, 0), (sa, ya), (sb, yb):
+// the derivatives at 0 of the nearest three rows. Domain: sa, sb != 0, sa != sb.
+struct Quadratic {
+  Vec3 alpha, beta;
+};
+Quadratic quadraticThrough(double sa, const Vec3& ya, double sb, const Vec3& yb) {
+  const Vec3 beta = (yb / sb - ya / sa) / (sb - sa);
+  return {ya / sa - beta * sa, beta};
+}
+
+// The two rows nearest row k whose quadratic gives row k's derivatives:
+// its neighbours, or the next two (previous two) at the ends.
+std::pair<std::size_t, std::size_t> stencil(std::size_t k, std::size_t n) {
+  if (k == 0) return {1, 2};
+  if (k + 1 == n) return {n - 3, n - 2};
+  return {k - 1, k + 1};
 }
 
 Mat3 segmentEnd(const ReferenceTrajectory::Segment& g) { return evalSegment(g, g.duration, false).R_ND; }
@@ -54,6 +94,79 @@ ReferenceTrajectory ReferenceTrajectory::constant(const Mat3& R_ND0, const Vec3&
   ReferenceTrajectory r(R_ND0);
   r.model = omega_D.isZero(0.0) ? "constant" : "spin";
   r.appendSpin(omega_D, std::numeric_limits<double>::infinity());
+  return r;
+}
+
+ReferenceTrajectory::KnotRates ReferenceTrajectory::knotRates(const std::vector<double>& t_s,
+                                                             const std::vector<Mat3>& R_ND,
+                                                             const std::vector<Vec3>& omega_D) {
+  const std::size_t n = t_s.size();
+  KnotRates k;
+  k.omega_D.resize(n);
+  k.omega_dot_D.resize(n);
+  if (n == 2) {  // one interval: the constant rate that joins the rows
+    const Vec3 w = omega_D.empty() ? Vec3(so3::log(R_ND[0].transpose() * R_ND[1]) / (t_s[1] - t_s[0])) : Vec3::Zero();
+    for (std::size_t i = 0; i < 2; ++i) {
+      k.omega_D[i] = omega_D.empty() ? w : omega_D[i];
+      k.omega_dot_D[i] = omega_D.empty() ? Vec3::Zero() : Vec3((omega_D[1] - omega_D[0]) / (t_s[1] - t_s[0]));
+    }
+    return k;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto [a, b] = stencil(i, n);
+    const double sa = t_s[a] - t_s[i], sb = t_s[b] - t_s[i];
+    if (omega_D.empty()) {
+      // In the chart R_i exp(p^), p(0) = 0: omega = dp/dt and
+      // domega/dt = d2p/dt2 there (J_r(0) = I and its rate term vanishes).
+      const Quadratic q = quadraticThrough(sa, so3::log(R_ND[i].transpose() * R_ND[a]), sb,
+                                           so3::log(R_ND[i].transpose() * R_ND[b]));
+      k.omega_D[i] = q.alpha;
+      k.omega_dot_D[i] = 2.0 * q.beta;
+    } else {
+      // omega_DN_D's components: their derivative is domega_d/dt in D.
+      k.omega_D[i] = omega_D[i];
+      k.omega_dot_D[i] = quadraticThrough(sa, omega_D[a] - omega_D[i], sb, omega_D[b] - omega_D[i]).alpha;
+    }
+  }
+  return k;
+}
+
+ReferenceTrajectory ReferenceTrajectory::table(const std::vector<double>& t_s, const std::vector<Mat3>& R_ND,
+                                               const std::vector<Vec3>& omega_D) {
+  assert(t_s.size() >= 2 && t_s.size() == R_ND.size() && (omega_D.empty() || omega_D.size() == t_s.size()));
+  assert(t_s[0] == 0.0);
+  const KnotRates k = knotRates(t_s, R_ND, omega_D);
+  ReferenceTrajectory r(R_ND[0]);
+  r.model = "table";
+  r.segs_.reserve(t_s.size());
+  for (std::size_t i = 0; i + 1 < t_s.size(); ++i) {
+    // The quintic Hermite in tau of the chart R_i exp(p^): p(0) = 0,
+    // p'(0) = T omega_i, p''(0) = T^2 domega_i; at tau = 1, p = theta =
+    // log(R_i^T R_i+1), dp/dt = J_r(theta)^-1 omega_i+1 and
+    // d2p/dt2 = J_r(theta)^-1 (domega_i+1 - Jdot(theta, dp/dt)).
+    Segment g;
+    g.kind = Kind::Table;
+    g.t_start = t_s[i];
+    g.duration = t_s[i + 1] - t_s[i];
+    g.R_start = R_ND[i];
+    const double T = g.duration;
+    const Vec3 theta = so3::log(R_ND[i].transpose() * R_ND[i + 1]);
+    const Vec3 v = so3::dexpInvRight(theta, k.omega_D[i + 1]);
+    const Vec3 a = so3::dexpInvRight(theta, k.omega_dot_D[i + 1] - so3::rightJacobianRate(theta, v));
+    const Vec3 d1 = T * k.omega_D[i], d2 = (0.5 * T * T) * k.omega_dot_D[i];
+    // What the cubic and higher terms must add at tau = 1, in tau units.
+    const Vec3 P = theta - d1 - d2, V = T * v - d1 - 2.0 * d2, A = (T * T) * a - 2.0 * d2;
+    g.poly = {d1, d2, 10.0 * P - 4.0 * V + 0.5 * A, -15.0 * P + 7.0 * V - A, 6.0 * P - 3.0 * V + 0.5 * A};
+    r.segs_.push_back(g);
+  }
+  // After the last row: a spin at its rate, from the row itself.
+  Segment end;
+  end.kind = Kind::Spin;
+  end.t_start = t_s.back();
+  end.duration = std::numeric_limits<double>::infinity();
+  end.R_start = R_ND.back();
+  end.omega_D = k.omega_D.back();
+  r.segs_.push_back(end);
   return r;
 }
 
@@ -108,8 +221,11 @@ AttitudeReference ReferenceTrajectory::at(double t) const {
     r.R_ND = R0_;
     return r;
   }
-  std::size_t i = 0;
-  while (i + 1 < segs_.size() && t >= segs_[i + 1].t_start) ++i;
+  // The last segment that starts at or before t (the first one before it
+  // starts): a binary search, since a profile has a segment per row.
+  const auto after = std::upper_bound(segs_.begin() + 1, segs_.end(), t,
+                                      [](double x, const Segment& g) { return x < g.t_start; });
+  const std::size_t i = static_cast<std::size_t>(after - segs_.begin()) - 1;
   return evalSegment(segs_[i], std::max(0.0, t - segs_[i].t_start), i + 1 == segs_.size());
 }
 
@@ -144,18 +260,20 @@ std::optional<ReferenceContact> firstConeContact(const ReferenceTrajectory& ref,
   const auto marginAt = [&](const Mat3& R_ND, double t, int& which) {
     return turning ? cones_N.atTime(t).minAngularMargin(R_ND, &which) : cones_N.minAngularMargin(R_ND, &which);
   };
-  std::vector<ReferenceTrajectory::Segment> segs = ref.segments();
+  // The reference's own segments; a constant reference among turning axes
+  // gets one hold over the run instead.
+  std::vector<ReferenceTrajectory::Segment> hold_only;
+  const std::vector<ReferenceTrajectory::Segment>& segs = ref.segments().empty() ? hold_only : ref.segments();
   if (segs.empty()) {
     int which = -1;
     const double m = marginAt(ref.at(0.0).R_ND, 0.0, which);
     if (m <= tol) return ReferenceContact{0.0, which, m * 180.0 / M_PI};
     if (!turning) return std::nullopt;
-    // A constant reference among turning axes: one hold over the run.
     ReferenceTrajectory::Segment hold;
     hold.kind = ReferenceTrajectory::Kind::Hold;
     hold.R_start = ref.at(0.0).R_ND;
     hold.duration = t_end;
-    segs.push_back(hold);
+    hold_only.push_back(hold);
   }
   for (std::size_t i = 0; i < segs.size(); ++i) {
     const ReferenceTrajectory::Segment& g = segs[i];

@@ -131,6 +131,51 @@ inline Vec3 dexpInvRight(const Vec3& u, const Vec3& w) {
   return (1.0 - c * th2) * w + 0.5 * u.cross(w) + (c * u.dot(w)) * u;
 }
 
+/// Right Jacobian applied to w: J_r(u) w = w - a u x w + b u x (u x w), with
+/// a = (1 - cos th)/th^2 and b = (th - sin th)/th^3 (series below
+/// tol::kSmallAngle, the exp branch's quantities). For R(t) = R0 exp(u(t)^),
+/// the body rate is J_r(u) du/dt: the inverse of dexpInvRight. ||J_r|| <= 1.
+/// Domain: any finite u.
+inline Vec3 rightJacobian(const Vec3& u, const Vec3& w) {
+  const double th2 = u.squaredNorm();
+  double a, b;
+  if (th2 < tol::kSmallAngle * tol::kSmallAngle) {
+    a = 0.5 - th2 / 24.0 * (1.0 - th2 / 30.0 * (1.0 - th2 / 56.0));   // 1/2 - t^2/24 + t^4/720 - t^6/40320
+    b = (1.0 - th2 / 20.0 * (1.0 - th2 / 42.0 * (1.0 - th2 / 72.0))) / 6.0;  // 1/6 - t^2/120 + t^4/5040 - t^6/362880
+  } else {
+    const double th = std::sqrt(th2);
+    a = (1.0 - std::cos(th)) / th2;
+    b = (th - std::sin(th)) / (th2 * th);
+  }
+  const Vec3 uxw = u.cross(w);
+  return w - a * uxw + b * u.cross(uxw);
+}
+
+/// d/dt[J_r(u(t))] applied to du/dt, so that for omega = J_r(u) du/dt,
+/// d omega/dt = J_r(u) d2u/dt2 + rightJacobianRate(u, du/dt). With
+/// J_r = I - a u^ + b u^2 it is -a' (u x u') + b' u x (u x u') + b u' x (u x u'),
+/// a' = (a_th/th)(u . u'), b' = (b_th/th)(u . u'), where a_th and b_th are the
+/// derivatives in th (docs/tracking.md, "Imported profiles").
+/// Domain: any finite u, u_dot.
+inline Vec3 rightJacobianRate(const Vec3& u, const Vec3& u_dot) {
+  const double th2 = u.squaredNorm();
+  double b, da, db;  // b, a_th/th, b_th/th
+  if (th2 < tol::kJacobianRateSeriesAngle * tol::kJacobianRateSeriesAngle) {
+    b = (1.0 - th2 / 20.0 * (1.0 - th2 / 42.0 * (1.0 - th2 / 72.0 * (1.0 - th2 / 110.0)))) / 6.0;
+    // a_th/th = -1/12 + t^2/180 - t^4/6720 + t^6/453600; b_th/th = -1/60 + t^2/1260 - t^4/60480 + t^6/4989600
+    da = -1.0 / 12.0 + th2 * (1.0 / 180.0 + th2 * (-1.0 / 6720.0 + th2 / 453600.0));
+    db = -1.0 / 60.0 + th2 * (1.0 / 1260.0 + th2 * (-1.0 / 60480.0 + th2 / 4989600.0));
+  } else {
+    const double th = std::sqrt(th2), s = std::sin(th), c = std::cos(th);
+    b = (th - s) / (th2 * th);
+    da = (th * s - 2.0 * (1.0 - c)) / (th2 * th2);
+    db = ((1.0 - c) * th - 3.0 * (th - s)) / (th2 * th2 * th);
+  }
+  const double ud = u.dot(u_dot);
+  const Vec3 uxv = u.cross(u_dot);
+  return -(da * ud) * uxv + (db * ud) * u.cross(uxv) + b * u_dot.cross(uxv);
+}
+
 /// Nearest rotation to A in the Frobenius norm (polar factor, det = +1).
 /// Domain: A with det(A) > 0 (a noisy rotation); otherwise the result is
 /// the nearest proper rotation, which may be far from A.

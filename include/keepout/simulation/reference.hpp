@@ -7,12 +7,18 @@
 //         s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 (zero rate and acceleration
 //         at both ends), omega_d = theta_dot u, domega_d/dt = theta_ddot u
 //   hold: R_d(t) = R_s, zero rate
-// After the last segment a spin keeps spinning and a slew or hold holds.
+//   table: R_d(t) = R_s exp(p(tau)^), tau = (t - t_s)/T, p a quintic with
+//         p(0) = 0: the interval between two rows of an imported profile,
+//         matching omega_d and domega_d/dt at both rows, so that R_d is C^2
+//         and passes through every row exactly (docs/tracking.md, "Imported
+//         profiles")
+// After the last segment a spin keeps spinning and a slew or hold holds. A
+// table ends with a spin at its last row's rate.
 
+#include <array>
+#include <optional>
 #include <string>
 #include <vector>
-
-#include <optional>
 
 #include "keepout/constraints/cone.hpp"
 #include "keepout/control/controller.hpp"
@@ -21,7 +27,7 @@ namespace keepout {
 
 class ReferenceTrajectory {
  public:
-  enum class Kind { Spin, Slew, Hold };
+  enum class Kind { Spin, Slew, Hold, Table };
   struct Segment {
     Kind kind = Kind::Hold;
     double t_start = 0.0;            // [s]
@@ -30,12 +36,21 @@ class ReferenceTrajectory {
     Vec3 omega_D = Vec3::Zero();     // spin rate, desired frame [rad/s]
     Vec3 axis = Vec3::UnitX();       // slew axis (unit), desired frame
     double angle = 0.0;              // slew angle Theta [rad]
+    // Table: the chart's quintic p(tau) = sum_k poly[k-1] tau^k, k = 1..5 [rad]
+    std::array<Vec3, 5> poly{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
 
     /// An upper bound of |omega_d| over the segment [rad/s]: |omega| for a
-    /// spin, the quintic's peak 15/8 Theta / T for a slew, 0 for a hold.
+    /// spin, the quintic's peak 15/8 Theta / T for a slew, 0 for a hold;
+    /// for a table sum_k k |poly_k| / T, which bounds |dp/dt|, and
+    /// |omega| = |J_r(p) dp/dt| <= |dp/dt|.
     double maxRate() const {
       if (kind == Kind::Spin) return omega_D.norm();
       if (kind == Kind::Slew) return 1.875 * angle / duration;  // max s' = 15/8 at tau = 1/2
+      if (kind == Kind::Table) {
+        double m = 0.0;
+        for (int k = 0; k < 5; ++k) m += (k + 1) * poly[static_cast<std::size_t>(k)].norm();
+        return m / duration;
+      }
       return 0.0;
     }
   };
@@ -46,13 +61,32 @@ class ReferenceTrajectory {
   /// holding before and after. Domain: duration > 0, t_start >= 0.
   static ReferenceTrajectory slew(const Mat3& R0, const Mat3& R1, double t_start, double duration);
 
+  /// The C^2 interpolant of a profile's rows (t_k, R_k), with the rates
+  /// omega_D at the rows when given (else knotRates'), one table segment per
+  /// interval, then a spin at the last row's rate. R_d(t_k) = R_k exactly.
+  /// Domain: >= 2 rows, t_s[0] = 0, t_s strictly increasing, R_k in SO(3),
+  /// each R_k^T R_k+1 turning less than pi (the loader's profile reader
+  /// refuses more than limits::kMaxProfileRowTurn), omega_D empty or one per row.
+  static ReferenceTrajectory table(const std::vector<double>& t_s, const std::vector<Mat3>& R_ND,
+                                   const std::vector<Vec3>& omega_D);
+  /// omega_d and domega_d/dt at each row of a profile [rad/s, rad/s^2],
+  /// desired frame, from the quadratic through the row and its two nearest
+  /// neighbours in the chart R_k exp(p^) (second order in the spacing);
+  /// with omega_D given, omega_D itself and its quadratic's slope.
+  /// Domain: as table().
+  struct KnotRates {
+    std::vector<Vec3> omega_D, omega_dot_D;
+  };
+  static KnotRates knotRates(const std::vector<double>& t_s, const std::vector<Mat3>& R_ND,
+                             const std::vector<Vec3>& omega_D);
+
   /// Builds a sequence segment by segment from R_ND0 at t = 0.
   explicit ReferenceTrajectory(const Mat3& R_ND0);
   void appendSpin(const Vec3& omega_D, double duration);
   void appendSlew(const Mat3& R_target, double duration);
   void appendHold(double duration);
 
-  /// The reference at time t >= 0. Allocation-free.
+  /// The reference at time t >= 0. Allocation-free; O(log segments).
   AttitudeReference at(double t) const;
   /// omega_d at the end of segment i and at the start of segment i + 1 (for the
   /// rate-continuity check) [rad/s].
