@@ -4,3 +4,6 @@
 add_executable(keepout_fuzz_scenario fuzz_scenario.cpp)
 target_link_libraries(keepout_fuzz_scenario PRIVATE keepout)
 target_link_options(keepout_fuzz_scenario PRIVATE -fsanitize=fuzzer)
+add_executable(keepout_fuzz_profile fuzz_profile.cpp)
+target_link_libraries(keepout_fuzz_profile PRIVATE keepout)
+target_link_options(keepout_fuzz_profile PRIVATE -fsanitize=fuzzer)

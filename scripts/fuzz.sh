@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # make fuzz: the libFuzzer harnesses of fuzz/, built with clang, libFuzzer,
 # ASan and UBSan in build-fuzz/, each run for a bounded time on a corpus of
-# scenarios/*.toml and the regression inputs of fuzz/corpus/<harness>/
+# its inputs from the tree (scenarios/*.toml for the scenario loader,
+# scenarios/profiles/*.csv for the profile reader) and the regression inputs
+# of fuzz/corpus/<harness>/
 # (docs/testing.md). A crash, a sanitizer report, a leak, a timeout or an
 # input that exhausts the memory fails the run, and the input is kept in
 # build-fuzz/findings/ to be turned into a regression entry.
@@ -23,19 +25,21 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_COMPILER=clang++ -DCM
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DKEEPOUT_BUILD_TESTS=OFF -DKEEPOUT_BUILD_BENCH=OFF -DKEEPOUT_BUILD_APPS=OFF -DKEEPOUT_BUILD_PYTHON=OFF \
   -DKEEPOUT_BUILD_FUZZ=ON > /dev/null
-cmake --build "$build" -j"$jobs" --target keepout_fuzz_scenario
+cmake --build "$build" -j"$jobs" --target keepout_fuzz_scenario keepout_fuzz_profile
 
 findings="$(cd "$build" && pwd)/findings"
 mkdir -p "$findings"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-run() {  # run HARNESS: the corpus is a scratch copy, so the fuzzer's new inputs stay out of the tree
+run() {  # run HARNESS SEEDS...: the corpus is a scratch copy, so the fuzzer's new inputs stay out of the tree
   local harness=$1 corpus
+  shift
   corpus=$(mktemp -d)
   trap 'rm -rf "$corpus"' RETURN
-  cp "$src"/scenarios/*.toml "$corpus"/
+  cp "$@" "$corpus"/
   if compgen -G "$src/fuzz/corpus/$harness/*" > /dev/null; then cp "$src"/fuzz/corpus/"$harness"/* "$corpus"/; fi
   echo "== fuzz $harness for $seconds s on $(ls "$corpus" | wc -l) seed inputs"
   "$build/fuzz/keepout_fuzz_$harness" -seed="$seed" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -max_len=65536 -print_final_stats=1 -artifact_prefix="$findings/$harness-" "$corpus"
 }
-run scenario
+run scenario "$src"/scenarios/*.toml
+run profile "$src"/scenarios/profiles/*.csv

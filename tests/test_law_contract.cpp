@@ -522,13 +522,19 @@ keepout_reference toC(const AttitudeReference& r) {
   }
   return c;
 }
+// Every sensor and constraint as a user states it (a keep-in zone's own axis).
 keepout_cone_set toC(const ConeSet& s) {
   keepout_cone_set c{};
-  for (int i = 0; i < 3; ++i) c.boresight_B[i] = s.boresight()[i];
+  c.sensor_count = s.sensorCount();
+  for (int k = 0; k < s.sensorCount(); ++k)
+    for (int i = 0; i < 3; ++i) c.sensors_B[k][i] = s.boresight(k)[i];
   c.count = s.size();
   for (int k = 0; k < s.size(); ++k) {
-    for (int i = 0; i < 3; ++i) c.cones[k].axis_N[i] = s[k].axis[i];
-    c.cones[k].half_angle_rad = s[k].half_angle;
+    for (int i = 0; i < 3; ++i) c.cones[k].axis_N[i] = s[k].zoneAxis()[i];
+    c.cones[k].half_angle_rad = s[k].zoneHalfAngle();
+    c.cones[k].kind = s[k].kind == ConstraintKind::KeepIn ? KEEPOUT_KEEP_IN : KEEPOUT_KEEP_OUT;
+    c.cones[k].sensor = s[k].sensor;
+    for (int i = 0; i < 3; ++i) c.cones[k].axis_rate_N[i] = s[k].axis_rate[i];
   }
   return c;
 }

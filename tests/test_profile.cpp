@@ -268,6 +268,12 @@ TEST(Profile, TheReaderRefusesBadRowsNamingLineAndColumn) {
             "p.csv: line 2: column t = 0.5: the first row must be at t = 0 s, the scenario's start (shift the times)");
   EXPECT_EQ(errorOfProfile(ok + "1, 1, 0, 0, 0\n"),
             "p.csv: line 4: column t = 1: times must increase strictly (line 3 has t = 1)");
+  EXPECT_EQ(errorOfProfile(ok + "1.0000000001, 1, 0, 0, 0\n"),
+            "p.csv: line 4: column t = 1.0000000001: 1e-10 s after line 3; rows must be at least 1e-06 s apart "
+            "(docs/scenario.md, \"Limits\")");
+  EXPECT_EQ(errorOfProfile(ok + "2e9, 1, 0, 0, 0\n"),
+            "p.csv: line 4: column t = 2000000000: a profile spans at most 1e+09 s (docs/scenario.md, \"Limits\"): "
+            "are the times seconds from the start?");
   EXPECT_EQ(errorOfProfile(ok + "2, 1, 0.01, 0, 0\n"),
             "p.csv: line 4: columns q_w, q_x, q_y, q_z = [1, 0.01, 0, 0]: the quaternion's norm is 1.00005, not 1 "
             "(to 1e-06)");

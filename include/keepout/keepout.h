@@ -27,8 +27,10 @@
 extern "C" {
 #endif
 
-/** Most keep-out cones a cone set holds (the C++ kMaxCones). */
+/** Most constraints (keep-out cones and keep-in zones) a cone set holds (the C++ kMaxCones). */
 #define KEEPOUT_MAX_CONES 16
+/** Most sensors a cone set holds (the C++ kMaxSensors). */
+#define KEEPOUT_MAX_SENSORS 8
 
 /** Bytes of an instance's storage: enough for any law or filter, checked at compile time. */
 #define KEEPOUT_LAW_STORAGE_BYTES 8192
@@ -38,7 +40,7 @@ typedef enum keepout_status {
   KEEPOUT_OK = 0,
   /* The state is outside the law's domain: the torque is zero (the C++ DomainStatus). */
   KEEPOUT_ANTIPODAL = 1,        /* tr R_e = -1: the attitude error e_r is undefined */
-  KEEPOUT_INSIDE_CONE = 2,      /* the boresight is in (or on) a keep-out cone */
+  KEEPOUT_INSIDE_CONE = 2,      /* a sensor is in (or on) a keep-out cone, or outside (or on) a keep-in zone */
   KEEPOUT_PSI_MAX_REACHED = 3,  /* Psi >= Psi_max: the barrier radius rho may vanish */
   KEEPOUT_NON_FINITE = 4,       /* a NaN or infinite input (state, reference, time or torque) */
   /* Misuse: nothing was computed and the outputs were not written. */
@@ -67,14 +69,25 @@ typedef struct keepout_reference {
   double omega_dot_DN_D[3];  /* d(omega_d)/dt, desired frame [rad/s^2] */
 } keepout_reference;
 
+/** keepout_cone.kind (docs/constraints.md, C2). */
+typedef enum keepout_constraint_kind {
+  KEEPOUT_KEEP_OUT = 0, /* the sensor's boresight must stay more than half_angle_rad from the axis */
+  KEEPOUT_KEEP_IN = 1   /* the sensor's boresight must stay less than half_angle_rad from the axis */
+} keepout_constraint_kind;
+
 typedef struct keepout_cone {
-  double axis_N[3];       /* axis y'_i, inertial frame, finite and non-zero (normalised at init) [-] */
+  double axis_N[3];       /* the zone's axis y'_i at t = 0, inertial frame, finite and non-zero (normalised at init) [-] */
   double half_angle_rad;  /* theta_i, in (0, pi) [rad] */
+  int32_t kind;           /* KEEPOUT_KEEP_OUT (0, the zero default) or KEEPOUT_KEEP_IN */
+  int32_t sensor;         /* the constrained sensor, 0 .. sensor_count - 1 */
+  double axis_rate_N[3];  /* the axis's constant turn rate, inertial frame, finite; zero: a fixed axis [rad/s] */
 } keepout_cone;
 
 typedef struct keepout_cone_set {
-  double boresight_B[3];                   /* g, body frame, finite and non-zero (normalised at init) [-] */
-  int32_t count;                           /* cones used, 0 .. KEEPOUT_MAX_CONES */
+  int32_t sensor_count;                      /* sensors used, 1 .. KEEPOUT_MAX_SENSORS */
+  double sensors_B[KEEPOUT_MAX_SENSORS][3];  /* each sensor's boresight g_k, body frame, finite and non-zero
+                                                (normalised at init) [-] */
+  int32_t count;                             /* constraints used, 0 .. KEEPOUT_MAX_CONES */
   keepout_cone cones[KEEPOUT_MAX_CONES];
 } keepout_cone_set;
 

@@ -44,6 +44,14 @@ inline constexpr double kMaxAxisTurn = 1e5;
 inline constexpr std::size_t kMaxProfileRows = 1'000'000;
 inline constexpr std::size_t kMaxProfileBytes = 128u << 20;
 
+// A profile's rows are at least kMinProfileRowSpacing apart and at most
+// kMaxProfileTime from the start [s]: a profile samples an attitude motion,
+// at most at a MHz, over at most 30 years. Within both, the interpolant's
+// coefficients (T omega, T^2 domega/dt) and the rows' estimated rates
+// (angles over spacings, squared) stay finite.
+inline constexpr double kMinProfileRowSpacing = 1e-6;
+inline constexpr double kMaxProfileTime = 1e9;
+
 // Two consecutive rows of a profile may differ by at most this rotation
 // [rad], a quarter turn. The interpolant joins them in the chart
 // log(R_k^T R_k+1), which is ambiguous at pi; and rows a quarter turn

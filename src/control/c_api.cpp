@@ -122,8 +122,13 @@ class FieldCheck {
   void flag(const char* field, std::int32_t v) {
     if (ok_ && v != 0 && v != 1) fail("%s.%s = %d: must be 0 or 1", type_, field, static_cast<int>(v));
   }
-  void choice(const char* field, std::int32_t v, std::int32_t n, const char* allowed) {
-    if (ok_ && (v < 0 || v >= n)) fail("%s.%s = %d: must be %s", type_, field, static_cast<int>(v), allowed);
+  void choice(const char* field, std::int32_t v, std::int32_t n, const char* allowed) { within(field, v, 0, n - 1, allowed); }
+  void within(const char* field, std::int32_t v, std::int32_t lo, std::int32_t hi, const char* allowed) {
+    if (ok_ && (v < lo || v > hi)) fail("%s.%s = %d: must be %s", type_, field, static_cast<int>(v), allowed);
+  }
+  void finiteVector(const char* field, const double v[3]) {
+    if (ok_ && !toVec3(v).allFinite())
+      fail("%s.%s = [%.17g, %.17g, %.17g]: must be finite", type_, field, v[0], v[1], v[2]);
   }
   void vector(const char* field, const double v[3], const char* allowed, bool positive_components) {
     if (!ok_) return;
@@ -150,19 +155,41 @@ class FieldCheck {
   void cones(const keepout_cone_set& c) {
     if (!ok_) return;
     FieldCheck sub("keepout_cone_set", error_, size_);
-    sub.vector("boresight_B", c.boresight_B, "finite and non-zero", false);
-    sub.choice("count", c.count, KEEPOUT_MAX_CONES + 1, "in 0 .. KEEPOUT_MAX_CONES (16)");
+    sub.within("sensor_count", c.sensor_count, 1, KEEPOUT_MAX_SENSORS, "in 1 .. KEEPOUT_MAX_SENSORS (8)");
     char name[64];
+    for (int k = 0; sub.ok() && k < c.sensor_count; ++k) {
+      std::snprintf(name, sizeof name, "sensors_B[%d]", k);
+      sub.vector(name, c.sensors_B[k], "finite and non-zero", false);
+    }
+    sub.choice("count", c.count, KEEPOUT_MAX_CONES + 1, "in 0 .. KEEPOUT_MAX_CONES (16)");
     for (int i = 0; sub.ok() && i < c.count; ++i) {
+      const keepout_cone& z = c.cones[i];
       std::snprintf(name, sizeof name, "cones[%d].axis_N", i);
-      sub.vector(name, c.cones[i].axis_N, "finite and non-zero", false);
+      sub.vector(name, z.axis_N, "finite and non-zero", false);
       std::snprintf(name, sizeof name, "cones[%d].half_angle_rad", i);
       // The scenario loader's smallest cone (limits.hpp): below it the cosine
       // no longer resolves the cone.
-      sub.number(name, c.cones[i].half_angle_rad, limits::kMinHalfAngleDeg * M_PI / 180.0, M_PI, false, true,
+      sub.number(name, z.half_angle_rad, limits::kMinHalfAngleDeg * M_PI / 180.0, M_PI, false, true,
                  "in [1e-3 deg, pi) (limits.hpp, kMinHalfAngleDeg)");
+      std::snprintf(name, sizeof name, "cones[%d].kind", i);
+      sub.choice(name, z.kind, 2, "KEEPOUT_KEEP_OUT (0) or KEEPOUT_KEEP_IN (1)");
+      std::snprintf(name, sizeof name, "cones[%d].sensor", i);
+      sub.within(name, z.sensor, 0, c.sensor_count - 1, "a sensor index, 0 .. sensor_count - 1");
+      std::snprintf(name, sizeof name, "cones[%d].axis_rate_N", i);
+      sub.finiteVector(name, z.axis_rate_N);
     }
     ok_ = sub.ok();
+  }
+  // The safety filter's braking backup ends at rest, where a turning axis
+  // still closes (docs/constraints.md, C7): SafetyFilter::make refuses them.
+  void fixedAxes(const keepout_cone_set& c) {
+    for (int i = 0; ok_ && i < c.count; ++i) {
+      const double* w = c.cones[i].axis_rate_N;
+      if (w[0] != 0.0 || w[1] != 0.0 || w[2] != 0.0)
+        fail("keepout_cone_set.cones[%d].axis_rate_N = [%.17g, %.17g, %.17g]: must be zero for the safety filter, "
+             "whose braking barrier holds for fixed axes only (docs/constraints.md, C7)",
+             i, w[0], w[1], w[2]);
+    }
   }
 
  private:
@@ -178,9 +205,18 @@ class FieldCheck {
   bool ok_ = true;
 };
 
+// As the scenario loader builds it (docs/constraints.md): sensor 0 first,
+// then the others, then each constraint on its sensor.
 ConeSet toConeSet(const keepout_cone_set& c) {
-  ConeSet set(toVec3(c.boresight_B));
-  for (int i = 0; i < c.count; ++i) set.add(Cone::fromAxisAngle(toVec3(c.cones[i].axis_N), c.cones[i].half_angle_rad));
+  ConeSet set(toVec3(c.sensors_B[0]));
+  for (int k = 1; k < c.sensor_count; ++k) set.addSensor(toVec3(c.sensors_B[k]));
+  for (int i = 0; i < c.count; ++i) {
+    const keepout_cone& z = c.cones[i];
+    Cone cone = z.kind == KEEPOUT_KEEP_IN ? Cone::keepIn(toVec3(z.axis_N), z.half_angle_rad)
+                                          : Cone::fromAxisAngle(toVec3(z.axis_N), z.half_angle_rad);
+    cone.axis_rate = toVec3(z.axis_rate_N);
+    set.add(cone, z.sensor);
+  }
   return set;
 }
 
@@ -484,6 +520,7 @@ keepout_status keepout_safety_filter_init(keepout_safety_filter* filter, const k
   // alpha T <= 1 as SafetyFilter::make writes it, so the two never disagree by a rounding.
   check.holds("alpha", c.alpha, c.alpha > 0.0 && c.alpha * c.control_period <= 1.0, "in (0, 1/control_period]");
   check.cones(*cones);
+  check.fixedAxes(*cones);
   if (!check.ok()) return invalid(filter->opaque_.bytes);
 
   SafetyConfig cfg;

@@ -138,6 +138,14 @@ ReferenceProfile parseProfile(std::string_view text, const std::string& label) {
     if (!p.t_s.empty() && !(t > p.t_s.back()))
       rd.fail(line, fmt::format("column t = {}: times must increase strictly (line {} has t = {})", t,
                                 p.line.back(), p.t_s.back()));
+    if (!p.t_s.empty() && !(t - p.t_s.back() >= limits::kMinProfileRowSpacing))
+      rd.fail(line, fmt::format("column t = {}: {:.3g} s after line {}; rows must be at least {:g} s apart "
+                                "(docs/scenario.md, \"Limits\")",
+                                t, t - p.t_s.back(), p.line.back(), limits::kMinProfileRowSpacing));
+    if (t > limits::kMaxProfileTime)
+      rd.fail(line, fmt::format("column t = {}: a profile spans at most {:g} s (docs/scenario.md, \"Limits\"): "
+                                "are the times seconds from the start?",
+                                t, limits::kMaxProfileTime));
     const Eigen::Vector4d q(v[1], v[2], v[3], v[4]);  // w, x, y, z
     const double n = q.norm();
     if (!(std::abs(n - 1.0) <= tol::kRotationInput))

@@ -67,8 +67,9 @@ SafetyConfig readSafety(const Section& f, const Scenario& s) {
   if (!cfg.enabled) return cfg;
   if (s.cones.moving())
     f.failAs("filter", "\"cbf\"",
-             "does not take turning constraint axes (axis_rate) yet: its braking barrier holds for fixed axes "
-             "only (docs/constraints.md, C7); set filter = \"none\" or the axis rates to zero");
+             "does not take turning constraint axes (axis_rate): its braking backup ends at rest, where a turning "
+             "axis still closes (docs/constraints.md, C7); set filter = \"none\" and fly ftsmc-tracking, or set "
+             "the axis rates to zero");
   if (!s.actuator.enabled && !s.wheels)
     f.failAs("filter", "\"cbf\"",
              "needs a torque bound to brake with: add [actuator] max_torque = [Ux, Uy, Uz] (N m), or wheels");

@@ -43,6 +43,10 @@ const Case kCases[] = {
     {"kulumani_lee_multi_adaptive", "kulumani_lee_multi_adaptive.toml", {}},
     {"example1_geometric_pd", "example1.toml", {{"controller.law", "\"geometric-pd\""}}},
     {"example2_cbf", "example2.toml", {{"actuator.max_torque", "[1, 1, 1]"}, {"safety.filter", "\"cbf\""}}},
+    // Several sensors, keep-in zones, turning axes (docs/constraints.md).
+    {"multi_sensor", "multi_sensor.toml", {}},
+    {"multi_sensor_orbit", "multi_sensor_orbit.toml", {}},
+    {"multi_sensor_cbf", "multi_sensor.toml", {{"actuator.max_torque", "[1, 1, 1]"}, {"safety.filter", "\"cbf\""}}},
 };
 
 class Writer {
@@ -137,15 +141,24 @@ void writeLaw(Writer& w, const Problem& p) {
   }
 }
 
+// Each constraint as a user states it: its kind, its sensor, the zone's own
+// axis and half-angle (a keep-in zone is stored mirrored), its axis rate.
 void writeCones(Writer& w, const ConeSet& cones) {
-  w.key("boresight_B");
-  w.vec(cones.boresight());
+  w.key("sensors");
+  w.integer(cones.sensorCount());
+  for (int k = 0; k < cones.sensorCount(); ++k) {
+    w.key("sensor");
+    w.vec(cones.boresight(k));
+  }
   w.key("cones");
   w.integer(cones.size());
   for (int i = 0; i < cones.size(); ++i) {
     w.key("cone");
-    w.vec(cones[i].axis);
-    w.num(cones[i].half_angle);
+    w.vec(cones[i].zoneAxis());
+    w.num(cones[i].zoneHalfAngle());
+    w.integer(cones[i].kind == ConstraintKind::KeepIn ? 1 : 0);
+    w.integer(cones[i].sensor);
+    w.vec(cones[i].axis_rate);
   }
 }
 

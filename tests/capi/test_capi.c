@@ -112,8 +112,13 @@ typedef struct case_data {
 
 static void read_cones(keepout_cone_set* cones) {
   int i;
-  expect("boresight_B");
-  vec(cones->boresight_B);
+  expect("sensors");
+  cones->sensor_count = integer();
+  if (cones->sensor_count < 1 || cones->sensor_count > KEEPOUT_MAX_SENSORS) bad_file("sensor count");
+  for (i = 0; i < cones->sensor_count; ++i) {
+    expect("sensor");
+    vec(cones->sensors_B[i]);
+  }
   expect("cones");
   cones->count = integer();
   if (cones->count < 0 || cones->count > KEEPOUT_MAX_CONES) bad_file("too many cones");
@@ -121,6 +126,9 @@ static void read_cones(keepout_cone_set* cones) {
     expect("cone");
     vec(cones->cones[i].axis_N);
     cones->cones[i].half_angle_rad = num();
+    cones->cones[i].kind = integer();
+    cones->cones[i].sensor = integer();
+    vec(cones->cones[i].axis_rate_N);
   }
 }
 
@@ -360,7 +368,8 @@ static void identity(double m[3][3]) {
 
 static keepout_cone_set one_cone(void) {
   keepout_cone_set c = {0};
-  c.boresight_B[0] = 1.0;
+  c.sensor_count = 1;
+  c.sensors_B[0][0] = 1.0;
   c.count = 1;
   c.cones[0].axis_N[1] = 1.0;
   c.cones[0].half_angle_rad = 0.3;
@@ -476,9 +485,40 @@ static void contract(void) {
     s = keepout_law_init_ftsmc(&law, &f, &c, error, sizeof error);
     check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "cones[0].axis_N"), error);
     c = cones;
-    c.boresight_B[0] = 0.0;
+    c.sensors_B[0][0] = 0.0;
     s = keepout_law_init_ftsmc(&law, &f, &c, error, sizeof error);
-    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "boresight_B = [0, 0, 0]"), error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "keepout_cone_set.sensors_B[0] = [0, 0, 0]"), error);
+    c = cones;
+    c.sensor_count = 0;
+    s = keepout_law_init_ftsmc(&law, &f, &c, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT &&
+              contains(error, "keepout_cone_set.sensor_count = 0: must be in 1 .. KEEPOUT_MAX_SENSORS (8)"),
+          error);
+    c = cones;
+    c.cones[0].sensor = 1;
+    s = keepout_law_init_ftsmc(&law, &f, &c, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT &&
+              contains(error, "keepout_cone_set.cones[0].sensor = 1: must be a sensor index, 0 .. sensor_count - 1"),
+          error);
+    c = cones;
+    c.cones[0].kind = 2;
+    s = keepout_law_init_ftsmc(&law, &f, &c, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT &&
+              contains(error, "keepout_cone_set.cones[0].kind = 2: must be KEEPOUT_KEEP_OUT (0) or KEEPOUT_KEEP_IN (1)"),
+          error);
+    c = cones;
+    c.cones[0].axis_rate_N[2] = INFINITY;
+    s = keepout_law_init_ftsmc(&law, &f, &c, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "keepout_cone_set.cones[0].axis_rate_N = [0, 0, inf]"), error);
+    /* A keep-in zone around inertial y: the boresight (body x, inertial x at the identity) is 90 deg from its
+       axis, outside a 30 deg zone: inside_cone, zero torque. */
+    c = cones;
+    c.cones[0].kind = KEEPOUT_KEEP_IN;
+    c.cones[0].half_angle_rad = 0.5;
+    check(keepout_law_init_ftsmc(&law, &f, &c, error, sizeof error) == KEEPOUT_OK, "a keep-in zone initialises");
+    s = keepout_law_update(&law, &x, &ref, 0.0, &out);
+    check(s == KEEPOUT_INSIDE_CONE && out.diag.cone == 0 && out.tau_B[2] == 0.0,
+          "outside a keep-in zone: inside_cone, the zone named, zero torque");
     /* A short buffer still gets a terminated, truncated message. */
     c.count = 17;
     memset(error, 'x', sizeof error);
@@ -537,6 +577,14 @@ static void contract(void) {
     s = keepout_safety_filter_init(&filter, &c, &cones, error, sizeof error);
     check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "max_torque_B"), error);
     c.max_torque_B[2] = 1.0;
+    {
+      keepout_cone_set turning = cones;
+      turning.cones[0].axis_rate_N[1] = 0.001;
+      s = keepout_safety_filter_init(&filter, &c, &turning, error, sizeof error);
+      check(s == KEEPOUT_INVALID_ARGUMENT &&
+                contains(error, "keepout_cone_set.cones[0].axis_rate_N = [0, 0.001, 0]: must be zero for the safety filter"),
+            error);
+    }
     check(keepout_safety_filter_init(&filter, &c, &cones, error, sizeof error) == KEEPOUT_OK, "the filter again");
     identity(x.R_NB);
     tau[1] = NAN;

@@ -29,7 +29,8 @@ struct ReferenceProfile {
 /// ScenarioError, one line naming the file, the line and the column, for:
 /// a missing, unknown or repeated column (omega_x/y/z come all three or
 /// not at all); a row with the wrong number of cells; a cell that is not a
-/// finite number; a first t other than 0 or a t that does not increase; a
+/// finite number; a first t other than 0, a t that does not increase by at
+/// least limits::kMinProfileRowSpacing or passes limits::kMaxProfileTime; a
 /// quaternion whose norm is not 1 to tol::kRotationInput (within it, it is
 /// normalised); two rows more than limits::kMaxProfileRowTurn apart; fewer
 /// than 2 or more than limits::kMaxProfileRows rows; given rates that differ
