@@ -44,7 +44,7 @@ Vec3 bodyRateFd(const F& R, double t, double h) {
 
 /// The rotation angle between two attitudes, from the quaternion-free
 /// formula atan2(|skew|, (tr - 1)/2).
-double angleBetween(const Mat3& A, const Mat3& B) {
+double rotationAngle(const Mat3& A, const Mat3& B) {
   const Mat3 E = A.transpose() * B;
   const Vec3 v(E(2, 1) - E(1, 2), E(0, 2) - E(2, 0), E(1, 0) - E(0, 1));
   return std::atan2(0.5 * v.norm(), 0.5 * (E.trace() - 1.0));
@@ -93,7 +93,7 @@ Rows sample(const F& R, double span, double h, kt::Rng& rng) {
 template <typename F>
 double maxError(const ReferenceTrajectory& ref, const F& R, double span) {
   double worst = 0.0;
-  for (double t = 0.0; t <= span; t += span / 20000.0) worst = std::max(worst, angleBetween(ref.at(t).R_ND, R(t)));
+  for (double t = 0.0; t <= span; t += span / 20000.0) worst = std::max(worst, rotationAngle(ref.at(t).R_ND, R(t)));
   return worst;
 }
 
@@ -206,7 +206,7 @@ TEST(Profile, TheInterpolantIsC2AcrossEveryRow) {
   double jump_R = 0.0, jump_w = 0.0, jump_dw = 0.0, scale_dw = 0.0;
   for (std::size_t k = 1; k + 1 < rows.t.size(); ++k) {
     const AttitudeReference before = ref.at(rows.t[k] - eps), at = ref.at(rows.t[k]);
-    jump_R = std::max(jump_R, angleBetween(before.R_ND, at.R_ND));
+    jump_R = std::max(jump_R, rotationAngle(before.R_ND, at.R_ND));
     jump_w = std::max(jump_w, (before.omega_DN_D - at.omega_DN_D).norm());
     jump_dw = std::max(jump_dw, (before.omega_dot_DN_D - at.omega_dot_DN_D).norm());
     scale_dw = std::max(scale_dw, at.omega_dot_DN_D.norm());
@@ -300,7 +300,7 @@ TEST(Profile, TheReaderTakesWhatToolsWrite) {
   ASSERT_EQ(p.t_s.size(), 2u);
   EXPECT_EQ(p.line, (std::vector<long>{4, 6}));
   EXPECT_EQ(p.omega_D[1], Vec3(0, 0, 0.1));
-  EXPECT_LT(angleBetween(p.R_ND[1], kt::expq(Vec3(0, 0, 0.1))), 1e-15) << "-q is the rotation of q";
+  EXPECT_LT(rotationAngle(p.R_ND[1], kt::expq(Vec3(0, 0, 0.1))), 1e-15) << "-q is the rotation of q";
   try {
     readProfile("/nonexistent/p.csv");
     ADD_FAILURE() << "read a file that does not exist";
@@ -361,7 +361,7 @@ TEST(Profile, TheLoaderReadsValidatesAndWarns) {
     const Scenario s = loadScenario(path);
     EXPECT_EQ(s.reference.model, "table");
     EXPECT_EQ(s.reference.segments().size(), 21u) << "20 intervals and the spin after the last row";
-    EXPECT_LT(angleBetween(s.reference.at(20.0).R_ND, kt::expq(Vec3(0, 0, 40.0 * M_PI / 180.0))), 1e-15);
+    EXPECT_LT(rotationAngle(s.reference.at(20.0).R_ND, kt::expq(Vec3(0, 0, 40.0 * M_PI / 180.0))), 1e-15);
     EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
   }
   // Through the cone: refused with the time and the constraint's name.

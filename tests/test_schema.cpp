@@ -246,6 +246,11 @@ TEST(SchemaLoader, EveryKeyIsReadThroughTheSchema) {
                      "final_attitude = {rotvec = [0, 0, 0.1]}, duration_s = 2}]}")});
   collectPatterns(seg.settings, "", read);
   collectPatterns(parseScenario(kFullSensors, "full.toml").settings, "", read);
+  const std::string profile = std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/profiles/scan.csv";
+  collectPatterns(
+      parseScenario(kFull, "full.toml", {parseOverride("desired={model = \"table\", file = \"" + profile + "\"}")})
+          .settings,
+      "", read);
   for (const std::string& leaf : schemaLeaves()) {
     // An attitude table is read when any one of its forms is.
     const std::string table = leaf.substr(0, leaf.rfind('.'));

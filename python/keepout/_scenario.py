@@ -182,7 +182,7 @@ class Scenario:
 
     def reference_at(self, t: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The reference at time t [s] of whichever ``[desired]`` model the scenario has (constant,
-        spin, slew or sequence): ``(R_ND(t), omega_d(t), d omega_d/dt (t))``, with R_ND desired ->
+        spin, slew, sequence or an imported table): ``(R_ND(t), omega_d(t), d omega_d/dt (t))``, with R_ND desired ->
         inertial and the rates in the desired frame [rad/s, rad/s^2]; the simulator's
         ``ReferenceTrajectory::at``."""
         return self._c.reference_at(float(t))

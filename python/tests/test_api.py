@@ -441,6 +441,18 @@ def test_turning_axes_are_taken_at_their_time(source_dir):
     assert list(keepout.is_admissible(sc, np.stack([np.eye(3)] * 2), [0.0, 1000.0])) == [True, False]
 
 
+def test_an_imported_profile_passes_through_its_rows(source_dir):
+    # scenarios/profiles/scan.csv: the reference is each row's attitude at the row's time, and its rate there.
+    sc = keepout.load_scenario(source_dir / "scenarios" / "profile_scan.toml")
+    rows = np.loadtxt(source_dir / "scenarios" / "profiles" / "scan.csv", delimiter=",", comments="#", skiprows=3)
+    for t, qw, qx, qy, qz, wx, wy, wz in rows[::97]:
+        R, w, _ = sc.reference_at(t)
+        q = np.array([qw, qx, qy, qz]) / np.linalg.norm([qw, qx, qy, qz])
+        assert np.allclose(R, keepout.so3.from_quaternion(q), atol=1e-15)
+        assert np.allclose(w, [wx, wy, wz], atol=1e-12)
+    assert keepout.is_admissible(sc, sc.reference_at(150.0)[0], 150.0)
+
+
 def test_so3_helpers():
     rng = np.random.default_rng(7)
     phi = rng.normal(size=(20, 3))

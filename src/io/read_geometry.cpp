@@ -135,7 +135,7 @@ void checkOverlaps(const Section& constraints, Scenario& s) {
       const Cone& z = s.cones[in];
       const Cone& c = s.cones[other];
       const Vec3 za = z.zoneAxis(), ca = c.zoneAxis();
-      const double sep = std::atan2(za.cross(ca).norm(), za.dot(ca));
+      const double sep = angleBetween(za, ca);
       text = c.kind == ConstraintKind::KeepOut
                  ? fmt::format("{} reaches the edge of {}: axes {:.3g} deg apart + {:.3g} >= {:.3g} deg", constraintLabel(s, other),
                                constraintLabel(s, in), deg(sep), deg(c.half_angle), deg(z.zoneHalfAngle()))

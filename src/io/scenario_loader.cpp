@@ -37,6 +37,14 @@ void checkAdmissible(const Section& parent, const Mat3& R, const Scenario& s) {
   }
 }
 
+/// Constraint i's table: the [[keep_out]] tables come first, then the
+/// [[keep_in]] ones (readConstraints). Domain: 0 <= i < s.cones.size().
+Section constraintSection(const Section& top, const Scenario& s, int i) {
+  const int n_out = s.cones.size() - static_cast<int>(top.tableCount("keep_in"));
+  return i < n_out ? top.subAt("keep_out", static_cast<std::size_t>(i))
+                   : top.subAt("keep_in", static_cast<std::size_t>(i - n_out));
+}
+
 /// The sensor directions some pairs of constraints leave empty on their
 /// own, whatever the attitude: two disjoint keep-in zones, or a keep-in zone
 /// inside a keep-out cone, on one sensor (docs/constraints.md, C4).
@@ -47,7 +55,7 @@ void checkNonEmpty(const Section& top, const Scenario& s) {
     for (int j = 0; j < c.size(); ++j) {
       if (j == i || c[j].sensor != c[i].sensor) continue;
       const Vec3 a = c[i].zoneAxis(), b = c[j].zoneAxis();
-      const double sep = std::atan2(a.cross(b).norm(), a.dot(b));  // [rad]
+      const double sep = angleBetween(a, b);  // [rad]
       const double th_i = c[i].zoneHalfAngle(), th_j = c[j].zoneHalfAngle();
       const bool empty = c[j].kind == ConstraintKind::KeepIn ? (j > i && sep >= th_i + th_j) : sep + th_i <= th_j;
       if (!empty) continue;
@@ -59,7 +67,7 @@ void checkNonEmpty(const Section& top, const Scenario& s) {
               : fmt::format("{} lies inside {} (axes {:.6g} deg apart + {:.6g} deg <= {:.6g} deg)",
                             constraintLabel(s, i), constraintLabel(s, j), sep / kRadPerDeg, th_i / kRadPerDeg,
                             th_j / kRadPerDeg);
-      top.subAt("keep_in", static_cast<std::size_t>(i - (c.size() - static_cast<int>(top.tableCount("keep_in")))))
+      constraintSection(top, s, i)
           .fail("half_angle_deg", fmt::format("{}: no attitude keeps sensor {} admissible, the target's included; "
                                               "widen or move the zones",
                                               why, sensorName(s, c[i].sensor)));
@@ -126,12 +134,10 @@ void checkReferenceRates(const Section& top, const Scenario& s) {
   checkReferenceTurn(top.sub("montecarlo"), "desired_rate_max", s.montecarlo.desired_rate_max, T,
                      "lower the dispersed rate or shorten simulation.control_period");
   // Turning axes: aliased like a reference, and bounded over the run.
-  const int n_in = static_cast<int>(top.tableCount("keep_in")), n_out = s.cones.size() - n_in;
   for (int i = 0; i < s.cones.size(); ++i) {
     const double rate = s.cones[i].axis_rate.norm();  // [rad/s]
     if (rate == 0.0) continue;
-    const Section c = i < n_out ? top.subAt("keep_out", static_cast<std::size_t>(i))
-                                : top.subAt("keep_in", static_cast<std::size_t>(i - n_out));
+    const Section c = constraintSection(top, s, i);
     checkReferenceTurn(c, "axis_rate", rate, T, "lower the rate or shorten simulation.control_period");
     if (rate * s.sim.duration > limits::kMaxAxisTurn)
       c.fail("axis_rate", fmt::format("the axis turns {:.3g} rad over the run ({:.3g} rad/s * {:.6g} s); at most "

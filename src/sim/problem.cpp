@@ -1,5 +1,6 @@
 #include "keepout/simulation/problem.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace keepout {
@@ -17,8 +18,12 @@ std::string constraintName(const Problem& p, int i) {
 std::string constraintLabel(const Problem& p, int i) {
   const std::string kind = toString(p.cones[i].kind);
   const std::string name = constraintName(p, i);
-  // A default name is the kind and the index: say it as "keep_out 2".
-  if (name == kind + "_" + std::to_string(i + 1)) return kind + " " + std::to_string(i + 1);
+  // A default name is the kind and its table's number, "keep_in_1": say it
+  // as "keep_in 1", not "keep_in keep_in_1".
+  const std::string number = name.substr(std::min(name.size(), kind.size() + 1));
+  if (name.starts_with(kind + "_") && !number.empty() &&
+      std::all_of(number.begin(), number.end(), [](char ch) { return ch >= '0' && ch <= '9'; }))
+    return kind + " " + number;
   return kind + " " + name;
 }
 

@@ -85,7 +85,7 @@ struct MarginTracker {
     const std::size_t ui = static_cast<std::size_t>(i);
     const Vec3& y = y_c_max[ui];
     const Vec3& b = b_c_max[ui];
-    return {std::atan2(y.cross(b).norm(), y.dot(b)) - cones[i].half_angle, t_c_max[ui]};  // angularMarginOf's form
+    return {angleBetween(y, b) - cones[i].half_angle, t_c_max[ui]};  // angularMarginOf's form
   }
 
   void refreshGates() {

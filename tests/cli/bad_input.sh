@@ -153,6 +153,22 @@ bad model_unknown "disturbance.model" edited 'model = "paper"' 'model = "wind"'
 bad max_torque_zero "actuator.max_torque" edited 'substeps = 1' $'substeps = 1\n[actuator]\nmax_torque = [10, 0, 10]'
 bad strict_overlap "constraints.strict_assumption3" edited 'substeps = 1' \
   $'substeps = 1\n[constraints]\nstrict_assumption3 = true\n[[keep_out]]\naxis = [0.9, 0.43, 0]\nhalf_angle_deg = 5'
+# Reference profiles ([desired] model = "table"): the CSV's own errors name
+# the CSV, its line and its column.
+profile_case() {  # profile_case NAME KEY CSV-TEXT
+  local name=$1 key=$2 f="$tmp/$1.toml"
+  printf '%s' "$3" >"$tmp/$name.csv"
+  edited '[disturbance]' $'[desired]\nmodel = "table"\nfile = "'"$name"$'.csv"\n[disturbance]' >"$f"
+  check_run "$name" "$tmp/$name.csv" "$key" "$f" simulate
+  check_run "$name" "$tmp/$name.csv" "$key" "$f" check
+}
+profile_case profile_missing_column "line 1: missing column 'q_z'" $'t, q_w, q_x, q_y\n0, 1, 0, 0\n'
+profile_case profile_time_backwards "line 3: column t = 0: times must increase" $'t, q_w, q_x, q_y, q_z\n0, 1, 0, 0, 0\n0, 1, 0, 0, 0\n'
+profile_case profile_not_unit "line 3: columns q_w, q_x, q_y, q_z" $'t, q_w, q_x, q_y, q_z\n0, 1, 0, 0, 0\n1, 2, 0, 0, 0\n'
+profile_case profile_not_a_number "line 2: column q_x = 'abc'" $'t, q_w, q_x, q_y, q_z\n0, 1, abc, 0, 0\n'
+edited '[disturbance]' $'[desired]\nmodel = "table"\nfile = "no_such.csv"\n[disturbance]' >"$tmp/profile_no_file.toml"
+check_run profile_no_file "$tmp/no_such.csv" "cannot open file" "$tmp/profile_no_file.toml" simulate
+check_run profile_no_file "$tmp/no_such.csv" "cannot open file" "$tmp/profile_no_file.toml" check
 # Overrides: a bad value (reported against the file) and an unknown key.
 valid="$tmp/valid.toml"
 check_run set_bad_value "$valid" "controller.p" "$valid" simulate --set controller.p=2

@@ -244,7 +244,7 @@ class ConeSetT {
   /// The same for cone i's boresight already in the axes' frame, b = R g_i [rad].
   T angularMarginOf(int i, const Vec& b) const {
     const Vec& y = (*this)[i].axis;
-    return std::atan2(y.cross(b).norm(), y.dot(b)) - (*this)[i].half_angle;
+    return angleBetween(y, b) - (*this)[i].half_angle;
   }
 
   /// The smallest angular margin over all cones [rad]; +inf without cones.
@@ -272,7 +272,7 @@ class ConeSetT {
         if ((*this)[i].sensor != (*this)[j].sensor) continue;
         const Vec& a = (*this)[i].axis;
         const Vec& b = (*this)[j].axis;
-        const T sep = std::atan2(a.cross(b).norm(), a.dot(b));
+        const T sep = angleBetween(a, b);
         const T sum = (*this)[i].half_angle + (*this)[j].half_angle;
         if (sep <= sum) {
           if (static_cast<std::size_t>(k) < N) out[static_cast<std::size_t>(k)] = {i, j, sep, sum};

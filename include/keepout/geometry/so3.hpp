@@ -48,6 +48,14 @@ Vec3T<typename Derived::Scalar> veeAntisym(const Eigen::MatrixBase<Derived>& a) 
   return Vec3T<typename Derived::Scalar>(a(2, 1) - a(1, 2), a(0, 2) - a(2, 0), a(1, 0) - a(0, 1));
 }
 
+/// The angle between two directions in [0, pi] [rad], atan2(|a x b|, a . b):
+/// accurate at every angle, where acos loses half the digits near 0 and pi.
+/// Domain: a, b non-zero (any norms; the angle does not depend on them).
+template <typename T>
+T angleBetween(const Vec3T<T>& a, const Vec3T<T>& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
 namespace so3 {
 
 /// exp(phi^) by Rodrigues' formula, series below tol::kSmallAngle.

@@ -67,7 +67,7 @@ struct Problem {
 /// "keep_out_<i+1>" or "keep_in_<i+1>". Domain: 0 <= i < cones.size().
 std::string constraintName(const Problem& p, int i);
 /// Constraint i's kind and name, for messages: "keep_in antenna_earth", or
-/// "keep_out 2" for a default name.
+/// "keep_out 2" for a default name (keep_out_2).
 std::string constraintLabel(const Problem& p, int i);
 /// Sensor k's name: its [[sensor]] name, else "boresight" for sensor 0 and
 /// "sensor_<k+1>" otherwise. Domain: 0 <= k < cones.sensorCount().
