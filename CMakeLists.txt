@@ -61,7 +61,7 @@ keepout_layer(io BELOW campaign
           src/io/reports.cpp
           src/io/schema.cpp src/io/schema_docs.cpp src/io/toml_section.cpp src/io/key_check.cpp src/io/overrides.cpp
           src/io/read_geometry.cpp src/io/read_actuator.cpp src/io/read_reference.cpp src/io/read_controller.cpp src/io/read_settings.cpp
-          src/io/columns.cpp src/io/export.cpp src/io/csv.cpp src/io/profile.cpp
+          src/io/columns.cpp src/io/export.cpp src/io/csv.cpp src/io/profile.cpp src/io/read_text.cpp
   PUBLIC_LIBS nlohmann_json::nlohmann_json
   PRIVATE_LIBS tomlplusplus::tomlplusplus fmt::fmt)
 

@@ -5,11 +5,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <optional>
 
 #include "csv.hpp"
+#include "read_text.hpp"
 #include "keepout/io/loader.hpp"
 #include "keepout/limits.hpp"
 #include "keepout/simulation/reference.hpp"
@@ -175,19 +174,7 @@ ReferenceProfile parseProfile(std::string_view text, const std::string& label) {
 }
 
 ReferenceProfile readProfile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in || std::filesystem::is_directory(path)) throw ScenarioError(fmt::format("{}: cannot open file", path));
-  // In pieces up to the limit: a device or a pipe has no size to ask.
-  std::string text;
-  char buf[1 << 16];
-  while (in.read(buf, sizeof buf), in.gcount() > 0) {
-    text.append(buf, static_cast<std::size_t>(in.gcount()));
-    if (text.size() > limits::kMaxProfileBytes)
-      throw ScenarioError(fmt::format("{}: the file is larger than {} MiB (docs/scenario.md, \"Limits\"): is it "
-                                      "the right file?",
-                                      path, limits::kMaxProfileBytes >> 20));
-  }
-  return parseProfile(text, path);
+  return parseProfile(detail::readText(path, limits::kMaxProfileBytes, ""), path);
 }
 
 }  // namespace keepout

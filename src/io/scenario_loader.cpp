@@ -8,9 +8,9 @@
 // "<file>: <key> = <value>: <fix>".
 
 #include <filesystem>
-#include <fstream>
 
 #include "loader_parts.hpp"
+#include "read_text.hpp"
 #include "keepout/potential/potential.hpp"
 #include "keepout/limits.hpp"
 #include "keepout/tolerances.hpp"
@@ -257,19 +257,8 @@ Scenario parseScenario(const std::string& toml_text, const std::string& source_n
 }
 
 Scenario loadScenario(const std::string& path, const std::vector<Override>& overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in || std::filesystem::is_directory(path)) throw ScenarioError(fmt::format("{}: cannot open file", path));
-  // Read in pieces up to the limit: a device or a pipe has no size to ask.
-  std::string text;
-  char buf[1 << 16];
-  while (in.read(buf, sizeof buf), in.gcount() > 0) {
-    text.append(buf, static_cast<std::size_t>(in.gcount()));
-    if (text.size() > limits::kMaxScenarioBytes)
-      throw ScenarioError(fmt::format("{}: the file is larger than {} MiB; a scenario is a few kB of TOML "
-                                      "(docs/scenario.md, \"Limits\"): is it the right file?",
-                                      path, limits::kMaxScenarioBytes >> 20));
-  }
-  return parseScenario(text, path, overrides);
+  return parseScenario(detail::readText(path, limits::kMaxScenarioBytes, "; a scenario is a few kB of TOML"), path,
+                       overrides);
 }
 
 }  // namespace keepout
