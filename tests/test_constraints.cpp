@@ -476,6 +476,38 @@ TEST(Constraints, AThousandRunsKeepEveryPair) {
   EXPECT_GT(worst, 0.0);
 }
 
+// Under a torque limit without the filter the paper's law enters its zones:
+// each run's smallest margin is its constraints' smallest, and the
+// campaign's summary.json counts each constraint's violations and names its
+// worst run.
+TEST(Constraints, ACampaignReportsEachConstraint) {
+  const Scenario sc = scenario("multi_sensor.toml", {{"actuator.max_torque", "[0.3, 0.3, 0.3]"}});
+  const std::vector<McRow> rows = runMonteCarlo(sc, sc.montecarlo, 1, 0, 60, 2);
+  std::vector<long> violated(static_cast<std::size_t>(sc.cones.size()), 0);
+  std::vector<double> worst(static_cast<std::size_t>(sc.cones.size()), INFINITY);
+  long any = 0;
+  for (const McRow& row : rows) {
+    ASSERT_EQ(row.n_cones, sc.cones.size());
+    double m = INFINITY;
+    for (std::size_t i = 0; i < violated.size(); ++i) {
+      m = std::min(m, row.cone_min_margin_deg[i]);
+      violated[i] += row.cone_min_margin_deg[i] <= 0.0;
+      worst[i] = std::min(worst[i], row.cone_min_margin_deg[i]);
+    }
+    EXPECT_EQ(m, *row.min_margin_deg) << "run " << row.run;
+    EXPECT_EQ(row.violated, m <= 0.0) << "run " << row.run;
+    any += row.violated;
+  }
+  EXPECT_GT(any, 0) << "the case must have violations to count";
+  const nlohmann::ordered_json j = monteCarloSummaryJson(sc, 1, rows);
+  ASSERT_EQ(j["cones"].size(), violated.size());
+  for (std::size_t i = 0; i < violated.size(); ++i) {
+    EXPECT_EQ(j["cones"][i]["name"], sc.cone_names[i]);
+    EXPECT_EQ(j["cones"][i]["violated_runs"].get<long>(), violated[i]) << i;
+    EXPECT_EQ(j["cones"][i]["min_margin_deg"]["min"].get<double>(), worst[i]) << i;
+  }
+}
+
 // With a torque limit and the safety filter the filter works over every pair:
 // no viable start is violated (docs/safety.md's goal, here with a keep-in zone).
 TEST(Constraints, TheSafetyFilterKeepsEveryPairUnderATorqueLimit) {

@@ -49,11 +49,17 @@ CoreMcRows runMonteCarloSlice(const CoreScenario& c, long first, long last, std:
 //   "KOMCROW1"  u64 seed  u64 n  then n rows:
 //   i64 run, str status, str detail, q0 w x y z, omega0 x y z, qd w x y z,
 //   inertia 3x3 row-major, amplitude x y z, phase x y z, lambda,
-//   opt min_margin_deg, opt min_margin_t_s, u8 violated, opt settle_time_s,
-//   opt reach_time_s, final_err_angle_deg, peak_torque_Nm, effort_Nms
+//   opt min_margin_deg, opt min_margin_t_s, u8 violated, u8 viable_start,
+//   i64 filter_active_steps, i64 filter_infeasible_steps,
+//   opt max_wheel_speed_rpm, i64 wheel_torque_saturated_steps,
+//   i64 wheel_speed_saturated_steps, opt settle_time_s, opt reach_time_s,
+//   final_err_angle_deg, peak_torque_Nm, effort_Nms,
+//   u32 n_cones then n_cones x (cone_min_margin_deg, cone_min_margin_t_s)
 // When keepout::McRow gains a field, add it to both functions below and bump
 // the magic's digit (McRows pickled by an older build then fail loudly).
-constexpr char kMcMagic[] = "KOMCROW1";
+// McRows.PickleKeepsEveryField (python/tests/test_dask.py) fails on a field
+// left out.
+constexpr char kMcMagic[] = "KOMCROW2";
 
 class ByteWriter {
  public:
@@ -167,11 +173,22 @@ py::bytes mcRowsToBytes(const CoreMcRows& m) {
     w.opt(r.min_margin_deg);
     w.opt(r.min_margin_t_s);
     w.u8(r.violated ? 1 : 0);
+    w.u8(r.viable_start ? 1 : 0);
+    w.u64(static_cast<std::uint64_t>(static_cast<std::int64_t>(r.filter_active_steps)));
+    w.u64(static_cast<std::uint64_t>(static_cast<std::int64_t>(r.filter_infeasible_steps)));
+    w.opt(r.max_wheel_speed_rpm);
+    w.u64(static_cast<std::uint64_t>(static_cast<std::int64_t>(r.wheel_torque_saturated_steps)));
+    w.u64(static_cast<std::uint64_t>(static_cast<std::int64_t>(r.wheel_speed_saturated_steps)));
     w.opt(r.settle_time_s);
     w.opt(r.reach_time_s);
     w.f64(r.final_err_angle_deg);
     w.f64(r.peak_torque_Nm);
     w.f64(r.effort_Nms);
+    w.u32(static_cast<std::uint32_t>(r.n_cones));
+    for (int i = 0; i < r.n_cones; ++i) {
+      w.f64(r.cone_min_margin_deg[static_cast<std::size_t>(i)]);
+      w.f64(r.cone_min_margin_t_s[static_cast<std::size_t>(i)]);
+    }
   }
   return py::bytes(w.text());
 }
@@ -203,11 +220,24 @@ CoreMcRows mcRowsFromBytes(const py::bytes& data) {
     row.min_margin_deg = r.opt();
     row.min_margin_t_s = r.opt();
     row.violated = r.flag();
+    row.viable_start = r.flag();
+    row.filter_active_steps = static_cast<long>(static_cast<std::int64_t>(r.u64()));
+    row.filter_infeasible_steps = static_cast<long>(static_cast<std::int64_t>(r.u64()));
+    row.max_wheel_speed_rpm = r.opt();
+    row.wheel_torque_saturated_steps = static_cast<long>(static_cast<std::int64_t>(r.u64()));
+    row.wheel_speed_saturated_steps = static_cast<long>(static_cast<std::int64_t>(r.u64()));
     row.settle_time_s = r.opt();
     row.reach_time_s = r.opt();
     row.final_err_angle_deg = r.f64();
     row.peak_torque_Nm = r.f64();
     row.effort_Nms = r.f64();
+    const std::uint32_t n_cones = r.u32();
+    if (n_cones > static_cast<std::uint32_t>(kMaxCones)) ByteReader::fail("bad constraint count");
+    row.n_cones = static_cast<int>(n_cones);
+    for (std::size_t i = 0; i < n_cones; ++i) {
+      row.cone_min_margin_deg[i] = r.f64();
+      row.cone_min_margin_t_s[i] = r.f64();
+    }
   }
   if (!r.done()) ByteReader::fail("trailing bytes");
   return m;

@@ -132,6 +132,26 @@ def test_pickle_round_trip_is_exact(example1, full):
             keepout.McRows.from_bytes(broken)
 
 
+def test_pickle_keeps_every_field(source_dir):
+    # Rows whose safety, wheel and per-constraint fields are not their defaults: the filter in a box at
+    # 1 N m on two sensors (active steps, non-viable starts), and wheels (speeds, saturated steps).
+    cbf = keepout.load_scenario(source_dir / "scenarios" / "multi_sensor.toml",
+                                ["simulation.duration=20", "actuator.max_torque=[1, 1, 1]", 'safety.filter="cbf"'])
+    wheels = keepout.load_scenario(source_dir / "scenarios" / "example1_wheels.toml", ["simulation.duration=20"])
+    runs = {}
+    for name, sc in (("cbf", cbf), ("wheels", wheels)):
+        rows = runs[name] = keepout.montecarlo(sc, range(0, 12), SEED, threads=2)
+        back = pickle.loads(pickle.dumps(rows))
+        assert back.to_csv() == rows.to_csv()
+        assert back.summary(sc, SEED) == rows.summary(sc, SEED)
+    cols = runs["cbf"].columns
+    assert cols["filter_active_steps"].max() > 0 and not cols["viable_start"].all()
+    assert not np.isnan(runs["wheels"].columns["max_wheel_speed_rpm"]).any()
+    s = runs["cbf"].summary(cbf, SEED)
+    assert [z["name"] for z in s["cones"]] == ["sun", "earth", "earth_link"]
+    assert min(z["min_margin_deg"]["min"] for z in s["cones"]) == s["metrics"]["min_margin_deg"]["min"]
+
+
 def test_scenario_pickles_as_its_text(scenario, full):
     back = pickle.loads(pickle.dumps(scenario))
     assert (back.text, back.source, back.overrides, back.name) == (scenario.text, scenario.source,

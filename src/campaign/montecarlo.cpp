@@ -69,6 +69,11 @@ McRow monteCarloRun(const Problem& nominal, const DispersionSpec& d, std::uint64
   const RunSummary r = simulate(s, opt).summary;
   row.min_margin_deg = r.min_margin_deg;
   row.min_margin_t_s = r.min_margin_t_s;
+  if (r.min_margin_deg) {
+    row.n_cones = r.n_cones;
+    row.cone_min_margin_deg = r.cone_min_margin_deg;
+    row.cone_min_margin_t_s = r.cone_min_margin_t_s;
+  }
   row.violated = r.violated;
   row.viable_start = r.viable_start;
   row.filter_active_steps = r.filter_active_steps;

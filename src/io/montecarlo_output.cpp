@@ -85,6 +85,23 @@ nlohmann::ordered_json monteCarloSummaryJson(const Scenario& nominal, std::uint6
       metricStats(rows, metric([](const McRow& r) { return std::optional<double>(r.effort_Nms); }), false));
   m["reach_time_s"] = statsJson(metricStats(rows, metric([](const McRow& r) { return r.reach_time_s; }), false));
   j["metrics"] = m;
+  // Per constraint: which one binds the campaign. The same stats as
+  // metrics.min_margin_deg, over each constraint's own smallest margin.
+  nlohmann::ordered_json cones = nlohmann::ordered_json::array();
+  for (int i = 0; i < nominal.cones.size(); ++i) {
+    const std::size_t ui = static_cast<std::size_t>(i);
+    const auto margin = [ui](const McRow& r) {
+      return r.n_cones > static_cast<int>(ui) ? std::optional(r.cone_min_margin_deg[ui]) : std::nullopt;
+    };
+    long violated_runs = 0;
+    for (const McRow& r : rows) violated_runs += valid(r) && margin(r) && *margin(r) <= 0.0;
+    cones.push_back({{"name", constraintName(nominal, i)},
+                     {"kind", toString(nominal.cones[i].kind)},
+                     {"sensor", sensorName(nominal, nominal.cones[i].sensor)},
+                     {"violated_runs", violated_runs},
+                     {"min_margin_deg", statsJson(metricStats(rows, metric(margin), true))}});
+  }
+  j["cones"] = cones;
   j["dispersion"] = settingsJson(nominal, "montecarlo");  // every [montecarlo] key, as the loader read it
   j["percentiles"] = "nearest rank: the value at rank ceil(p/100 n) of the n sorted values";
   return j;

@@ -4,6 +4,7 @@
 // atomic counter and stored by index, so the rows depend only on
 // (scenario, seed, k), never on the thread count or scheduling.
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -45,6 +46,9 @@ struct McRow {
   double lambda = 0.0;               // [1/s]
   // results
   std::optional<double> min_margin_deg, min_margin_t_s;  // none without cones
+  int n_cones = 0;                                        // constraints measured (0 for an error row)
+  std::array<double, kMaxCones> cone_min_margin_deg{};    // each constraint's smallest margin [deg]
+  std::array<double, kMaxCones> cone_min_margin_t_s{};    // ... and its time [s]
   bool violated = false;
   bool viable_start = true;          // the start lies where the braking barrier holds (docs/safety.md)
   long filter_active_steps = 0, filter_infeasible_steps = 0;
