@@ -259,6 +259,21 @@ void BM_Example1WheelsRun_100Hz_NoTrajectory(benchmark::State& st) {
 }
 BENCHMARK(BM_Example1WheelsRun_100Hz_NoTrajectory)->Unit(benchmark::kMillisecond);
 
+// The imported survey scan (profile_scan.toml, 601 rows): one evaluation of
+// the interpolant at a time spread over the profile (a binary search over
+// the rows, one exp, J_r and its rate), and a whole run.
+void BM_ReferenceTable_At(benchmark::State& st) {
+  const Scenario sc = load("profile_scan.toml");
+  double t = 0.0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(sc.reference.at(t));
+    t = t < 299.0 ? t + 0.7071 : 0.0;
+  }
+}
+BENCHMARK(BM_ReferenceTable_At);
+void BM_ProfileScanRun_100Hz_NoTrajectory(benchmark::State& st) { timeCampaignRuns(st, load("profile_scan.toml")); }
+BENCHMARK(BM_ProfileScanRun_100Hz_NoTrajectory)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 namespace {
