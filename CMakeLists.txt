@@ -27,7 +27,8 @@ find_package(fmt REQUIRED)
 
 # ---- the library: five layers and the umbrella target ------------------------
 # core:     tolerances and input limits, SO(3), cones, the potential, the random-number streams
-# control:  the laws, the sliding variable, the paper's bounds, the factory, the safety filter, the C interface
+# control:  the laws, the sliding variable, the paper's bounds, the factory, the safety filter, the attitude
+#           estimator (MEKF), the C interface
 # sim:      dynamics, actuators, references, the integrator and the simulator
 # campaign: Monte Carlo, sweeps and certify, over problem values
 # io:       the scenario schema and loader, the CSV/JSON/table writers
@@ -39,9 +40,9 @@ keepout_layer(core
   SOURCES src/core/so3.cpp src/core/rng.cpp
   PUBLIC_LIBS Eigen3::Eigen)
 keepout_layer(control BELOW core
-  HEADERS control keepout.h
+  HEADERS control estimation keepout.h
   SOURCES src/control/ftsmc.cpp src/control/bounds.cpp src/control/kulumani_lee.cpp src/control/geometric_pd.cpp
-          src/control/law.cpp src/control/safety_filter.cpp src/control/c_api.cpp)
+          src/control/law.cpp src/control/safety_filter.cpp src/control/c_api.cpp src/estimation/mekf.cpp)
 # keepout_version() of the C interface (keepout.h).
 set_source_files_properties(src/control/c_api.cpp PROPERTIES COMPILE_DEFINITIONS KEEPOUT_VERSION="${PROJECT_VERSION}")
 keepout_layer(sim BELOW control
