@@ -47,7 +47,7 @@ keepout_layer(control BELOW core
 set_source_files_properties(src/control/c_api.cpp PROPERTIES COMPILE_DEFINITIONS KEEPOUT_VERSION="${PROJECT_VERSION}")
 keepout_layer(sim BELOW control
   HEADERS dynamics simulation
-  SOURCES src/sim/problem.cpp src/sim/reference.cpp src/sim/simulator.cpp src/sim/reaction_wheels.cpp
+  SOURCES src/sim/problem.cpp src/sim/reference.cpp src/sim/simulator.cpp src/sim/reaction_wheels.cpp src/sim/sensors.cpp
           src/sim/wheel_allocation.cpp
   PRIVATE_LIBS fmt::fmt)
 keepout_layer(campaign BELOW sim

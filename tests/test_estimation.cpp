@@ -1,4 +1,5 @@
-// The attitude estimator (estimation/mekf.hpp; docs/sensing.md).
+// The attitude estimator (estimation/mekf.hpp) and the sensor models
+// (dynamics/sensors.hpp); docs/sensing.md.
 //
 // Oracles (none uses the quantity under test):
 //  * the error dynamics' transition against the linearised flow integrated
@@ -15,6 +16,7 @@
 
 #include <cmath>
 
+#include "keepout/dynamics/sensors.hpp"
 #include "keepout/estimation/mekf.hpp"
 #include "keepout/random/rng.hpp"
 #include "test_support.hpp"
@@ -163,4 +165,94 @@ TEST(Mekf, BlindTheCovarianceGrowsAsTheGyroModelPredicts) {
   kt::report("blind MEKF: P_aa, P_bb against the gyro model (relative)", worst);
   EXPECT_LT(worst, 1e-9);
   EXPECT_NEAR(f.attitudeSigmaMax(), std::sqrt(f.covariance()(0, 0)), 1e-15);
+}
+
+// ---- the sensor models (dynamics/sensors.hpp) ----------------------------------
+
+// The noise is what the data sheet says. Angle random walk: the angle a
+// gyro at rest integrates over T has the standard deviation ARW sqrt(T);
+// rate random walk: its bias moves by RRW sqrt(T). Over 1000 runs of 100 s
+// at 10 Hz, 3000 axes, each estimate is within 3 of its own sampling
+// errors, sqrt(1 / (2 n)) relative.
+TEST(Sensors, TheGyroNoiseIsItsDataSheets) {
+  const double arw = 0.15, rrw = 2.0;  // [deg/sqrt(h)], [deg/h/sqrt(h)]
+  const GyroNoise noise = gyroNoiseFromSpec(arw, rrw);
+  EXPECT_DOUBLE_EQ(noise.sigma_v, 0.15 * M_PI / 180.0 / 60.0);
+  constexpr int kRuns = 1000, kSamples = 1000;
+  const double dt = 0.1, T = kSamples * dt, hours = T / 3600.0;
+  // RRW: the true bias after T.
+  double angle_var = 0.0, bias_var = 0.0;
+  for (int k = 0; k < kRuns; ++k) {
+    RunRng rng(7, static_cast<std::uint64_t>(k), 1);
+    GyroSim gyro(noise, Vec3::Zero(), dt);
+    for (int i = 0; i < kSamples; ++i) gyro.sample(Vec3::Zero(), rng);
+    bias_var += gyro.bias().squaredNorm() / (3.0 * kRuns);
+  }
+  const double rrw_measured = std::sqrt(bias_var) * 180.0 / M_PI * 3600.0 / std::sqrt(hours);  // [deg/h/sqrt(h)]
+  std::printf("[ accuracy ] gyro RRW measured %.4f deg/h/sqrt(h), spec %.4f\n", rrw_measured, rrw);
+  EXPECT_NEAR(rrw_measured / rrw, 1.0, 3.0 / std::sqrt(2.0 * 3 * kRuns));
+  // ARW: the integrated angle of a gyro without bias, turning at 0.01 rad/s.
+  const GyroNoise white = gyroNoiseFromSpec(arw, 0.0);
+  for (int k = 0; k < kRuns; ++k) {
+    RunRng rng(7, static_cast<std::uint64_t>(k), 2);
+    GyroSim gyro(white, Vec3::Zero(), dt);
+    Vec3 angle = Vec3::Zero();
+    for (int i = 0; i < kSamples; ++i) angle += dt * gyro.sample(Vec3(0.01, 0, 0), rng);
+    angle.x() -= 0.01 * T;  // the true rotation
+    angle_var += angle.squaredNorm() / (3.0 * kRuns);
+  }
+  const double arw_measured = std::sqrt(angle_var) * 180.0 / M_PI / std::sqrt(hours);  // [deg/sqrt(h)]
+  std::printf("[ accuracy ] gyro ARW measured %.4f deg/sqrt(h), spec %.4f\n", arw_measured, arw);
+  EXPECT_NEAR(arw_measured / arw, 1.0, 3.0 / std::sqrt(2.0 * 3 * kRuns));
+}
+
+// The tracker's error, seen in its own frame, has the configured spreads
+// across and about the boresight and the configured misalignment as its
+// mean; within the Sun exclusion it gives nothing, and takes its draws
+// all the same.
+TEST(Sensors, TheTrackerNoiseIsItsSpecAndItGoesBlindNearTheSun) {
+  StarTrackerSpec spec;
+  spec.boresight_B = Vec3(0.0, 0.6, 0.8);
+  spec.sigma_cross = 5.0 * kArcsec;
+  spec.sigma_about = 40.0 * kArcsec;
+  spec.bias_B = Vec3(2e-5, -1e-5, 0.0);
+  spec.sun_exclusion = 30.0 * M_PI / 180.0;
+  spec.sun_N = Vec3(1.0, 0.0, 0.0);
+  const StarTrackerSim st(spec);
+  const Mat3 R = kt::expq(Vec3(0.3, -0.2, 0.1));
+  // The tracker's frame: z its boresight, x and y any two axes across it.
+  const Vec3 g = spec.boresight_B, x = g.cross(Vec3::UnitX()).normalized(), y = g.cross(x);
+  ASSERT_GT(std::acos((R * g).dot(spec.sun_N)), spec.sun_exclusion) << "the case must see";
+  RunRng rng(3, 0, 0);
+  constexpr int kN = 20000;
+  Vec3 mean = Vec3::Zero();
+  double var_x = 0.0, var_y = 0.0, var_z = 0.0;
+  const Mat3 bias = kt::expq(spec.bias_B);
+  for (int i = 0; i < kN; ++i) {
+    const std::optional<Mat3> m = st.measure(R, rng);
+    ASSERT_TRUE(m.has_value());
+    mean += so3::log(R.transpose() * *m) / kN;
+    const Vec3 nu = so3::log(bias.transpose() * R.transpose() * *m);
+    var_x += nu.dot(x) * nu.dot(x) / kN, var_y += nu.dot(y) * nu.dot(y) / kN, var_z += nu.dot(g) * nu.dot(g) / kN;
+  }
+  const double tol = 3.0 * std::sqrt(2.0 / kN);  // relative, for a variance's square root: half of it, so generous
+  EXPECT_NEAR(std::sqrt(var_x) / spec.sigma_cross, 1.0, tol);
+  EXPECT_NEAR(std::sqrt(var_y) / spec.sigma_cross, 1.0, tol);
+  EXPECT_NEAR(std::sqrt(var_z) / spec.sigma_about, 1.0, tol);
+  EXPECT_LT((mean - spec.bias_B).norm(), 4.0 * spec.sigma_about / std::sqrt(kN));
+  std::printf("[ accuracy ] tracker sigma across %.3f, %.3f and about %.3f arcsec (spec 5, 5, 40)\n",
+              std::sqrt(var_x) / kArcsec, std::sqrt(var_y) / kArcsec, std::sqrt(var_z) / kArcsec);
+  EXPECT_LT((st.noiseCovariance() - (spec.sigma_cross * spec.sigma_cross * (x * x.transpose() + y * y.transpose()) +
+                                     spec.sigma_about * spec.sigma_about * g * g.transpose()))
+                .norm(),
+            1e-24);
+  // Turned so that the boresight is 10 deg from the Sun: blind, and the
+  // stream moves on as if it had measured.
+  const Vec3 b = R * g;
+  const Vec3 k = b.cross(spec.sun_N).normalized();
+  const Mat3 near_sun = kt::expq((angleBetween(b, spec.sun_N) - 10.0 * M_PI / 180.0) * k) * R;
+  RunRng a(5, 0, 0), c(5, 0, 0);
+  EXPECT_FALSE(st.measure(near_sun, a).has_value());
+  EXPECT_TRUE(st.measure(R, c).has_value());
+  EXPECT_EQ(a.next(), c.next());
 }
