@@ -24,6 +24,8 @@
 #include <vector>
 
 #include "keepout/control/law.hpp"
+#include "keepout/dynamics/sensors.hpp"
+#include "keepout/estimation/mekf.hpp"
 #include "keepout/io/loader.hpp"
 #include "keepout/keepout.h"
 #include "keepout/simulation/simulator.hpp"
@@ -450,6 +452,31 @@ INSTANTIATE_TEST_SUITE_P(
 
 // ---- 5. the whole step loop allocates nothing after init ----------------------
 //
+// The estimator and the sensor models (docs/sensing.md) first, on their own
+// until the step loop runs them: a gyro sample, a propagation, and every
+// tenth step a tracker measurement and an update.
+TEST(Estimation, AllocatesNothing) {
+  GyroSim gyro(gyroNoiseFromSpec(0.01, 0.001), Vec3(1e-6, 0.0, -1e-6), 0.02);
+  StarTrackerSpec spec;
+  spec.sigma_cross = spec.sigma_about = 2.4e-5;
+  spec.sun_exclusion = 0.5;
+  const StarTrackerSim tracker(spec);
+  Mat6 P0 = 1e-6 * Mat6::Identity();
+  Mekf f(Mat3::Identity(), Vec3::Zero(), P0, gyroNoiseFromSpec(0.01, 0.001));
+  RunRng g(1, 0, 1), t(1, 0, 2);
+  const Vec3 omega(0.01, -0.02, 0.005);
+  Mat3 R = Mat3::Identity();
+  const std::uint64_t n0 = g_allocations;
+  for (int i = 1; i <= 1000; ++i) {
+    f.propagate(gyro.sample(omega, g), 0.02);
+    R = R * so3::exp(0.02 * omega);
+    if (i % 10 == 0)
+      if (const std::optional<Mat3> m = tracker.measure(R, t)) f.update(*m, tracker.noiseCovariance());
+  }
+  EXPECT_EQ(g_allocations - n0, 0u) << "allocations in 1000 estimator steps";
+  EXPECT_LT(so3::angle(f.attitude().transpose() * R), 1e-3);
+}
+//
 // simulate()'s step loop: law, safety filter, wheel allocation and limits,
 // disturbance, RK4, margins, metrics and, with a kept trajectory, the row
 // written into the reserved buffer. The progress callback runs inside the
@@ -488,6 +515,10 @@ const LoopCase kLoopCases[] = {
     {"tracking_spin.toml", {{"controller.law", "\"ftsmc-tracking\""}}},
     {"example1_unconstrained.toml", {}},
     {"example2.toml", {{"controller.law", "\"geometric-pd\""}}},
+    // several sensors and a keep-in zone, with the filter; turning axes; an imported profile
+    {"multi_sensor.toml", {{"actuator.max_torque", "[1, 1, 1]"}, {"safety.filter", "\"cbf\""}}},
+    {"multi_sensor_orbit.toml", {}},
+    {"profile_scan.toml", {}},
 };
 
 INSTANTIATE_TEST_SUITE_P(
