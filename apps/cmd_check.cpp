@@ -216,9 +216,15 @@ int runCheck(const CheckArgs& a) {
   printViability(sc);
   printTorqueLimit(sc);
   printWheels(sc);
-  if (!sc.reference.isStatic())
+  if (!sc.reference.isStatic()) {
+    // A profile has a segment per interval, then the spin after its last row.
+    const auto& segs = sc.reference.segments();
+    const std::string what = sc.reference.model == "table"
+                                 ? fmt::format("table ({} rows, t = 0 to {:.6g} s)", segs.size(), segs.back().t_start)
+                                 : sc.reference.model;
     fmt::print("reference: {}, |omega_d| <= {:.6g} rad/s; outside every cone over the {:.6g} s run (Assumption 2)\n",
-               sc.reference.model, sc.reference.maxRate(), sc.sim.duration);
+               what, sc.reference.maxRate(), sc.sim.duration);
+  }
   printBounds(sc, computeBounds(sc.controller.ftsmc, sc.cones, sc.initial.R_NB, sc.R_ND0));
   fmt::print("outputs: simulate writes trajectory.csv of about {:.3g} MB ({} control steps, output_every = {})\n",
              trajectoryBytesEstimate(sc) / 1e6, sc.sim.steps(), sc.sim.output_every);

@@ -32,7 +32,10 @@ export ASAN_OPTIONS=abort_on_error=1:detect_stack_use_after_return=1:strict_stri
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # Left to make test (docs/testing.md, "make sanitize"): layering.check only
 # compiles headers, so sanitizers add nothing to it (two minutes here); the
-# two safety campaigns repeat 200 and 400 times a run whose code the other
-# SafetyFilter tests and the StepLoop cases run here once (13 minutes here).
-skip='^(layering\.check|SafetyFilter\.Campaign200RunsAt1NmKeepsEveryViableStart|SafetyFilter\.WheelCampaignsKeepEveryViableStart)$'
+# statistical campaigns repeat 100 to 1000 times runs whose code the
+# StepLoop cases and the shorter campaigns (SafetyFilter.*, Constraints.
+# ACampaignReportsEachConstraint) run here (27 minutes here).
+skip='^(layering\.check|SafetyFilter\.Campaign200RunsAt1NmKeepsEveryViableStart|SafetyFilter\.WheelCampaignsKeepEveryViableStart'
+skip+='|Constraints\.AThousandRunsKeepEveryPair|Constraints\.AnOrbitCampaignWithTurningAxesKeepsEveryPair'
+skip+='|Constraints\.TheSafetyFilterKeepsEveryPairUnderATorqueLimit|Profile\.ACampaignOnTheImportedScanKeepsEveryMargin)$'
 cd "$build" && ctest --output-on-failure -j"$jobs" -E "$skip"

@@ -21,5 +21,8 @@ check test "${out#*viable start: NO}" != "$out"
 out=$("$bin" check "$sc" --set simulation.control_period=0.001 --set simulation.duration=400 2>/dev/null)
 desc="check estimates the trajectory's size before any run (400 s at 1 kHz: about 295 MB)"
 check test "${out#*trajectory.csv of about 295 MB (400000 control steps}" != "$out"
+out=$("$bin" check "$src/scenarios/profile_scan.toml" 2>/dev/null)
+desc="an imported profile: check gives its rows and span, and that it stays outside every cone"
+check test "${out#*reference: table (601 rows, t = 0 to 300 s)}" != "$out" -a "${out#*outside every cone over the 300 s run}" != "$out"
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
