@@ -94,7 +94,10 @@ nlohmann::ordered_json monteCarloSummaryJson(const Scenario& nominal, std::uint6
       return r.n_cones > static_cast<int>(ui) ? std::optional(r.cone_min_margin_deg[ui]) : std::nullopt;
     };
     long violated_runs = 0;
-    for (const McRow& r : rows) violated_runs += valid(r) && margin(r) && *margin(r) <= 0.0;
+    for (const McRow& r : rows) {
+      const std::optional<double> mr = margin(r);
+      violated_runs += valid(r) && mr && *mr <= 0.0;
+    }
     cones.push_back({{"name", constraintName(nominal, i)},
                      {"kind", toString(nominal.cones[i].kind)},
                      {"sensor", sensorName(nominal, nominal.cones[i].sensor)},

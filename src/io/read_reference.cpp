@@ -47,27 +47,28 @@ void readReference(const Section& d, Scenario& s) {
   const std::string model = d.choice("model");
   d.rejectUnused(model);
   if (model == "table") {
-    readTable(d, s);
-    s.R_ND0 = s.reference.at(0.0).R_ND;
-    s.omega_DN_D = s.reference.at(0.0).omega_DN_D;
-    return;
-  }
-  const Mat3 R0 = readAttitude(d, s.warnings);
-  if (model == "constant" || model == "spin") {
-    if (model == "spin" && !d.has("omega"))
-      d.fail("omega", fmt::format("required for model = \"spin\" [{}, desired frame]", d.entry("omega").unit));
-    s.reference = ReferenceTrajectory::constant(R0, d.vec3("omega"));
-  } else if (model == "slew") {
-    const double t0 = d.number("start_s");
-    s.reference = ReferenceTrajectory::slew(R0, readAttitude(d, s.warnings, "final_attitude"), t0, d.number("duration_s"));
-  } else {  // sequence
-    const std::size_t n = d.tableCount("segment");
-    s.reference = ReferenceTrajectory(R0);
-    for (std::size_t i = 0; i < n; ++i) appendSegment(d.subAt("segment", i), s.reference, s.warnings);
+    readTable(d, s);  // the first row is R_ND0: no desired.attitude
+  } else {
+    const Mat3 R0 = readAttitude(d, s.warnings);
+    if (model == "constant" || model == "spin") {
+      if (model == "spin" && !d.has("omega"))
+        d.fail("omega", fmt::format("required for model = \"spin\" [{}, desired frame]", d.entry("omega").unit));
+      s.reference = ReferenceTrajectory::constant(R0, d.vec3("omega"));
+    } else if (model == "slew") {
+      const double t0 = d.number("start_s");
+      s.reference =
+          ReferenceTrajectory::slew(R0, readAttitude(d, s.warnings, "final_attitude"), t0, d.number("duration_s"));
+    } else {  // sequence
+      const std::size_t n = d.tableCount("segment");
+      s.reference = ReferenceTrajectory(R0);
+      for (std::size_t i = 0; i < n; ++i) appendSegment(d.subAt("segment", i), s.reference, s.warnings);
+    }
   }
   s.reference.model = model;
-  s.R_ND0 = R0;
-  s.omega_DN_D = s.reference.at(0.0).omega_DN_D;
+  // R_d(0) is the stated attitude exactly (every model starts with exp(0) = I).
+  const AttitudeReference at0 = s.reference.at(0.0);
+  s.R_ND0 = at0.R_ND;
+  s.omega_DN_D = at0.omega_DN_D;
 }
 
 }  // namespace

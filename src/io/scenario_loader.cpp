@@ -149,17 +149,7 @@ void checkReferenceRates(const Section& top, const Scenario& s) {
 
 /// Assumption 2 for a moving reference: R_d(t) outside every cone over the
 /// whole run (sampled, see firstConeContact).
-void checkReference(const Section& desired, Scenario& s) {
-  if (s.reference.model == "table") {
-    // The table's last segment is the spin that follows its last row.
-    const ReferenceTrajectory::Segment& after = s.reference.segments().back();
-    if (s.sim.duration > after.t_start)
-      s.warnings.push_back(fmt::format(
-          "{} ends at t = {:.6g} s, before simulation.duration = {:.6g} s: after its last row the reference "
-          "spins at that row's rate [{:.6g}, {:.6g}, {:.6g}] rad/s (give the last row omega = 0 to hold)",
-          desired.key("file"), after.t_start, s.sim.duration, after.omega_D.x(), after.omega_D.y(),
-          after.omega_D.z()));
-  }
+void checkReference(const Section& desired, const Scenario& s) {
   if (s.reference.isStatic() && !s.cones.moving()) return;  // the t = 0 check in checkStart covers it
   const auto hit = firstConeContact(s.reference, s.cones, s.sim.duration);
   if (!hit) return;
@@ -170,6 +160,18 @@ void checkReference(const Section& desired, Scenario& s) {
                              s.cones[hit->cone].kind == ConstraintKind::KeepIn ? "leaves or touches the edge of"
                                                                                : "enters or touches",
                              constraintLabel(s, hit->cone), hit->t, hit->margin_deg));
+}
+
+/// A profile shorter than the run: after its last row the reference spins.
+void warnProfileEnd(const Section& desired, Scenario& s) {
+  if (s.reference.model != "table") return;
+  // The table's last segment is the spin that follows its last row.
+  const ReferenceTrajectory::Segment& after = s.reference.segments().back();
+  if (s.sim.duration > after.t_start)
+    s.warnings.push_back(fmt::format(
+        "{} ends at t = {:.6g} s, before simulation.duration = {:.6g} s: after its last row the reference "
+        "spins at that row's rate [{:.6g}, {:.6g}, {:.6g}] rad/s (give the last row omega = 0 to hold)",
+        desired.key("file"), after.t_start, s.sim.duration, after.omega_D.x(), after.omega_D.y(), after.omega_D.z()));
 }
 
 void warnLowBound(const Section& d, Scenario& s) {
@@ -216,6 +218,7 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   checkStart(top, s);
   checkReferenceRates(top, s);
   checkReference(top.sub("desired"), s);
+  warnProfileEnd(top.sub("desired"), s);
   if (s.cones.moving() && (s.controller.law == LawKind::Ftsmc || s.controller.law == LawKind::KulumaniLee))
     s.warnings.push_back(fmt::format(
         "some constraint axes turn (axis_rate) and controller.law = \"{}\" takes them as fixed: it drops their "

@@ -218,7 +218,6 @@ class ConeSetT {
     return r;
   }
 
-
   /// The same cones with their axes, and the axes' rates, expressed in
   /// frame D: y_i = R_ND^T y'_i. Domain: R_ND in SO(3).
   ConeSetT inFrame(const Mat& R_ND) const {
