@@ -47,7 +47,7 @@ keepout_layer(control BELOW core
 set_source_files_properties(src/control/c_api.cpp PROPERTIES COMPILE_DEFINITIONS KEEPOUT_VERSION="${PROJECT_VERSION}")
 keepout_layer(sim BELOW control
   HEADERS dynamics simulation
-  SOURCES src/sim/problem.cpp src/sim/reference.cpp src/sim/simulator.cpp src/sim/reaction_wheels.cpp src/sim/sensors.cpp
+  SOURCES src/sim/problem.cpp src/sim/reference.cpp src/sim/simulator.cpp src/sim/reaction_wheels.cpp src/sim/sensors.cpp src/sim/sensing.cpp
           src/sim/wheel_allocation.cpp
   PRIVATE_LIBS fmt::fmt)
 keepout_layer(campaign BELOW sim
@@ -61,7 +61,7 @@ keepout_layer(io BELOW campaign
   SOURCES src/io/scenario_loader.cpp src/io/output.cpp src/io/output_files.cpp src/io/montecarlo_output.cpp src/io/sweep_grid.cpp
           src/io/reports.cpp
           src/io/schema.cpp src/io/schema_docs.cpp src/io/toml_section.cpp src/io/key_check.cpp src/io/overrides.cpp
-          src/io/read_geometry.cpp src/io/read_actuator.cpp src/io/read_reference.cpp src/io/read_controller.cpp src/io/read_settings.cpp
+          src/io/read_geometry.cpp src/io/read_actuator.cpp src/io/read_reference.cpp src/io/read_controller.cpp src/io/read_settings.cpp src/io/read_sensing.cpp
           src/io/columns.cpp src/io/export.cpp src/io/csv.cpp src/io/profile.cpp src/io/read_text.cpp
   PUBLIC_LIBS nlohmann_json::nlohmann_json
   PRIVATE_LIBS tomlplusplus::tomlplusplus fmt::fmt)

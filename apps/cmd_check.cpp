@@ -67,6 +67,33 @@ void printViability(const Scenario& sc) {
   fmt::print("safety filter: {}\n", sc.safety.enabled ? "cbf" : "none");
 }
 
+/// What the law reads (docs/sensing.md): the estimator, its sensors and the timing.
+void printSensing(const Scenario& sc) {
+  const SensingSpec& n = sc.sensing;
+  const double T = sc.sim.control_period;
+  const std::string timing = fmt::format("delay {} control periods ({:.6g} s), torque quantum {}", n.delay_steps,
+                                         n.delay_steps * T,
+                                         n.torque_quantum > 0.0 ? fmt::format("{:.6g} N m", n.torque_quantum) : "none");
+  if (!n.estimated()) {
+    fmt::print("sensing: the law reads the true state (estimator.type = \"truth\"); {}\n", timing);
+    return;
+  }
+  constexpr double kArcsec = 180.0 / M_PI * 3600.0;
+  const StarTrackerSpec& st = n.tracker;
+  fmt::print("sensing: mekf; {}\n", timing);
+  fmt::print("  star tracker: {:.4g} / {:.4g} arcsec (across / about its boresight) every {} control periods "
+             "({:.6g} Hz)\n",
+             st.sigma_cross * kArcsec, st.sigma_about * kArcsec, n.tracker_every, 1.0 / (n.tracker_every * T));
+  if (st.sun_exclusion > 0.0) {
+    const double sun = angleBetween(Vec3(sc.initial.R_NB * st.boresight_B), st.sun_N);
+    fmt::print("  Sun exclusion {:.4g} deg; at the start the tracker is {:.4g} deg from the Sun{}\n",
+               st.sun_exclusion * kRadToDeg, sun * kRadToDeg, sun < st.sun_exclusion ? ": BLIND" : "");
+  }
+  fmt::print("  gyro: {} samples per control period, sigma_v = {:.4g} rad/s^(1/2), sigma_u = {:.4g} rad/s^(3/2), "
+             "initial bias {:.4g} deg/h (1 sigma per axis)\n",
+             n.gyro_per_period, n.gyro.sigma_v, n.gyro.sigma_u, n.gyro_bias_sigma * kRadToDeg * 3600.0);
+}
+
 /// With a torque box: whether it will clip the law, from the law's torque at
 /// the start and along the nominal run with the box removed. A clipped law
 /// loses the paper's guarantee, so the check warns and points to the filter.
@@ -216,6 +243,7 @@ int runCheck(const CheckArgs& a) {
   printViability(sc);
   printTorqueLimit(sc);
   printWheels(sc);
+  printSensing(sc);
   if (!sc.reference.isStatic()) {
     // A profile has a segment per interval, then the spin after its last row.
     const auto& segs = sc.reference.segments();

@@ -15,29 +15,16 @@ Run k of both campaigns has the same draw (the draws depend only on the
 scenario, the seed and k), so the comparison is run by run.
 """
 import argparse
-import csv
 import json
 import math
 import os
 import statistics
-import subprocess
-import sys
 import tempfile
 
-SMALL = [
-    "disturbance.model=sinusoid",
-    "disturbance.amplitude=[0.05,0.05,0.05]",
-    "disturbance.frequency=[0.6283185307179586,0.3141592653589793,0.15707963267948966]",
-    "disturbance.phase=[0,1.5707963267948966,0]",
-    "disturbance.bound=0.1",
-]
+from goal_campaigns import CAMPAIGN, SMALL, campaign
+
 NONE = ["disturbance.model=none", "disturbance.bound=0"]
 PAPER = []  # the scenarios' own disturbance: the paper's, bound 0.9 N m
-CAMPAIGN = [
-    "montecarlo.initial_attitude=uniform",
-    "montecarlo.min_initial_margin_deg=2",
-    "montecarlo.omega_sigma=0.01",
-]
 DURATION = ["simulation.duration=400"]
 
 # (name, scenario, max torque per axis [N m], disturbance overrides)
@@ -61,17 +48,6 @@ WHEELS = [
     ("smallsat_sun", "scenarios/smallsat_sun.toml", None, []),
 ]
 LAWS = ["ftsmc", "kulumani-lee", "geometric-pd"]
-
-
-def campaign(keepout, scenario, sets, runs, seed, out):
-    cmd = [keepout, "montecarlo", scenario, "--runs", str(runs), "--seed", str(seed), "-o", out]
-    for s in sets:
-        cmd += ["--set", s]
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    if proc.returncode != 0:
-        sys.exit(f"{' '.join(cmd)} failed ({proc.returncode}): {proc.stderr.strip()}")
-    with open(os.path.join(out, "runs.csv"), newline="") as f:
-        return {int(r["run"]): r for r in csv.DictReader(f)}
 
 
 def settle(row):

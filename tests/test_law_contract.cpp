@@ -452,9 +452,9 @@ INSTANTIATE_TEST_SUITE_P(
 
 // ---- 5. the whole step loop allocates nothing after init ----------------------
 //
-// The estimator and the sensor models (docs/sensing.md) first, on their own
-// until the step loop runs them: a gyro sample, a propagation, and every
-// tenth step a tracker measurement and an update.
+// The estimator and the sensor models (docs/sensing.md) first, on their
+// own: a gyro sample, a propagation, and every tenth step a tracker
+// measurement and an update. The step loop's cases below run them too.
 TEST(Estimation, AllocatesNothing) {
   GyroSim gyro(gyroNoiseFromSpec(0.01, 0.001), Vec3(1e-6, 0.0, -1e-6), 0.02);
   StarTrackerSpec spec;
@@ -519,6 +519,16 @@ const LoopCase kLoopCases[] = {
     {"multi_sensor.toml", {{"actuator.max_torque", "[1, 1, 1]"}, {"safety.filter", "\"cbf\""}}},
     {"multi_sensor_orbit.toml", {}},
     {"profile_scan.toml", {}},
+    // what the flight computer sees (docs/sensing.md): the estimator with the filter, a delay and a
+    // quantum; with wheels (each motor's torque quantised); with a law's internal state, blind
+    {"example2.toml", {{"actuator.max_torque", "[1, 1, 1]"}, {"safety.filter", "\"cbf\""}, {"estimator.type", "\"mekf\""},
+                       {"timing.delay_steps", "2"}, {"timing.torque_quantum_Nm", "0.001"}}},
+    {"example1_wheels.toml", {{"safety.filter", "\"cbf\""}, {"estimator.type", "\"mekf\""}, {"timing.delay_steps", "1"},
+                              {"timing.torque_quantum_Nm", "0.0001"}}},
+    {"kulumani_lee_multi_adaptive.toml", {{"estimator.type", "\"mekf\""}, {"simulation.substeps", "2"},
+                                          {"sensors.gyro.rate_hz", "20000"},
+                                          {"sensors.star_tracker.sun_exclusion_deg", "179"},
+                                          {"sensors.star_tracker.sun_direction", "[1, 0, 0]"}}},
 };
 
 INSTANTIATE_TEST_SUITE_P(

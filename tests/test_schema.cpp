@@ -246,6 +246,13 @@ TEST(SchemaLoader, EveryKeyIsReadThroughTheSchema) {
                      "final_attitude = {rotvec = [0, 0, 0.1]}, duration_s = 2}]}")});
   collectPatterns(seg.settings, "", read);
   collectPatterns(parseScenario(kFullSensors, "full.toml").settings, "", read);
+  // The sensing tables are read with the estimator (docs/sensing.md).
+  collectPatterns(parseScenario(kFull, "full.toml",
+                                {parseOverride("estimator.type=mekf"),
+                                 parseOverride("sensors.star_tracker.sun_exclusion_deg=30"),
+                                 parseOverride("sensors.star_tracker.sun_direction=[0, 0, 1]")})
+                      .settings,
+                  "", read);
   const std::string profile = std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/profiles/scan.csv";
   collectPatterns(
       parseScenario(kFull, "full.toml", {parseOverride("desired={model = \"table\", file = \"" + profile + "\"}")})
@@ -333,6 +340,7 @@ TEST(SchemaLoader, EveryRangeIsCheckedWithItsGeneratedMessage) {
     if (path.starts_with("actuator.wheels.wheel.")) base = {customWheels()};
     else if (path.starts_with("actuator.wheels.")) base = {pyramidWheels()};
     else if (path.starts_with("disturbance.gravity_gradient.")) base = {gravityGradient()};
+    else if (path.starts_with("sensors.") || path.starts_with("estimator.")) base = {parseOverride("estimator.type=mekf")};
     std::replace(path.begin(), path.end(), '#', '0');
     for (const double bad : {k.range.lo_closed ? k.range.lo - 1 : k.range.lo, k.range.hi_closed ? k.range.hi + 1 : k.range.hi}) {
       if (!std::isfinite(bad)) continue;

@@ -69,4 +69,10 @@ inline constexpr double kMinHalfAngleDeg = 1e-3;
 // instead, an upper bound of the sampled peak.
 inline constexpr double kMaxBoundSamples = 4e6;
 
+// A computation delay ([timing] delay_steps) is at most this many control
+// periods: the commands in flight are a fixed ring of this size (no
+// allocation in the step loop), and 64 periods is 0.64 s at 100 Hz, past
+// any flight computer's latency.
+inline constexpr int kMaxDelaySteps = 64;
+
 }  // namespace keepout::limits

@@ -46,20 +46,21 @@ CoreMcRows runMonteCarloSlice(const CoreScenario& c, long first, long last, std:
 // The pickle format: exact, every field. Little-endian, doubles as their
 // IEEE-754 bit patterns (so NaN payloads and -0.0 survive), strings as
 // u32 length + bytes, optionals as a u8 flag then the value if set.
-//   "KOMCROW1"  u64 seed  u64 n  then n rows:
+//   "KOMCROW3"  u64 seed  u64 n  then n rows:
 //   i64 run, str status, str detail, q0 w x y z, omega0 x y z, qd w x y z,
 //   inertia 3x3 row-major, amplitude x y z, phase x y z, lambda,
 //   opt min_margin_deg, opt min_margin_t_s, u8 violated, u8 viable_start,
 //   i64 filter_active_steps, i64 filter_infeasible_steps,
 //   opt max_wheel_speed_rpm, i64 wheel_torque_saturated_steps,
 //   i64 wheel_speed_saturated_steps, opt settle_time_s, opt reach_time_s,
-//   final_err_angle_deg, peak_torque_Nm, effort_Nms,
+//   final_err_angle_deg, peak_torque_Nm, effort_Nms, chattering_Nm_per_s,
+//   opt est_err_rms_deg, opt est_err_max_deg, opt tracker_blind_s,
 //   u32 n_cones then n_cones x (cone_min_margin_deg, cone_min_margin_t_s)
 // When keepout::McRow gains a field, add it to both functions below and bump
 // the magic's digit (McRows pickled by an older build then fail loudly).
 // McRows.PickleKeepsEveryField (python/tests/test_dask.py) fails on a field
 // left out.
-constexpr char kMcMagic[] = "KOMCROW2";
+constexpr char kMcMagic[] = "KOMCROW3";
 
 class ByteWriter {
  public:
@@ -184,6 +185,10 @@ py::bytes mcRowsToBytes(const CoreMcRows& m) {
     w.f64(r.final_err_angle_deg);
     w.f64(r.peak_torque_Nm);
     w.f64(r.effort_Nms);
+    w.f64(r.chattering_Nm_per_s);
+    w.opt(r.est_err_rms_deg);
+    w.opt(r.est_err_max_deg);
+    w.opt(r.tracker_blind_s);
     w.u32(static_cast<std::uint32_t>(r.n_cones));
     for (int i = 0; i < r.n_cones; ++i) {
       w.f64(r.cone_min_margin_deg[static_cast<std::size_t>(i)]);
@@ -231,6 +236,10 @@ CoreMcRows mcRowsFromBytes(const py::bytes& data) {
     row.final_err_angle_deg = r.f64();
     row.peak_torque_Nm = r.f64();
     row.effort_Nms = r.f64();
+    row.chattering_Nm_per_s = r.f64();
+    row.est_err_rms_deg = r.opt();
+    row.est_err_max_deg = r.opt();
+    row.tracker_blind_s = r.opt();
     const std::uint32_t n_cones = r.u32();
     if (n_cones > static_cast<std::uint32_t>(kMaxCones)) ByteReader::fail("bad constraint count");
     row.n_cones = static_cast<int>(n_cones);

@@ -141,6 +141,9 @@ Problem disperse(const Problem& nominal, const DispersionSpec& d, std::uint64_t 
   s.inertia_B = drawInertia(nominal, d, inertia);
   s.disturbance = drawDisturbance(nominal, d, dist);
   s.name = fmt::format("{} [mc run {}, seed {}]", nominal.name, k, seed);
+  // The sensors draw from the run's own streams (docs/sensing.md, E7).
+  s.sensing.seed = seed;
+  s.sensing.run = run;
   resolveAutoLambda(s);
   return s;
 }

@@ -86,6 +86,10 @@ McRow monteCarloRun(const Problem& nominal, const DispersionSpec& d, std::uint64
   row.final_err_angle_deg = r.final_err_angle_deg;
   row.peak_torque_Nm = r.peak_torque_Nm;
   row.effort_Nms = r.effort_Nms;
+  row.chattering_Nm_per_s = r.chattering_Nm_per_s;
+  row.est_err_rms_deg = r.est_err_rms_deg;
+  row.est_err_max_deg = r.est_err_max_deg;
+  row.tracker_blind_s = r.tracker_blind_s;
   row.detail = toString(r.status);
   row.status = outcomeOf(r);
   return row;

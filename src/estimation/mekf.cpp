@@ -55,6 +55,11 @@ void Mekf::update(const Mat3& R_meas_NB, const Mat3& R_nu_B) {
   // in dtheta it leaves P unchanged (Markley and Crassidis, 6.2.4).
 }
 
+double Mekf::attitudeNees(const Mat3& R_NB) const {
+  const Vec3 e = so3::log(R_hat_NB_.transpose() * R_NB);
+  return e.dot(P_.topLeftCorner<3, 3>().llt().solve(e));
+}
+
 double Mekf::attitudeSigmaMax() const {
   const Eigen::SelfAdjointEigenSolver<Mat3> eig(P_.topLeftCorner<3, 3>(), Eigen::EigenvaluesOnly);
   return std::sqrt(std::max(eig.eigenvalues().maxCoeff(), 0.0));

@@ -107,6 +107,7 @@ TrajectoryLayout TrajectoryLayout::of(const Problem& p) {
     for (int k = 0; k < p.cones.sensorCount(); ++k) l.sensors.push_back(sensorName(p, k));
   l.filter = p.safety.enabled;
   l.n_wheels = p.wheels ? p.wheels->size() : 0;
+  l.estimator = p.sensing.estimated();
   return l;
 }
 
@@ -166,6 +167,19 @@ std::vector<TrajectoryColumn> trajectoryColumns(const TrajectoryLayout& layout) 
   t.real("h_min", "deg", "braking barrier min_i H_i (docs/safety.md, S3): >= 0 where braking keeps every cone",
          [filter](const S& s) { return filter ? std::optional(s.h_min * 180.0 / M_PI) : std::nullopt; },
          "the safety filter is off");
+  if (layout.estimator) {
+    t.number("est_err_deg", "deg", "angle between the estimated and the true attitude (docs/sensing.md)",
+             &S::est_err_deg);
+    t.vec3("bias_est", "rad/s", "the estimator's gyro bias b_hat, body frame", &S::bias_est_B);
+    t.number("est_3sigma_deg", "deg", "3 sigma of the attitude error, the largest axis of the covariance",
+             &S::est_3sigma_deg);
+    t.integer("tracker_valid", "1 if a star tracker measurement arrived at this step", CellKind::Flag,
+              [](const S& s) { return s.tracker_valid ? 1L : 0L; });
+    t.number("est_nees", "-",
+             "the attitude error's normalised squared error against the covariance (chi-square, 3 dof, when "
+             "consistent)",
+             &S::est_nees);
+  }
   for (int i = 0; i < n_wheels; ++i)
     t.real(fmt::format("wheel_speed_rpm_{}", i + 1), "rpm", fmt::format("speed of wheel {} relative to the body", i + 1),
            [i](const S& s) { return s.wheel_speed[static_cast<std::size_t>(i)] * 30.0 / M_PI; });
@@ -222,6 +236,14 @@ const std::vector<McColumn>& monteCarloColumns() {
     t.number("final_err_angle_deg", "deg", "error angle at the end", &R::final_err_angle_deg);
     t.number("peak_torque_Nm", "N*m", "per-axis peak of the applied torque", &R::peak_torque_Nm);
     t.number("effort_Nms", "N*m*s", "integral of ||tau applied|| dt", &R::effort_Nms);
+    t.number("chattering_Nm_per_s", "N*m/s", "total variation of the applied torque per second",
+             &R::chattering_Nm_per_s);
+    t.optional("est_err_rms_deg", "deg", "RMS over the control instants of the estimate's attitude error",
+               &R::est_err_rms_deg, "estimator.type is truth");
+    t.optional("est_err_max_deg", "deg", "largest attitude error of the estimate", &R::est_err_max_deg,
+               "estimator.type is truth");
+    t.optional("tracker_blind_s", "s", "the star tracker's time without a measurement (the Sun)",
+               &R::tracker_blind_s, "estimator.type is truth");
     t.text("status", "ok | violated | not_settled | error", [](const R& r) { return std::string(toString(r.status)); });
     t.text("detail", "the simulator's status, or the dispersion error", [](const R& r) { return r.detail; });
     return t.take();

@@ -31,6 +31,9 @@ void applyOverride(toml::table& root, const Override& o);
 Mat3 readInertia(const Section& spacecraft);
 /// A required direction: finite, non-zero; normalised, with a warning when it was not unit.
 Vec3 readDirection(const Section& s, std::string_view k, std::vector<std::string>& warnings);
+/// The index of the sensor named by c.sensor (the first sensor when
+/// absent); fails naming the sensors there are.
+int readSensorRef(const Section& c, const std::vector<std::string>& sensors);
 /// The sensors ([[sensor]], or spacecraft.boresight alone) and the
 /// constraints on them ([[keep_out]], then [[keep_in]]), with their names,
 /// into s.cones, s.sensor_names and s.cone_names (docs/constraints.md).
@@ -58,5 +61,9 @@ SimulationSettings readSimulation(const Section& m);
 /// [safety]; after the actuator, the disturbance bound and the settings.
 SafetyConfig readSafety(const Section& f, const Scenario& s);
 DispersionSpec readMonteCarlo(const Section& m);
+
+// ---- read_sensing.cpp: [sensors], [estimator], [timing] ---------------------------
+/// After the constraints and [simulation] (docs/sensing.md).
+SensingSpec readSensing(const Section& top, Scenario& s);
 
 }  // namespace keepout::detail

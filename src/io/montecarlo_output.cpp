@@ -84,6 +84,13 @@ nlohmann::ordered_json monteCarloSummaryJson(const Scenario& nominal, std::uint6
   m["effort_Nms"] = statsJson(
       metricStats(rows, metric([](const McRow& r) { return std::optional<double>(r.effort_Nms); }), false));
   m["reach_time_s"] = statsJson(metricStats(rows, metric([](const McRow& r) { return r.reach_time_s; }), false));
+  m["chattering_Nm_per_s"] = statsJson(metricStats(
+      rows, metric([](const McRow& r) { return std::optional<double>(r.chattering_Nm_per_s); }), false));
+  if (nominal.sensing.estimated()) {
+    m["est_err_rms_deg"] = statsJson(metricStats(rows, metric([](const McRow& r) { return r.est_err_rms_deg; }), false));
+    m["est_err_max_deg"] = statsJson(metricStats(rows, metric([](const McRow& r) { return r.est_err_max_deg; }), false));
+    m["tracker_blind_s"] = statsJson(metricStats(rows, metric([](const McRow& r) { return r.tracker_blind_s; }), false));
+  }
   j["metrics"] = m;
   // Per constraint: which one binds the campaign. The same stats as
   // metrics.min_margin_deg, over each constraint's own smallest margin.

@@ -79,6 +79,11 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s) {
   j["wheel_torque_saturated_steps"] = s.wheel_torque_saturated_steps;
   j["wheel_speed_saturated_steps"] = s.wheel_speed_saturated_steps;
   j["momentum_drift_Nms"] = optionalJson(s.momentum_drift_Nms);
+  j["estimator"] = toString(s.estimator);
+  j["est_err_rms_deg"] = optionalJson(s.est_err_rms_deg);
+  j["est_err_max_deg"] = optionalJson(s.est_err_max_deg);
+  j["tracker_blind_s"] = optionalJson(s.tracker_blind_s);
+  j["max_estimation_margin_deg"] = optionalJson(s.max_estimation_margin_deg);
   j["reach_time_s"] = optionalJson(s.reach_time_s);
   j["reach_tol"] = kReachTol;
   j["lambda"] = s.lambda;

@@ -56,7 +56,8 @@ std::string readName(const Section& t, std::string_view kind, std::size_t i, std
   return name;
 }
 
-/// The sensor a constraint names (its index), the first one by default.
+}  // namespace
+
 int readSensorRef(const Section& c, const std::vector<std::string>& sensors) {
   const std::string ref = c.string("sensor", sensors.front());
   for (std::size_t k = 0; k < sensors.size(); ++k)
@@ -65,8 +66,6 @@ int readSensorRef(const Section& c, const std::vector<std::string>& sensors) {
   for (const std::string& n : sensors) known += (known.empty() ? "" : ", ") + n;
   c.fail("sensor", fmt::format("is not a sensor; the sensors are: {}", known));
 }
-
-}  // namespace
 
 void readConstraints(const Section& top, Scenario& s) {
   const Section sc = top.sub("spacecraft");

@@ -214,6 +214,7 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   readController(top.sub("controller"), s);
   s.sim = readSimulation(top.sub("simulation"));
   s.safety = readSafety(top.sub("safety"), s);
+  s.sensing = readSensing(top, s);
   s.montecarlo = readMonteCarlo(top.sub("montecarlo"));
   checkStart(top, s);
   checkReferenceRates(top, s);

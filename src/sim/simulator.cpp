@@ -210,6 +210,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   sum.viable_start = viableStart(sc);
   sum.filter = sc.safety.enabled;
   sum.n_wheels = sc.wheels ? sc.wheels->size() : 0;
+  sum.estimator = sc.sensing.estimator;
 
   const RigidBody body = RigidBody::fromInertia(sc.inertia_B);
   // The gravity gradient acts on the whole mass distribution: the wheels locked.
@@ -232,13 +233,42 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     return filter_float->apply(s.cast<float>(), tau_nom_B.cast<float>(), static_cast<float>(h_w)).cast<double>();
   };
   double min_barrier = INFINITY;
+  // What the law reads (docs/sensing.md): the truth, or the MEKF's estimate
+  // from the run's gyro and tracker.
+  std::optional<SensingLoop> sensing;
+  if (sc.sensing.estimated()) sensing.emplace(sc.sensing, sc.initial.R_NB, sc.initial.omega_BN_B, sc.sim.control_period);
+  AttitudeState seen;   // the state the law and the filter read at the control instant
+  double t_ctrl = 0.0;  // the last control instant [s]
   // The law's internal state (kulumani-lee's delta_hat) is integrated with
   // the plant by the same RK4 stages; the torque uses its value at the
-  // control instant and is held over the period.
+  // control instant and is held over the period. With an estimator its rate
+  // reads what the flight computer knows between two control instants: the
+  // estimate dead-reckoned with its rate (E7).
   const bool has_z = ctrl->hasInternalState();
   const auto z_rate = [&](const Mat3& R_NB, const Vec3& w_B, const Vec3& z, double ts) {
+    if (sensing)
+      return ctrl->internalStateRate(AttitudeState{sensing->predicted(ts - t_ctrl), seen.omega_BN_B}, z,
+                                     sc.referenceAt(ts), ts);
     return ctrl->internalStateRate(AttitudeState{R_NB, w_B}, z, sc.referenceAt(ts), ts);
   };
+  // The filter's buffer: the configured beta, plus the estimation margin
+  // (E9) each step with an estimator.
+  const double brake = brakingEnvelope(sc).guaranteedBrake();
+  double max_est_margin = 0.0;  // [rad]
+  // The commands in flight (E10): the one applied at step k was computed
+  // at step k - delay_steps; zero torque before the first arrives.
+  const int delay = sc.sensing.delay_steps;
+  std::array<Vec3, limits::kMaxDelaySteps + 1> in_flight;
+  in_flight.fill(Vec3::Zero());
+  const double quantum = sc.sensing.torque_quantum;
+  const auto quantise = [quantum](const auto& v) {
+    using V = std::decay_t<decltype(v)>;
+    return quantum > 0.0 ? V((v.array() / quantum).round() * quantum) : v;
+  };
+  double est_err_sq = 0.0, est_err_max = 0.0;  // [deg^2], [deg]
+  double blind_s = 0.0;  // the tracker's blind time [s]: each blind epoch until the next, or the run's end
+  const double t_end = static_cast<double>(sc.sim.steps()) * sc.sim.control_period;
+  const int per_gyro = sc.sim.substeps / sc.sensing.gyro_per_period;  // RK4 steps per gyro interval
   // geometric-pd has no sliding variable (S = 0): no reach time.
   const bool has_S = sc.controller.law != LawKind::GeometricPd;
 
@@ -277,7 +307,24 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   for (;; ++k) {
     const double t = static_cast<double>(k) * T;
     const AttitudeReference ref = sc.referenceAt(t);
-    u = ctrl->update(AttitudeState{x.R_NB, x.omega_BN_B}, ref, t);
+    t_ctrl = t;
+    seen = AttitudeState{x.R_NB, x.omega_BN_B};
+    double est_err_deg = 0.0;  // [deg]
+    if (sensing) {
+      const Estimate e = sensing->atControl(k, x.R_NB);
+      seen = AttitudeState{e.R_NB, e.omega_BN_B};
+      est_err_deg = so3::angle(Mat3(e.R_NB.transpose() * x.R_NB)) * kRadToDeg;
+      est_err_sq += est_err_deg * est_err_deg;
+      est_err_max = std::max(est_err_max, est_err_deg);
+      if (sensing->trackerBlind()) blind_s += std::min(sensing->trackerPeriod(), t_end - t);
+      if (filter || filter_float) {
+        const double m = sensing->estimationMargin(sc.inertia_B, brake);
+        max_est_margin = std::max(max_est_margin, m);
+        if (filter) filter->setBuffer(sc.safety.buffer_rad + m);
+        if (filter_float) filter_float->setBuffer(static_cast<float>(sc.safety.buffer_rad + m));
+      }
+    }
+    u = ctrl->update(seen, ref, t);
     const Vec3 z = ctrl->internalState();
     bool clipped = false;
     SafetyStep f;
@@ -287,13 +334,18 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
       if (wl) {
         // With wheels the filter shapes the reaction torque -G u = tau +
         // omega x G h; the gyroscopic part does no work (docs/safety.md).
-        const Vec3 gyro = x.omega_BN_B.cross(Gh);
-        f = applyFilter(AttitudeState{x.R_NB, x.omega_BN_B}, Vec3(u.tau_B + gyro), Gh.norm());
+        const Vec3 gyro = seen.omega_BN_B.cross(Gh);
+        f = applyFilter(seen, Vec3(u.tau_B + gyro), Gh.norm());
         f.tau_B = f.active || f.clipped ? Vec3(f.tau_B - gyro) : u.tau_B;
       } else {
-        f = applyFilter(AttitudeState{x.R_NB, x.omega_BN_B}, u.tau_B, 0.0);
+        f = applyFilter(seen, u.tau_B, 0.0);
       }
       min_barrier = std::min(min_barrier, f.h_min);
+    }
+    Vec3 cmd_B = f.tau_B;  // the command that reaches the actuator at t [N*m]
+    if (delay > 0) {
+      in_flight[static_cast<std::size_t>(k % (delay + 1))] = cmd_B;
+      cmd_B = in_flight[static_cast<std::size_t>((k + 1) % (delay + 1))];
     }
     Vec3 tau;  // what the body receives at t [N*m]
     Vec3 tau_hold = Vec3::Zero();  // held over the period: the box's output, or -G a with wheels
@@ -303,9 +355,9 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
       const WheelArray& w = wl->w;
       const WheelVec Om = w.speed(wl->h, x.omega_BN_B);
       const WheelVec fr = w.friction(Om, T);
-      const WheelCommand cmd = allocateWheels(w, f.tau_B, x.omega_BN_B, wl->h, Om, fr, T);
+      const WheelCommand cmd = allocateWheels(w, cmd_B, x.omega_BN_B, wl->h, Om, fr, T);
       WheelLimitFlags lim;
-      wl->a = w.limit(cmd.u, Om, fr, T, &lim) + fr;
+      wl->a = w.limit(quantise(cmd.u), Om, fr, T, &lim) + fr;
       torque_limited = cmd.flags.torque || lim.torque;
       speed_limited = cmd.flags.speed || lim.speed;
       clipped = torque_limited || speed_limited;
@@ -313,7 +365,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
       tau = tau_hold - x.omega_BN_B.cross(Gh);  // tau_w of (W1) at t
       stored = StoredMomentum{Gh, w.axes() * wl->a, true};
     } else {
-      tau = saturate(f.tau_B, sc.actuator, clipped);
+      tau = saturate(quantise(cmd_B), sc.actuator, clipped);
       tau_hold = tau;
     }
     clipped = clipped || f.clipped;
@@ -321,8 +373,17 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     const bool last = k == n_steps || !ok;
     if (settle.unsettled(ref.R_ND.transpose() * x.R_NB, last, err_deg)) last_unsettled = k;
     if (ok && has_S && !sum.reach_time_s && u.diag.S.norm() <= kReachTol) sum.reach_time_s = t;
-    if (opt.keep_trajectory && (k % sc.sim.output_every == 0 || last))
+    if (opt.keep_trajectory && (k % sc.sim.output_every == 0 || last)) {
       res.samples.push_back(makeSample(sc, t, x, ref.R_ND, u, f, tau, dist.at(t, x.R_NB), z, body, wl ? &*wl : nullptr));
+      if (sensing) {
+        TrajectorySample& s = res.samples.back();
+        s.est_err_deg = est_err_deg;
+        s.bias_est_B = sensing->filter().bias();
+        s.est_3sigma_deg = 3.0 * sensing->filter().attitudeSigmaMax() * kRadToDeg;
+        s.tracker_valid = sensing->trackerValid();
+        s.est_nees = sensing->filter().attitudeNees(x.R_NB);
+      }
+    }
     sum.final_delta_hat = z;  // the last control instant's value is the final one
     if (!ok) {
       sum.status = u.diag.status;
@@ -345,12 +406,17 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     if (k > 0) torque_variation += (tau - tau_prev).norm();
     tau_prev = tau;
     Vec3 z_next = z;
+    Mat3 R_gyro0 = x.R_NB;  // the attitude at the start of the gyro's interval
     for (int j = 0; j < substeps; ++j) {
       const double ts = t + j * h;
       const StageTorques td = stages.at(ts);
       x = has_z ? rk4StepAugmented(body, x, tau_hold, dist, td, ts, h, z_next, z_rate, stored)
                 : rk4Step(body, x, tau_hold, dist, td, ts, h, stored);
       margins.observe(x.R_NB, ts + h);
+      if (sensing && (j + 1) % per_gyro == 0) {
+        sensing->gyroInterval(R_gyro0, x.R_NB);
+        R_gyro0 = x.R_NB;
+      }
       if (wl) {
         wl->h += h * wl->a;  // exact: a is held over the period
         stored.h_B = wl->w.storedMomentumB(wl->h);
@@ -394,6 +460,13 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     }
   }
   if ((filter || filter_float) && std::isfinite(min_barrier)) sum.min_barrier = min_barrier;
+  if (sensing) {
+    // Over the control instants 0 .. k the run reached (k + 1 of them).
+    sum.est_err_rms_deg = std::sqrt(est_err_sq / static_cast<double>(k + 1));
+    sum.est_err_max_deg = est_err_max;
+    sum.tracker_blind_s = blind_s;
+    if (filter || filter_float) sum.max_estimation_margin_deg = max_est_margin * kRadToDeg;
+  }
   if (wl) {
     sum.max_wheel_speed_rpm = wl->max_speed * 30.0 / M_PI;
     sum.momentum_drift_Nms = wl->max_drift;

@@ -56,6 +56,9 @@ struct McRow {
   long wheel_torque_saturated_steps = 0, wheel_speed_saturated_steps = 0;
   std::optional<double> settle_time_s, reach_time_s;
   double final_err_angle_deg = 0.0, peak_torque_Nm = 0.0, effort_Nms = 0.0;
+  double chattering_Nm_per_s = 0.0;  // total variation of the applied torque per second [N*m/s]
+  std::optional<double> est_err_rms_deg, est_err_max_deg;  // the estimate's attitude error [deg]; none for truth
+  std::optional<double> tracker_blind_s;                   // [s]; none for truth
 };
 
 /// The row of run k. Never throws for a bad draw: status McOutcome::Error.

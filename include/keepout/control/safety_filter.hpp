@@ -10,6 +10,8 @@
 // beta). Every cone's condition is a half-space with the same normal omega
 // (S4), so the problem is a box and one row, solved exactly (S6).
 
+#include <cassert>
+#include <cmath>
 #include <limits>
 #include <type_traits>
 
@@ -192,6 +194,14 @@ class SafetyFilterT {
   T barrier(const AttitudeStateT<T>& x, int* cone = nullptr) const;
 
   const BrakingEnvelopeT<T>& envelope() const { return env_; }
+
+  /// Replaces beta, the angle kept from every cone edge [rad]: the
+  /// simulator adds the estimator's margin to the configured buffer each
+  /// step (docs/sensing.md, E9). Domain: buffer_rad >= 0, finite.
+  void setBuffer(T buffer_rad) {
+    assert(buffer_rad >= T(0) && std::isfinite(buffer_rad));
+    buffer_rad_ = buffer_rad;
+  }
 
  private:
   using Vec = Vec3T<T>;

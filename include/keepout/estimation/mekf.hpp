@@ -53,6 +53,11 @@ class Mekf {
   /// The largest standard deviation of the attitude error [rad]: the square
   /// root of the largest eigenvalue of P's attitude block.
   double attitudeSigmaMax() const;
+  /// The attitude's normalised estimation error squared against a known
+  /// truth R_NB: dtheta^T P_aa^-1 dtheta with dtheta = log(R_hat^T R_NB),
+  /// chi-square with 3 degrees of freedom when the filter is consistent
+  /// [-]. Domain: R_NB in SO(3), P_aa positive-definite.
+  double attitudeNees(const Mat3& R_NB) const;
 
  private:
   Mat3 R_hat_NB_;

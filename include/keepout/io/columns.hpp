@@ -50,6 +50,7 @@ struct TrajectoryLayout {
   std::vector<std::string> sensors;      // names, when there are two or more: b_<name>_x/y/z
   bool filter = false;                   // `[safety] filter = "cbf"`: h_min is filled
   int n_wheels = 0;                      // reaction wheels: their speeds, torques and H_N
+  bool estimator = false;                // [estimator] type = "mekf": est_err_deg, bias_est_x/y/z, est_3sigma_deg, tracker_valid
 
   /// The layout of problem p's run.
   static TrajectoryLayout of(const Problem& p);
@@ -59,7 +60,8 @@ struct TrajectoryLayout {
 
 /// trajectory.csv's columns, in order: margin_<name>_deg per constraint;
 /// b_<name>_x/y/z per sensor after b_x/y/z (sensor 0) when there are two or
-/// more; h_min empty unless the filter ran; with n_wheels reaction wheels,
+/// more; h_min empty unless the filter ran; the estimator's four after it
+/// with an estimator; with n_wheels reaction wheels,
 /// wheel_speed_rpm_<i>, wheel_torque_Nm_<i> (i = 1 .. n_wheels) and H_N_x/y/z.
 std::vector<TrajectoryColumn> trajectoryColumns(const TrajectoryLayout& layout);
 

@@ -15,6 +15,7 @@
 #include "keepout/dynamics/disturbance.hpp"
 #include "keepout/dynamics/reaction_wheels.hpp"
 #include "keepout/simulation/reference.hpp"
+#include "keepout/simulation/sensing.hpp"
 
 namespace keepout {
 
@@ -55,6 +56,7 @@ struct Problem {
   ActuatorLimits actuator;            // [actuator] type = "ideal": the optional per-axis box
   std::optional<WheelArray> wheels;   // [actuator] type = "wheels" (docs/actuators.md); the box is then off
   SafetyConfig safety;                // [safety]: the braking-aware filter around the law (docs/safety.md)
+  SensingSpec sensing;                // [sensors], [estimator], [timing]: what the law reads (docs/sensing.md)
 
   bool assumption3_holds = true;      // cones pairwise disjoint (Assumption 3)
   std::vector<std::string> warnings;  // raised while validating; copied into the run summary

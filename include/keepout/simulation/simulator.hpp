@@ -42,6 +42,12 @@ struct TrajectorySample {
   std::array<double, kMaxWheels> wheel_speed{};   // Omega_i, relative to the body [rad/s]
   std::array<double, kMaxWheels> wheel_torque{};  // a_i = u_i + f_i held from t: motor after limits, plus friction [N*m]
   Vec3 H_N = Vec3::Zero();         // system angular momentum R (J omega + G h), inertial frame [N*m*s]
+  // The estimator (docs/sensing.md); unset with [estimator] type = "truth".
+  double est_err_deg = 0.0;        // angle between the estimated and the true attitude [deg]
+  Vec3 bias_est_B = Vec3::Zero();  // the estimated gyro bias b_hat [rad/s]
+  double est_3sigma_deg = 0.0;     // 3 sigma of the attitude error, the largest axis of P's attitude block [deg]
+  bool tracker_valid = false;      // a tracker measurement arrived at this step
+  double est_nees = 0.0;           // the attitude error's NEES against P (chi-square, 3 dof, when consistent) [-]
 };
 
 struct RunSummary {
@@ -79,6 +85,11 @@ struct RunSummary {
   long wheel_torque_saturated_steps = 0;      // control steps where a torque or power limit bound a wheel
   long wheel_speed_saturated_steps = 0;       // ... where the speed limit cut a wheel's torque
   std::optional<double> momentum_drift_Nms;   // max over every RK4 step of ||H_N(t) - H_N(0)|| [N*m*s]; only with wheels
+  EstimatorKind estimator = EstimatorKind::Truth;  // what the law read (docs/sensing.md)
+  std::optional<double> est_err_rms_deg;  // RMS over the control instants of the estimate's attitude error [deg]; only with an estimator
+  std::optional<double> est_err_max_deg;  // ... its largest [deg]
+  std::optional<double> tracker_blind_s;  // tracker epochs without a measurement (the Sun) times its period [s]
+  std::optional<double> max_estimation_margin_deg;  // the largest estimation margin the filter kept (E9) [deg]; with the filter
   std::optional<double> reach_time_s;   // first t with ||S|| <= kReachTol [s]; none for geometric-pd
   double lambda = 0.0;                  // [1/s]
   double lambda_smallest = 0.0;         // [1/s]
