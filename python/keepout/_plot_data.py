@@ -174,6 +174,11 @@ class RunData:
         return len(self.numbered_columns(WHEEL_SPEED_PREFIX))
 
     @property
+    def estimated(self) -> bool:
+        """True when the run's law read an estimator (the est_err_deg column, docs/sensing.md)."""
+        return "est_err_deg" in self.columns
+
+    @property
     def unconstrained(self) -> bool:
         """True when the law ignores the cones (Psi == Psi_x)."""
         if self.law.endswith("unconstrained"):

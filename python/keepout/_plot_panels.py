@@ -1,6 +1,7 @@
 """The time-series panels of the keepout.plot sheet, (b) and (d) to (h), the summary table (i), and
 the reaction-wheel panels (j) wheel speed and (k) wheel torque, which the sheet has only when a run
-has wheels.
+has wheels, and the estimator panels (l) estimation error and (m) bias estimate, only when a run
+read an estimator.
 
 Each ``panel_*`` function draws every run into its place on the sheet; :func:`envelope` bounds
 the points per line without losing its extremes.
@@ -367,6 +368,49 @@ def panel_wheel_torque(ax, runs, labels, xlim, max_points, mean_window_s=1.0):
         return f"torque limit hit on {_fmt(cut, '{:.0f}')} steps"
 
     ax.legend(handles=_wheel_handles(runs, labels, describe), fontsize=7.5, loc="best", ncol=2)
+
+
+def panel_estimate_error(ax, runs, labels, xlim, max_points):
+    """(l) the estimate's attitude error est_err_deg (solid) and its 3-sigma bound est_3sigma_deg
+    (dotted), log scale [deg], with each run's RMS, largest error and blind time from summary.json.
+    A run that read the truth has no line and says so."""
+    for i, r in enumerate(runs):
+        if not r.estimated:
+            continue
+        for name, ls in (("est_err_deg", run_style(i)), ("est_3sigma_deg", ":")):
+            t, y = envelope(r.t, np.maximum(r.columns[name], 1e-12), max_points)
+            ax.plot(t, y, color=run_colour(i), ls=ls, lw=1.3 if ls != ":" else 1.0)
+    ax.set_yscale("log")
+    _stop_lines(ax, runs)
+    _style_time_axis(ax, xlim, "attitude error of the estimate [deg]",
+                     r"(l) estimation error $\angle(\hat R^T R)$ [deg] (dotted: its $3\sigma$ bound)")
+    handles = []
+    for i, r in enumerate(runs):
+        if r.estimated:
+            s = r.summary
+            handles.append(Line2D([], [], color=run_colour(i), ls=run_style(i), lw=1.4,
+                                  label=f"{labels[i]}: RMS {_fmt(s.get('est_err_rms_deg'), '{:.2g}')} deg, max "
+                                        f"{_fmt(s.get('est_err_max_deg'), '{:.2g}')} deg, tracker blind "
+                                        f"{_fmt(s.get('tracker_blind_s'), '{:.4g}')} s"))
+        else:
+            handles.append(Line2D([], [], ls="none", label=f"{labels[i]}: reads the true state"))
+    ax.legend(handles=handles, fontsize=7.5, loc="best")
+
+
+def panel_bias_estimate(ax, runs, labels, xlim, max_points):
+    """(m) the estimated gyro bias b_hat [deg/h], one colour per axis, one style per run."""
+    to_deg_h = 180.0 / np.pi * 3600.0
+    for i, r in enumerate(runs):
+        if not r.estimated:
+            continue
+        for k, c in enumerate("xyz"):
+            t, y = envelope(r.t, r.columns["bias_est_" + c] * to_deg_h, max_points)
+            ax.plot(t, y, color=COMPONENT_COLOURS[k], ls=run_style(i), lw=1.2)
+    ax.axhline(0.0, color="0.5", lw=0.7)
+    _stop_lines(ax, runs)
+    _style_time_axis(ax, xlim, r"$\hat b$ [deg/h]", r"(m) estimated gyro bias $\hat b$ [deg/h], body frame")
+    ax.legend(handles=_component_handles([r"$\hat b_x$", r"$\hat b_y$", r"$\hat b_z$"])
+              + _run_handles([lab for lab, r in zip(labels, runs) if r.estimated]), fontsize=8, loc="best", ncol=2)
 
 
 def panel_table(ax, runs, labels):

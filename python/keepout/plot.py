@@ -110,7 +110,8 @@ BORESIGHT_COLOUR = _plot_style.BORESIGHT_COLOUR
 SENSOR_COLOURS = _plot_style.SENSOR_COLOURS
 _envelope = _plot_panels.envelope  # python/tests/test_plot.py checks the 2-D decimation through this name
 
-# Default sheet growth [in]: per extra row of spheres (3+ runs), and for the row of wheel panels.
+# Default sheet growth [in]: per extra row of spheres (3+ runs), and for each row of wheel or
+# estimator panels.
 SPHERE_ROW_IN = 4.0
 WHEEL_ROW_IN = 3.25
 
@@ -131,7 +132,10 @@ def make_figure(runs, *, title=None, figsize=None, dpi=100, view=None, tmax=None
     least one run has reaction wheels: a further row (below the time panels, above the table
     when the table has a row of its own) with (j) the wheel speeds [rpm] and (k) the net
     wheel torques [N·m], one line per wheel and run; the default ``figsize`` is then
-    ``WHEEL_ROW_IN`` taller. Without wheels the sheet is exactly as before.
+    ``WHEEL_ROW_IN`` taller. Only when at least one run read an estimator
+    (``[estimator] type = "mekf"``): a further row below that, as tall, with (l) the
+    estimate's attitude error and its 3-sigma bound [deg] and (m) the estimated gyro bias
+    [deg/h]. Without either the sheet is exactly as before.
 
     ``view`` is (elev, azim) in degrees (default :func:`auto_view`); ``tmax`` limits the time
     axes (default: the longest run). ``max_points_3d`` / ``max_points_2d`` bound the points
@@ -156,11 +160,13 @@ def make_figure(runs, *, title=None, figsize=None, dpi=100, view=None, tmax=None
     n_spheres = 1 if one_sphere else n
     sphere_rows = 0 if n_spheres <= 2 else int(np.ceil(n_spheres / 3))
     wheels = any(r.n_wheels > 0 for r in runs)
+    sensing = any(r.estimated for r in runs)
+    extra = (["wheels"] if wheels else []) + (["sensing"] if sensing else [])
     title_kw = {}
     if figsize is None:
-        figsize = (16.0, 12.0 + SPHERE_ROW_IN * sphere_rows + (WHEEL_ROW_IN if wheels else 0.0))
-        if wheels:  # the title as far below the top edge as without the wheel row (suptitle's default y is 0.98)
-            title_kw["y"] = 1 - 0.02 * (figsize[1] - WHEEL_ROW_IN) / figsize[1]
+        figsize = (16.0, 12.0 + SPHERE_ROW_IN * sphere_rows + WHEEL_ROW_IN * len(extra))
+        if extra:  # the title as far below the top edge as without the extra rows (suptitle's default y is 0.98)
+            title_kw["y"] = 1 - 0.02 * (figsize[1] - WHEEL_ROW_IN * len(extra)) / figsize[1]
     fig = Figure(figsize=figsize, dpi=dpi)
     FigureCanvasAgg(fig)
     if title is None:
@@ -174,10 +180,11 @@ def make_figure(runs, *, title=None, figsize=None, dpi=100, view=None, tmax=None
     title_in = 0.95 + 0.45 * title.count("\n")
     nrows = 3 + sphere_rows
     ratios = [1.65] * max(1, sphere_rows) + [1.0, 1.0] + ([0.8] if sphere_rows else [])
-    if wheels:  # one more row of time panels, below the others (a table in a row of its own stays last)
-        wheel_row = 2 + max(1, sphere_rows)
+    extra_row = {}  # one more row of time panels each, below the others (a table in a row of its own stays last)
+    for j, name in enumerate(extra):
+        extra_row[name] = 2 + max(1, sphere_rows) + j
         nrows += 1
-        ratios.insert(wheel_row, 1.0)
+        ratios.insert(extra_row[name], 1.0)
     gs = fig.add_gridspec(nrows, 3, left=0.05, right=0.985, top=1 - title_in / figsize[1], bottom=0.5 / figsize[1],
                           hspace=0.36, wspace=0.22, height_ratios=ratios)
 
@@ -227,7 +234,7 @@ def make_figure(runs, *, title=None, figsize=None, dpi=100, view=None, tmax=None
     else:  # spheres on top, then [trace, ew, psi], [torque, margins, ||S||], [table]
         ew_spec, psi_spec = gs[row, 1], gs[row, 2]
         tau_spec, m_spec, s_spec = gs[row + 1, 0], gs[row + 1, 1], gs[row + 1, 2]
-        table_spec = gs[row + (3 if wheels else 2), :]
+        table_spec = gs[row + 2 + len(extra), :]
     ax = fig.add_subplot(ew_spec)
     _plot_panels.panel_ew(ax, runs, labels, xlim, max_points_2d)
     axes["ew"] = ax
@@ -245,13 +252,21 @@ def make_figure(runs, *, title=None, figsize=None, dpi=100, view=None, tmax=None
     _plot_panels.panel_table(ax, runs, labels)
     axes["table"] = ax
     if wheels:  # (j) wheel speed and (k) wheel torque side by side, across the sheet
-        sub = gs[wheel_row, :].subgridspec(1, 2, wspace=0.18)
+        sub = gs[extra_row["wheels"], :].subgridspec(1, 2, wspace=0.18)
         ax = fig.add_subplot(sub[0, 0])
         _plot_panels.panel_wheel_speed(ax, runs, labels, xlim, max_points_2d)
         axes["wheel_speed"] = ax
         ax = fig.add_subplot(sub[0, 1])
         _plot_panels.panel_wheel_torque(ax, runs, labels, xlim, max_points_2d)
         axes["wheel_torque"] = ax
+    if sensing:  # (l) the estimate's error and (m) its bias, side by side, across the sheet
+        sub = gs[extra_row["sensing"], :].subgridspec(1, 2, wspace=0.18)
+        ax = fig.add_subplot(sub[0, 0])
+        _plot_panels.panel_estimate_error(ax, runs, labels, xlim, max_points_2d)
+        axes["est_err"] = ax
+        ax = fig.add_subplot(sub[0, 1])
+        _plot_panels.panel_bias_estimate(ax, runs, labels, xlim, max_points_2d)
+        axes["bias_est"] = ax
 
     fig.suptitle(title, fontsize=14, fontweight="bold", **title_kw)
     fig.keepout = {"runs": runs, "labels": labels, "view": view, "spheres": spheres, "axes": axes}
@@ -303,7 +318,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=float, nargs=2, metavar=("W", "H"), default=None,
                    help=f"figure size in inches (default 16 12, {SPHERE_ROW_IN:g} in taller per extra row of spheres "
                         f"for 3+ runs and {WHEEL_ROW_IN:g} in taller for the wheel panels when a run has reaction "
-                        "wheels; "
+                        "wheels, and again for the estimator panels when a run read an estimator; "
                         "6.4 6 with --animate)")
     p.add_argument("--view", type=float, nargs=2, metavar=("ELEV", "AZIM"), default=None,
                    help="3-D view angles in degrees (default: looking at the cones and the boresight path)")

@@ -694,3 +694,33 @@ def test_one_sphere_overlays_every_run_from_its_data(runs, tmp_path):
         b = plot.load_run(run_dir).vec("b_")
         for p in drawn:  # every drawn point is a row of the run's boresight columns
             assert np.min(np.linalg.norm(b - p, axis=1)) < 1e-12
+
+
+def test_estimator_panels_only_with_an_estimator(runs, wheel_run, tmp_path):
+    # A run that read the MEKF (docs/sensing.md) next to one that read the truth: the sheet gets
+    # (l) the estimation error with its 3-sigma bound and (m) the bias estimate, a row of their own.
+    noisy = _simulate(tmp_path / "mekf", "example1", "estimator.type=mekf", "timing.delay_steps=1")
+    out = tmp_path / "sensing.png"
+    fig = plot.plot_runs([noisy, runs["ex1"]], out, max_points_2d=None)
+    axes = fig.keepout["axes"]
+    err, bias = axes["est_err"], axes["bias_est"]
+    assert err.get_title(loc="left").startswith("(l) estimation error")
+    assert bias.get_title(loc="left").startswith("(m) estimated gyro bias")
+    assert err.get_yscale() == "log"
+    run = fig.keepout["runs"][0]
+    assert run.estimated and not fig.keepout["runs"][1].estimated
+    assert _drawn(err, np.maximum(run.columns["est_err_deg"], 1e-12))
+    assert _drawn(err, np.maximum(run.columns["est_3sigma_deg"], 1e-12))
+    assert _drawn(bias, run.columns["bias_est_x"] * (180.0 / np.pi * 3600.0))
+    for ax in (err, bias):
+        assert ax.get_xlim() == axes["trace"].get_xlim()
+        assert ax.get_position().y1 < axes["margin"].get_position().y0
+    texts = [t.get_text() for t in err.get_legend().get_texts()]
+    assert f"RMS {run.summary['est_err_rms_deg']:.2g} deg" in texts[0], texts
+    assert texts[1] == "ftsmc (example1): reads the true state", texts
+    assert tuple(fig.get_size_inches()) == (16.0, 12.0 + plot.WHEEL_ROW_IN)
+    # With wheels as well: both rows, the estimator's below the wheels'.
+    fig = plot.plot_runs([wheel_run, noisy])
+    axes = fig.keepout["axes"]
+    assert axes["est_err"].get_position().y1 < axes["wheel_speed"].get_position().y0
+    assert tuple(fig.get_size_inches()) == (16.0, 12.0 + 2 * plot.WHEEL_ROW_IN)

@@ -153,6 +153,15 @@ bad model_unknown "disturbance.model" edited 'model = "paper"' 'model = "wind"'
 bad max_torque_zero "actuator.max_torque" edited 'substeps = 1' $'substeps = 1\n[actuator]\nmax_torque = [10, 0, 10]'
 bad strict_overlap "constraints.strict_assumption3" edited 'substeps = 1' \
   $'substeps = 1\n[constraints]\nstrict_assumption3 = true\n[[keep_out]]\naxis = [0.9, 0.43, 0]\nhalf_angle_deg = 5'
+# What the flight computer sees (docs/sensing.md): rates the loop cannot run,
+# a Sun the tracker cannot find, a delay past the ring.
+bad tracker_rate "sensors.star_tracker.rate_hz" edited 'substeps = 1' \
+  $'substeps = 1\n[estimator]\ntype = "mekf"\n[sensors.star_tracker]\nrate_hz = 3'
+bad gyro_rate "sensors.gyro.rate_hz" edited 'substeps = 1' \
+  $'substeps = 1\n[estimator]\ntype = "mekf"\n[sensors.gyro]\nrate_hz = 200'
+bad tracker_no_sun "sensors.star_tracker.sun_direction" edited 'substeps = 1' \
+  $'substeps = 1\n[estimator]\ntype = "mekf"\n[sensors.star_tracker]\nsun_exclusion_deg = 30'
+bad delay_too_long "timing.delay_steps" edited 'substeps = 1' $'substeps = 1\n[timing]\ndelay_steps = 65'
 # Reference profiles ([desired] model = "table"): the CSV's own errors name
 # the CSV, its line and its column.
 profile_case() {  # profile_case NAME KEY CSV-TEXT
