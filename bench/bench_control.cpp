@@ -1,6 +1,9 @@
 // Benchmarks of the control path and the simulator (docs/performance.md).
 #include <benchmark/benchmark.h>
 
+#include "keepout/dynamics/sensors.hpp"
+#include "keepout/estimation/mekf.hpp"
+
 #include "keepout/io/loader.hpp"
 #include <thread>
 
@@ -291,5 +294,33 @@ void BM_MonteCarlo_Example1_1000Runs(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * 1000 * sc.sim.steps());
 }
 BENCHMARK(BM_MonteCarlo_Example1_1000Runs)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+
+// What the flight computer sees (docs/sensing.md): Example 1 reading the
+// MEKF from the goal sensors with one period of delay, and the MEKF's own
+// steps (a 100 Hz gyro propagation; a tracker update).
+void BM_Example1Run_100Hz_Mekf(benchmark::State& st) {
+  timeCampaignRuns(st, load("example1.toml", {{"estimator.type", "\"mekf\""}, {"timing.delay_steps", "1"}}));
+}
+BENCHMARK(BM_Example1Run_100Hz_Mekf)->Unit(benchmark::kMillisecond);
+void BM_Mekf_Propagate(benchmark::State& st) {
+  Mekf f(Mat3::Identity(), Vec3::Zero(), 1e-8 * Mat6::Identity(), gyroNoiseFromSpec(0.01, 0.001));
+  const Vec3 omega(0.01, -0.02, 0.005);
+  for (auto _ : st) {
+    f.propagate(omega, 0.01);
+    benchmark::DoNotOptimize(f.covariance());
+  }
+}
+BENCHMARK(BM_Mekf_Propagate);
+void BM_Mekf_Update(benchmark::State& st) {
+  const Mekf f0(Mat3::Identity(), Vec3::Zero(), 1e-8 * Mat6::Identity(), gyroNoiseFromSpec(0.01, 0.001));
+  const Mat3 R_meas = so3::exp(Vec3(1e-5, -2e-5, 3e-5));
+  const Mat3 R_nu = 5.9e-10 * Mat3::Identity();
+  for (auto _ : st) {
+    Mekf f = f0;  // the same update every time, not a filter converging over the loop
+    f.update(R_meas, R_nu);
+    benchmark::DoNotOptimize(f.attitude());
+  }
+}
+BENCHMARK(BM_Mekf_Update);
 
 }  // namespace

@@ -30,11 +30,26 @@ Mat6 mekfProcessNoise(const GyroNoise& noise, double dt) {
 
 void Mekf::propagate(const Vec3& omega_meas_B, double dt) {
   assert(dt > 0.0 && omega_meas_B.allFinite());
-  const Vec3 w = omega_meas_B - b_hat_B_;
-  const Mat6 Phi = mekfTransition(w, dt);
-  R_hat_NB_ = R_hat_NB_ * so3::exp(w * dt);
-  P_ = Phi * P_ * Phi.transpose() + mekfProcessNoise(noise_, dt);
-  P_ = 0.5 * (P_ + P_.transpose()).eval();  // symmetric to rounding, for the next update's solve
+  const Vec3 phi = (omega_meas_B - b_hat_B_) * dt;
+  const Mat3 E = so3::exp(phi);
+  R_hat_NB_ = R_hat_NB_ * E;
+  // Phi P Phi^T + Q by blocks, with Phi = [[A, B], [0, I]] (mekfTransition):
+  // the 6 x 6 products cost three times these 3 x 3 ones.
+  //   P_aa' = A P_aa A^T + A P_ab B^T + B P_ba A^T + B P_bb B^T + Q_aa
+  //   P_ab' = A P_ab + B P_bb + Q_ab,   P_bb' = P_bb + Q_bb
+  const Mat3 A = E.transpose();
+  Mat3 B;
+  for (int j = 0; j < 3; ++j) B.col(j) = -dt * so3::rightJacobian(phi, Vec3::Unit(j));
+  const Mat6 Q = mekfProcessNoise(noise_, dt);
+  const Mat3 P_aa = P_.topLeftCorner<3, 3>(), P_ab = P_.topRightCorner<3, 3>(), P_bb = P_.bottomRightCorner<3, 3>();
+  const Mat3 AP_ab = A * P_ab, BP_bb = B * P_bb;
+  const Mat3 cross = AP_ab * B.transpose();
+  const Mat3 aa = A * P_aa * A.transpose() + cross + cross.transpose() + BP_bb * B.transpose() + Q.topLeftCorner<3, 3>();
+  const Mat3 ab = AP_ab + BP_bb + Q.topRightCorner<3, 3>();
+  P_.topLeftCorner<3, 3>() = 0.5 * (aa + aa.transpose());  // symmetric to rounding, for the next update's solve
+  P_.topRightCorner<3, 3>() = ab;
+  P_.bottomLeftCorner<3, 3>() = ab.transpose();
+  P_.bottomRightCorner<3, 3>() = P_bb + Q.bottomRightCorner<3, 3>();
 }
 
 void Mekf::update(const Mat3& R_meas_NB, const Mat3& R_nu_B) {
