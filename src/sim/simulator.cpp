@@ -266,6 +266,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     return quantum > 0.0 ? V((v.array() / quantum).round() * quantum) : v;
   };
   double est_err_sq = 0.0, est_err_max = 0.0;  // [deg^2], [deg]
+  long n_est = 0;                              // control instants with an estimate
   double blind_s = 0.0;  // the tracker's blind time [s]: each blind epoch until the next, or the run's end
   const double t_end = static_cast<double>(sc.sim.steps()) * sc.sim.control_period;
   const int per_gyro = sc.sim.substeps / sc.sensing.gyro_per_period;  // RK4 steps per gyro interval
@@ -315,6 +316,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
       seen = AttitudeState{e.R_NB, e.omega_BN_B};
       est_err_deg = so3::angle(Mat3(e.R_NB.transpose() * x.R_NB)) * kRadToDeg;
       est_err_sq += est_err_deg * est_err_deg;
+      ++n_est;
       est_err_max = std::max(est_err_max, est_err_deg);
       if (sensing->trackerBlind()) blind_s += std::min(sensing->trackerPeriod(), t_end - t);
       if (filter || filter_float) {
@@ -389,7 +391,8 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
       sum.status = u.diag.status;
       sum.terminated_t_s = t;
       std::string where = u.diag.cone >= 0 ? " (" + constraintLabel(sc, u.diag.cone) + ")" : "";
-      sum.warnings.push_back(fmt::format("run stopped at t = {:.6g} s: the state left the domain of {}: {}{}", t,
+      sum.warnings.push_back(fmt::format("run stopped at t = {:.6g} s: the {} left the domain of {}: {}{}", t,
+                                         sensing ? "estimated state (what the law reads)" : "state",
                                          toString(sum.law), toString(sum.status), where));
       break;
     }
@@ -461,8 +464,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   }
   if ((filter || filter_float) && std::isfinite(min_barrier)) sum.min_barrier = min_barrier;
   if (sensing) {
-    // Over the control instants 0 .. k the run reached (k + 1 of them).
-    sum.est_err_rms_deg = std::sqrt(est_err_sq / static_cast<double>(k + 1));
+    sum.est_err_rms_deg = std::sqrt(est_err_sq / static_cast<double>(n_est));
     sum.est_err_max_deg = est_err_max;
     sum.tracker_blind_s = blind_s;
     if (filter || filter_float) sum.max_estimation_margin_deg = max_est_margin * kRadToDeg;
