@@ -251,22 +251,20 @@ def make_figure(runs, *, title=None, figsize=None, dpi=100, view=None, tmax=None
     ax = fig.add_subplot(table_spec)
     _plot_panels.panel_table(ax, runs, labels)
     axes["table"] = ax
-    if wheels:  # (j) wheel speed and (k) wheel torque side by side, across the sheet
-        sub = gs[extra_row["wheels"], :].subgridspec(1, 2, wspace=0.18)
-        ax = fig.add_subplot(sub[0, 0])
-        _plot_panels.panel_wheel_speed(ax, runs, labels, xlim, max_points_2d)
-        axes["wheel_speed"] = ax
-        ax = fig.add_subplot(sub[0, 1])
-        _plot_panels.panel_wheel_torque(ax, runs, labels, xlim, max_points_2d)
-        axes["wheel_torque"] = ax
-    if sensing:  # (l) the estimate's error and (m) its bias, side by side, across the sheet
-        sub = gs[extra_row["sensing"], :].subgridspec(1, 2, wspace=0.18)
-        ax = fig.add_subplot(sub[0, 0])
-        _plot_panels.panel_estimate_error(ax, runs, labels, xlim, max_points_2d)
-        axes["est_err"] = ax
-        ax = fig.add_subplot(sub[0, 1])
-        _plot_panels.panel_bias_estimate(ax, runs, labels, xlim, max_points_2d)
-        axes["bias_est"] = ax
+    # The extra rows, each two time panels side by side across the sheet: (j) wheel speed and
+    # (k) wheel torque; (l) the estimate's error and (m) its bias.
+    pairs = {
+        "wheels": (("wheel_speed", _plot_panels.panel_wheel_speed),
+                   ("wheel_torque", _plot_panels.panel_wheel_torque)),
+        "sensing": (("est_err", _plot_panels.panel_estimate_error),
+                    ("bias_est", _plot_panels.panel_bias_estimate)),
+    }
+    for name in extra:
+        sub = gs[extra_row[name], :].subgridspec(1, 2, wspace=0.18)
+        for col, (key, draw) in enumerate(pairs[name]):
+            ax = fig.add_subplot(sub[0, col])
+            draw(ax, runs, labels, xlim, max_points_2d)
+            axes[key] = ax
 
     fig.suptitle(title, fontsize=14, fontweight="bold", **title_kw)
     fig.keepout = {"runs": runs, "labels": labels, "view": view, "spheres": spheres, "axes": axes}
