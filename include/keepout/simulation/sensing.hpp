@@ -8,9 +8,7 @@
 // replays it. Allocation-free after construction.
 
 #include <cstdint>
-#include <optional>
 
-#include "keepout/constraints/cone.hpp"
 #include "keepout/dynamics/sensors.hpp"
 #include "keepout/estimation/mekf.hpp"
 #include "keepout/random/rng.hpp"
@@ -87,7 +85,6 @@ class SensingLoop {
   double estimationMargin(const Mat3& inertia_B, double brake) const;
 
   const Mekf& filter() const { return mekf_; }
-  const Vec3& trueBias() const { return gyro_.bias(); }  // [rad/s]
   bool trackerValid() const { return epoch_ == Epoch::Measured; }  // a measurement arrived at the last control step
   bool trackerBlind() const { return epoch_ == Epoch::Blind; }     // one was due there, and the Sun was in the way
   double trackerPeriod() const { return tracker_period_; }         // [s]
