@@ -86,7 +86,7 @@ void drawFigures(const std::vector<CompareRow>& runs, const std::vector<std::str
   for (const std::string& stem : stems) {
     std::string cmd = fmt::format("{} -m keepout.plot --one-sphere", shellQuote(tool.python));
     for (const CompareRow& r : runs)
-      if (r.scenario == stem) cmd += " " + shellQuote(r.run_dir);
+      if (r.scenario == stem) (cmd += ' ') += shellQuote(r.run_dir);
     cmd += " -o " + shellQuote((std::filesystem::path(dir) / (stem + ".png")).string());
     if (!importable) {
       fmt::print("figure skipped (keepout.plot cannot be imported: install python3-matplotlib): {}\n", cmd);

@@ -21,7 +21,8 @@ bash scripts/install-deps.sh --tools
 
 # -gline-tables-only: a finding needs file and line, not full debug info.
 flags="-O1 -gline-tables-only -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all"
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$flags" \
+# A unity build, as make sanitize's.
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_UNITY_BUILD=ON -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DKEEPOUT_BUILD_TESTS=OFF -DKEEPOUT_BUILD_BENCH=OFF -DKEEPOUT_BUILD_APPS=OFF -DKEEPOUT_BUILD_PYTHON=OFF \
   -DKEEPOUT_BUILD_FUZZ=ON > /dev/null
@@ -41,5 +42,21 @@ run() {  # run HARNESS SEEDS...: the corpus is a scratch copy, so the fuzzer's n
   "$build/fuzz/keepout_fuzz_$harness" -seed="$seed" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -max_len=65536 -print_final_stats=1 -artifact_prefix="$findings/$harness-" "$corpus"
 }
-run scenario "$src"/scenarios/*.toml
-run profile "$src"/scenarios/profiles/*.csv
+if [ "$jobs" -lt 2 ]; then
+  run scenario "$src"/scenarios/*.toml
+  run profile "$src"/scenarios/profiles/*.csv
+  exit 0
+fi
+# The two harnesses at once, one core each (a harness is one process); each
+# one's output is printed when both have ended, and either's failure fails the run.
+logs=$(mktemp -d)
+trap 'rm -rf "$logs"' EXIT
+run scenario "$src"/scenarios/*.toml > "$logs/scenario" 2>&1 &
+scenario_pid=$!
+run profile "$src"/scenarios/profiles/*.csv > "$logs/profile" 2>&1 &
+profile_pid=$!
+rc=0
+wait "$scenario_pid" || rc=1
+wait "$profile_pid" || rc=1
+cat "$logs/scenario" "$logs/profile"
+exit "$rc"

@@ -22,7 +22,9 @@ link="-fsanitize=address,undefined -shared-libasan -Wl,-rpath,$(dirname "$runtim
 
 # Build type "Sanitize" adds no flags of its own, so NDEBUG stays unset and
 # the debug asserts of the hot math are checked too.
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Sanitize \
+# A unity build (every target's sources in batches of 8) halves the build
+# here; clang compiles the batches without a warning (docs/testing.md).
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_UNITY_BUILD=ON \
   -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_COMPILER=clang -DCMAKE_C_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="$link" -DCMAKE_SHARED_LINKER_FLAGS="$link" -DCMAKE_MODULE_LINKER_FLAGS="$link" \
   -DKEEPOUT_BUILD_BENCH=OFF -DKEEPOUT_TEST_PRELOAD="$runtime" \

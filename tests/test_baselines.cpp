@@ -31,15 +31,14 @@
 #include "keepout/io/output.hpp"
 #include "keepout/simulation/rk4.hpp"
 #include "keepout/simulation/simulator.hpp"
+#include "test_scenarios.hpp"
 #include "test_support.hpp"
 
 using namespace keepout;
 
 namespace {
 
-Scenario scenario(const std::string& file, const std::vector<Override>& o = {}) {
-  return loadScenario(std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/" + file, o);
-}
+using kt::scenario;
 
 /// A random set of n cones (inertial axes) and a random boresight.
 ConeSet randomCones(kt::Rng& rng, int n) {

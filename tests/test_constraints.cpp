@@ -25,6 +25,7 @@
 #include "keepout/io/output.hpp"
 #include "keepout/potential/potential.hpp"
 #include "keepout/simulation/simulator.hpp"
+#include "test_scenarios.hpp"
 #include "test_support.hpp"
 
 using namespace keepout;
@@ -123,9 +124,7 @@ Mat3 placeAtMargin(const Mat3& R, const Zone& z, double m) {
   return kt::expq((std::atan2(s, b.dot(b2)) / s) * k) * R;
 }
 
-Scenario scenario(const std::string& file, const std::vector<Override>& o = {}) {
-  return loadScenario(std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/" + file, o);
-}
+using kt::scenario;
 
 std::string errorOf(const std::string& text) {
   try {

@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "keepout/dynamics/disturbance.hpp"
@@ -275,4 +276,35 @@ TEST(DynamicsDisturbance, StageSamplerMatchesTheDirectEvaluation) {
     }
   kt::report("DisturbanceSampler vs direct, per radian of argument", worst);
   EXPECT_LE(worst, 1e-15);
+}
+
+// DisturbanceSampler::next along a run's steps t_n = n h: every anchor step
+// is at(t_n) bit for bit, and between anchors the turned angles stay within
+// the bound of tol::kDisturbanceAnchorSteps (about 2 ulp per turn, times 4
+// for the paper's sin 4x), plus the rounding that at(t_n)'s own argument
+// w t_n + phi carries (a few ulp of the largest argument).
+TEST(DynamicsDisturbance, TheRunStreamStaysWithinItsAnchorBound) {
+  const Vec3 amp(0.3, 0.05, 0.2), w(1.0, 50.0, 0.07), phi(0.1, -2.0, 3.0);
+  const double eps = std::numeric_limits<double>::epsilon();
+  double worst = 0.0;  // the error over its bound
+  for (const Disturbance& d : {Disturbance::paper(), Disturbance::sinusoid(amp, w, phi)})
+    for (double h : {1e-3, 0.01, 0.1}) {
+      const DisturbanceSampler ref(d, h);
+      DisturbanceSampler stream(d, h);
+      const double w_max = d.kind == DisturbanceKind::Paper ? M_PI / 5.0 : 50.0;  // the fastest angle [rad/s]
+      for (long n = 0; n < 50000; ++n) {
+        const double t = static_cast<double>(n) * h;
+        const StageTorques a = ref.at(t), b = stream.next(t);
+        if (n % tol::kDisturbanceAnchorSteps == 0) {
+          ASSERT_EQ(a.start, b.start) << n;
+          ASSERT_EQ(a.mid, b.mid) << n;
+          ASSERT_EQ(a.end, b.end) << n;
+        }
+        const double bound = 0.5 * 4.0 * eps * (2.0 * tol::kDisturbanceAnchorSteps + 4.0 * (w_max * (t + h) + 3.0));
+        const double err = std::max({(a.start - b.start).norm(), (a.mid - b.mid).norm(), (a.end - b.end).norm()});
+        worst = std::max(worst, err / bound);
+      }
+    }
+  kt::report("DisturbanceSampler::next vs at, over its bound", worst);
+  EXPECT_LE(worst, 1.0);
 }

@@ -12,14 +12,13 @@
 #include "keepout/io/loader.hpp"
 #include "keepout/io/output.hpp"
 #include "keepout/simulation/simulator.hpp"
+#include "test_scenarios.hpp"
 
 using namespace keepout;
 
 namespace {
 
-Scenario scenario(const std::string& file, const std::vector<Override>& o = {}) {
-  return loadScenario(std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/" + file, o);
-}
+using kt::scenario;
 
 // First output time from which tr R_e stays above 3 - 1e-4 (the reference's
 // convergence measure).

@@ -15,7 +15,7 @@ using namespace keepout;
 
 namespace {
 
-Scenario scenario(const std::string& file, std::vector<Override> o = {}) {
+Scenario shortScenario(const std::string& file, std::vector<Override> o = {}) {
   o.push_back({"simulation.duration", "20"});  // short runs: these tests check bookkeeping, not convergence
   return loadScenario(std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/" + file, o);
 }
@@ -23,7 +23,7 @@ Scenario scenario(const std::string& file, std::vector<Override> o = {}) {
 }  // namespace
 
 TEST(MonteCarlo, ThreadCountDoesNotChangeTheRows) {
-  const Scenario sc = scenario("example2.toml", {{"montecarlo.inertia_percent", "10"},
+  const Scenario sc = shortScenario("example2.toml", {{"montecarlo.inertia_percent", "10"},
                                                  {"montecarlo.inertia_axis_deg", "2"},
                                                  {"montecarlo.disturbance_scale", "0.2"},
                                                  {"montecarlo.disturbance_phase_deg", "30"}});
@@ -36,7 +36,7 @@ TEST(MonteCarlo, ThreadCountDoesNotChangeTheRows) {
 }
 
 TEST(MonteCarlo, ARunDependsOnlyOnSeedAndIndex) {
-  const Scenario sc = scenario("example1.toml");
+  const Scenario sc = shortScenario("example1.toml");
   const std::vector<McRow> all = runMonteCarlo(sc, sc.montecarlo, 9, 0, 12, 2);
   const std::vector<McRow> slice = runMonteCarlo(sc, sc.montecarlo, 9, 7, 12, 2);
   ASSERT_EQ(slice.size(), 5u);
@@ -44,7 +44,7 @@ TEST(MonteCarlo, ARunDependsOnlyOnSeedAndIndex) {
 }
 
 TEST(MonteCarlo, ReplayReproducesTheRow) {
-  const Scenario sc = scenario("example1.toml", {{"montecarlo.inertia_percent", "5"}});
+  const Scenario sc = shortScenario("example1.toml", {{"montecarlo.inertia_percent", "5"}});
   const McRow row = monteCarloRun(sc, sc.montecarlo, 5, 3);
   const SimulationResult r = simulate(disperse(sc, sc.montecarlo, 5, 3));  // with its full trajectory
   EXPECT_EQ(r.summary.min_margin_deg, row.min_margin_deg);
@@ -55,7 +55,7 @@ TEST(MonteCarlo, ReplayReproducesTheRow) {
 }
 
 TEST(MonteCarlo, DrawnStartsRespectTheRejectionRules) {
-  Scenario sc = scenario("example2.toml", {{"montecarlo.min_initial_margin_deg", "5"},
+  Scenario sc = shortScenario("example2.toml", {{"montecarlo.min_initial_margin_deg", "5"},
                                            {"montecarlo.tr_margin", "0.5"},
                                            {"montecarlo.desired_attitude", "uniform"}});
   for (long k = 0; k < 300; ++k) {
@@ -70,7 +70,7 @@ TEST(MonteCarlo, DrawnStartsRespectTheRejectionRules) {
 }
 
 TEST(MonteCarlo, DispersedInertiaIsPhysical) {
-  const Scenario sc = scenario("example1.toml", {{"montecarlo.inertia_percent", "30"},
+  const Scenario sc = shortScenario("example1.toml", {{"montecarlo.inertia_percent", "30"},
                                                  {"montecarlo.inertia_axis_deg", "5"}});
   const Vec3 nominal(250.0, 300.0, 400.0);  // sorted principal moments
   for (long k = 0; k < 300; ++k) {
@@ -133,7 +133,7 @@ TEST(MonteCarlo, NearestRankPercentiles) {
 }
 
 TEST(MonteCarlo, ImpossibleDispersionIsAnErrorRowNotACrash) {
-  const Scenario sc = scenario("example1.toml", {{"montecarlo.min_initial_margin_deg", "179"}});
+  const Scenario sc = shortScenario("example1.toml", {{"montecarlo.min_initial_margin_deg", "179"}});
   const McRow row = monteCarloRun(sc, sc.montecarlo, 1, 0);
   EXPECT_EQ(row.status, McOutcome::Error);
   EXPECT_NE(row.detail.find("min_initial_margin_deg"), std::string::npos);

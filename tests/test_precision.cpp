@@ -15,13 +15,14 @@
 #include "keepout/control/safety_filter.hpp"
 #include "keepout/io/loader.hpp"
 #include "keepout/simulation/simulator.hpp"
+#include "test_scenarios.hpp"
 #include "test_support.hpp"
 
 using namespace keepout;
 
 namespace {
 
-std::string scenarioPath(const char* f) { return std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/" + f; }
+using kt::scenarioPath;
 
 // The acceptance of the float build: away from a sgn switch (every
 // component of S at least kSwitchGuard from 0, where one rounding can flip

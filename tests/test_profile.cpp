@@ -97,12 +97,12 @@ double maxError(const ReferenceTrajectory& ref, const F& R, double span) {
   return worst;
 }
 
-struct TempDir {
+struct ProfileDir {
   std::filesystem::path path;
-  TempDir() : path(std::filesystem::temp_directory_path() / ("keepout_profile_" + std::to_string(::getpid()))) {
+  ProfileDir() : path(std::filesystem::temp_directory_path() / ("keepout_profile_" + std::to_string(::getpid()))) {
     std::filesystem::create_directories(path);
   }
-  ~TempDir() { std::filesystem::remove_all(path); }
+  ~ProfileDir() { std::filesystem::remove_all(path); }
   void write(const std::string& name, const std::string& text) const { std::ofstream(path / name) << text; }
 };
 
@@ -353,7 +353,7 @@ std::string yawProfile(double end_deg, double omega_scale, double dt = 1.0) {
 // against every constraint over the run, and warns where the profile and
 // the run disagree.
 TEST(Profile, TheLoaderReadsValidatesAndWarns) {
-  const TempDir dir;
+  const ProfileDir dir;
   dir.write("s.toml", kTableScenario);
   const std::string path = (dir.path / "s.toml").string();
   dir.write("yaw.csv", yawProfile(40.0, 1.0));

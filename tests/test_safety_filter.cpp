@@ -20,6 +20,7 @@
 #include "keepout/simulation/rk4.hpp"
 #include "keepout/simulation/simulator.hpp"
 #include "keepout/tolerances.hpp"
+#include "test_scenarios.hpp"
 #include "test_support.hpp"
 
 using namespace keepout;
@@ -398,7 +399,7 @@ TEST(SafetyFilter, RejectsAnEnvelopeItCannotBrakeWith) {
 
 namespace {
 
-std::string scenarioPath(const char* f) { return std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/" + f; }
+using kt::scenarioPath;
 
 std::string loadError(std::vector<Override> o) {
   try {

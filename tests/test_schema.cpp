@@ -205,7 +205,7 @@ Override gravityGradient() {
   return parseOverride("disturbance.gravity_gradient={mean_motion = 0.0011, nadir = [0, 0, -1], orbit_normal = [0, 1, 0]}");
 }
 
-const std::string kMinimal = R"([spacecraft]
+const std::string kSchemaMinimal = R"([spacecraft]
 inertia = [[250, 0, 0], [0, 400, 0], [0, 0, 300]]
 boresight = [1, 0, 0]
 [initial]
@@ -275,7 +275,7 @@ TEST(SchemaLoader, EveryKeyIsReadThroughTheSchema) {
 // ---- the settings echo -----------------------------------------------------------
 
 TEST(SchemaSettings, EchoesFileValuesAndDefaultsInSchemaOrder) {
-  const Scenario s = parseScenario(kMinimal, "min.toml", {parseOverride("montecarlo.sigma_deg=3")});
+  const Scenario s = parseScenario(kSchemaMinimal, "min.toml", {parseOverride("montecarlo.sigma_deg=3")});
   const nlohmann::ordered_json mc = settingsJson(s, "montecarlo");
   std::vector<std::string> keys, expected;
   for (const auto& [k, v] : mc.items()) keys.push_back(k);

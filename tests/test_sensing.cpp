@@ -43,7 +43,7 @@ std::vector<Override> goalSensors(std::vector<Override> more = {}) {
   return s;
 }
 
-std::string errorOf(const std::string& file, const std::vector<Override>& sets) {
+std::string sensingErrorOf(const std::string& file, const std::vector<Override>& sets) {
   try {
     loadScenario(kDir + file, sets);
   } catch (const ScenarioError& e) {
@@ -197,7 +197,7 @@ TEST(Sensing, TheLoaderRefusesWhatTheLoopCannotRun) {
       {{{"estimator.type", "\"ukf\""}}, "estimator.type = \"ukf\"", "truth"},
   };
   for (const Case& c : cases) {
-    const std::string e = errorOf("example1.toml", c.sets);
+    const std::string e = sensingErrorOf("example1.toml", c.sets);
     EXPECT_NE(e.find(c.key), std::string::npos) << e;
     EXPECT_NE(e.find(c.says), std::string::npos) << e;
     EXPECT_EQ(e.find('\n'), std::string::npos) << e;

@@ -39,10 +39,6 @@ Mat3 seriesExp(const Vec3& phi) {
   return sum;
 }
 
-/// Rotation vector equivalence at angle pi: phi and -phi are the same rotation.
-double piAwareError(const Vec3& got, const Vec3& want) {
-  return std::min((got - want).norm(), (got + want).norm());
-}
 
 }  // namespace
 
@@ -187,12 +183,12 @@ TEST(So3Log, ExactlyPiGivesPlusOrMinusTheAxis) {
     const Vec3 u = kt::randomUnit(rng);
     // R = 2 u u^T - I: exactly symmetric, rotation by pi about u
     const Mat3 R = 2.0 * u * u.transpose() - Mat3::Identity();
-    worst = std::max(worst, piAwareError(so3::log(R), M_PI * u));
-    worst = std::max(worst, piAwareError(so3::log(so3::exp(M_PI * u)), M_PI * u));
+    worst = std::max(worst, kt::piAwareError(so3::log(R), M_PI * u));
+    worst = std::max(worst, kt::piAwareError(so3::log(so3::exp(M_PI * u)), M_PI * u));
     // exactly pi about a coordinate axis (the largest-diagonal column choice)
     const int j = k % 3;
     const Mat3 Rj = 2.0 * Vec3::Unit(j) * Vec3::Unit(j).transpose() - Mat3::Identity();
-    worst = std::max(worst, piAwareError(so3::log(Rj), M_PI * Vec3::Unit(j)));
+    worst = std::max(worst, kt::piAwareError(so3::log(Rj), M_PI * Vec3::Unit(j)));
   }
   kt::report("|log(R_pi) -/+ pi u|", worst);
   EXPECT_LE(worst, 1e-12);
@@ -266,7 +262,7 @@ TEST(So3Quaternion, RoundTripsWithNonNegativeScalarPart) {
   const Quat qpi = so3::toQuaternion(2.0 * u * u.transpose() - Mat3::Identity());
   EXPECT_GE(qpi.w(), 0.0);
   EXPECT_LE(qpi.w(), 1e-15);
-  EXPECT_LE(piAwareError(qpi.vec(), u), 1e-15);
+  EXPECT_LE(kt::piAwareError(qpi.vec(), u), 1e-15);
 }
 
 // ---------------------------------------------------------------------------

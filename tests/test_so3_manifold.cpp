@@ -79,9 +79,6 @@ Q randomQuat(kt::Rng& rng) {
   return {c(0) / c.norm(), c.tail<3>() / c.norm()};
 }
 
-double piAwareError(const Vec3& got, const Vec3& want) {  // phi and -phi are the same rotation at pi
-  return std::min((got - want).norm(), (got + want).norm());
-}
 
 // --- named edge cases ----------------------------------------------------------
 const double kS = tol::kSmallAngle;
@@ -181,7 +178,7 @@ TEST(So3Manifold, ExpLogRoundTripOverTheWholeChart) {
   for (int k = 0; k < 1000; ++k) {  // exactly pi: log(exp(pi u)) = +/- pi u, exp(log) = R
     const Vec3 u = kt::randomUnit(rng);
     const Mat3 R = 2.0 * u * u.transpose() - Mat3::Identity();
-    worst_pi = std::max({worst_pi, piAwareError(so3::log(so3::exp(M_PI * u)), M_PI * u),
+    worst_pi = std::max({worst_pi, kt::piAwareError(so3::log(so3::exp(M_PI * u)), M_PI * u),
                          (so3::exp(so3::log(R)) - R).norm()});
   }
   kt::report("|log(exp(d)) - d|, |d| in [1e-14, pi)", worst_d);
@@ -200,7 +197,7 @@ TEST(So3Manifold, MinusPlusIsIdentity) {  // minus(plus(R, d), R) = d
     const Mat3 R = kt::randomRotation(rng);
     bool at_pi = false;
     const Vec3 d = edgeVector(rng, k, &at_pi);
-    const double e = at_pi ? piAwareError(minus(plus(R, d), R), d) : (minus(plus(R, d), R) - d).norm();
+    const double e = at_pi ? kt::piAwareError(minus(plus(R, d), R), d) : (minus(plus(R, d), R) - d).norm();
     double& w = at_pi ? worst_pi : worst;
     w = std::max(w, e);
     ASSERT_LE(e, logTol(d.norm())) << "k = " << k << ", |d| = " << d.norm() << ", pi - |d| = " << M_PI - d.norm();
@@ -243,7 +240,7 @@ TEST(So3Manifold, MatchesQuaternionAlgebraAndIsAMetric) {
     const Mat3 R1 = kt::quatToMatrix(q1.w, q1.v), R2 = kt::quatToMatrix(q2.w, q2.v);
     const Vec3 m = minus(R2, R1), m_q = rotvecOf(mul(conj(q1), q2));
     const double tol_m = logTol(d.norm()) + 1e-15;  // + the quaternion oracle's own rounding
-    const double e_m = at_pi ? piAwareError(m, m_q) : (m - m_q).norm();
+    const double e_m = at_pi ? kt::piAwareError(m, m_q) : (m - m_q).norm();
     const double e_p = (plus(R1, d) - R2).norm();
     const Quat qp = so3::toQuaternion(plus(R1, d));  // w >= 0: compare up to sign
     const Eigen::Vector4d a(qp.w(), qp.x(), qp.y(), qp.z()), b(q2.w, q2.v.x(), q2.v.y(), q2.v.z());

@@ -71,6 +71,12 @@ inline Vec3 randomInBall(Rng& rng, double r) {
   return randomUnit(rng) * (r * std::cbrt(uniform(rng, 0.0, 1.0)));
 }
 
+/// The distance of two rotation vectors, with phi and -phi the same rotation
+/// at angle pi.
+inline double piAwareError(const Vec3& got, const Vec3& want) {
+  return std::min((got - want).norm(), (got + want).norm());
+}
+
 /// The rotation matrix of the unit quaternion (w, x) (x the vector part),
 /// written out explicitly: R = (w^2 - |x|^2) I + 2 x x^T + 2 w x^.
 /// Accurate to ~1 ulp at every angle, including near 0 and near pi.

@@ -9,7 +9,7 @@
 using namespace keepout;
 
 namespace {
-const std::string kExample1 = std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/example1.toml";
+const std::string kExample1File = std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/example1.toml";
 }
 
 TEST(Sweep, SplitsValuesOutsideBrackets) {
@@ -26,11 +26,11 @@ TEST(Sweep, SplitsValuesOutsideBrackets) {
 TEST(Sweep, GridOrderAndAgreementWithSingleRuns) {
   const std::vector<Override> base = {{"simulation.duration", "30"}};
   const std::vector<SweepAxis> axes = {{"controller.alpha", {"5", "20"}}, {"controller.beta1", {"0.05", "0.1"}}};
-  const std::vector<SweepPoint> pts = runSweep(loadSweepGrid(kExample1, base, axes), 0, 1, 2);
+  const std::vector<SweepPoint> pts = runSweep(loadSweepGrid(kExample1File, base, axes), 0, 1, 2);
   ASSERT_EQ(pts.size(), 4u);
   EXPECT_EQ(pts[1].values, (std::vector<std::string>{"5", "0.1"})) << "last axis fastest";
   for (const SweepPoint& p : pts) {
-    const RunSummary s = simulate(loadScenario(kExample1, {base[0], {"controller.alpha", p.values[0]},
+    const RunSummary s = simulate(loadScenario(kExample1File, {base[0], {"controller.alpha", p.values[0]},
                                                            {"controller.beta1", p.values[1]}}))
                              .summary;
     EXPECT_EQ(p.min_margin_deg, s.min_margin_deg);
@@ -41,12 +41,12 @@ TEST(Sweep, GridOrderAndAgreementWithSingleRuns) {
 }
 
 TEST(Sweep, ABadGridValueFailsWhileLoadingTheGrid) {
-  EXPECT_THROW(loadSweepGrid(kExample1, {}, {{"controller.p", {"0.5", "1.5"}}}), ScenarioError);
+  EXPECT_THROW(loadSweepGrid(kExample1File, {}, {{"controller.p", {"0.5", "1.5"}}}), ScenarioError);
 }
 
 TEST(Sweep, MonteCarloPerPoint) {
   const std::vector<SweepPoint> pts =
-      runSweep(loadSweepGrid(kExample1, {{"simulation.duration", "20"}}, {{"controller.alpha", {"10", "20"}}}), 6, 3, 2);
+      runSweep(loadSweepGrid(kExample1File, {{"simulation.duration", "20"}}, {{"controller.alpha", {"10", "20"}}}), 6, 3, 2);
   ASSERT_EQ(pts.size(), 2u);
   for (const SweepPoint& p : pts) {
     EXPECT_EQ(p.runs, 6);

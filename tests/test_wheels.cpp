@@ -20,13 +20,14 @@
 #include "keepout/io/scenario.hpp"
 #include "keepout/simulation/rk4.hpp"
 #include "keepout/simulation/simulator.hpp"
+#include "test_scenarios.hpp"
 #include "test_support.hpp"
 
 namespace {
 
 using namespace keepout;
 
-std::string scenarioPath(const char* f) { return std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/" + f; }
+using kt::scenarioPath;
 
 WheelSpec spec(const Vec3& axis, double Js = 0.08, double torque = 0.2, double speed = 628.0) {
   WheelSpec s;

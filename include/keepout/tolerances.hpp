@@ -145,6 +145,15 @@ inline constexpr double kWheelNullComponent = 1e-12;
 // printed with ~7 significant digits, as for kRotationInput.
 inline constexpr double kOrbitNormal = 1e-6;
 
+// --- The disturbance along a run (DisturbanceSampler::next) --------------------
+// A step's sinusoids are the last step's turned by the step's angle: each
+// turn rounds the sine and cosine by ~1 ulp, so after n turns they are within
+// ~2 n ulp of the direct sincos. Every 64 steps they are taken from t again,
+// which keeps the model's torque within 64 * 2 * 1.1e-16 = 1.4e-14 of its
+// amplitude, while a step's sincos (about 5 % of a 1 kHz step) is paid once
+// per 64 steps.
+inline constexpr int kDisturbanceAnchorSteps = 64;
+
 // --- Derivative evaluation near e_r = 0 --------------------------------------
 // Below this ||e_r||, the unit vector e_r/||e_r|| is not formed: the
 // rank-one terms of D_p, of the q-term derivative and of rho_dot are

@@ -55,6 +55,8 @@ template <typename T>
 FtsmcLaw<T>::FtsmcLaw(const FtsmcConfigT<T>& config, const ConeSetT<T>& cones_N)
     : config_(config),
       eps_pm1_(slidingEpsPower<T>(config.sliding)),
+      inertia_diagonal_(config.inertia_B.isDiagonal(T(0))),
+      inertia_diag_(config.inertia_B.diagonal()),
       cones_N_(cones_N),
       cones_D_(cones_N),
       cached_R_ND_(Mat3T<T>::Identity()) {}
@@ -108,7 +110,9 @@ ControlOutputT<T> FtsmcLaw<T>::update(const AttitudeStateT<T>& x, const Attitude
     return out;
   }
   const FtsmcConfigT<T>& c = config_;
-  const Mat3T<T> R_DB = ref.R_ND.transpose() * x.R_NB;  // body -> desired
+  // body -> desired; R_d = I (a regulation to the inertial frame) gives R_NB
+  // itself, the product's bits, without the product.
+  const Mat3T<T> R_DB = ref.R_ND == Mat3T<T>::Identity() ? x.R_NB : Mat3T<T>(ref.R_ND.transpose() * x.R_NB);
   const Vec wd_B = R_DB.transpose() * ref.omega_DN_D;
   const Vec e_w = x.omega_BN_B - wd_B;
   d.e_w = e_w;
@@ -158,13 +162,16 @@ ControlOutputT<T> FtsmcLaw<T>::update(const AttitudeStateT<T>& x, const Attitude
   const Vec sgn(switching(S.x(), c.boundary_layer), switching(S.y(), c.boundary_layer),
                 switching(S.z(), c.boundary_layer));
 
-  const Mat3T<T>& I = c.inertia_B;
   const Vec& w = x.omega_BN_B;
   // The three inertia products of eq. (control_law) share one:
   //   - I e_w^ R_e^T w_d + I R_e^T dw_d/dt - I (beta1 M_p + beta2 M_q) de_r/dt
   const Vec sliding_rate = st.rateAlong(e_r_dot, c.sliding) + shift.kappa_dot;
-  out.tau_B = w.cross(I * w) + I * (R_DB.transpose() * ref.omega_dot_DN_D - e_w.cross(wd_B) - sliding_rate) -
-              c.beta4 * s_q1 - c.beta3 * s_p1 - d.gamma * sgn;
+  const Vec feed = R_DB.transpose() * ref.omega_dot_DN_D - e_w.cross(wd_B) - sliding_rate;
+  // A principal-axes inertia multiplies by its diagonal: the same bits as
+  // the full product for finite inputs (its other entries are exact zeros).
+  const Vec Iw = inertia_diagonal_ ? Vec(inertia_diag_.cwiseProduct(w)) : Vec(c.inertia_B * w);
+  const Vec I_feed = inertia_diagonal_ ? Vec(inertia_diag_.cwiseProduct(feed)) : Vec(c.inertia_B * feed);
+  out.tau_B = w.cross(Iw) + I_feed - c.beta4 * s_q1 - c.beta3 * s_p1 - d.gamma * sgn;
   if (!out.tau_B.allFinite()) {
     d.status = DomainStatus::NonFinite;
     out.tau_B.setZero();

@@ -112,15 +112,17 @@ class SettleGate {
     gated_ = tol_rad >= 0.0 && tol_rad < M_PI - 1e-6;
     cos_tol_ = std::cos(tol_rad);
   }
-  /// With exact (the last step), err_deg is always the atan2 angle [deg];
-  /// otherwise only when it was needed.
-  bool unsettled(const Mat3& R_DB, bool exact, double& err_deg) const {
+  /// Whether the angle of R_DB = R_ND^T R_NB exceeds the tolerance. With
+  /// exact (the last step), err_deg is always the atan2 angle [deg];
+  /// otherwise only when it was needed. The gate's trace is the sum of the
+  /// entrywise products, tr(R_ND^T R_NB), without forming the product.
+  bool unsettled(const Mat3& R_ND, const Mat3& R_NB, bool exact, double& err_deg) const {
     if (gated_ && !exact) {
-      const double c = 0.5 * (R_DB.trace() - 1.0);
+      const double c = 0.5 * (R_ND.cwiseProduct(R_NB).sum() - 1.0);
       if (c < cos_tol_ - kSlack) return true;
       if (c > cos_tol_ + kSlack) return false;
     }
-    err_deg = so3::angle(R_DB) * kRadToDeg;
+    err_deg = so3::angle(Mat3(R_ND.transpose() * R_NB)) * kRadToDeg;
     return err_deg > tol_deg_;
   }
 
@@ -301,7 +303,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   ControlOutput u;
   double err_deg = 0.0;  // the error angle at the last control instant [deg]
   const SettleGate settle(settle_tol);
-  const DisturbanceSampler stages(dist, h);
+  DisturbanceSampler stages(dist, h);  // next(): one sincos per 64 steps
   Vec3 tau_prev = Vec3::Zero();  // applied torque of the previous control step
   double torque_variation = 0.0; // sum of ||tau_k - tau_(k-1)|| [N*m]
   const long progress_every = std::max(1L, n_steps / 100);
@@ -373,7 +375,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     clipped = clipped || f.clipped;
     const bool ok = u.diag.status == DomainStatus::Ok;
     const bool last = k == n_steps || !ok;
-    if (settle.unsettled(ref.R_ND.transpose() * x.R_NB, last, err_deg)) last_unsettled = k;
+    if (settle.unsettled(ref.R_ND, x.R_NB, last, err_deg)) last_unsettled = k;
     if (ok && has_S && !sum.reach_time_s && u.diag.S.norm() <= kReachTol) sum.reach_time_s = t;
     if (opt.keep_trajectory && (k % sc.sim.output_every == 0 || last)) {
       res.samples.push_back(makeSample(sc, t, x, ref.R_ND, u, f, tau, dist.at(t, x.R_NB), z, body, wl ? &*wl : nullptr));
@@ -412,7 +414,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     Mat3 R_gyro0 = x.R_NB;  // the attitude at the start of the gyro's interval
     for (int j = 0; j < substeps; ++j) {
       const double ts = t + j * h;
-      const StageTorques td = stages.at(ts);
+      const StageTorques td = stages.next(ts);
       x = has_z ? rk4StepAugmented(body, x, tau_hold, dist, td, ts, h, z_next, z_rate, stored)
                 : rk4Step(body, x, tau_hold, dist, td, ts, h, stored);
       margins.observe(x.R_NB, ts + h);

@@ -137,6 +137,8 @@ class FtsmcLaw {
 
   FtsmcConfigT<T> config_;
   T eps_pm1_;                    // epsilon^(p-1) of the sliding gains [-]
+  bool inertia_diagonal_;        // config_.inertia_B is diagonal (principal axes)
+  Vec3T<T> inertia_diag_;        // its diagonal [kg*m^2]
   ConeSetT<T> cones_N_;
   ConeSetT<T> cones_D_;          // cache: cones_N_ expressed in the last R_ND
   Mat3T<T> cached_R_ND_;

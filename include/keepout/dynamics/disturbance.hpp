@@ -11,6 +11,7 @@
 
 #include "keepout/geometry/so3.hpp"
 #include "keepout/limits.hpp"
+#include "keepout/tolerances.hpp"
 
 namespace keepout {
 
@@ -165,8 +166,9 @@ struct Disturbance {
 /// The paper's model [sin 4x, cos 2x, sin x] / 2, x = pi t / 20, takes one
 /// sincos of x per stage time through the double angles:
 ///   sin 2x = 2 sin x cos x, cos 2x = (cos x - sin x)(cos x + sin x), sin 4x = 2 sin 2x cos 2x.
-/// Each value is within a few ulp of its argument's rounding of the direct
-/// evaluation (tests/test_dynamics.cpp). Domain: finite h; finite t at each call.
+/// Each value of at() is within a few ulp of its argument's rounding of the
+/// direct evaluation; next() carries the start angles from step to step
+/// (tests/test_dynamics.cpp). Domain: finite h; finite t at each call.
 class DisturbanceSampler {
  public:
   DisturbanceSampler(const Disturbance& d, double h) : d_(d) {
@@ -186,28 +188,20 @@ class DisturbanceSampler {
 
   /// The model's torque at t, t + h/2 and t + h [N*m].
   StageTorques at(double t) const {
-    switch (d_.kind) {
-      case DisturbanceKind::None: return {};
-      case DisturbanceKind::Constant: return {d_.vector, d_.vector, d_.vector};
-      case DisturbanceKind::Paper: {
-        const double x = M_PI * t / 20.0;
-        const double s = std::sin(x), c = std::cos(x);
-        return {paper(s, c), paper(s * half_.c[0] + c * half_.s[0], c * half_.c[0] - s * half_.s[0]),
-                paper(s * full_.c[0] + c * full_.s[0], c * full_.c[0] - s * full_.s[0])};
-      }
-      case DisturbanceKind::Sinusoid: {
-        StageTorques out;
-        for (int k = 0; k < 3; ++k) {
-          const double th = d_.frequency[k] * t + d_.phase[k];
-          const double s = std::sin(th), c = std::cos(th);
-          out.start[k] = d_.amplitude[k] * s;
-          out.mid[k] = d_.amplitude[k] * (s * half_.c[k] + c * half_.s[k]);
-          out.end[k] = d_.amplitude[k] * (s * full_.c[k] + c * full_.s[k]);
-        }
-        return out;
-      }
-    }
-    return {};
+    Angles a = anglesAt(t);
+    return fromAngles(a);
+  }
+
+  /// at(t) for a run's RK4 steps taken in order, t = t_0, t_0 + h, ...
+  /// [s]: each step's start angles are the last step's end angles, which
+  /// at() has already turned, so a step takes no sine or cosine. Every
+  /// tol::kDisturbanceAnchorSteps-th call takes them from t itself, so
+  /// the rounding of the turns cannot build up past that many steps
+  /// (tests/test_dynamics.cpp, docs/performance.md).
+  StageTorques next(double t) {
+    if (since_anchor_ == 0) angles_ = anglesAt(t);
+    if (++since_anchor_ == tol::kDisturbanceAnchorSteps) since_anchor_ = 0;
+    return fromAngles(angles_);
   }
 
  private:
@@ -215,14 +209,67 @@ class DisturbanceSampler {
     Vec3 c = Vec3::Ones();  // cos of the step's angle, per component [-]
     Vec3 s = Vec3::Zero();  // sin [-]
   };
+  // The sines and cosines of the model's angles at a stage time (the
+  // paper's model uses component 0, x = pi t / 20).
+  struct Angles {
+    Vec3 s = Vec3::Zero();
+    Vec3 c = Vec3::Ones();
+  };
   // 0.5 [sin 4x, cos 2x, sin x] from sin x and cos x.
   static Vec3 paper(double s, double c) {
     const double s2 = 2.0 * s * c, c2 = (c - s) * (c + s);
     return 0.5 * Vec3(2.0 * s2 * c2, c2, s);
   }
 
+  Angles anglesAt(double t) const {
+    Angles a;
+    if (d_.kind == DisturbanceKind::Paper) {
+      const double x = M_PI * t / 20.0;
+      a.s[0] = std::sin(x);
+      a.c[0] = std::cos(x);
+    } else if (d_.kind == DisturbanceKind::Sinusoid) {
+      for (int k = 0; k < 3; ++k) {
+        const double th = d_.frequency[k] * t + d_.phase[k];
+        a.s[k] = std::sin(th);
+        a.c[k] = std::cos(th);
+      }
+    }
+    return a;
+  }
+
+  // The three stage torques from the start angles a, which are then
+  // turned to the step's end (the next step's start).
+  StageTorques fromAngles(Angles& a) const {
+    switch (d_.kind) {
+      case DisturbanceKind::None: return {};
+      case DisturbanceKind::Constant: return {d_.vector, d_.vector, d_.vector};
+      case DisturbanceKind::Paper: {
+        const double s = a.s[0], c = a.c[0];
+        a.s[0] = s * full_.c[0] + c * full_.s[0];
+        a.c[0] = c * full_.c[0] - s * full_.s[0];
+        return {paper(s, c), paper(s * half_.c[0] + c * half_.s[0], c * half_.c[0] - s * half_.s[0]),
+                paper(a.s[0], a.c[0])};
+      }
+      case DisturbanceKind::Sinusoid: {
+        StageTorques out;
+        for (int k = 0; k < 3; ++k) {
+          const double s = a.s[k], c = a.c[k];
+          a.s[k] = s * full_.c[k] + c * full_.s[k];
+          a.c[k] = c * full_.c[k] - s * full_.s[k];
+          out.start[k] = d_.amplitude[k] * s;
+          out.mid[k] = d_.amplitude[k] * (s * half_.c[k] + c * half_.s[k]);
+          out.end[k] = d_.amplitude[k] * a.s[k];
+        }
+        return out;
+      }
+    }
+    return {};
+  }
+
   Disturbance d_;
   Turn half_, full_;
+  Angles angles_;        // next()'s start angles
+  int since_anchor_ = 0;  // next()'s calls since its last anchor
 };
 
 }  // namespace keepout

@@ -23,6 +23,14 @@ class RigidBody {
     RigidBody b;
     b.I_B_ = inertia_B;
     b.I_inv_B_ = llt.solve(Mat3::Identity());
+    // A principal-axes inertia (every product of inertia zero, the usual
+    // case) takes the diagonal path: the solve leaves the inverse's
+    // off-diagonal entries exactly zero, so both paths give the same bits
+    // for finite inputs, and the diagonal one is three products instead of
+    // nine per matrix (docs/performance.md).
+    b.diagonal_ = inertia_B.isDiagonal(0.0);
+    b.I_diag_ = inertia_B.diagonal();
+    b.I_inv_diag_ = b.I_inv_B_.diagonal();
     return b;
   }
 
@@ -31,10 +39,13 @@ class RigidBody {
 
   /// domega/dt [rad/s^2] for total external torque tau_B [N*m]. Domain: finite inputs.
   Vec3 angularAcceleration(const Vec3& omega_B, const Vec3& tau_B) const {
+    if (diagonal_) return I_inv_diag_.cwiseProduct(tau_B - omega_B.cross(I_diag_.cwiseProduct(omega_B)));
     return I_inv_B_ * (tau_B - omega_B.cross(I_B_ * omega_B));
   }
   /// The same with stored momentum h_w_B [N*m*s] (reaction wheels, (W1)).
   Vec3 angularAcceleration(const Vec3& omega_B, const Vec3& tau_B, const Vec3& h_w_B) const {
+    if (diagonal_)
+      return I_inv_diag_.cwiseProduct(tau_B - omega_B.cross(Vec3(I_diag_.cwiseProduct(omega_B) + h_w_B)));
     return I_inv_B_ * (tau_B - omega_B.cross(I_B_ * omega_B + h_w_B));
   }
 
@@ -46,6 +57,9 @@ class RigidBody {
  private:
   Mat3 I_B_ = Mat3::Identity();
   Mat3 I_inv_B_ = Mat3::Identity();
+  bool diagonal_ = true;              // I_B_ is diagonal (principal axes)
+  Vec3 I_diag_ = Vec3::Ones();        // its diagonal [kg*m^2]
+  Vec3 I_inv_diag_ = Vec3::Ones();    // the inverse's diagonal [1/(kg*m^2)]
 };
 
 }  // namespace keepout
