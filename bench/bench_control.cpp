@@ -5,6 +5,7 @@
 #include "keepout/estimation/mekf.hpp"
 
 #include "keepout/io/loader.hpp"
+#include <cmath>
 #include <thread>
 
 #include "keepout/campaign/montecarlo.hpp"
@@ -59,6 +60,26 @@ void BM_ControlUpdate_Example2_Float(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_ControlUpdate_Example2_Float);
+
+// The floor under one update: the law's chain of calls that each wait on the
+// last, with nothing else. s = sqrt(1 + tr R_e) -> the barrier's logarithm ->
+// |e_r| -> ln |e_r| -> |e_r|^(p-1) -> S -> |S| -> ln |S| -> |S|^(q1-1) -> the
+// torque: three square roots, three logarithms and two exponentials
+// (docs/performance.md, "The update's critical path"). The other two
+// exponentials and rho's logarithm are off this chain.
+void BM_LawCriticalPath(benchmark::State& st) {
+  double x = 0.3;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(x);
+    const double s = std::sqrt(1.0 + x);
+    const double psi_y = std::log(x * s + 0.5) / 20.0;
+    const double r = std::sqrt(psi_y * psi_y + x);
+    const double S = x + 0.05 * std::exp(-0.4 * std::log(r));
+    const double n = std::sqrt(S * S + x);
+    x = 0.3 + 1e-3 * std::exp(0.4 * std::log(n));
+  }
+}
+BENCHMARK(BM_LawCriticalPath);
 
 // The goals' case of the safety filter (docs/safety.md): Example 2 at 1 N m
 // with the small disturbance (bound 0.1), where S9's rows are in play; with

@@ -17,29 +17,17 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-// Tracks the smallest angular margin over every RK4 step, with the same
-// result as taking ConeSet::minAngularMargin (an atan2 per cone) at each one.
-// A cone whose cosine to its boresight c_i = y_i . b_i is at most gate_i =
-// cos(theta_i + mu) - kGateSlack, for some mu >= min_rad, has an angular
-// margin of at least mu + kGateSlack (|d acos/dc| >= 1): it cannot lower
-// min_rad, and its atan2 is skipped. The gates are recomputed (a cos per
-// cone) when min_rad falls kGateRefresh below the mu they were made with.
-// Each cone's own minimum is taken at the step of its largest c_i: the
-// atan2 there is the smallest to within the rounding of c_i (1.1e-16 /
-// sin(phi) rad), and the cone of min_rad gets min_rad itself
-// (docs/constraints.md, C6).
+// Tracks each cone's smallest angular margin over every RK4 step. Cone i's
+// margin, angle(y_i, b_i) - theta_i, falls as its cosine c_i = y_i . b_i
+// rises (theta_i is fixed), so its smallest margin is at the step of its
+// largest c_i: a step compares cosines only, keeping that step's c_i, time,
+// boresight b_i and axis y_i, and the margins (an atan2 per cone) are taken
+// from them once, at the end. The largest c_i orders the steps as the angle
+// does to within the rounding of c_i (1.1e-16 / sin(phi) rad), and ties go
+// to the earliest step and the lowest cone (docs/constraints.md, C6).
 struct MarginTracker {
-  // The rounding of c_i, of the gate and of atan2 is ~1e-16: a slack of 1e-9
-  // leaves a gap of 1e-9 rad between a skipped cone and min_rad.
-  static constexpr double kGateSlack = 1e-9;
-  static constexpr double kGateRefresh = 1e-2;  // [rad]
   const ConeSet& cones;
   ConeSet now;  // the cones at the last observed time, when their axes turn
-  double min_rad = INFINITY;
-  double t_min = 0.0;
-  int cone = -1;
-  double mu = INFINITY;  // the min_rad the gates were made with [rad]
-  std::array<double, kMaxCones> gate{};
   std::array<double, kMaxCones> c_max;  // each cone's largest c_i so far [-]
   std::array<double, kMaxCones> t_c_max{};  // ... and its time [s]
   std::array<Vec3, kMaxCones> b_c_max;  // ... and its boresight b_i [-]
@@ -52,8 +40,6 @@ struct MarginTracker {
     const ConeSet& set = cones.moving() ? now : cones;
     std::array<Vec3, kMaxSensors> b_N;  // each sensor's boresight, inertial frame
     for (int k = 0; k < set.sensorCount(); ++k) b_N[static_cast<std::size_t>(k)] = R_NB * set.boresight(k);
-    int which = -1;
-    double m = INFINITY;
     for (int i = 0; i < set.size(); ++i) {
       const std::size_t ui = static_cast<std::size_t>(i);
       const Vec3& b = b_N[static_cast<std::size_t>(set[i].sensor)];
@@ -64,38 +50,29 @@ struct MarginTracker {
         b_c_max[ui] = b;
         y_c_max[ui] = set[i].axis;
       }
-      if (std::isfinite(mu) && c <= gate[ui]) continue;
-      const double a = set.angularMarginOf(i, b);
-      if (a < m) {
-        m = a;
-        which = i;
-      }
-    }
-    if (m < min_rad) {
-      min_rad = m;
-      t_min = t;
-      cone = which;
-      if (!(min_rad >= mu - kGateRefresh)) refreshGates();
     }
   }
 
   /// Cone i's smallest angular margin [rad] and its time [s].
   std::pair<double, double> coneMin(int i) const {
-    if (i == cone) return {min_rad, t_min};
     const std::size_t ui = static_cast<std::size_t>(i);
-    const Vec3& y = y_c_max[ui];
-    const Vec3& b = b_c_max[ui];
-    return {angleBetween(y, b) - cones[i].half_angle, t_c_max[ui]};  // angularMarginOf's form
+    return {angleBetween(y_c_max[ui], b_c_max[ui]) - cones[i].half_angle, t_c_max[ui]};  // angularMarginOf's form
   }
 
-  void refreshGates() {
-    mu = min_rad;
+  /// The run's smallest margin over the cones [rad], its time [s] and its
+  /// cone (-1 without cones).
+  struct Smallest {
+    double rad = INFINITY;
+    double t = 0.0;
+    int cone = -1;
+  };
+  Smallest smallest() const {
+    Smallest m;
     for (int i = 0; i < cones.size(); ++i) {
-      const double angle = cones[i].half_angle + mu;  // the axis angle below which cone i could lower min_rad
-      // Beyond pi every direction qualifies; below 0 none does (an axis
-      // angle is never negative).
-      gate[static_cast<std::size_t>(i)] = angle >= M_PI ? -INFINITY : angle < 0.0 ? INFINITY : std::cos(angle) - kGateSlack;
+      const auto [rad, t] = coneMin(i);
+      if (rad < m.rad) m = {rad, t, i};
     }
+    return m;
   }
 };
 
@@ -454,10 +431,11 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   // simulated time k T, per second.
   if (k > 0) sum.chattering_Nm_per_s = torque_variation / (static_cast<double>(k) * T);
   if (!sc.cones.empty()) {
-    sum.min_margin_deg = margins.min_rad * kRadToDeg;
-    sum.min_margin_t_s = margins.t_min;
-    sum.min_margin_cone = margins.cone;
-    sum.violated = margins.min_rad <= 0.0;
+    const MarginTracker::Smallest m = margins.smallest();
+    sum.min_margin_deg = m.rad * kRadToDeg;
+    sum.min_margin_t_s = m.t;
+    sum.min_margin_cone = m.cone;
+    sum.violated = m.rad <= 0.0;
     for (int i = 0; i < sc.cones.size(); ++i) {
       const auto [m, t_m] = margins.coneMin(i);
       sum.cone_min_margin_deg[static_cast<std::size_t>(i)] = m * kRadToDeg;
