@@ -431,11 +431,11 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   // simulated time k T, per second.
   if (k > 0) sum.chattering_Nm_per_s = torque_variation / (static_cast<double>(k) * T);
   if (!sc.cones.empty()) {
-    const MarginTracker::Smallest m = margins.smallest();
-    sum.min_margin_deg = m.rad * kRadToDeg;
-    sum.min_margin_t_s = m.t;
-    sum.min_margin_cone = m.cone;
-    sum.violated = m.rad <= 0.0;
+    const MarginTracker::Smallest least = margins.smallest();
+    sum.min_margin_deg = least.rad * kRadToDeg;
+    sum.min_margin_t_s = least.t;
+    sum.min_margin_cone = least.cone;
+    sum.violated = least.rad <= 0.0;
     for (int i = 0; i < sc.cones.size(); ++i) {
       const auto [m, t_m] = margins.coneMin(i);
       sum.cone_min_margin_deg[static_cast<std::size_t>(i)] = m * kRadToDeg;
