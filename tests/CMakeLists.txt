@@ -6,6 +6,12 @@ target_link_libraries(keepout_tests PRIVATE keepout GTest::gtest GTest::gtest_ma
 target_compile_definitions(keepout_tests PRIVATE
   KEEPOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   KEEPOUT_CLI="$<TARGET_FILE:keepout_cli>")
+# A unity build, as the CLI's (docs/testing.md): GoogleTest and the library's
+# headers once per batch. test_law_contract.cpp compiles alone: its fixture,
+# in an anonymous namespace, makes g++ warn (-Wsubobject-linkage) when the
+# file is included in a batch.
+set_target_properties(keepout_tests PROPERTIES UNITY_BUILD ON)
+set_source_files_properties(test_law_contract.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # PRE_TEST: the test list is read when ctest starts, so a build never runs
 # the test executable (after each link, under the sanitizers, that run is
 # slow, and two builds of one tree then fail with "Text file busy").

@@ -74,6 +74,22 @@ TEST(DynamicsRigidBody, EulerEquationsAndInputChecks) {
   EXPECT_THROW(RigidBody::fromInertia(asym), std::invalid_argument);
 }
 
+// A principal-axes inertia takes RigidBody's diagonal path: it must give the
+// bits of Euler's equations with the full matrices, I^-1 (tau - w x (I w + h)),
+// whose products with the exact zeros off the diagonal add nothing.
+TEST(DynamicsRigidBody, ThePrincipalAxesPathGivesTheFullProductsBits) {
+  kt::Rng rng = kt::makeRng(403);
+  const RigidBody body = RigidBody::fromInertia(Vec3(250.0, 400.0, 300.0).asDiagonal());
+  const Mat3& I = body.inertia();
+  const Mat3& I_inv = body.inertiaInverse();
+  EXPECT_TRUE(I_inv.isDiagonal(0.0));
+  for (int k = 0; k < 1000; ++k) {
+    const Vec3 w = kt::randomInBall(rng, 2.0), tau = kt::randomInBall(rng, 5.0), h = kt::randomInBall(rng, 50.0);
+    ASSERT_EQ(body.angularAcceleration(w, tau), Vec3(I_inv * (tau - w.cross(I * w)))) << k;
+    ASSERT_EQ(body.angularAcceleration(w, tau, h), Vec3(I_inv * (tau - w.cross(Vec3(I * w + h))))) << k;
+  }
+}
+
 TEST(DynamicsConservation, TorqueFreeMomentumAndEnergy) {
   kt::Rng rng = kt::makeRng(402);
   const RigidBody body = RigidBody::fromInertia(kt::fullInertia());

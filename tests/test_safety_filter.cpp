@@ -37,7 +37,7 @@ Mat3 randomInertia(kt::Rng& rng, double lo, double hi) {
   return 0.5 * (J + J.transpose());
 }
 
-struct Case {
+struct FilterCase {
   ConeSet cones;
   Mat3 J;
   BrakingEnvelope env;
@@ -46,8 +46,8 @@ struct Case {
   SafetyFilter filter() const { return SafetyFilter::make(cfg, cones, J, env, T); }
 };
 
-Case exampleCase(double torque, double d_bar) {
-  Case c;
+FilterCase exampleCase(double torque, double d_bar) {
+  FilterCase c;
   c.cones = kt::example2().cones_N;
   c.J = Vec3(250.0, 400.0, 300.0).asDiagonal();
   c.env.max_torque_B = Vec3::Constant(torque);
@@ -58,7 +58,7 @@ Case exampleCase(double torque, double d_bar) {
 
 // A state whose barrier (S9's, the filter's) is in [h_lo, h_hi], with a
 // random attitude and a rate of at most w_max; drawn by rejection.
-AttitudeState stateNearBarrier(kt::Rng& rng, const Case& c, double h_lo, double h_hi, double w_max) {
+AttitudeState stateNearBarrier(kt::Rng& rng, const FilterCase& c, double h_lo, double h_hi, double w_max) {
   const BrakeDrift drift = BrakeDrift::make(c.J, c.env);
   for (;;) {
     AttitudeState x{randomRotation(rng), kt::randomInBall(rng, w_max)};
@@ -77,7 +77,7 @@ TEST(SafetyFilter, NeverLeavesTheBox) {
   kt::Rng rng = kt::makeRng(1101);
   long active = 0;
   for (int trial = 0; trial < 3000; ++trial) {
-    Case c = exampleCase(kt::uniform(rng, 0.2, 3.0), 0.0);
+    FilterCase c = exampleCase(kt::uniform(rng, 0.2, 3.0), 0.0);
     c.env.max_torque_B = Vec3(kt::uniform(rng, 0.2, 3.0), kt::uniform(rng, 0.2, 3.0), kt::uniform(rng, 0.2, 3.0));
     c.env.disturbance_bound = kt::uniform(rng, 0.0, 0.9) * c.env.max_torque_B.minCoeff();
     c.J = randomInertia(rng, 50.0, 500.0);
@@ -94,7 +94,7 @@ TEST(SafetyFilter, NeverLeavesTheBox) {
 
 TEST(SafetyFilter, ReturnsTheLawsTorqueBitForBitWhenNothingBinds) {
   kt::Rng rng = kt::makeRng(1102);
-  const Case c = exampleCase(1.0, 0.1);
+  const FilterCase c = exampleCase(1.0, 0.1);
   const SafetyFilter f = c.filter();
   int unbound = 0, bound = 0;
   for (int trial = 0; trial < 2000; ++trial) {
@@ -126,7 +126,7 @@ TEST(SafetyFilter, ItsTorqueIsAProjection) {
   int checked = 0;
   double worst = 0.0;
   for (int trial = 0; trial < 4000 && checked < 300; ++trial) {
-    Case c = exampleCase(1.0, 0.1);
+    FilterCase c = exampleCase(1.0, 0.1);
     c.env.max_torque_B = Vec3(kt::uniform(rng, 0.5, 2.0), kt::uniform(rng, 0.5, 2.0), kt::uniform(rng, 0.5, 2.0));
     const SafetyFilter f = c.filter();
     const AttitudeState x = stateNearBarrier(rng, c, 0.0, 0.05, 0.05);
@@ -237,7 +237,7 @@ TEST(SafetyFilter, BrakingKeepsTheBarrierFromEveryViableState) {
   // the box) under any disturbance of norm <= d_bar never lets H decrease,
   // so no cone is entered.
   kt::Rng rng = kt::makeRng(1105);
-  const Case c = exampleCase(1.0, 0.3);
+  const FilterCase c = exampleCase(1.0, 0.3);
   const RigidBody body = RigidBody::fromInertia(c.J);
   const double U_bar = c.env.max_torque_B.minCoeff();
   double worst_drop = 0.0;
@@ -274,7 +274,7 @@ TEST(SafetyFilter, DirectionalBarrierKeepsUnderBrakingAndIsAtLeastS3) {
   double worst_drop = 0.0;
   int trials = 0;
   while (trials < 80) {
-    Case c = exampleCase(kt::uniform(rng, 0.2, 2.0), 0.0);
+    FilterCase c = exampleCase(kt::uniform(rng, 0.2, 2.0), 0.0);
     c.env.disturbance_bound = kt::uniform(rng, 0.0, 0.6) * c.env.max_torque_B.minCoeff();
     c.J = randomInertia(rng, 50.0, 500.0);
     const BrakeDrift drift = BrakeDrift::make(c.J, c.env);
@@ -317,7 +317,7 @@ TEST(SafetyFilter, DirectionalBarrierRateIsItsTimeDerivativeAndTheBrakeKeepsIt) 
   double worst_fd = 0.0, worst_brake = INFINITY;
   int pieces[3] = {0, 0, 0}, brake_checked = 0;
   for (int trial = 0; trial < 4000; ++trial) {
-    Case c = exampleCase(kt::uniform(rng, 0.2, 2.0), 0.0);
+    FilterCase c = exampleCase(kt::uniform(rng, 0.2, 2.0), 0.0);
     c.env.disturbance_bound = kt::uniform(rng, 0.0, 0.6) * c.env.max_torque_B.minCoeff();
     c.J = randomInertia(rng, 50.0, 500.0);
     const BrakeDrift drift = BrakeDrift::make(c.J, c.env);
@@ -361,7 +361,7 @@ TEST(SafetyFilter, DirectionalBarrierRateIsItsTimeDerivativeAndTheBrakeKeepsIt) 
 }
 
 TEST(SafetyFilter, ViableStartFollowsTheStoppingAngle) {
-  Case c = exampleCase(1.0, 0.1);
+  FilterCase c = exampleCase(1.0, 0.1);
   // At rest 1 degree outside cone 1: viable. Spinning at the rate whose
   // stopping angle E / (U_bar - d_bar) is 2 degrees: not viable.
   const ConeSet& cones = c.cones;
@@ -387,7 +387,7 @@ TEST(SafetyFilter, ViableStartFollowsTheStoppingAngle) {
 }
 
 TEST(SafetyFilter, RejectsAnEnvelopeItCannotBrakeWith) {
-  Case c = exampleCase(1.0, 1.0);  // the disturbance bound eats the whole box
+  FilterCase c = exampleCase(1.0, 1.0);  // the disturbance bound eats the whole box
   EXPECT_THROW(c.filter(), std::invalid_argument);
   c = exampleCase(1.0, 0.1);
   c.env.max_torque_B = Vec3::Constant(INFINITY);
@@ -401,7 +401,7 @@ namespace {
 
 using kt::scenarioPath;
 
-std::string loadError(std::vector<Override> o) {
+std::string filterLoadError(std::vector<Override> o) {
   try {
     loadScenario(scenarioPath("example1.toml"), o);
   } catch (const ScenarioError& e) {
@@ -422,16 +422,16 @@ std::vector<Override> smallDisturbance() {
 }  // namespace
 
 TEST(SafetyFilter, BadSafetyInputNamesTheKey) {
-  const std::string no_box = loadError({{"safety.filter", "\"cbf\""}});
+  const std::string no_box = filterLoadError({{"safety.filter", "\"cbf\""}});
   EXPECT_NE(no_box.find("safety.filter"), std::string::npos) << no_box;
   EXPECT_NE(no_box.find("max_torque"), std::string::npos) << no_box;
-  const std::string weak = loadError({{"safety.filter", "\"cbf\""}, {"actuator.max_torque", "[0.5, 1, 1]"}});
+  const std::string weak = filterLoadError({{"safety.filter", "\"cbf\""}, {"actuator.max_torque", "[0.5, 1, 1]"}});
   EXPECT_NE(weak.find("disturbance.bound"), std::string::npos) << weak;
-  const std::string alpha = loadError({{"safety.alpha", "500"}});
+  const std::string alpha = filterLoadError({{"safety.alpha", "500"}});
   EXPECT_NE(alpha.find("safety.alpha"), std::string::npos) << alpha;
-  const std::string kind = loadError({{"safety.filter", "\"qp\""}});
+  const std::string kind = filterLoadError({{"safety.filter", "\"qp\""}});
   EXPECT_NE(kind.find("cbf"), std::string::npos) << kind;
-  EXPECT_EQ(loadError({{"safety.filter", "\"cbf\""}, {"actuator.max_torque", "[2, 2, 2]"}}), "");
+  EXPECT_EQ(filterLoadError({{"safety.filter", "\"cbf\""}, {"actuator.max_torque", "[2, 2, 2]"}}), "");
 }
 
 TEST(SafetyFilter, LeavesTheConstrainedDemoRunsUnchangedWhereNothingBinds) {
@@ -520,12 +520,12 @@ TEST(SafetyFilter, WheelCampaignsKeepEveryViableStart) {
   // smallsat_sun with geometric-pd (the law that drives at the Sun) and
   // example1_wheels with the paper's law: uniform starts at least 2 deg
   // from the cone, omega_sigma = 0.01, the scenarios' own wheels.
-  struct Case {
+  struct FilterCase {
     const char* file;
     const char* law;
     long runs;
   };
-  for (const Case& c : {Case{"smallsat_sun.toml", "\"geometric-pd\"", 300}, Case{"example1_wheels.toml", "\"ftsmc\"", 100}}) {
+  for (const FilterCase& c : {FilterCase{"smallsat_sun.toml", "\"geometric-pd\"", 300}, FilterCase{"example1_wheels.toml", "\"ftsmc\"", 100}}) {
     std::vector<Override> o = {{"controller.law", c.law},
                                {"montecarlo.initial_attitude", "\"uniform\""},
                                {"montecarlo.min_initial_margin_deg", "2"},
@@ -723,7 +723,7 @@ TEST(SafetyFilter, DirectionalHoldPeriodKeepsTheDiscreteBarrierCondition) {
   double worst = 0.0;
   for (const double T : {0.01, 0.2}) {
     for (int trial = 0; trial < 1500; ++trial) {
-      Case c = exampleCase(kt::uniform(rng, 0.3, 2.0), 0.0);
+      FilterCase c = exampleCase(kt::uniform(rng, 0.3, 2.0), 0.0);
       c.env.disturbance_bound = kt::uniform(rng, 0.0, 0.5) * c.env.max_torque_B.minCoeff();
       c.J = randomInertia(rng, 100.0, 400.0);
       c.T = T;

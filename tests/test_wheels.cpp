@@ -307,7 +307,7 @@ TEST(Wheels, LargeWheelsReproduceTheIdealActuator) {
              std::abs(*wheels.summary.settle_time_s - *ideal.summary.settle_time_s));
 }
 
-std::string loadError(const std::vector<Override>& o) {
+std::string wheelLoadError(const std::vector<Override>& o) {
   try {
     load("example1_wheels.toml", o);
   } catch (const ScenarioError& e) {
@@ -318,7 +318,7 @@ std::string loadError(const std::vector<Override>& o) {
 
 TEST(Wheels, BadWheelInputNamesTheKey) {
   const auto expectKey = [](const std::vector<Override>& o, const std::string& key, const std::string& words) {
-    const std::string e = loadError(o);
+    const std::string e = wheelLoadError(o);
     EXPECT_NE(e.find(key), std::string::npos) << e;
     EXPECT_NE(e.find(words), std::string::npos) << e;
     EXPECT_EQ(e.find('\n'), std::string::npos) << "one line: " << e;

@@ -66,8 +66,12 @@ namespace so3 {
   // The branch tests th^2, so that the series (the integrator's usual
   // case) takes no square root.
   if (th2 < tol::kSmallAngle * tol::kSmallAngle) {
-    a = 1.0 - th2 / 6.0 * (1.0 - th2 / 20.0 * (1.0 - th2 / 42.0));    // 1 - t^2/6 + t^4/120 - t^6/5040
-    b = 0.5 - th2 / 24.0 * (1.0 - th2 / 30.0 * (1.0 - th2 / 56.0));   // 1/2 - t^2/24 + t^4/720 - t^6/40320
+    // In two halves joined by t^4 (Estrin's scheme), with the coefficients
+    // as constants: four dependent operations after t^2, where the nested
+    // form took a division and five, on the integrator's critical path.
+    const double th4 = th2 * th2;
+    a = (1.0 - th2 * (1.0 / 6.0)) + th4 * (1.0 / 120.0 - th2 * (1.0 / 5040.0));    // 1 - t^2/6 + t^4/120 - t^6/5040
+    b = (0.5 - th2 * (1.0 / 24.0)) + th4 * (1.0 / 720.0 - th2 * (1.0 / 40320.0));  // 1/2 - t^2/24 + t^4/720 - t^6/40320
   } else {
     const double th = std::sqrt(th2);
     a = std::sin(th) / th;
@@ -130,7 +134,8 @@ inline double angle(const Mat3& R) {
   const double th2 = u.squaredNorm();
   double c;  // 1/th^2 - (1 + cos th) / (2 th sin th)
   if (th2 < tol::kSmallAngle * tol::kSmallAngle) {  // th^2, as in exp: no square root on the series
-    c = 1.0 / 12.0 + th2 * (1.0 / 720.0 + th2 * (1.0 / 30240.0 + th2 * (1.0 / 1209600.0)));
+    // Estrin's scheme, as exp's: the RK4 step calls this three times in a chain.
+    c = (1.0 / 12.0 + th2 * (1.0 / 720.0)) + (th2 * th2) * (1.0 / 30240.0 + th2 * (1.0 / 1209600.0));
   } else {
     const double th = std::sqrt(th2);
     c = 1.0 / th2 - (1.0 + std::cos(th)) / (2.0 * th * std::sin(th));

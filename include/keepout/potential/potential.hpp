@@ -239,7 +239,15 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
   out.e_r = one_m_psiy * a + out.e_b;
   out.B = B;
   if (with_jacobian) {
-    out.JB = (one_sensor ? Mat(W * cones_D.boresight().transpose()) : WG) + C;
+    // Column by column into out.JB, as the loop's sums: a temporary W g^T
+    // was stored in halves and read back whole (a store-forwarding stall,
+    // 13 % of the function).
+    if (one_sensor) {
+      const Vec& g = cones_D.boresight();
+      for (int j = 0; j < 3; ++j) out.JB.col(j) = g(j) * W + C.col(j);
+    } else {
+      out.JB = WG + C;
+    }
     out.JB.diagonal().array() -= gw;
   }
   if (!out.e_r.allFinite()) out.status = DomainStatus::NonFinite;
