@@ -81,7 +81,7 @@ if(KEEPOUT_BUILD_APPS)
   target_compile_options(keepout_cli PRIVATE -Wall -Wextra)
   # A unity build (the sources in batches of 8): CLI11 is header-only, and its
   # inline functions are then compiled once per batch instead of once per
-  # command's file, which halves the target's build (docs/testing.md).
+  # command's file (docs/testing.md, "CI's time").
   set_target_properties(keepout_cli PROPERTIES UNITY_BUILD ON)
   # `keepout plot` finds the figures tool next to itself (apps/figures_tool.hpp):
   # only the install layout's relative path is compiled in, no build-tree path.
