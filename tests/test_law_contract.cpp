@@ -29,6 +29,7 @@
 #include "keepout/io/loader.hpp"
 #include "keepout/keepout.h"
 #include "keepout/simulation/simulator.hpp"
+#include "test_scenarios.hpp"
 #include "test_support.hpp"
 
 using namespace keepout;
@@ -118,8 +119,7 @@ LawDomain lawDomain(LawKind k) {
 
 /// A scenario file with `--set controller.law=<law> --set simulation.duration=1`.
 Scenario load(const std::string& file, LawKind law) {
-  return loadScenario(std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/" + file,
-                      {Override{"controller.law", toString(law)}, Override{"simulation.duration", "1"}});
+  return kt::scenario(file, {Override{"controller.law", toString(law)}, Override{"simulation.duration", "1"}});
 }
 
 /// The spec and cones used by contracts 1-3: Example 2 (three cones) with the
@@ -491,7 +491,7 @@ TEST_P(StepLoop, AllocatesNothingAfterInit) {
   const auto& [c, keep] = GetParam();
   std::vector<Override> sets = c.sets;
   sets.push_back({"simulation.duration", "20"});
-  const Scenario sc = loadScenario(std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/" + c.file, sets);
+  const Scenario sc = kt::scenario(c.file, sets);
   std::vector<std::uint64_t> seen;
   seen.reserve(256);  // the test's own bookkeeping must not allocate in the loop
   SimulationOptions opt;

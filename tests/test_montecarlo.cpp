@@ -10,6 +10,7 @@
 #include "keepout/campaign/dispersion.hpp"
 #include "keepout/campaign/montecarlo.hpp"
 #include "keepout/simulation/simulator.hpp"
+#include "test_scenarios.hpp"
 
 using namespace keepout;
 
@@ -17,16 +18,16 @@ namespace {
 
 Scenario shortScenario(const std::string& file, std::vector<Override> o = {}) {
   o.push_back({"simulation.duration", "20"});  // short runs: these tests check bookkeeping, not convergence
-  return loadScenario(std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/" + file, o);
+  return kt::scenario(file, o);
 }
 
 }  // namespace
 
 TEST(MonteCarlo, ThreadCountDoesNotChangeTheRows) {
   const Scenario sc = shortScenario("example2.toml", {{"montecarlo.inertia_percent", "10"},
-                                                 {"montecarlo.inertia_axis_deg", "2"},
-                                                 {"montecarlo.disturbance_scale", "0.2"},
-                                                 {"montecarlo.disturbance_phase_deg", "30"}});
+                                                      {"montecarlo.inertia_axis_deg", "2"},
+                                                      {"montecarlo.disturbance_scale", "0.2"},
+                                                      {"montecarlo.disturbance_phase_deg", "30"}});
   const std::string one = monteCarloCsv(runMonteCarlo(sc, sc.montecarlo, 42, 0, 24, 1));
   const std::string two = monteCarloCsv(runMonteCarlo(sc, sc.montecarlo, 42, 0, 24, 2));
   const std::string four = monteCarloCsv(runMonteCarlo(sc, sc.montecarlo, 42, 0, 24, 4));
@@ -56,8 +57,8 @@ TEST(MonteCarlo, ReplayReproducesTheRow) {
 
 TEST(MonteCarlo, DrawnStartsRespectTheRejectionRules) {
   Scenario sc = shortScenario("example2.toml", {{"montecarlo.min_initial_margin_deg", "5"},
-                                           {"montecarlo.tr_margin", "0.5"},
-                                           {"montecarlo.desired_attitude", "uniform"}});
+                                                {"montecarlo.tr_margin", "0.5"},
+                                                {"montecarlo.desired_attitude", "uniform"}});
   for (long k = 0; k < 300; ++k) {
     const Problem d = disperse(sc, sc.montecarlo, 11, k);
     for (int i = 0; i < d.cones.size(); ++i) {
@@ -71,7 +72,7 @@ TEST(MonteCarlo, DrawnStartsRespectTheRejectionRules) {
 
 TEST(MonteCarlo, DispersedInertiaIsPhysical) {
   const Scenario sc = shortScenario("example1.toml", {{"montecarlo.inertia_percent", "30"},
-                                                 {"montecarlo.inertia_axis_deg", "5"}});
+                                                      {"montecarlo.inertia_axis_deg", "5"}});
   const Vec3 nominal(250.0, 300.0, 400.0);  // sorted principal moments
   for (long k = 0; k < 300; ++k) {
     const Mat3 I = disperse(sc, sc.montecarlo, 3, k).inertia_B;

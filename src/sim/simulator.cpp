@@ -58,22 +58,6 @@ struct MarginTracker {
     const std::size_t ui = static_cast<std::size_t>(i);
     return {angleBetween(y_c_max[ui], b_c_max[ui]) - cones[i].half_angle, t_c_max[ui]};  // angularMarginOf's form
   }
-
-  /// The run's smallest margin over the cones [rad], its time [s] and its
-  /// cone (-1 without cones).
-  struct Smallest {
-    double rad = INFINITY;
-    double t = 0.0;
-    int cone = -1;
-  };
-  Smallest smallest() const {
-    Smallest m;
-    for (int i = 0; i < cones.size(); ++i) {
-      const auto [rad, t] = coneMin(i);
-      if (rad < m.rad) m = {rad, t, i};
-    }
-    return m;
-  }
 };
 
 // Whether the error angle so3::angle(R_DB) [deg] exceeds settle_tol, with
@@ -431,16 +415,21 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   // simulated time k T, per second.
   if (k > 0) sum.chattering_Nm_per_s = torque_variation / (static_cast<double>(k) * T);
   if (!sc.cones.empty()) {
-    const MarginTracker::Smallest least = margins.smallest();
-    sum.min_margin_deg = least.rad * kRadToDeg;
-    sum.min_margin_t_s = least.t;
-    sum.min_margin_cone = least.cone;
-    sum.violated = least.rad <= 0.0;
+    // The run's smallest margin is its cones' smallest; a tie goes to the first cone.
+    double least = INFINITY, t_least = 0.0;  // [rad], [s]
     for (int i = 0; i < sc.cones.size(); ++i) {
       const auto [m, t_m] = margins.coneMin(i);
       sum.cone_min_margin_deg[static_cast<std::size_t>(i)] = m * kRadToDeg;
       sum.cone_min_margin_t_s[static_cast<std::size_t>(i)] = t_m;
+      if (m < least) {
+        least = m;
+        t_least = t_m;
+        sum.min_margin_cone = i;
+      }
     }
+    sum.min_margin_deg = least * kRadToDeg;
+    sum.min_margin_t_s = t_least;
+    sum.violated = least <= 0.0;
   }
   if ((filter || filter_float) && std::isfinite(min_barrier)) sum.min_barrier = min_barrier;
   if (sensing) {
