@@ -77,16 +77,30 @@ TEST(DynamicsRigidBody, EulerEquationsAndInputChecks) {
 // A principal-axes inertia takes RigidBody's diagonal path: it must give the
 // bits of Euler's equations with the full matrices, I^-1 (tau - w x (I w + h)),
 // whose products with the exact zeros off the diagonal add nothing.
-TEST(DynamicsRigidBody, ThePrincipalAxesPathGivesTheFullProductsBits) {
+// The principal-axes paths against the full products I^-1 (tau - w x (I w + h)):
+// Euler's form (no stored momentum) to the rounding of either, that is a few
+// ulp of |I^-1 tau| + |w|^2 max I / min I, and exactly zero for the symmetric
+// axis of an axisymmetric body; the form with h to the bit.
+TEST(DynamicsRigidBody, ThePrincipalAxesPathsAgreeWithTheFullProducts) {
   kt::Rng rng = kt::makeRng(403);
   const RigidBody body = RigidBody::fromInertia(Vec3(250.0, 400.0, 300.0).asDiagonal());
   const Mat3& I = body.inertia();
   const Mat3& I_inv = body.inertiaInverse();
   EXPECT_TRUE(I_inv.isDiagonal(0.0));
+  double worst = 0.0;  // in units of the scale's ulp
   for (int k = 0; k < 1000; ++k) {
     const Vec3 w = kt::randomInBall(rng, 2.0), tau = kt::randomInBall(rng, 5.0), h = kt::randomInBall(rng, 50.0);
-    ASSERT_EQ(body.angularAcceleration(w, tau), Vec3(I_inv * (tau - w.cross(I * w)))) << k;
+    const Vec3 full = I_inv * (tau - w.cross(I * w));
+    const double scale = (I_inv * tau).cwiseAbs().maxCoeff() + w.squaredNorm() * 400.0 / 250.0;
+    worst = std::max(worst, (body.angularAcceleration(w, tau) - full).cwiseAbs().maxCoeff() / (scale * 0x1p-52));
     ASSERT_EQ(body.angularAcceleration(w, tau, h), Vec3(I_inv * (tau - w.cross(Vec3(I * w + h))))) << k;
+  }
+  kt::report("principal axes: Euler's form against the full products [ulp of the scale]", worst);
+  EXPECT_LE(worst, 4.0);
+  const RigidBody axisym = RigidBody::fromInertia(Vec3(300.0, 300.0, 120.0).asDiagonal());
+  for (int k = 0; k < 100; ++k) {
+    const Vec3 w = kt::randomInBall(rng, 2.0);
+    ASSERT_EQ(axisym.angularAcceleration(w, Vec3::Zero()).z(), 0.0) << "torque-free spin about the symmetry axis";
   }
 }
 

@@ -74,6 +74,31 @@ TEST(Tracking, SequenceStartsEachSegmentWhereThePreviousEnded) {
   EXPECT_EQ(moved.at(12.3).omega_DN_D, r.at(12.3).omega_DN_D);
 }
 
+// The simulator evaluates a static reference once (simulator.cpp): that is
+// exact only if every static form (a fixed attitude, holds, a zero spin, a
+// slew back to where it is) gives R_d(0) and zero rates at every instant,
+// bit for bit, and a moving one is not static.
+TEST(Tracking, AStaticReferenceIsTheSameAtEveryInstantBitForBit) {
+  ReferenceTrajectory seq(kR0);
+  seq.appendHold(3.0);
+  seq.appendSpin(Vec3::Zero(), 5.0);
+  seq.appendSlew(kR0, 10.0);
+  seq.appendHold(2.0);
+  for (const ReferenceTrajectory& r : {ReferenceTrajectory::constant(kR0, Vec3::Zero()), seq}) {
+    ASSERT_TRUE(r.isStatic());
+    const AttitudeReference a0 = r.at(0.0);
+    EXPECT_EQ(a0.R_ND, kR0);
+    for (double t = 0.0; t < 40.0; t += 0.0137) {
+      const AttitudeReference a = r.at(t);
+      ASSERT_EQ(a.R_ND, a0.R_ND) << "t = " << t;
+      ASSERT_EQ(a.omega_DN_D, Vec3::Zero()) << "t = " << t;
+      ASSERT_EQ(a.omega_dot_DN_D, Vec3::Zero()) << "t = " << t;
+    }
+  }
+  EXPECT_FALSE(ReferenceTrajectory::constant(kR0, Vec3(0.0, 0.0, 1e-9)).isStatic());
+  EXPECT_FALSE(ReferenceTrajectory::slew(kR0, kR1, 5.0, 30.0).isStatic());
+}
+
 namespace {
 
 const char* kSpinThroughCone = R"(

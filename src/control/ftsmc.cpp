@@ -14,7 +14,7 @@ RhoEvalT<T> evaluateRho(const std::type_identity_t<FtsmcConfigT<T>>& c,
                         const std::type_identity_t<Vec3T<T>>& e_r_dot, std::type_identity_t<T> h,
                         std::type_identity_t<T> psi_dot) {
   const SlidingGainsT<T>& k = c.sliding;
-  const T r2e = t.r * t.r + k.epsilon * k.epsilon;
+  const T r2e = t.r2 + k.epsilon * k.epsilon;
   const T inv_sq = T(1) / std::sqrt(r2e);
   const T r2e_p2 = std::exp(T(0.5) * k.p * std::log(r2e));  // (r^2+eps^2)^(p/2)
   const T e_edot = e_r.dot(e_r_dot);                         // r dr/dt
@@ -63,33 +63,36 @@ FtsmcLaw<T>::FtsmcLaw(const FtsmcConfigT<T>& config, const ConeSetT<T>& cones_N)
 
 template <typename T>
 const ConeSetT<T>& FtsmcLaw<T>::conesInDesired(const Mat3T<T>& R_ND, T t) {
-  if (cones_N_.moving()) {  // the axes turn: a new set at every instant
-    cones_D_ = cones_N_.atTime(t).inFrame(R_ND);
-    cache_valid_ = false;
-    return cones_D_;
-  }
+  // One comparison of R_ND per update decides both the cones' frame and
+  // whether R_d = I.
   if (!cache_valid_ || R_ND != cached_R_ND_) {
-    cones_D_ = cones_N_.inFrame(R_ND);
     cached_R_ND_ = R_ND;
+    R_ND_identity_ = R_ND == Mat3T<T>::Identity();
+    if (!cones_N_.moving()) cones_D_ = cones_N_.inFrame(R_ND);
     cache_valid_ = true;
   }
+  if (cones_N_.moving()) cones_D_ = cones_N_.atTime(t).inFrame(R_ND);  // the axes turn: a new set at every instant
   return cones_D_;
 }
 
 namespace {
 
 // S |S|^(p1-1) and S |S|^(q1-1) with one shared logarithm; both vanish at S = 0.
+// |S|^x = exp((x/2) ln |S|^2), as slidingTerms takes |e_r|^x: the square root
+// (for the test alone) runs beside the logarithm instead of before it, since
+// the law's chain of dependent calls is its time (docs/performance.md, "The
+// update's critical path").
 template <typename T>
 void reachingTerms(const Vec3T<T>& S, T p1, T q1, Vec3T<T>& s_p1, Vec3T<T>& s_q1) {
-  const T n = S.norm();
-  if (!(n > tol::Precision<T>::kTinyNorm)) {
+  const T n2 = S.squaredNorm();
+  if (!(std::sqrt(n2) > tol::Precision<T>::kTinyNorm)) {
     s_p1.setZero();
     s_q1.setZero();
     return;
   }
-  const T ln = std::log(n);
-  s_p1 = std::exp((p1 - T(1)) * ln) * S;
-  s_q1 = std::exp((q1 - T(1)) * ln) * S;
+  const T l2 = std::log(n2);  // ln |S|^2
+  s_p1 = std::exp(T(0.5) * (p1 - T(1)) * l2) * S;
+  s_q1 = std::exp(T(0.5) * (q1 - T(1)) * l2) * S;
 }
 
 template <typename T>
@@ -110,16 +113,17 @@ ControlOutputT<T> FtsmcLaw<T>::update(const AttitudeStateT<T>& x, const Attitude
     return out;
   }
   const FtsmcConfigT<T>& c = config_;
+  const ConeSetT<T>& cones_D = conesInDesired(ref.R_ND, t);
   // body -> desired; R_d = I (a regulation to the inertial frame) gives R_NB
   // itself, the product's bits, without the product.
-  const Mat3T<T> R_DB = ref.R_ND == Mat3T<T>::Identity() ? x.R_NB : Mat3T<T>(ref.R_ND.transpose() * x.R_NB);
+  const Mat3T<T> R_DB = R_ND_identity_ ? x.R_NB : Mat3T<T>(ref.R_ND.transpose() * x.R_NB);
   const Vec wd_B = R_DB.transpose() * ref.omega_DN_D;
   const Vec e_w = x.omega_BN_B - wd_B;
   d.e_w = e_w;
   d.tr_Re = R_DB.trace();
 
   const PotentialEvalT<T> pot =
-      evaluatePotential<T>(R_DB, conesInDesired(ref.R_ND, t), c.alpha, c.constrained, true);
+      evaluatePotential<T>(R_DB, cones_D, c.alpha, c.constrained, true);
   d.cone = pot.worst_cone;
   d.psi = pot.psi;
   d.psi_x = pot.psi_x;
@@ -198,7 +202,7 @@ DomainStatus FtsmcLaw<T>::smallestLambda(const AttitudeStateT<T>& x, const Attit
     S_vec += trackingShift<T>(pot, e_w, nu, Vec3T<T>::Zero(), Vec3T<T>::Zero(), config_.tracking_epsilon).kappa;
   }
   const T S = S_vec.norm();
-  const T r2e = st.r * st.r + k.epsilon * k.epsilon;
+  const T r2e = st.r2 + k.epsilon * k.epsilon;
   const T rho_free = k.beta1 * std::pow(r2e, T(0.5) * k.p) + k.beta2 * st.r_pow_q;
   lambda_smallest = std::max(T(0), (S - rho_free) * std::sqrt(r2e) / h);
   return DomainStatus::Ok;

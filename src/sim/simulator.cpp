@@ -268,9 +268,13 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   Vec3 tau_prev = Vec3::Zero();  // applied torque of the previous control step
   double torque_variation = 0.0; // sum of ||tau_k - tau_(k-1)|| [N*m]
   const long progress_every = std::max(1L, n_steps / 100);
+  // A static reference (holds only, as in the paper's examples) is the same
+  // at every instant, bit for bit: it is evaluated once.
+  const bool static_ref = sc.reference.isStatic();
+  const AttitudeReference ref0 = sc.referenceAt(0.0);
   for (;; ++k) {
     const double t = static_cast<double>(k) * T;
-    const AttitudeReference ref = sc.referenceAt(t);
+    const AttitudeReference ref = static_ref ? ref0 : sc.referenceAt(t);
     t_ctrl = t;
     seen = AttitudeState{x.R_NB, x.omega_BN_B};
     double est_err_deg = 0.0;  // [deg]

@@ -132,7 +132,7 @@ class FtsmcLaw {
 
  private:
   /// The cones at time t [s] in the frame of R_ND (cached while R_ND is
-  /// unchanged and no axis turns).
+  /// unchanged and no axis turns); sets R_ND_identity_ for this R_ND.
   const ConeSetT<T>& conesInDesired(const Mat3T<T>& R_ND, T t);
 
   FtsmcConfigT<T> config_;
@@ -142,6 +142,7 @@ class FtsmcLaw {
   ConeSetT<T> cones_N_;
   ConeSetT<T> cones_D_;          // cache: cones_N_ expressed in the last R_ND
   Mat3T<T> cached_R_ND_;
+  bool R_ND_identity_ = true;    // cached_R_ND_ is the identity (R_d = I)
   bool cache_valid_ = false;
 };
 extern template class FtsmcLaw<double>;

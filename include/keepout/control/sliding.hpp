@@ -45,6 +45,7 @@ template <typename T>
 struct SlidingTermsT {
   using Mat = Mat3T<T>;
   T r = T(0);                          // |e_r| [-]
+  T r2 = T(0);                         // |e_r|^2, shared with rho [-]
   Vec3T<T> u = Vec3T<T>::Zero();       // e_r/|e_r|, 0 at e_r = 0 [-]
   Vec3T<T> f_p = Vec3T<T>::Zero();     // regularised |e|^(p-1) e [-]
   Vec3T<T> q_term = Vec3T<T>::Zero();  // e |e|^(q-1) [-]
@@ -70,14 +71,19 @@ template <typename T = double>
 SlidingTermsT<T> slidingTerms(const std::type_identity_t<Vec3T<T>>& e_r,
                               const std::type_identity_t<SlidingGainsT<T>>& k, std::type_identity_t<T> eps_pm1) {
   SlidingTermsT<T> t;
-  const T r = e_r.norm();
+  const T r2 = e_r.squaredNorm();
+  const T r = std::sqrt(r2);
   t.r = r;
+  t.r2 = r2;
   if (!(r > tol::Precision<T>::kTinyNorm)) {  // e_r = 0: f_p = q_term = 0, M_q = 0
     t.mp_I = (T(2) - k.p) * eps_pm1;
     return t;
   }
-  const T lr = std::log(r);
-  const T r_qm1 = std::exp((k.q - T(1)) * lr);
+  // |e|^x = exp((x/2) ln |e|^2): the square root runs beside the logarithm,
+  // not before it, on the law's chain of dependent calls, and the halving is
+  // exact, so it is folded into the exponent (docs/performance.md).
+  const T l2 = std::log(r2);  // ln |e|^2
+  const T r_qm1 = std::exp(T(0.5) * (k.q - T(1)) * l2);
   t.q_term = r_qm1 * e_r;
   t.r_pow_q = r_qm1 * r;
   t.r_pow_qm1 = r_qm1;
@@ -85,7 +91,7 @@ SlidingTermsT<T> slidingTerms(const std::type_identity_t<Vec3T<T>>& e_r,
   t.mq_I = r_qm1;
   t.mq_uu = r_qm1 * (k.q - T(1));
   if (r >= k.epsilon) {
-    const T r_pm1 = std::exp((k.p - T(1)) * lr);
+    const T r_pm1 = std::exp(T(0.5) * (k.p - T(1)) * l2);
     t.f_p = r_pm1 * e_r;
     t.mp_I = r_pm1;
     t.mp_uu = r_pm1 * (k.p - T(1));

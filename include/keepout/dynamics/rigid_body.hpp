@@ -31,6 +31,8 @@ class RigidBody {
     b.diagonal_ = inertia_B.isDiagonal(0.0);
     b.I_diag_ = inertia_B.diagonal();
     b.I_inv_diag_ = b.I_inv_B_.diagonal();
+    const Vec3& d = b.I_diag_;
+    b.euler_k_ = Vec3((d.y() - d.z()) / d.x(), (d.z() - d.x()) / d.y(), (d.x() - d.y()) / d.z());
     return b;
   }
 
@@ -38,8 +40,16 @@ class RigidBody {
   const Mat3& inertiaInverse() const { return I_inv_B_; }  // [1/(kg*m^2)]
 
   /// domega/dt [rad/s^2] for total external torque tau_B [N*m]. Domain: finite inputs.
+  /// In principal axes it is Euler's form, domega_x/dt = tau_x/I_x +
+  /// (I_y - I_z)/I_x omega_y omega_z and its cyclic turns: six products where
+  /// the cross product took twelve operations, and three fewer on each RK4
+  /// stage's chain. It agrees with the full products to their rounding
+  /// (tests/test_dynamics.cpp), and an axisymmetric body's k is exactly zero.
   Vec3 angularAcceleration(const Vec3& omega_B, const Vec3& tau_B) const {
-    if (diagonal_) return I_inv_diag_.cwiseProduct(tau_B - omega_B.cross(I_diag_.cwiseProduct(omega_B)));
+    if (diagonal_) {
+      const Vec3& w = omega_B;
+      return I_inv_diag_.cwiseProduct(tau_B) + euler_k_.cwiseProduct(Vec3(w.y() * w.z(), w.z() * w.x(), w.x() * w.y()));
+    }
     return I_inv_B_ * (tau_B - omega_B.cross(I_B_ * omega_B));
   }
   /// The same with stored momentum h_w_B [N*m*s] (reaction wheels, (W1)).
@@ -60,6 +70,7 @@ class RigidBody {
   bool diagonal_ = true;              // I_B_ is diagonal (principal axes)
   Vec3 I_diag_ = Vec3::Ones();        // its diagonal [kg*m^2]
   Vec3 I_inv_diag_ = Vec3::Ones();    // the inverse's diagonal [1/(kg*m^2)]
+  Vec3 euler_k_ = Vec3::Zero();       // ((I_y - I_z)/I_x, (I_z - I_x)/I_y, (I_x - I_y)/I_z) [-]
 };
 
 }  // namespace keepout

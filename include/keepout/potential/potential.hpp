@@ -164,6 +164,9 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
   // it falls below P::kLogProductFloor, so that it never leaves the normal
   // range (docs/performance.md).
   T prod = T(1), log_m = T(0), log_norm = T(0);
+  // 1/alpha, taken before the loop: Psi_y multiplies by it, so that no
+  // division waits on the barrier's logarithm (the law's critical path).
+  const T inv_alpha = T(1) / alpha;
   // The loop in one of four forms, chosen once per call: one sensor or
   // several, turning axes or none (the common case pays for neither).
   const auto sums = [&](auto one_tag, auto turning_tag) {
@@ -231,7 +234,7 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
                                : (turning ? sums(No{}, Yes{}) : sums(No{}, No{}));
     if (!ok) return out;
   }
-  const T psi_y = (log_m - log_norm) / alpha;
+  const T psi_y = (log_m - log_norm) * inv_alpha;
   out.psi_y = psi_y;
   const T one_m_psiy = T(1) - psi_y;
   out.psi = out.psi_x * one_m_psiy;

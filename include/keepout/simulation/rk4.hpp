@@ -56,8 +56,10 @@ RigidState rk4StepImpl(const RigidBody& body, const RigidState& x, const Vec3& t
   [[maybe_unused]] Vec3 z0, m1, m2, m3, m4;
   const GravityGradient* gg = dist.gravity_gradient ? &*dist.gravity_gradient : nullptr;
   // domega/dt at stage time t + c h (the model's torque there is tau_c),
-  // rate w and attitude exp(u^) from R.
-  const auto accel = [&](double c, const Vec3& tau_c, const Vec3& w, const Vec3& u) {
+  // rate w and attitude exp(u^) from R. Always inlined: out of line, g++
+  // passed each stage's rate and result through memory, on the chain from
+  // the torque to the next state (docs/performance.md).
+  const auto accel = [&](double c, const Vec3& tau_c, const Vec3& w, const Vec3& u) __attribute__((always_inline)) {
     const Vec3 tau = gg ? Vec3(tau_B + (tau_c + gg->torqueB(t + c * h, x.R_NB * so3::exp(u)))) : Vec3(tau_B + tau_c);
     if (!stored.active) return body.angularAcceleration(w, tau);
     return body.angularAcceleration(w, tau, Vec3(stored.h_B + (c * h) * stored.rate_B));
