@@ -7,12 +7,16 @@ namespace keepout {
 
 // Every formula below is the double law's, with its constants written as
 // T(...): in double the arithmetic is the same, operation for operation.
+// evaluateRho and conesInDesired are always inlined into the update, which
+// waits on them (docs/performance.md); their explicit instantiations below
+// still give other callers a definition.
 
 template <typename T>
-RhoEvalT<T> evaluateRho(const std::type_identity_t<FtsmcConfigT<T>>& c,
-                        const std::type_identity_t<SlidingTermsT<T>>& t, const std::type_identity_t<Vec3T<T>>& e_r,
-                        const std::type_identity_t<Vec3T<T>>& e_r_dot, std::type_identity_t<T> h,
-                        std::type_identity_t<T> psi_dot) {
+[[gnu::always_inline]] inline RhoEvalT<T> evaluateRho(const std::type_identity_t<FtsmcConfigT<T>>& c,
+                                                      const std::type_identity_t<SlidingTermsT<T>>& t,
+                                                      const std::type_identity_t<Vec3T<T>>& e_r,
+                                                      const std::type_identity_t<Vec3T<T>>& e_r_dot,
+                                                      std::type_identity_t<T> h, std::type_identity_t<T> psi_dot) {
   const SlidingGainsT<T>& k = c.sliding;
   const T r2e = t.r2 + k.epsilon * k.epsilon;
   const T inv_sq = T(1) / std::sqrt(r2e);
@@ -62,7 +66,7 @@ FtsmcLaw<T>::FtsmcLaw(const FtsmcConfigT<T>& config, const ConeSetT<T>& cones_N)
       cached_R_ND_(Mat3T<T>::Identity()) {}
 
 template <typename T>
-const ConeSetT<T>& FtsmcLaw<T>::conesInDesired(const Mat3T<T>& R_ND, T t) {
+[[gnu::always_inline]] inline const ConeSetT<T>& FtsmcLaw<T>::conesInDesired(const Mat3T<T>& R_ND, T t) {
   // One comparison of R_ND per update decides both the cones' frame and
   // whether R_d = I.
   if (!cache_valid_ || R_ND != cached_R_ND_) {

@@ -37,9 +37,10 @@ using AttitudeReference = AttitudeReferenceT<double>;
 
 /// Every coefficient of every Eigen argument is finite. v * 0 is 0 for a
 /// finite v and NaN for an infinite or NaN one, so one sum of such products
-/// tests them all, without a branch per coefficient.
+/// tests them all, without a branch per coefficient. Always inlined: out of
+/// line, its arguments went through memory on every step (docs/performance.md).
 template <typename... M>
-bool allCoeffsFinite(const M&... m) {
+[[gnu::always_inline]] inline bool allCoeffsFinite(const M&... m) {
   return (... + (m.array() * typename M::Scalar(0)).sum()) == 0;
 }
 

@@ -67,9 +67,12 @@ using SlidingTerms = SlidingTermsT<double>;
 /// Domain: e_r finite; gains with 0 < p < 1 < q, epsilon > 0; eps_pm1 =
 /// epsilon^(p-1), which a law computes once (slidingEpsPower).
 /// |e|^(p-1) and |e|^(q-1) share one logarithm. In scalar T (double unless named).
+/// Always inlined: the law waits on it, and its terms then stay in registers
+/// instead of a returned struct (docs/performance.md).
 template <typename T = double>
-SlidingTermsT<T> slidingTerms(const std::type_identity_t<Vec3T<T>>& e_r,
-                              const std::type_identity_t<SlidingGainsT<T>>& k, std::type_identity_t<T> eps_pm1) {
+[[gnu::always_inline]] inline SlidingTermsT<T> slidingTerms(const std::type_identity_t<Vec3T<T>>& e_r,
+                                                            const std::type_identity_t<SlidingGainsT<T>>& k,
+                                                            std::type_identity_t<T> eps_pm1) {
   SlidingTermsT<T> t;
   const T r2 = e_r.squaredNorm();
   const T r = std::sqrt(r2);

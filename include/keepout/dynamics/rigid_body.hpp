@@ -45,7 +45,9 @@ class RigidBody {
   /// the cross product took twelve operations, and three fewer on each RK4
   /// stage's chain. It agrees with the full products to their rounding
   /// (tests/test_dynamics.cpp), and an axisymmetric body's k is exactly zero.
-  Vec3 angularAcceleration(const Vec3& omega_B, const Vec3& tau_B) const {
+  /// Both forms are always inlined: out of line, each RK4 stage passed its
+  /// rate and result through memory, on the chain to the next state.
+  [[gnu::always_inline]] Vec3 angularAcceleration(const Vec3& omega_B, const Vec3& tau_B) const {
     if (diagonal_) {
       const Vec3& w = omega_B;
       return I_inv_diag_.cwiseProduct(tau_B) + euler_k_.cwiseProduct(Vec3(w.y() * w.z(), w.z() * w.x(), w.x() * w.y()));
@@ -53,7 +55,7 @@ class RigidBody {
     return I_inv_B_ * (tau_B - omega_B.cross(I_B_ * omega_B));
   }
   /// The same with stored momentum h_w_B [N*m*s] (reaction wheels, (W1)).
-  Vec3 angularAcceleration(const Vec3& omega_B, const Vec3& tau_B, const Vec3& h_w_B) const {
+  [[gnu::always_inline]] Vec3 angularAcceleration(const Vec3& omega_B, const Vec3& tau_B, const Vec3& h_w_B) const {
     if (diagonal_)
       return I_inv_diag_.cwiseProduct(tau_B - omega_B.cross(Vec3(I_diag_.cwiseProduct(omega_B) + h_w_B)));
     return I_inv_B_ * (tau_B - omega_B.cross(I_B_ * omega_B + h_w_B));
