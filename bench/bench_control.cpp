@@ -62,21 +62,20 @@ void BM_ControlUpdate_Example2_Float(benchmark::State& st) {
 BENCHMARK(BM_ControlUpdate_Example2_Float);
 
 // The floor under one update: the law's chain of calls that each wait on the
-// last, with nothing else. s = sqrt(1 + tr R_e) -> the barrier's logarithm ->
-// |e_r| -> ln |e_r| -> |e_r|^(p-1) -> S -> |S| -> ln |S| -> |S|^(q1-1) -> the
-// torque: three square roots, three logarithms and two exponentials
-// (docs/performance.md, "The update's critical path"). The other two
-// exponentials and rho's logarithm are off this chain.
+// last, with nothing else. The cones' margins -> the barrier's logarithm ->
+// |e_r|^2 -> ln |e_r|^2 -> |e_r|^(p-1) -> S -> |S|^2 -> ln |S|^2 ->
+// |S|^(q1-1) -> the torque: three logarithms and two exponentials
+// (docs/performance.md, "Where the time goes now"). The square roots of s,
+// |e_r| and |S|, the other two exponentials and rho's logarithm are off it.
 void BM_LawCriticalPath(benchmark::State& st) {
   double x = 0.3;
   for (auto _ : st) {
     benchmark::DoNotOptimize(x);
-    const double s = std::sqrt(1.0 + x);
-    const double psi_y = std::log(x * s + 0.5) / 20.0;
-    const double r = std::sqrt(psi_y * psi_y + x);
-    const double S = x + 0.05 * std::exp(-0.4 * std::log(r));
-    const double n = std::sqrt(S * S + x);
-    x = 0.3 + 1e-3 * std::exp(0.4 * std::log(n));
+    const double psi_y = std::log(x + 0.5) * 0.05;
+    const double r2 = psi_y * psi_y + x;
+    const double S = x + 0.05 * std::exp(-0.2 * std::log(r2));
+    const double n2 = S * S + x;
+    x = 0.3 + 1e-3 * std::exp(0.2 * std::log(n2));
   }
 }
 BENCHMARK(BM_LawCriticalPath);

@@ -133,7 +133,7 @@ class FtsmcLaw {
  private:
   /// The cones at time t [s] in the frame of R_ND (cached while R_ND is
   /// unchanged and no axis turns); sets R_ND_identity_ for this R_ND.
-  const ConeSetT<T>& conesInDesired(const Mat3T<T>& R_ND, T t);
+  [[gnu::always_inline]] inline const ConeSetT<T>& conesInDesired(const Mat3T<T>& R_ND, T t);
 
   FtsmcConfigT<T> config_;
   T eps_pm1_;                    // epsilon^(p-1) of the sliding gains [-]
