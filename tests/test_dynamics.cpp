@@ -74,10 +74,8 @@ TEST(DynamicsRigidBody, EulerEquationsAndInputChecks) {
   EXPECT_THROW(RigidBody::fromInertia(asym), std::invalid_argument);
 }
 
-// A principal-axes inertia takes RigidBody's diagonal path: it must give the
-// bits of Euler's equations with the full matrices, I^-1 (tau - w x (I w + h)),
-// whose products with the exact zeros off the diagonal add nothing.
-// The principal-axes paths against the full products I^-1 (tau - w x (I w + h)):
+// A principal-axes inertia takes RigidBody's diagonal paths, checked against
+// the full products I^-1 (tau - w x (I w + h)):
 // Euler's form (no stored momentum) to the rounding of either, that is a few
 // ulp of |I^-1 tau| + |w|^2 max I / min I, and exactly zero for the symmetric
 // axis of an axisymmetric body; the form with h to the bit.

@@ -84,8 +84,8 @@ namespace {
 // S |S|^(p1-1) and S |S|^(q1-1) with one shared logarithm; both vanish at S = 0.
 // |S|^x = exp((x/2) ln |S|^2), as slidingTerms takes |e_r|^x: the square root
 // (for the test alone) runs beside the logarithm instead of before it, since
-// the law's chain of dependent calls is its time (docs/performance.md, "The
-// update's critical path").
+// the law's chain of dependent calls is its time (docs/performance.md, "Where
+// the time goes now").
 template <typename T>
 void reachingTerms(const Vec3T<T>& S, T p1, T q1, Vec3T<T>& s_p1, Vec3T<T>& s_q1) {
   const T n2 = S.squaredNorm();
