@@ -202,6 +202,16 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   if (sc.sensing.estimated()) sensing.emplace(sc.sensing, sc.initial.R_NB, sc.initial.omega_BN_B, sc.sim.control_period);
   AttitudeState seen;   // the state the law and the filter read at the control instant
   double t_ctrl = 0.0;  // the last control instant [s]
+  // A static reference (holds only, as in the paper's examples) is the same
+  // at every instant, bit for bit: it is evaluated once, for the control
+  // instants and the internal state's RK4 stages alike. Always inlined: out
+  // of line, the loop's copy of the reference went through a call, and the
+  // 1 kHz run took 10 % longer.
+  const bool static_ref = sc.reference.isStatic();
+  const AttitudeReference ref0 = sc.referenceAt(0.0);
+  const auto referenceAt = [&](double t) __attribute__((always_inline)) {
+    return static_ref ? ref0 : sc.referenceAt(t);
+  };
   // The law's internal state (kulumani-lee's delta_hat) is integrated with
   // the plant by the same RK4 stages; the torque uses its value at the
   // control instant and is held over the period. With an estimator its rate
@@ -211,8 +221,8 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   const auto z_rate = [&](const Mat3& R_NB, const Vec3& w_B, const Vec3& z, double ts) {
     if (sensing)
       return ctrl->internalStateRate(AttitudeState{sensing->predicted(ts - t_ctrl), seen.omega_BN_B}, z,
-                                     sc.referenceAt(ts), ts);
-    return ctrl->internalStateRate(AttitudeState{R_NB, w_B}, z, sc.referenceAt(ts), ts);
+                                     referenceAt(ts), ts);
+    return ctrl->internalStateRate(AttitudeState{R_NB, w_B}, z, referenceAt(ts), ts);
   };
   // The filter's buffer: the configured beta, plus the estimation margin
   // (E9) each step with an estimator.
@@ -268,13 +278,9 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   Vec3 tau_prev = Vec3::Zero();  // applied torque of the previous control step
   double torque_variation = 0.0; // sum of ||tau_k - tau_(k-1)|| [N*m]
   const long progress_every = std::max(1L, n_steps / 100);
-  // A static reference (holds only, as in the paper's examples) is the same
-  // at every instant, bit for bit: it is evaluated once.
-  const bool static_ref = sc.reference.isStatic();
-  const AttitudeReference ref0 = sc.referenceAt(0.0);
   for (;; ++k) {
     const double t = static_cast<double>(k) * T;
-    const AttitudeReference ref = static_ref ? ref0 : sc.referenceAt(t);
+    const AttitudeReference ref = referenceAt(t);
     t_ctrl = t;
     seen = AttitudeState{x.R_NB, x.omega_BN_B};
     double est_err_deg = 0.0;  // [deg]
