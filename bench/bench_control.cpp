@@ -44,6 +44,30 @@ void BM_ControlUpdate_Example2(benchmark::State& st) {
 }
 BENCHMARK(BM_ControlUpdate_Example2);
 
+// The update's latency, as in a control loop: each update's state waits on
+// the last one's torque, so successive updates cannot overlap. The state's
+// R_NB(0, 0) and omega_x become themselves plus 1e-300 tau_x, which leaves
+// their values as they are (1e-300 tau_x is far below half an ulp of either)
+// but cannot be known before tau_x is. Against BM_ControlUpdate_Example2,
+// whose updates are independent, it tells how much of an update is one chain
+// of dependent operations (docs/performance.md, "fourth pass").
+void BM_ControlUpdate_Example2_Chained(benchmark::State& st) {
+  const Scenario sc = load("example2.toml");
+  FtsmcController ctrl(sc.controller.ftsmc, sc.cones);
+  AttitudeState x = midState(sc);
+  const double R00 = x.R_NB(0, 0), omega_x = x.omega_BN_B.x();
+  const AttitudeReference ref = sc.referenceAt(0.0);
+  double t = 0.0;
+  for (auto _ : st) {
+    const ControlOutput u = ctrl.update(x, ref, t);
+    x.R_NB(0, 0) = R00 + 1e-300 * u.tau_B.x();
+    x.omega_BN_B.x() = omega_x + 1e-300 * u.tau_B.x();
+    t += 1e-9;
+  }
+  if (x.R_NB(0, 0) != R00 || x.omega_BN_B.x() != omega_x) st.SkipWithError("the chained state moved");
+}
+BENCHMARK(BM_ControlUpdate_Example2_Chained);
+
 // The same update in float (docs/precision.md): FtsmcLaw<float> at the
 // state and reference rounded once, outside the loop, as a float flight
 // build receives them.
@@ -61,12 +85,14 @@ void BM_ControlUpdate_Example2_Float(benchmark::State& st) {
 }
 BENCHMARK(BM_ControlUpdate_Example2_Float);
 
-// The floor under one update: the law's chain of calls that each wait on the
-// last, with nothing else. The cones' margins -> the barrier's logarithm ->
-// |e_r|^2 -> ln |e_r|^2 -> |e_r|^(p-1) -> S -> |S|^2 -> ln |S|^2 ->
-// |S|^(q1-1) -> the torque: three logarithms and two exponentials
-// (docs/performance.md, "Where the time goes now"). The square roots of s,
-// |e_r| and |S|, the other two exponentials and rho's logarithm are off it.
+// The law's chain of calls that each wait on the last, as the formulas
+// write it, with nothing else: the cones' margins -> the barrier's
+// logarithm -> |e_r|^2 -> ln |e_r|^2 -> |e_r|^(p-1) -> S -> |S|^2 ->
+// ln |S|^2 -> |S|^(q1-1) -> the torque, three logarithms and two
+// exponentials (docs/performance.md, "Where the time goes now"). Measured
+// in the update, the barrier's logarithm is mostly hidden beside the cones'
+// other terms (fourth pass, "The update's floor, measured"); the definition
+// stays so that the passes' figures compare.
 void BM_LawCriticalPath(benchmark::State& st) {
   double x = 0.3;
   for (auto _ : st) {
