@@ -32,12 +32,22 @@ for b in "$@"; do
   fi
 done
 
-for ((r = 0; r < rounds; ++r)); do
-  mapfile -t order < <(printf '%s\n' "$@" | shuf)
-  for b in "${order[@]}"; do
-    "$b" --benchmark_filter="$filter" --benchmark_min_time=0.2 --benchmark_repetitions=3 \
-      --benchmark_report_aggregates_only=true 2>/dev/null |
-      awk -v bin="$b" '$1 ~ /_median$/ { sub(/_median$/, "", $1); print bin, $1, $2, $3 }'
+medians=$(
+  for ((r = 0; r < rounds; ++r)); do
+    mapfile -t order < <(printf '%s\n' "$@" | shuf)
+    for b in "${order[@]}"; do
+      "$b" --benchmark_filter="$filter" --benchmark_min_time=0.2 --benchmark_repetitions=3 \
+        --benchmark_report_aggregates_only=true 2>/dev/null |
+        awk -v bin="$b" '$1 ~ /_median$/ { sub(/_median$/, "", $1); print bin, $1, $2, $3 }'
+    done
   done
-done | awk '{ k = $1 " " $2; if (!(k in m) || $3 + 0 < m[k] + 0) { m[k] = $3; u[k] = $4 } }
-            END { for (k in m) print k, m[k], u[k] }' | sort -k2,2 -k1,1
+) || {
+  echo "scripts/bench-interleave.sh: a benchmark binary failed; run it alone with --benchmark_filter='$filter' to see why" >&2
+  exit 1
+}
+if [[ -z $medians ]]; then
+  echo "scripts/bench-interleave.sh: FILTER = '$filter' matches no benchmark (list them with --benchmark_list_tests)" >&2
+  exit 2
+fi
+awk '{ k = $1 " " $2; if (!(k in m) || $3 + 0 < m[k] + 0) { m[k] = $3; u[k] = $4 } }
+     END { for (k in m) print k, m[k], u[k] }' <<<"$medians" | sort -k2,2 -k1,1
