@@ -7,16 +7,16 @@ namespace keepout {
 
 // Every formula below is the double law's, with its constants written as
 // T(...): in double the arithmetic is the same, operation for operation.
-// evaluateRho and conesInDesired are always inlined into the update, which
-// waits on them (docs/performance.md); their explicit instantiations below
-// still give other callers a definition.
 
+namespace {
+
+// The body of evaluateRho, always inlined into the update, which waits on
+// it (docs/performance.md). The public evaluateRho stays an ordinary
+// function, as ftsmc.hpp declares it, and calls this.
 template <typename T>
-[[gnu::always_inline]] inline RhoEvalT<T> evaluateRho(const std::type_identity_t<FtsmcConfigT<T>>& c,
-                                                      const std::type_identity_t<SlidingTermsT<T>>& t,
-                                                      const std::type_identity_t<Vec3T<T>>& e_r,
-                                                      const std::type_identity_t<Vec3T<T>>& e_r_dot,
-                                                      std::type_identity_t<T> h, std::type_identity_t<T> psi_dot) {
+[[gnu::always_inline]] inline RhoEvalT<T> rhoAlongFlow(const FtsmcConfigT<T>& c, const SlidingTermsT<T>& t,
+                                                       const Vec3T<T>& e_r, const Vec3T<T>& e_r_dot, T h,
+                                                       T psi_dot) {
   const SlidingGainsT<T>& k = c.sliding;
   const T r2e = t.r2 + k.epsilon * k.epsilon;
   const T inv_sq = T(1) / std::sqrt(r2e);
@@ -31,6 +31,16 @@ template <typename T>
   out.rho_dot = k.beta1 * k.p * r2e_p2 / r2e * e_edot + k.beta2 * dq +
                 c.lambda * (h_dot * inv_sq - h * e_edot * inv_sq / r2e);
   return out;
+}
+
+}  // namespace
+
+template <typename T>
+RhoEvalT<T> evaluateRho(const std::type_identity_t<FtsmcConfigT<T>>& c,
+                        const std::type_identity_t<SlidingTermsT<T>>& t, const std::type_identity_t<Vec3T<T>>& e_r,
+                        const std::type_identity_t<Vec3T<T>>& e_r_dot, std::type_identity_t<T> h,
+                        std::type_identity_t<T> psi_dot) {
+  return rhoAlongFlow<T>(c, t, e_r, e_r_dot, h, psi_dot);
 }
 
 double autoLambda(double smallest) { return std::max(kLambdaSafety * smallest, kLambdaFloor); }
@@ -160,7 +170,7 @@ ControlOutputT<T> FtsmcLaw<T>::update(const AttitudeStateT<T>& x, const Attitude
   const Vec S = slidingVariable<T>(e_w, st, c.sliding) + shift.kappa;
   d.S = S;
 
-  const RhoEvalT<T> rho = evaluateRho<T>(c, st, pot.e_r, e_r_dot, d.h, psi_dot);
+  const RhoEvalT<T> rho = rhoAlongFlow<T>(c, st, pot.e_r, e_r_dot, d.h, psi_dot);
   d.rho = rho.rho;
   d.rho_dot = rho.rho_dot;
   d.gamma = c.tau_bar_d + std::max(-rho.rho_dot, T(0));  // [-rho rho_dot]_+ / rho, rho > 0
