@@ -34,9 +34,10 @@ find_package(fmt REQUIRED)
 # io:       the scenario schema and loader, the CSV/JSON/table writers
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)  # tests/layering replays the layers' real compile lines
 find_package(Threads REQUIRED)
+include(cmake/KeepoutWarnings.cmake)
 include(cmake/KeepoutLayers.cmake)
 keepout_layer(core
-  HEADERS tolerances.hpp limits.hpp geometry constraints potential random
+  HEADERS tolerances.hpp limits.hpp platform.hpp result.hpp geometry constraints potential random
   SOURCES src/core/so3.cpp src/core/rng.cpp
   PUBLIC_LIBS Eigen3::Eigen)
 keepout_layer(control BELOW core
@@ -78,7 +79,7 @@ if(KEEPOUT_BUILD_APPS)
   add_executable(keepout_cli ${KEEPOUT_CLI_SOURCES})
   set_target_properties(keepout_cli PROPERTIES OUTPUT_NAME keepout)
   target_link_libraries(keepout_cli PRIVATE keepout CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
-  target_compile_options(keepout_cli PRIVATE -Wall -Wextra)
+  keepout_warnings(keepout_cli)
   # A unity build (the sources in batches of 8): CLI11 is header-only, and its
   # inline functions are then compiled once per batch instead of once per
   # command's file (docs/testing.md, "CI's time").

@@ -1,4 +1,5 @@
 // keepout certify SCENARIO [--starts N] [--seed S] [--delta D | --clearance-deg X] [-o FILE.json]
+#include <numbers>
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -30,7 +31,7 @@ double chooseDelta(const CertifyArgs& a, const Scenario& sc) {
   if (a.clearance_deg > 0.0) {
     double d = INFINITY;
     for (int i = 0; i < sc.cones.size(); ++i)
-      d = std::min(d, sc.cones[i].cos_half - std::cos(sc.cones[i].half_angle + a.clearance_deg * M_PI / 180.0));
+      d = std::min(d, sc.cones[i].cos_half - std::cos(sc.cones[i].half_angle + a.clearance_deg * std::numbers::pi / 180.0));
     return d;
   }
   return computeBounds(sc.controller.ftsmc, sc.cones, sc.initial.R_NB, sc.R_ND0).delta;

@@ -1,4 +1,5 @@
 // keepout check SCENARIO [--set key=value ...]
+#include <numbers>
 #include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
@@ -15,7 +16,7 @@ namespace keepout::cli {
 
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 struct CheckArgs {
   std::string scenario;
@@ -78,7 +79,7 @@ void printSensing(const Scenario& sc) {
     fmt::print("sensing: the law reads the true state (estimator.type = \"truth\"); {}\n", timing);
     return;
   }
-  constexpr double kArcsec = 180.0 / M_PI * 3600.0;
+  constexpr double kArcsec = 180.0 / std::numbers::pi * 3600.0;
   const StarTrackerSpec& st = n.tracker;
   fmt::print("sensing: mekf; {}\n", timing);
   fmt::print("  star tracker: {:.4g} / {:.4g} arcsec (across / about its boresight) every {} control periods "
@@ -138,7 +139,7 @@ void printWheels(const Scenario& sc) {
     U_max[i] = w.wheel(i).max_torque;
   }
   double rpm_max = 0.0;
-  for (int i = 0; i < n; ++i) rpm_max = std::max(rpm_max, w.wheel(i).max_speed * 30.0 / M_PI);
+  for (int i = 0; i < n; ++i) rpm_max = std::max(rpm_max, w.wheel(i).max_speed * 30.0 / std::numbers::pi);
   fmt::print("wheels: {} ({} working), the largest {:.4g} N m, {:.4g} N m s and {:.6g} rpm\n", n, w.workingCount(),
              U_max.maxCoeff(), H_max.maxCoeff(), rpm_max);
   Problem ideal = sc;

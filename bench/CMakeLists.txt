@@ -1,5 +1,6 @@
 find_package(benchmark REQUIRED)
 file(GLOB KEEPOUT_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 add_executable(keepout_bench ${KEEPOUT_BENCH_SOURCES})
+keepout_warnings(keepout_bench)
 target_link_libraries(keepout_bench PRIVATE keepout benchmark::benchmark benchmark::benchmark_main)
 target_compile_definitions(keepout_bench PRIVATE KEEPOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

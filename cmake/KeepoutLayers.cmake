@@ -41,7 +41,7 @@ function(keepout_layer name)
     target_link_libraries(keepout_${name} PUBLIC keepout_${L_BELOW})
   endif()
   target_link_libraries(keepout_${name} PUBLIC ${L_PUBLIC_LIBS} PRIVATE ${L_PRIVATE_LIBS})
-  target_compile_options(keepout_${name} PRIVATE -Wall -Wextra -Wpedantic)
+  keepout_warnings(keepout_${name})
 
   set(layers ${KEEPOUT_LAYERS})
   list(APPEND layers ${name})

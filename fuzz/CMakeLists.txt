@@ -2,8 +2,10 @@
 # -DKEEPOUT_BUILD_FUZZ=ON and clang, whose CMAKE_CXX_FLAGS instrument the
 # library (-fsanitize=fuzzer-no-link plus the sanitizers).
 add_executable(keepout_fuzz_scenario fuzz_scenario.cpp)
+keepout_warnings(keepout_fuzz_scenario)
 target_link_libraries(keepout_fuzz_scenario PRIVATE keepout)
 target_link_options(keepout_fuzz_scenario PRIVATE -fsanitize=fuzzer)
 add_executable(keepout_fuzz_profile fuzz_profile.cpp)
+keepout_warnings(keepout_fuzz_profile)
 target_link_libraries(keepout_fuzz_profile PRIVATE keepout)
 target_link_options(keepout_fuzz_profile PRIVATE -fsanitize=fuzzer)

@@ -33,7 +33,7 @@ add_custom_target(keepout_python_files ALL DEPENDS ${KEEPOUT_PY_COPIES})
 pybind11_add_module(_core MODULE NO_EXTRAS keepout/_core.cpp keepout/_bind_scenario.cpp keepout/_bind_run.cpp
   keepout/_bind_montecarlo.cpp keepout/_bind_evaluate.cpp keepout/_bind_so3.cpp)
 target_link_libraries(_core PRIVATE keepout nlohmann_json::nlohmann_json fmt::fmt)
-target_compile_options(_core PRIVATE -Wall -Wextra)
+keepout_warnings(_core)
 set_target_properties(_core PROPERTIES UNITY_BUILD ON)  # pybind11 parsed once per batch (docs/testing.md)
 target_compile_definitions(_core PRIVATE KEEPOUT_VERSION="${PROJECT_VERSION}")
 set_target_properties(_core PROPERTIES

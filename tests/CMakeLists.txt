@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB KEEPOUT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(keepout_tests ${KEEPOUT_TEST_SOURCES})
+keepout_warnings(keepout_tests)
 target_link_libraries(keepout_tests PRIVATE keepout GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_definitions(keepout_tests PRIVATE
   KEEPOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -38,18 +39,20 @@ set_tests_properties(layering.check PROPERTIES TIMEOUT 600)
 # `make docs-schema`: rewrites the key tables of docs/scenario.md from the
 # schema (src/io/schema.cpp); test_schema.cpp fails while they are stale.
 add_executable(keepout_gen_schema_docs gen_schema_docs.cpp)
+keepout_warnings(keepout_gen_schema_docs)
 target_link_libraries(keepout_gen_schema_docs PRIVATE keepout)
 # The C interface (include/keepout/keepout.h) from a C99 program: the C++
 # side writes each case's inputs and torques, the C program reproduces them
 # (tests/capi/test_capi.c).
 enable_language(C)
 add_executable(keepout_capi_reference capi/capi_reference.cpp)
+keepout_warnings(keepout_capi_reference)
 target_link_libraries(keepout_capi_reference PRIVATE keepout)
 add_executable(keepout_capi_test capi/test_capi.c)
 target_link_libraries(keepout_capi_test PRIVATE keepout_control m)
 set_target_properties(keepout_capi_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
   LINKER_LANGUAGE CXX)
-target_compile_options(keepout_capi_test PRIVATE -Wall -Wextra -Werror -pedantic)
+keepout_warnings(keepout_capi_test)
 target_compile_definitions(keepout_capi_test PRIVATE KEEPOUT_EXPECTED_VERSION="${PROJECT_VERSION}")
 add_test(NAME capi.reference COMMAND keepout_capi_reference ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/capi)
 set_tests_properties(capi.reference PROPERTIES FIXTURES_SETUP capi_reference)

@@ -13,6 +13,7 @@
 //    the certify search's points must be stationary for Psi.
 // Rotations are built from quaternions in test_support.hpp (not so3::exp).
 
+#include <numbers>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -176,7 +177,7 @@ TEST(Constraints, AKeepInZoneIsItsMirroredKeepOutCone) {
   kt::Rng rng = kt::makeRng(401);
   double worst_m = 0.0, worst_a = 0.0, worst_log = 0.0;
   for (int k = 0; k < 2000; ++k) {
-    const Zone z{ConstraintKind::KeepIn, kt::randomUnit(rng), kt::uniform(rng, 1e-3, M_PI - 1e-3), kt::randomUnit(rng)};
+    const Zone z{ConstraintKind::KeepIn, kt::randomUnit(rng), kt::uniform(rng, 1e-3, std::numbers::pi - 1e-3), kt::randomUnit(rng)};
     ConeSet set(z.g);
     set.add(Cone::keepIn(z.axis, z.theta));
     const Cone& c = set[0];

@@ -11,6 +11,7 @@
 //  * sat/sgn written here; lambda's defining inequality |S(0)| <= rho(0);
 //  * the bounds' closed forms, evaluated here.
 
+#include <numbers>
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -495,7 +496,7 @@ TEST(ControlBounds, ReachingAndSlidingTimeBounds) {
   // T_r for Example 1: I = diag(250, 400, 300), beta3 = beta4 = 2, p1 = 0.6, q1 = 1.4
   const kt::Example e1 = kt::example1();
   FtsmcConfig c = makeConfig(e1.inertia, true);
-  const Mat3 R0 = kt::expq((M_PI / 3.0) * Vec3::UnitZ());
+  const Mat3 R0 = kt::expq((std::numbers::pi / 3.0) * Vec3::UnitZ());
   const PaperBounds b = computeBounds(c, e1.cones_N, R0, e1.R_d);
   {
     const double l = 250.0;  // lambda_min(I)

@@ -6,6 +6,7 @@
 // R; the convergence order of RK4 against a fine-step reference; the
 // disturbance formulas evaluated here.
 
+#include <numbers>
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -226,8 +227,8 @@ TEST(DynamicsDisturbance, PaperModelAndBounds) {
   expect(2.5, Vec3(0.5, 0.5 * std::sqrt(0.5), 0.5 * 0.38268343236508977));
   expect(5.0, Vec3(0.0, 0.0, 0.5 * std::sqrt(0.5)));
   expect(10.0, Vec3(0.0, -0.5, 0.5));
-  expect(25.0 / 3.0, Vec3(0.5 * std::sin(M_PI * 5.0 / 3.0), 0.5 * std::cos(M_PI * 5.0 / 6.0),
-                          0.5 * std::sin(M_PI * 5.0 / 12.0)));
+  expect(25.0 / 3.0, Vec3(0.5 * std::sin(std::numbers::pi * 5.0 / 3.0), 0.5 * std::cos(std::numbers::pi * 5.0 / 6.0),
+                          0.5 * std::sin(std::numbers::pi * 5.0 / 12.0)));
   EXPECT_NEAR(d.amplitudeBound(), 0.5 * std::sqrt(3.0), 1e-15);
   const double sb = d.sampledBound(100.0, 0.01);
   EXPECT_LE(sb, d.amplitudeBound());
@@ -251,7 +252,7 @@ TEST(DynamicsDisturbance, PaperModelAndBounds) {
   // sampling's to 5e-6 relative, at 1000 samples per shortest period.
   const Disturbance fast = Disturbance::sinusoid(Vec3(0.3, 0.0, 0.2), Vec3(1.0, 50.0, 7.0), Vec3(0.1, 0.0, 2.0));
   EXPECT_DOUBLE_EQ(d.peakResolutionStep(), 10.0 / 1000.0);
-  EXPECT_DOUBLE_EQ(fast.peakResolutionStep(), 2.0 * M_PI / 7000.0);  // the zero-amplitude 50 rad/s axis is ignored
+  EXPECT_DOUBLE_EQ(fast.peakResolutionStep(), 2.0 * std::numbers::pi / 7000.0);  // the zero-amplitude 50 rad/s axis is ignored
   for (const Disturbance* m : {&d, &fast}) {
     const double h = m->peakResolutionStep();
     // 100 s: the fine sampling stays under limits::kMaxBoundSamples (2.2e6)
@@ -277,7 +278,7 @@ TEST(DynamicsDisturbance, StageSamplerMatchesTheDirectEvaluation) {
   const auto direct = [&](const Disturbance& d, double t) -> Vec3 {
     switch (d.kind) {
       case DisturbanceKind::Paper:
-        return 0.5 * Vec3(std::sin(M_PI * t / 5.0), std::cos(M_PI * t / 10.0), std::sin(M_PI * t / 20.0));
+        return 0.5 * Vec3(std::sin(std::numbers::pi * t / 5.0), std::cos(std::numbers::pi * t / 10.0), std::sin(std::numbers::pi * t / 20.0));
       case DisturbanceKind::Sinusoid:
         return Vec3(amp.x() * std::sin(w.x() * t + phi.x()), amp.y() * std::sin(w.y() * t + phi.y()),
                     amp.z() * std::sin(w.z() * t + phi.z()));
@@ -293,7 +294,7 @@ TEST(DynamicsDisturbance, StageSamplerMatchesTheDirectEvaluation) {
       for (int k = 0; k < 2000; ++k) {
         const double t = k < 1000 ? kt::uniform(rng, 0.0, 400.0) : std::pow(10.0, kt::uniform(rng, -3.0, 5.0));
         const StageTorques got = sampler.at(t);
-        const double scale = 1.0 + std::max(M_PI / 5.0, 50.0) * (t + h) + 3.0;  // the largest argument [rad]
+        const double scale = 1.0 + std::max(std::numbers::pi / 5.0, 50.0) * (t + h) + 3.0;  // the largest argument [rad]
         const double err = std::max({(got.start - direct(d, t)).norm(), (got.mid - direct(d, t + 0.5 * h)).norm(),
                                      (got.end - direct(d, t + h)).norm()}) / scale;
         worst = std::max(worst, err);
@@ -319,7 +320,7 @@ TEST(DynamicsDisturbance, TheRunStreamStaysWithinItsAnchorBound) {
     for (double h : {1e-3, 0.01, 0.1}) {
       const DisturbanceSampler ref(d, h);
       DisturbanceSampler stream(d, h);
-      const double w_max = d.kind == DisturbanceKind::Paper ? M_PI / 5.0 : 50.0;  // the fastest angle [rad/s]
+      const double w_max = d.kind == DisturbanceKind::Paper ? std::numbers::pi / 5.0 : 50.0;  // the fastest angle [rad/s]
       for (long n = 0; n < 50000; ++n) {
         const double t = static_cast<double>(n) * h;
         const StageTorques a = ref.at(t), b = stream.next(t);

@@ -111,8 +111,12 @@ TEST(EndToEnd, WritesTrajectoryAndSummary) {
   std::string header;
   std::getline(csv, header);
   for (const char* col : {"t", "q_w", "omega_x", "tr_Re", "err_angle_deg", "psi", "psi_x", "ew_x", "tau_cmd_x",
-                          "tau_x", "taud_x", "S_x", "b_x", "margin_deg", "margin_keep_out_1_deg", "margin_keep_out_3_deg"})
-    EXPECT_NE(("," + header + ",").find("," + std::string(col) + ","), std::string::npos) << col;
+                          "tau_x", "taud_x", "S_x", "b_x", "margin_deg", "margin_keep_out_1_deg", "margin_keep_out_3_deg"}) {
+    std::string needle = ",";  // appended, not concatenated: g++ 12's -Wrestrict misfires on "," + s + ","
+    needle += col;
+    needle += ',';
+    EXPECT_NE(("," + header + ",").find(needle), std::string::npos) << col;
+  }
   long rows = 0;
   for (std::string line; std::getline(csv, line);) ++rows;
   EXPECT_EQ(rows, 200 / 10 + 1) << "every 10th of 200 steps, plus the final state";

@@ -2,6 +2,7 @@
 // the printed statement failing and the implemented one holding. E1 and E3
 // are in test_so3.cpp and test_potential.cpp, E2 and T_r in test_control.cpp.
 
+#include <numbers>
 #include <Eigen/Eigenvalues>
 
 #include "keepout/control/bounds.hpp"
@@ -49,7 +50,7 @@ TEST(Errata, E6_SaddleNextToTheCone) {
     ASSERT_EQ(p.status, DomainStatus::Ok);
     EXPECT_LT(p.e_r.norm(), 1e-12) << "a critical point: e_r = 0";
     EXPECT_NEAR(R.trace(), r.tr, 0.01) << "alpha " << r.alpha;
-    EXPECT_NEAR(ex.cones_D.angularMargin(0, R) * 180.0 / M_PI, r.margin_deg, 0.01) << "alpha " << r.alpha;
+    EXPECT_NEAR(ex.cones_D.angularMargin(0, R) * 180.0 / std::numbers::pi, r.margin_deg, 0.01) << "alpha " << r.alpha;
     // At a critical point J is the Riemannian Hessian: symmetric, and here of
     // index one (one negative eigenvalue): a saddle, not a minimum.
     const Mat3 J = p.J_er_wrt_dR();
@@ -96,8 +97,8 @@ TEST(Errata, E9_Example2ConesOverlap) {
   ASSERT_EQ(ex.cones_N.overlaps(ov), 1);
   EXPECT_EQ(ov[0].i, 0);
   EXPECT_EQ(ov[0].j, 1);
-  EXPECT_NEAR(ov[0].separation * 180.0 / M_PI, 28.88, 0.01);
-  EXPECT_NEAR(ov[0].half_angle_sum * 180.0 / M_PI, 40.0, 1e-12);
+  EXPECT_NEAR(ov[0].separation * 180.0 / std::numbers::pi, 28.88, 0.01);
+  EXPECT_NEAR(ov[0].half_angle_sum * 180.0 / std::numbers::pi, 40.0, 1e-12);
 }
 
 // E8: Example 2's axis e = [0, -0.4155, -0.8942] is not a unit vector; the

@@ -12,6 +12,7 @@
 //  * blindness: without tracker updates the covariance grows as the gyro
 //    model predicts, P_aa(t) = P_aa(0) + sb0^2 t^2 + sv^2 t + su^2 t^3 / 3.
 
+#include <numbers>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -25,11 +26,11 @@ using namespace keepout;
 
 namespace {
 
-constexpr double kArcsec = M_PI / 180.0 / 3600.0;  // [rad]
+constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;  // [rad]
 
 // A 5 arcsec tracker at 5 Hz and a 0.01 deg/sqrt(h) gyro at 50 Hz, the
 // sensing issue's goal sensors, with a rate random walk of 0.001 deg/h/sqrt(h).
-const GyroNoise kGyro{0.01 * M_PI / 180.0 / 60.0, 0.001 * M_PI / 180.0 / 3600.0 / 60.0};
+const GyroNoise kGyro{0.01 * std::numbers::pi / 180.0 / 60.0, 0.001 * std::numbers::pi / 180.0 / 3600.0 / 60.0};
 constexpr double kTrackerSigma = 5.0 * kArcsec;
 constexpr double kGyroDt = 0.02, kTrackerDt = 0.2;  // [s]
 
@@ -52,7 +53,7 @@ RunResult run(std::uint64_t k, double seconds, const std::vector<double>& checkp
   RunRng truth(11, k, 0), gyro(11, k, 1), tracker(11, k, 2);
   const Vec3 omega = 0.01 * Vec3(truth.normal(), truth.normal(), truth.normal()).normalized();  // [rad/s]
   const Mat3 R0 = kt::expq(Vec3(truth.uniform(-3, 3), truth.uniform(-1, 1), truth.uniform(-1, 1)));
-  const double s_att0 = 0.1 * M_PI / 180.0, s_b0 = 1.0 * M_PI / 180.0 / 3600.0;  // [rad], [rad/s]
+  const double s_att0 = 0.1 * std::numbers::pi / 180.0, s_b0 = 1.0 * std::numbers::pi / 180.0 / 3600.0;  // [rad], [rad/s]
   Vec3 b = s_b0 * normal3(truth);  // the true bias
   Mat6 P0 = Mat6::Zero();
   P0.topLeftCorner<3, 3>() = s_att0 * s_att0 * Mat3::Identity();
@@ -177,7 +178,7 @@ TEST(Mekf, BlindTheCovarianceGrowsAsTheGyroModelPredicts) {
 TEST(Sensors, TheGyroNoiseIsItsDataSheets) {
   const double arw = 0.15, rrw = 2.0;  // [deg/sqrt(h)], [deg/h/sqrt(h)]
   const GyroNoise noise = gyroNoiseFromSpec(arw, rrw);
-  EXPECT_DOUBLE_EQ(noise.sigma_v, 0.15 * M_PI / 180.0 / 60.0);
+  EXPECT_DOUBLE_EQ(noise.sigma_v, 0.15 * std::numbers::pi / 180.0 / 60.0);
   constexpr int kRuns = 1000, kSamples = 1000;
   const double dt = 0.1, T = kSamples * dt, hours = T / 3600.0;
   // RRW: the true bias after T.
@@ -188,7 +189,7 @@ TEST(Sensors, TheGyroNoiseIsItsDataSheets) {
     for (int i = 0; i < kSamples; ++i) gyro.sample(Vec3::Zero(), rng);
     bias_var += gyro.bias().squaredNorm() / (3.0 * kRuns);
   }
-  const double rrw_measured = std::sqrt(bias_var) * 180.0 / M_PI * 3600.0 / std::sqrt(hours);  // [deg/h/sqrt(h)]
+  const double rrw_measured = std::sqrt(bias_var) * 180.0 / std::numbers::pi * 3600.0 / std::sqrt(hours);  // [deg/h/sqrt(h)]
   std::printf("[ accuracy ] gyro RRW measured %.4f deg/h/sqrt(h), spec %.4f\n", rrw_measured, rrw);
   EXPECT_NEAR(rrw_measured / rrw, 1.0, 3.0 / std::sqrt(2.0 * 3 * kRuns));
   // ARW: the integrated angle of a gyro without bias, turning at 0.01 rad/s.
@@ -201,7 +202,7 @@ TEST(Sensors, TheGyroNoiseIsItsDataSheets) {
     angle.x() -= 0.01 * T;  // the true rotation
     angle_var += angle.squaredNorm() / (3.0 * kRuns);
   }
-  const double arw_measured = std::sqrt(angle_var) * 180.0 / M_PI / std::sqrt(hours);  // [deg/sqrt(h)]
+  const double arw_measured = std::sqrt(angle_var) * 180.0 / std::numbers::pi / std::sqrt(hours);  // [deg/sqrt(h)]
   std::printf("[ accuracy ] gyro ARW measured %.4f deg/sqrt(h), spec %.4f\n", arw_measured, arw);
   EXPECT_NEAR(arw_measured / arw, 1.0, 3.0 / std::sqrt(2.0 * 3 * kRuns));
 }
@@ -216,7 +217,7 @@ TEST(Sensors, TheTrackerNoiseIsItsSpecAndItGoesBlindNearTheSun) {
   spec.sigma_cross = 5.0 * kArcsec;
   spec.sigma_about = 40.0 * kArcsec;
   spec.bias_B = Vec3(2e-5, -1e-5, 0.0);
-  spec.sun_exclusion = 30.0 * M_PI / 180.0;
+  spec.sun_exclusion = 30.0 * std::numbers::pi / 180.0;
   spec.sun_N = Vec3(1.0, 0.0, 0.0);
   const StarTrackerSim st(spec);
   const Mat3 R = kt::expq(Vec3(0.3, -0.2, 0.1));
@@ -250,7 +251,7 @@ TEST(Sensors, TheTrackerNoiseIsItsSpecAndItGoesBlindNearTheSun) {
   // stream moves on as if it had measured.
   const Vec3 b = R * g;
   const Vec3 k = b.cross(spec.sun_N).normalized();
-  const Mat3 near_sun = kt::expq((angleBetween(b, spec.sun_N) - 10.0 * M_PI / 180.0) * k) * R;
+  const Mat3 near_sun = kt::expq((angleBetween(b, spec.sun_N) - 10.0 * std::numbers::pi / 180.0) * k) * R;
   RunRng a(5, 0, 0), c(5, 0, 0);
   EXPECT_FALSE(st.measure(near_sun, a).has_value());
   EXPECT_TRUE(st.measure(R, c).has_value());

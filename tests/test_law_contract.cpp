@@ -445,8 +445,8 @@ INSTANTIATE_TEST_SUITE_P(
     LawContract, LawOnScenario,
     testing::Combine(testing::ValuesIn(kAllLaws),
                      testing::Values("example1.toml", "example2.toml", "kulumani_lee_multi_adaptive.toml")),
-    [](const testing::TestParamInfo<std::tuple<LawKind, const char*>>& info) {
-      std::string s = lawName({std::get<0>(info.param), info.index}) + "_" + std::get<1>(info.param);
+    [](const testing::TestParamInfo<std::tuple<LawKind, const char*>>& p) {
+      std::string s = lawName({std::get<0>(p.param), p.index}) + "_" + std::get<1>(p.param);
       return s.substr(0, s.size() - 5);  // drop ".toml"
     });
 
@@ -503,7 +503,9 @@ TEST_P(StepLoop, AllocatesNothingAfterInit) {
   ASSERT_GE(seen.size(), 50u) << "the loop ran " << r.summary.steps << " steps";
   EXPECT_EQ(seen.back() - seen.front(), 0u) << "allocations in the step loop of " << c.file << " over "
                                             << r.summary.steps << " steps";
-  if (keep) EXPECT_EQ(r.samples.size(), static_cast<std::size_t>(r.summary.steps / sc.sim.output_every + 1));
+  if (keep) {
+    EXPECT_EQ(r.samples.size(), static_cast<std::size_t>(r.summary.steps / sc.sim.output_every + 1));
+  }
 }
 
 const LoopCase kLoopCases[] = {
@@ -533,10 +535,10 @@ const LoopCase kLoopCases[] = {
 
 INSTANTIATE_TEST_SUITE_P(
     LawContract, StepLoop, testing::Combine(testing::ValuesIn(kLoopCases), testing::Bool()),
-    [](const testing::TestParamInfo<std::tuple<LoopCase, bool>>& info) {
-      std::string s = std::get<0>(info.param).file;
-      s = s.substr(0, s.size() - 5) + "_" + std::to_string(info.index / 2);  // drop ".toml"; the case's number
-      return s + (std::get<1>(info.param) ? "_with_trajectory" : "_metrics_only");
+    [](const testing::TestParamInfo<std::tuple<LoopCase, bool>>& p) {
+      std::string s = std::get<0>(p.param).file;
+      s = s.substr(0, s.size() - 5) + "_" + std::to_string(p.index / 2);  // drop ".toml"; the case's number
+      return s + (std::get<1>(p.param) ? "_with_trajectory" : "_metrics_only");
     });
 
 // ---- 6. the C interface allocates nothing, at init or after -------------------

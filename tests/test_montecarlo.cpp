@@ -1,6 +1,7 @@
 // Monte Carlo: determinism across threads and slices, exact replay, the
 // dispersions' constraints, and the order statistics.
 
+#include <numbers>
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -62,8 +63,8 @@ TEST(MonteCarlo, DrawnStartsRespectTheRejectionRules) {
   for (long k = 0; k < 300; ++k) {
     const Problem d = disperse(sc, sc.montecarlo, 11, k);
     for (int i = 0; i < d.cones.size(); ++i) {
-      ASSERT_GE(d.cones.angularMargin(i, d.initial.R_NB) * 180.0 / M_PI, 5.0);
-      ASSERT_GE(d.cones.angularMargin(i, d.R_ND0) * 180.0 / M_PI, 5.0);
+      ASSERT_GE(d.cones.angularMargin(i, d.initial.R_NB) * 180.0 / std::numbers::pi, 5.0);
+      ASSERT_GE(d.cones.angularMargin(i, d.R_ND0) * 180.0 / std::numbers::pi, 5.0);
     }
     ASSERT_GE((d.R_ND0.transpose() * d.initial.R_NB).trace(), -1.0 + 0.5);
     ASSERT_LT(so3::orthogonalityError(d.initial.R_NB), 1e-14);
@@ -100,7 +101,7 @@ TEST(MonteCarlo, UniformRotationsAreHaar) {
   m2 /= n;
   mean_angle /= n;
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(m2[i], 0.25, 0.005);
-  EXPECT_NEAR(mean_angle, M_PI / 2.0 + 2.0 / M_PI, 0.01) << "E[phi] = pi/2 + 2/pi under Haar measure";
+  EXPECT_NEAR(mean_angle, std::numbers::pi / 2.0 + 2.0 / std::numbers::pi, 0.01) << "E[phi] = pi/2 + 2/pi under Haar measure";
 }
 
 TEST(MonteCarlo, GaussianDrawsHaveTheStatedSigma) {

@@ -10,6 +10,7 @@
 //    quaternion vector part q_v and J = (q_w I + q_v^)/2, 1 + tr R = 4 q_w^2).
 // Rotations are built from quaternions in test_support.hpp (not so3::exp).
 
+#include <numbers>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -110,8 +111,8 @@ TEST(PotentialValue, PsiXClosedFormAndSigns) {
   for (const Case& cs : coneCases())
     for (int k = 0; k < 3000; ++k) {
       // angle log-uniform in [1e-12, pi - 1e-12], built exactly from a quaternion
-      const double phi = k % 2 ? std::pow(10.0, kt::uniform(rng, -12.0, std::log10(M_PI)))
-                               : M_PI - std::pow(10.0, kt::uniform(rng, -12.0, 0.0));
+      const double phi = k % 2 ? std::pow(10.0, kt::uniform(rng, -12.0, std::log10(std::numbers::pi)))
+                               : std::numbers::pi - std::pow(10.0, kt::uniform(rng, -12.0, 0.0));
       const Vec3 u = kt::randomUnit(rng);
       const Mat3 R = kt::quatToMatrix(std::cos(0.5 * phi), std::sin(0.5 * phi) * u);
       if (kt::minMarginOf(cs.cones, R) <= 1e-6) continue;

@@ -3,6 +3,7 @@
 // and the domain guards of tol::Precision<float> at states placed on either
 // side of them.
 
+#include <numbers>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -339,9 +340,9 @@ TEST(Precision, DoubleCastOfAConeSetIsTheSet) {
 TEST(Precision, FloatBarrierSumFoldsAProductBelowTheNormalRange) {
   const Vec3 g = Vec3::UnitX();
   ConeSet cones(g);
-  const double theta = 10.0 * M_PI / 180.0, delta = 1e-4;
+  const double theta = 10.0 * std::numbers::pi / 180.0, delta = 1e-4;
   for (int k = 0; k < 8; ++k) {
-    const double az = 2.0 * M_PI * k / 8.0;
+    const double az = 2.0 * std::numbers::pi * k / 8.0;
     const Vec3 n(0.0, std::cos(az), std::sin(az));  // the tilt direction, perpendicular to g
     cones.add(Cone::fromAxisAngle(std::cos(theta + delta) * g + std::sin(theta + delta) * n, theta));
   }

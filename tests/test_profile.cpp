@@ -12,6 +12,7 @@
 //  * the constraint itself: a campaign on the imported profile must keep
 //    every margin positive.
 
+#include <numbers>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -53,7 +54,7 @@ double rotationAngle(const Mat3& A, const Mat3& B) {
 // The scan of scripts/make_scan_profile.py: R = Rz(psi) Ry(theta), with its
 // exact rate omega_DN_D.
 struct Scan {
-  static constexpr double kW = 2.0 * M_PI / 120.0;
+  static constexpr double kW = 2.0 * std::numbers::pi / 120.0;
   static double psi(double t) { return 0.5 * std::sin(kW * t); }
   static double theta(double t) { return -0.3 + 0.6 * t / 300.0; }
   static Mat3 R(double t) {
@@ -338,8 +339,8 @@ duration = 20.0
 std::string yawProfile(double end_deg, double omega_scale, double dt = 1.0) {
   std::string s = omega_scale != 0.0 ? "t, q_w, q_x, q_y, q_z, omega_x, omega_y, omega_z\n" : "t, q_w, q_x, q_y, q_z\n";
   for (int k = 0; k <= 20; ++k) {
-    const double tau = k / 20.0, a = end_deg * M_PI / 180.0 * tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);
-    const double rate = end_deg * M_PI / 180.0 * 30.0 * tau * tau * (1 - tau) * (1 - tau) / (20.0 * dt);
+    const double tau = k / 20.0, a = end_deg * std::numbers::pi / 180.0 * tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);
+    const double rate = end_deg * std::numbers::pi / 180.0 * 30.0 * tau * tau * (1 - tau) * (1 - tau) / (20.0 * dt);
     s += fmt::format("{}, {:.17g}, 0, 0, {:.17g}", k * dt, std::cos(a / 2), std::sin(a / 2));
     if (omega_scale != 0.0) s += fmt::format(", 0, 0, {:.17g}", omega_scale * rate);
     s += "\n";
@@ -361,7 +362,7 @@ TEST(Profile, TheLoaderReadsValidatesAndWarns) {
     const Scenario s = loadScenario(path);
     EXPECT_EQ(s.reference.model, "table");
     EXPECT_EQ(s.reference.segments().size(), 21u) << "20 intervals and the spin after the last row";
-    EXPECT_LT(rotationAngle(s.reference.at(20.0).R_ND, kt::expq(Vec3(0, 0, 40.0 * M_PI / 180.0))), 1e-15);
+    EXPECT_LT(rotationAngle(s.reference.at(20.0).R_ND, kt::expq(Vec3(0, 0, 40.0 * std::numbers::pi / 180.0))), 1e-15);
     EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
   }
   // Through the cone: refused with the time and the constraint's name.
@@ -376,7 +377,7 @@ TEST(Profile, TheLoaderReadsValidatesAndWarns) {
         << e.what();
   }
   // Rates in deg/s: refused at the first row they contradict.
-  dir.write("yaw.csv", yawProfile(40.0, 180.0 / M_PI));
+  dir.write("yaw.csv", yawProfile(40.0, 180.0 / std::numbers::pi));
   try {
     loadScenario(path);
     ADD_FAILURE() << "rates in deg/s loaded";

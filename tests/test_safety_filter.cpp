@@ -8,6 +8,7 @@
 //    (S3, S9) and one hold period keeps the discrete condition (S9);
 //  * whole runs and a campaign: no viable start enters a cone.
 
+#include <numbers>
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -181,9 +182,9 @@ TEST(SafetyFilter, ConeAngleIsTheAtan2OfItsSinAndCos) {
   int near_switch = 0, obtuse = 0;
   for (int trial = 0; trial < 4000; ++trial) {
     const double pick = kt::uniform(rng, 0.0, 1.0);
-    const double psi = trial % 4 == 0 ? 0.25 * M_PI * (trial % 8 == 0 ? 1.0 : 3.0) + kt::uniform(rng, -1e-9, 1e-9)
-                       : trial % 4 == 1 ? (pick < 0.5 ? kt::uniform(rng, 0.0, 1e-6) : M_PI - kt::uniform(rng, 0.0, 1e-6))
-                                        : kt::uniform(rng, 0.0, M_PI);
+    const double psi = trial % 4 == 0 ? 0.25 * std::numbers::pi * (trial % 8 == 0 ? 1.0 : 3.0) + kt::uniform(rng, -1e-9, 1e-9)
+                       : trial % 4 == 1 ? (pick < 0.5 ? kt::uniform(rng, 0.0, 1e-6) : std::numbers::pi - kt::uniform(rng, 0.0, 1e-6))
+                                        : kt::uniform(rng, 0.0, std::numbers::pi);
     // R_NB maps g to the direction at psi from y, about n.
     const Vec3 target = so3::exp(psi * n) * y;
     const Vec3 axis = g.cross(target);
@@ -376,13 +377,13 @@ TEST(SafetyFilter, ViableStartFollowsTheStoppingAngle) {
   EXPECT_NEAR(brakingBarrier(cones, c.J, c.env, 0.0, x), cones.minAngularMargin(R), 1e-12);
   EXPECT_GE(brakingBarrier(cones, c.J, c.env, 0.0, x), 0.0);
   const double brake = c.env.guaranteedBrake();
-  const double E = 2.0 * M_PI / 180.0 * brake;
+  const double E = 2.0 * std::numbers::pi / 180.0 * brake;
   x.omega_BN_B = Vec3::UnitY() * std::sqrt(2.0 * E / c.J(1, 1));
-  EXPECT_NEAR(brakingBarrier(cones, c.J, c.env, 0.0, x), cones.minAngularMargin(R) - 2.0 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(brakingBarrier(cones, c.J, c.env, 0.0, x), cones.minAngularMargin(R) - 2.0 * std::numbers::pi / 180.0, 1e-12);
   EXPECT_LT(brakingBarrier(cones, c.J, c.env, 0.0, x), 0.0);
   // The buffer is subtracted; an unbounded box leaves only the margin.
-  EXPECT_NEAR(brakingBarrier(cones, c.J, c.env, 0.5 * M_PI / 180.0, {R, Vec3::Zero()}),
-              cones.minAngularMargin(R) - 0.5 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(brakingBarrier(cones, c.J, c.env, 0.5 * std::numbers::pi / 180.0, {R, Vec3::Zero()}),
+              cones.minAngularMargin(R) - 0.5 * std::numbers::pi / 180.0, 1e-12);
   EXPECT_NEAR(brakingBarrier(cones, c.J, BrakingEnvelope{}, 0.0, x), cones.minAngularMargin(R), 1e-12);
 }
 
@@ -441,8 +442,8 @@ TEST(SafetyFilter, LeavesTheConstrainedDemoRunsUnchangedWhereNothingBinds) {
     const Scenario plain = loadScenario(scenarioPath(f), {{"actuator.max_torque", "[1000, 1000, 1000]"}});
     Scenario filtered = plain;
     filtered.safety.enabled = true;
-    const RunSummary a = simulate(plain, {.keep_trajectory = false}).summary;
-    const RunSummary b = simulate(filtered, {.keep_trajectory = false}).summary;
+    const RunSummary a = simulate(plain, {.keep_trajectory = false, .progress = {}}).summary;
+    const RunSummary b = simulate(filtered, {.keep_trajectory = false, .progress = {}}).summary;
     EXPECT_EQ(b.filter_active_steps, 0) << f;
     ASSERT_TRUE(a.min_margin_deg && b.min_margin_deg && a.settle_time_s && b.settle_time_s);
     EXPECT_EQ(*a.min_margin_deg, *b.min_margin_deg) << f;
@@ -455,8 +456,8 @@ TEST(SafetyFilter, KeepsTheConeThatTheUnconstrainedLawEnters) {
   const Scenario plain = loadScenario(scenarioPath("example1_unconstrained.toml"), {{"actuator.max_torque", "[2, 2, 2]"}});
   Scenario filtered = plain;
   filtered.safety.enabled = true;
-  EXPECT_TRUE(simulate(plain, {.keep_trajectory = false}).summary.violated);
-  const RunSummary s = simulate(filtered, {.keep_trajectory = false}).summary;
+  EXPECT_TRUE(simulate(plain, {.keep_trajectory = false, .progress = {}}).summary.violated);
+  const RunSummary s = simulate(filtered, {.keep_trajectory = false, .progress = {}}).summary;
   EXPECT_FALSE(s.violated);
   EXPECT_GT(s.filter_active_steps, 0);
   EXPECT_GE(*s.min_barrier, -1e-12);

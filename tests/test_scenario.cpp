@@ -1,6 +1,7 @@
 // Scenario loader: values, defaults, every rejection class, overrides,
 // warnings and the automatic lambda. Scenarios are TOML strings.
 
+#include <numbers>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -15,7 +16,7 @@
 namespace keepout {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;  // [rad/deg]
+constexpr double kDeg = std::numbers::pi / 180.0;  // [rad/deg]
 const std::string kFile = "example1.toml";
 
 // The paper's Example 1 with every key written out.
@@ -118,7 +119,7 @@ TEST(ScenarioParse, FullExample) {
   EXPECT_NEAR(s.cones[0].axis.norm(), 1.0, 1e-15);
   EXPECT_TRUE(s.cones[0].axis.isApprox(axis / axis.norm(), 1e-15));
   EXPECT_DOUBLE_EQ(s.cones[0].half_angle, 12.0 * kDeg);
-  EXPECT_TRUE(s.initial.R_NB.isApprox(so3::exp(Vec3(0.0, 0.0, M_PI / 3.0)), 1e-15));
+  EXPECT_TRUE(s.initial.R_NB.isApprox(so3::exp(Vec3(0.0, 0.0, std::numbers::pi / 3.0)), 1e-15));
   EXPECT_EQ(s.initial.omega_BN_B, Vec3::Constant(0.01));
   EXPECT_TRUE(s.R_ND0.isApprox(Mat3::Identity(), 1e-15));
   EXPECT_EQ(s.omega_DN_D, Vec3::Zero());
@@ -144,7 +145,7 @@ TEST(ScenarioParse, FullExample) {
 }
 
 TEST(ScenarioParse, AttitudeFormsAgree) {
-  const Mat3 R = so3::exp(Vec3(0.0, 0.0, M_PI / 3.0));
+  const Mat3 R = so3::exp(Vec3(0.0, 0.0, std::numbers::pi / 3.0));
   const std::string rotvec = "attitude = { rotvec = [0.0, 0.0, 1.0471975511965976] }";
   const std::string quat = "attitude = { quaternion = [0.8660254037844387, 0, 0, 0.5] }";
   const std::string matrix =
@@ -156,7 +157,7 @@ TEST(ScenarioParse, AttitudeFormsAgree) {
 TEST(ScenarioParse, QuaternionIsNormalisedWithWarning) {
   const Scenario s = loadOk(replaced(kExample1, "attitude = { rotvec = [0.0, 0.0, 1.0471975511965976] }",
                                      "attitude = { quaternion = [1.7320508075688772, 0, 0, 1.0] }"));
-  EXPECT_TRUE(s.initial.R_NB.isApprox(so3::exp(Vec3(0.0, 0.0, M_PI / 3.0)), 1e-14));
+  EXPECT_TRUE(s.initial.R_NB.isApprox(so3::exp(Vec3(0.0, 0.0, std::numbers::pi / 3.0)), 1e-14));
   EXPECT_TRUE(hasWarning(s, "initial.attitude.quaternion"));
 }
 

@@ -120,7 +120,10 @@ TEST(SchemaTable, DefaultsAreTheLibrarysDefaults) {
 
 TEST(SchemaTable, ChoicesAreTheLibrarysNames) {
   std::string laws;
-  for (LawKind k : kAllLaws) laws += (laws.empty() ? "" : " ") + std::string(toString(k));
+  for (LawKind k : kAllLaws) {
+    if (!laws.empty()) laws += ' ';
+    laws += toString(k);
+  }
   EXPECT_EQ(key("controller.law").choices, laws);
   EXPECT_EQ(key("montecarlo.initial_attitude").choices,
             fmt::format("{} {} {}", toString(AttitudeDispersion::Nominal), toString(AttitudeDispersion::Uniform),

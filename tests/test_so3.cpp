@@ -7,6 +7,7 @@
 // decomposition of R (I + eps S) with S symmetric, whose orthogonal factor is
 // R exactly.
 
+#include <numbers>
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -82,14 +83,14 @@ TEST(So3Exp, MatchesPowerSeriesOnAllBranches) {
   double worst = 0.0;
   const double radii[] = {0.0, 1e-12, 1e-8, 1e-5, 0.5 * tol::kSmallAngle, 0.999 * tol::kSmallAngle,
                           tol::kSmallAngle, 1.001 * tol::kSmallAngle, 2 * tol::kSmallAngle,
-                          1e-3, 0.1, 1.0, 2.0, 3.0, M_PI, 4.0, 10.0};
+                          1e-3, 0.1, 1.0, 2.0, 3.0, std::numbers::pi, 4.0, 10.0};
   for (double r : radii)
     for (int k = 0; k < 50; ++k) {
       const Vec3 phi = r * kt::randomUnit(rng);
       worst = std::max(worst, (so3::exp(phi) - seriesExp(phi)).norm());
     }
   for (int k = 0; k < 2000; ++k) {
-    const Vec3 phi = kt::randomInBall(rng, M_PI);
+    const Vec3 phi = kt::randomInBall(rng, std::numbers::pi);
     worst = std::max(worst, (so3::exp(phi) - seriesExp(phi)).norm());
   }
   kt::report("so3::exp vs power series (Frobenius, absolute)", worst);
@@ -119,7 +120,7 @@ TEST(So3Log, RoundTripsAtRandom) {
   kt::Rng rng = kt::makeRng(4);
   double worst = 0.0;
   for (int k = 0; k < 20000; ++k) {
-    const Vec3 phi = kt::randomInBall(rng, M_PI - 1e-3);
+    const Vec3 phi = kt::randomInBall(rng, std::numbers::pi - 1e-3);
     const Vec3 back = so3::log(so3::exp(phi));
     worst = std::max(worst, (back - phi).norm());
   }
@@ -128,7 +129,7 @@ TEST(So3Log, RoundTripsAtRandom) {
   // log also inverts an independently built rotation (the quaternion formula)
   double worst_q = 0.0;
   for (int k = 0; k < 2000; ++k) {
-    const Vec3 phi = kt::randomInBall(rng, M_PI - 1e-3);
+    const Vec3 phi = kt::randomInBall(rng, std::numbers::pi - 1e-3);
     worst_q = std::max(worst_q, (so3::log(kt::expq(phi)) - phi).norm());
   }
   kt::report("|log(expq(phi)) - phi| (independent exp)", worst_q);
@@ -164,11 +165,11 @@ TEST(So3Log, RoundTripsNearPiOnBothSidesOfTheAxisBranch) {
       const Vec3 u = kt::randomUnit(rng);
       // built with delta exact: the true rotation vector is (pi - delta) u
       const Mat3 R = kt::nearPi(u, delta);
-      const Vec3 want = (M_PI - delta) * u;
+      const Vec3 want = (std::numbers::pi - delta) * u;
       const Vec3 got = so3::log(R);
       worst = std::max(worst, (got - want).norm());
-      // through so3::exp too (angle M_PI - delta rounds, so compare to its own input)
-      const Vec3 phi = (M_PI - delta) * u;
+      // through so3::exp too (angle std::numbers::pi - delta rounds, so compare to its own input)
+      const Vec3 phi = (std::numbers::pi - delta) * u;
       worst = std::max(worst, (so3::log(so3::exp(phi)) - phi).norm());
     }
   kt::report("|log(R) - phi|, angle pi - delta, delta in [1e-12, 1e-2]", worst);
@@ -183,12 +184,12 @@ TEST(So3Log, ExactlyPiGivesPlusOrMinusTheAxis) {
     const Vec3 u = kt::randomUnit(rng);
     // R = 2 u u^T - I: exactly symmetric, rotation by pi about u
     const Mat3 R = 2.0 * u * u.transpose() - Mat3::Identity();
-    worst = std::max(worst, kt::piAwareError(so3::log(R), M_PI * u));
-    worst = std::max(worst, kt::piAwareError(so3::log(so3::exp(M_PI * u)), M_PI * u));
+    worst = std::max(worst, kt::piAwareError(so3::log(R), std::numbers::pi * u));
+    worst = std::max(worst, kt::piAwareError(so3::log(so3::exp(std::numbers::pi * u)), std::numbers::pi * u));
     // exactly pi about a coordinate axis (the largest-diagonal column choice)
     const int j = k % 3;
     const Mat3 Rj = 2.0 * Vec3::Unit(j) * Vec3::Unit(j).transpose() - Mat3::Identity();
-    worst = std::max(worst, kt::piAwareError(so3::log(Rj), M_PI * Vec3::Unit(j)));
+    worst = std::max(worst, kt::piAwareError(so3::log(Rj), std::numbers::pi * Vec3::Unit(j)));
   }
   kt::report("|log(R_pi) -/+ pi u|", worst);
   EXPECT_LE(worst, 1e-12);

@@ -13,6 +13,7 @@
 // test_support.hpp, a Hamilton product and a small-angle log written here) and
 // central differences with justified steps.
 
+#include <numbers>
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -99,9 +100,9 @@ Vec3 edgeVector(kt::Rng& rng, int k, bool* at_pi) {
   const int i = k % (nz + np + 2);
   *at_pi = i == nz + np;
   if (i < nz) return kNearZero[static_cast<std::size_t>(i)] * u;
-  if (i < nz + np) return (M_PI - kNearPi[static_cast<std::size_t>(i - nz)]) * u;
-  if (i == nz + np) return M_PI * u;
-  return kt::randomInBall(rng, M_PI);
+  if (i < nz + np) return (std::numbers::pi - kNearPi[static_cast<std::size_t>(i - nz)]) * u;
+  if (i == nz + np) return std::numbers::pi * u;
+  return kt::randomInBall(rng, std::numbers::pi);
 }
 
 // --- accuracy models (measured values are reported by each test) -------------
@@ -110,16 +111,16 @@ Vec3 edgeVector(kt::Rng& rng, int k, bool* at_pi) {
 /// amplified by th / (2 sin th), ~1e3 just above the switch to the axis branch
 /// at pi - th = kPiBranch = 1.41e-3 (measured ~2e-12 there, ~2e-15 below it).
 double logTol(double th) {
-  if (M_PI - th <= kPiBranch) return 1e-14;  // axis branch: a few ulp at every angle
+  if (std::numbers::pi - th <= kPiBranch) return 1e-14;  // axis branch: a few ulp at every angle
   return 1e-14 + 4e-15 * (th > 1e-3 ? th / (2.0 * std::sin(th)) : 0.5);
 }
 
 /// |dexpInvRight(u, .) - J_r(u)^-1| at |u| = th: its 1 + cos th ~ (pi - th)^2/2
 /// keeps the ~1.1e-16 rounding of cos, divided by 2 th sin th ~ 2 pi |pi - th|
 /// and multiplied by |u|^2 ~ 10: ~2e-16 / |pi - th| (3e-16 with margin), ~1e-8
-/// at |pi - th| ~ 1e-8. (At exactly M_PI, cos = -1 and the term is exact.)
+/// at |pi - th| ~ 1e-8. (At exactly std::numbers::pi, cos = -1 and the term is exact.)
 double dexpInvTol(double th) {
-  const double gap = std::abs(M_PI - th);
+  const double gap = std::abs(std::numbers::pi - th);
   return 1e-13 + (gap > 0.0 ? 3e-16 / gap : 0.0);
 }
 
@@ -133,7 +134,7 @@ TEST(So3Manifold, XPlusZeroIsXAndXMinusXIsZero) {
   for (int k = 0; k < 2000; ++k) {
     Mat3 R = kt::randomRotation(rng);
     if (k % 5 == 1) R = kt::nearPi(kt::randomUnit(rng), kNearPi[static_cast<std::size_t>(k) % kNearPi.size()]);
-    if (k % 5 == 2) R = kt::expq(M_PI * kt::randomUnit(rng));  // exactly pi (to rounding)
+    if (k % 5 == 2) R = kt::expq(std::numbers::pi * kt::randomUnit(rng));  // exactly pi (to rounding)
     EXPECT_EQ(plus(R, Vec3::Zero()), R) << k;                   // exp(0) = I exactly
     // a tiny delta moves R by |d| (to rounding): plus is continuous at 0
     for (double r : {1e-300, 1e-16, 1e-12}) {
@@ -156,11 +157,11 @@ TEST(So3Manifold, ExpLogRoundTripOverTheWholeChart) {
   for (int k = 0; k < 20000; ++k) {
     // angle log-uniform in its distance to 0 (k even) or to pi (k odd), 1e-14 .. 1
     const double t = std::pow(10.0, kt::uniform(rng, -14.0, 0.0));
-    const double th = k % 2 == 0 ? t : M_PI - t;
+    const double th = k % 2 == 0 ? t : std::numbers::pi - t;
     const Vec3 d = th * kt::randomUnit(rng);
     const double e = (so3::log(so3::exp(d)) - d).norm();
     worst_d = std::max(worst_d, e);
-    ASSERT_LE(e, logTol(th)) << "k = " << k << ", pi - |d| = " << M_PI - th;
+    ASSERT_LE(e, logTol(th)) << "k = " << k << ", pi - |d| = " << std::numbers::pi - th;
     // exp(log(R)) = R for R built without so3::exp (quaternion formula, Haar
     // measure and the same near-0 / near-pi angles)
     const Mat3 R = k % 3 == 0 ? kt::randomRotation(rng) : kt::expq(d);
@@ -169,16 +170,16 @@ TEST(So3Manifold, ExpLogRoundTripOverTheWholeChart) {
     ASSERT_LE(eR, logTol(so3::angle(R))) << "k = " << k;
     // the chart is the ball |d| <= pi: beyond it log wraps to d (1 - 2 pi/|d|)
     const Vec3 u = kt::randomUnit(rng);
-    const double big = kt::uniform(rng, M_PI + 1e-3, 2.0 * M_PI - 1e-3);
-    const double ew = (so3::log(so3::exp(big * u)) - (big - 2.0 * M_PI) * u).norm();
+    const double big = kt::uniform(rng, std::numbers::pi + 1e-3, 2.0 * std::numbers::pi - 1e-3);
+    const double ew = (so3::log(so3::exp(big * u)) - (big - 2.0 * std::numbers::pi) * u).norm();
     worst_wrap = std::max(worst_wrap, ew);
-    ASSERT_LE(ew, logTol(2.0 * M_PI - big) + 1e-15 * big) << "k = " << k << ", |d| = " << big;  // + 2 pi's rounding
+    ASSERT_LE(ew, logTol(2.0 * std::numbers::pi - big) + 1e-15 * big) << "k = " << k << ", |d| = " << big;  // + 2 pi's rounding
   }
   double worst_pi = 0.0;
   for (int k = 0; k < 1000; ++k) {  // exactly pi: log(exp(pi u)) = +/- pi u, exp(log) = R
     const Vec3 u = kt::randomUnit(rng);
     const Mat3 R = 2.0 * u * u.transpose() - Mat3::Identity();
-    worst_pi = std::max({worst_pi, kt::piAwareError(so3::log(so3::exp(M_PI * u)), M_PI * u),
+    worst_pi = std::max({worst_pi, kt::piAwareError(so3::log(so3::exp(std::numbers::pi * u)), std::numbers::pi * u),
                          (so3::exp(so3::log(R)) - R).norm()});
   }
   kt::report("|log(exp(d)) - d|, |d| in [1e-14, pi)", worst_d);
@@ -200,7 +201,7 @@ TEST(So3Manifold, MinusPlusIsIdentity) {  // minus(plus(R, d), R) = d
     const double e = at_pi ? kt::piAwareError(minus(plus(R, d), R), d) : (minus(plus(R, d), R) - d).norm();
     double& w = at_pi ? worst_pi : worst;
     w = std::max(w, e);
-    ASSERT_LE(e, logTol(d.norm())) << "k = " << k << ", |d| = " << d.norm() << ", pi - |d| = " << M_PI - d.norm();
+    ASSERT_LE(e, logTol(d.norm())) << "k = " << k << ", |d| = " << d.norm() << ", pi - |d| = " << std::numbers::pi - d.norm();
   }
   kt::report("|minus(plus(R, d), R) - d|, |d| < pi, edges + random", worst);
   kt::report("|minus(plus(R, d), R) -/+ d|, |d| = pi", worst_pi);
@@ -253,7 +254,7 @@ TEST(So3Manifold, MatchesQuaternionAlgebraAndIsAMetric) {
     const double e_g = at_pi ? 0.0 : (minus(G * R2, G * R1) - m).norm();
     worst_minus = std::max(worst_minus, e_m), worst_plus = std::max(worst_plus, e_p);
     worst_q = std::max(worst_q, e_q), worst_sym = std::max(worst_sym, e_s), worst_inv = std::max(worst_inv, e_g);
-    ASSERT_LE(std::max(e_m, e_s), tol_m) << "k = " << k << ", pi - |d| = " << M_PI - d.norm();
+    ASSERT_LE(std::max(e_m, e_s), tol_m) << "k = " << k << ", pi - |d| = " << std::numbers::pi - d.norm();
     ASSERT_LE(std::max({e_p, e_q, e_a}), 1e-14) << "k = " << k;
     ASSERT_LE(e_g, 2.0 * tol_m) << "k = " << k;  // two logs of differently rounded products
   }
@@ -285,7 +286,7 @@ constexpr double kFdTol = 1e-8;
 /// random up to |d| = 6 < 2 pi (dexpInvRight's domain).
 Vec3 jacobianPoint(kt::Rng& rng, int k) {
   const Vec3 u = kt::randomUnit(rng);
-  const std::vector<double> near_pi = {M_PI - 1e-2, M_PI - 1e-6, M_PI - 1e-8, M_PI, M_PI + 1e-6, M_PI + 1e-2};
+  const std::vector<double> near_pi = {std::numbers::pi - 1e-2, std::numbers::pi - 1e-6, std::numbers::pi - 1e-8, std::numbers::pi, std::numbers::pi + 1e-6, std::numbers::pi + 1e-2};
   const int nz = static_cast<int>(kNearZero.size()), np = static_cast<int>(near_pi.size());
   const int i = k % (nz + np + 1);
   if (i < nz) return kNearZero[static_cast<std::size_t>(i)] * u;
@@ -315,11 +316,11 @@ TEST(So3Manifold, PlusJacobianIsTheRightJacobianOfExp) {
     const double e_fd = (Jinv * Jfd - Mat3::Identity()).norm(), e_or = kt::relErr(Jfd, Jr);  // library, oracle vs FD
     const double e_inv = (Jinv - Mat3(Jr.inverse())).norm();                                  // library vs oracle
     worst_fd = std::max(worst_fd, e_fd), worst_oracle = std::max(worst_oracle, e_or);
-    double& w = std::abs(th - M_PI) < 1e-3 ? worst_inv_pi : worst_inv;
+    double& w = std::abs(th - std::numbers::pi) < 1e-3 ? worst_inv_pi : worst_inv;
     w = std::max(w, e_inv);
     ASSERT_LE(e_fd, kFdTol + 2.0 * tol_inv) << "k = " << k << ", |d| = " << th;  // |J_fd| <= ~2
     ASSERT_LE(e_or, kFdTol) << "k = " << k << ", |d| = " << th;
-    ASSERT_LE(e_inv, tol_inv) << "k = " << k << ", |d| = " << th << ", |d| - pi = " << th - M_PI;
+    ASSERT_LE(e_inv, tol_inv) << "k = " << k << ", |d| = " << th << ", |d| - pi = " << th - std::numbers::pi;
   }
   kt::report("||J_r^-1(d) J_fd - I|| (dexpInvRight vs FD of plus)", worst_fd);
   kt::report("||J_fd - J_r oracle|| / ||J_r||", worst_oracle);
@@ -361,13 +362,13 @@ TEST(So3Manifold, PlusJacobianMatchesAmbientFiniteDifference) {
 TEST(So3Manifold, MinusJacobiansMatchFiniteDifference) {
   kt::Rng rng = kt::makeRng(108);
   std::vector<double> angles(kNearZero.begin(), kNearZero.end());
-  for (double a : {0.3, 1.0, 2.0, 3.0, M_PI - 1e-2, M_PI - 2e-3, M_PI - 1.01 * kPiBranch, M_PI - 1e-3})
+  for (double a : {0.3, 1.0, 2.0, 3.0, std::numbers::pi - 1e-2, std::numbers::pi - 2e-3, std::numbers::pi - 1.01 * kPiBranch, std::numbers::pi - 1e-3})
     angles.push_back(a);
   double worst2 = 0.0, worst2_pi = 0.0, worst1 = 0.0, worst_chain = 0.0;
   for (int k = 0; k < 4000; ++k) {
     const Mat3 R1 = kt::randomRotation(rng);
     const double a = k % 2 == 0 ? angles[static_cast<std::size_t>(k / 2) % angles.size()]
-                                : kt::uniform(rng, 0.0, M_PI - 1e-3);
+                                : kt::uniform(rng, 0.0, std::numbers::pi - 1e-3);
     const Vec3 phi = a * kt::randomUnit(rng);
     const Mat3 R2 = R1 * kt::expq(phi);
     const auto m2 = [&](const Mat3& X) { return minus(X, R1); };
@@ -375,9 +376,9 @@ TEST(So3Manifold, MinusJacobiansMatchFiniteDifference) {
     const Mat3 J2fd = kt::fdJacobianSO3_4(m2, R2, kFdStepMinus), J1fd = kt::fdJacobianSO3_4(m1, R1, kFdStepMinus);
     const double e2 = (J2fd - jrInv(phi)).norm(), e1 = (J1fd + jrInv(-phi)).norm();
     const double tol = kFdTol + 1.5 * logTol(a) / kFdStepMinus + dexpInvTol(a);
-    double& w = M_PI - a < 0.1 ? worst2_pi : worst2;
+    double& w = std::numbers::pi - a < 0.1 ? worst2_pi : worst2;
     w = std::max(w, e2), worst1 = std::max(worst1, e1);
-    ASSERT_LE(std::max(e1, e2), tol) << "k = " << k << ", angle = " << a << ", pi - angle = " << M_PI - a;
+    ASSERT_LE(std::max(e1, e2), tol) << "k = " << k << ", angle = " << a << ", pi - angle = " << std::numbers::pi - a;
     Mat3 Jplus;  // FD of plus(R1, .) at phi in the body frame of R2, independent log
     for (int j = 0; j < 3; ++j) {
       const Vec3 h = kFdStep * Vec3::Unit(j);

@@ -15,6 +15,7 @@
 // Random numbers: std::mt19937_64 with fixed seeds, so every run sees the
 // same states (a failure is reproducible by its index).
 
+#include <numbers>
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -105,7 +106,7 @@ inline Mat3 expq(const Vec3& phi) {
 
 /// Rotation of angle pi - delta about the unit axis u, built from the
 /// quaternion (sin(delta/2), cos(delta/2) u) so that delta is exact (no
-/// rounding of M_PI - delta). 1 + tr R = 4 sin^2(delta/2) exactly.
+/// rounding of std::numbers::pi - delta). 1 + tr R = 4 sin^2(delta/2) exactly.
 inline Mat3 nearPi(const Vec3& u, double delta) {
   return quatToMatrix(std::sin(0.5 * delta), std::cos(0.5 * delta) * u.normalized());
 }
@@ -244,7 +245,7 @@ double relErr(const A& a, const B& b) {
 
 // --- the paper's examples (Sec. V) -----------------------------------------------
 
-inline double deg(double d) { return d * M_PI / 180.0; }
+inline double deg(double d) { return d * std::numbers::pi / 180.0; }
 
 struct Example {
   ConeSet cones_N;  // axes in the inertial frame

@@ -3,6 +3,7 @@
 // cone is rejected with the time and the cone, and the dPsi/dt term that the
 // paper drops (ERRATA E7) is pinned by central differences.
 
+#include <numbers>
 #include "keepout/potential/potential.hpp"
 #include "keepout/io/loader.hpp"
 #include "keepout/simulation/reference.hpp"
@@ -175,7 +176,7 @@ TEST(Tracking, ConeContactMarchAgreesWithADenseSweep) {
     if (first >= 0.0) {
       ASSERT_TRUE(hit) << "k = " << k << ": the sweep enters a cone at t = " << first;
       EXPECT_LE(hit->t, first + 1e-9) << "k = " << k;
-      EXPECT_LE(hit->margin_deg, tol::kReferenceStepAngle * 180.0 / M_PI);
+      EXPECT_LE(hit->margin_deg, tol::kReferenceStepAngle * 180.0 / std::numbers::pi);
       ++hits;
     } else if (lo > 2e-4 + tol::kReferenceStepAngle) {
       EXPECT_FALSE(hit) << "k = " << k << ": no contact within " << lo << " rad";
@@ -198,9 +199,11 @@ TEST(Tracking, ConeContactMarchIsBoundedByTheTurnNotTheRate) {
     if (ex.cones_N.minAngularMargin(R0) <= 1e-3) continue;
     const Vec3 u = kt::randomUnit(rng);
     const auto fast = firstConeContact(ReferenceTrajectory::constant(R0, 1e20 * u), ex.cones_N, 1e9);
-    const auto slow = firstConeContact(ReferenceTrajectory::constant(R0, u), ex.cones_N, 2.0 * M_PI);
+    const auto slow = firstConeContact(ReferenceTrajectory::constant(R0, u), ex.cones_N, 2.0 * std::numbers::pi);
     EXPECT_EQ(fast.has_value(), slow.has_value()) << "k = " << k;
-    if (fast && slow) EXPECT_NEAR(fast->t * 1e20, slow->t, 1e-3) << "the same point of the circle";
+    if (fast && slow) {
+      EXPECT_NEAR(fast->t * 1e20, slow->t, 1e-3) << "the same point of the circle";
+    }
     const Mat3 R1 = kt::randomRotation(rng);
     ReferenceTrajectory late(R0), paced(R0);
     late.appendHold(100.0);
@@ -208,7 +211,9 @@ TEST(Tracking, ConeContactMarchIsBoundedByTheTurnNotTheRate) {
     paced.appendSlew(R1, 1.0);
     const auto a = firstConeContact(late, ex.cones_N, 200.0), b = firstConeContact(paced, ex.cones_N, 200.0);
     EXPECT_EQ(a.has_value(), b.has_value()) << "k = " << k;
-    if (a) EXPECT_EQ(a->t, 100.0);  // 100 + (a fraction of 1e-300 s)
+    if (a) {
+      EXPECT_EQ(a->t, 100.0);  // 100 + (a fraction of 1e-300 s)
+    }
     ++compared;
   }
   EXPECT_GT(compared, 10);

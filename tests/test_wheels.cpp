@@ -9,6 +9,7 @@
 //  * Cross-check: wheels far larger than needed against the ideal actuator.
 //  * Gravity gradient: the closed form on a principal axis.
 
+#include <numbers>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -41,7 +42,7 @@ WheelSpec spec(const Vec3& axis, double Js = 0.08, double torque = 0.2, double s
 std::vector<WheelSpec> pyramid(double cant) {
   std::vector<WheelSpec> w;
   for (int i = 0; i < 4; ++i)
-    w.push_back(spec(Vec3(std::sin(cant) * std::cos(i * M_PI / 2), std::sin(cant) * std::sin(i * M_PI / 2), std::cos(cant))));
+    w.push_back(spec(Vec3(std::sin(cant) * std::cos(i * std::numbers::pi / 2), std::sin(cant) * std::sin(i * std::numbers::pi / 2), std::cos(cant))));
   return w;
 }
 
@@ -51,7 +52,7 @@ std::vector<std::pair<std::string, WheelArray>> layouts() {
   std::vector<std::pair<std::string, WheelArray>> out;
   out.emplace_back("orthogonal3", WheelArray::make({spec(Vec3::UnitX()), spec(Vec3::UnitY()), spec(Vec3::UnitZ())}));
   out.emplace_back("pyramid4 54.7", WheelArray::make(pyramid(std::acos(1.0 / std::sqrt(3.0)))));
-  out.emplace_back("pyramid4 30", WheelArray::make(pyramid(M_PI / 6)));
+  out.emplace_back("pyramid4 30", WheelArray::make(pyramid(std::numbers::pi / 6)));
   kt::Rng rng = kt::makeRng(101);
   std::vector<WheelSpec> six;
   for (int i = 0; i < 6; ++i) six.push_back(spec(kt::randomUnit(rng)));
@@ -94,8 +95,11 @@ TEST(Wheels, AllocationDeliversTheCommandInEveryLayout) {
       const double err = (body - x.tau).norm();
       worst = std::max(worst, err);
       EXPECT_LE(err, 1e-12) << name << " draw " << k;
-      for (int i = 0; i < w.size(); ++i)
-        if (w.wheel(i).failed) EXPECT_EQ(c.u[i], 0.0) << name;
+      for (int i = 0; i < w.size(); ++i) {
+        if (w.wheel(i).failed) {
+          EXPECT_EQ(c.u[i], 0.0) << name;
+        }
+      }
     }
   }
   kt::report("allocation: |body torque - command| within limits [N m]", worst);
@@ -346,7 +350,7 @@ TEST(GravityGradient, ClosedFormOnAPrincipalPlaneAndItsBound) {
   g.orbit_normal_N = Vec3::UnitZ();
   g.inertia_B = Vec3(250, 400, 300).asDiagonal();
   const double n2 = g.mean_motion * g.mean_motion;
-  for (const double th : {0.1, 0.5, M_PI / 4, 1.2}) {
+  for (const double th : {0.1, 0.5, std::numbers::pi / 4, 1.2}) {
     // Body turned by th about y: the nadir lies in the body x-z plane.
     const Mat3 R = kt::quatToMatrix(std::cos(th / 2), Vec3(0, std::sin(th / 2), 0));
     const Vec3 r = R.transpose() * Vec3::UnitX();
@@ -357,12 +361,12 @@ TEST(GravityGradient, ClosedFormOnAPrincipalPlaneAndItsBound) {
   }
   // The bound 3 n^2 (I_max - I_min) / 2, reached at 45 deg in the x-y plane.
   EXPECT_DOUBLE_EQ(g.bound(), 1.5 * n2 * 150.0);
-  const Mat3 R45 = kt::quatToMatrix(std::cos(M_PI / 8), Vec3(0, 0, std::sin(M_PI / 8)));
+  const Mat3 R45 = kt::quatToMatrix(std::cos(std::numbers::pi / 8), Vec3(0, 0, std::sin(std::numbers::pi / 8)));
   EXPECT_NEAR(g.torqueB(0.0, R45).norm(), g.bound(), 1e-15);
   kt::Rng rng = kt::makeRng(105);
   for (int k = 0; k < 200; ++k) EXPECT_LE(g.torqueB(kt::uniform(rng, 0, 1e4), kt::randomRotation(rng)).norm(), g.bound() * (1 + 1e-12));
   // A quarter orbit turns the nadir to o x r(0).
-  EXPECT_LE((g.nadirN(M_PI / 2 / g.mean_motion) - Vec3::UnitY()).norm(), 1e-15);
+  EXPECT_LE((g.nadirN(std::numbers::pi / 2 / g.mean_motion) - Vec3::UnitY()).norm(), 1e-15);
   // It adds to the time model.
   Disturbance d = Disturbance::sinusoid(Vec3(0.1, 0.2, 0.3), Vec3(1, 2, 3), Vec3::Zero());
   d.gravity_gradient = g;

@@ -6,6 +6,7 @@
 // [w, x, y, z]. The pure-Python layer (python/keepout/*.py) reshapes and
 // broadcasts, the C++ side sees flat batches of N items.
 
+#include <numbers>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
@@ -24,8 +25,8 @@ namespace keepout::bind {
 
 namespace py = pybind11;
 
-inline constexpr double kRadToDeg = 180.0 / M_PI;  // the simulator's and summaryJson's factor
-inline constexpr double kDegToRad = M_PI / 180.0;  // the loader's factor
+inline constexpr double kRadToDeg = 180.0 / std::numbers::pi;  // the simulator's and summaryJson's factor
+inline constexpr double kDegToRad = std::numbers::pi / 180.0;  // the loader's factor
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 using InArray = py::array_t<double, py::array::c_style | py::array::forcecast>;

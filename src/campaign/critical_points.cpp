@@ -1,5 +1,6 @@
 #include "keepout/campaign/critical_points.hpp"
 
+#include <numbers>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -62,7 +63,7 @@ CriticalPoint classify(const Mat3& R, const PotentialEval& p, const ConeSet& con
   c.in_delta_set = true;
   for (int i = 0; i < cones_D.size(); ++i) {
     c.margin[static_cast<std::size_t>(i)] = cones_D.margin(i, R);
-    c.margin_deg[static_cast<std::size_t>(i)] = cones_D.angularMargin(i, R) * 180.0 / M_PI;
+    c.margin_deg[static_cast<std::size_t>(i)] = cones_D.angularMargin(i, R) * 180.0 / std::numbers::pi;
     if (cones_D.margin(i, R) < delta) c.in_delta_set = false;
   }
   return c;

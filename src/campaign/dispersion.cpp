@@ -1,5 +1,6 @@
 #include "keepout/campaign/dispersion.hpp"
 
+#include <numbers>
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <fmt/format.h>
@@ -10,7 +11,7 @@ namespace keepout {
 
 namespace {
 
-constexpr double kRadPerDeg = M_PI / 180.0;
+constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
 // Rejection sampling gives up after this many draws for one run: with the
 // documented limits the acceptance rate is far above 1e-4, so reaching it
@@ -105,8 +106,8 @@ Disturbance drawDisturbance(const Problem& s, const DispersionSpec& d, RunRng& r
   Disturbance out = s.disturbance;
   if (d.disturbance_scale == 0.0 && d.disturbance_phase_deg == 0.0) return out;
   if (out.kind == DisturbanceKind::Paper)
-    out = Disturbance::sinusoid(Vec3::Constant(0.5), M_PI * Vec3(1.0 / 5.0, 1.0 / 10.0, 1.0 / 20.0),
-                                Vec3(0.0, M_PI / 2.0, 0.0));
+    out = Disturbance::sinusoid(Vec3::Constant(0.5), std::numbers::pi * Vec3(1.0 / 5.0, 1.0 / 10.0, 1.0 / 20.0),
+                                Vec3(0.0, std::numbers::pi / 2.0, 0.0));
   for (int k = 0; k < 3; ++k) {
     const double scale = 1.0 + rng.uniform(-1.0, 1.0) * d.disturbance_scale;
     const double shift = rng.uniform(-1.0, 1.0) * d.disturbance_phase_deg * kRadPerDeg;

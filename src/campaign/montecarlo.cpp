@@ -1,5 +1,6 @@
 #include "keepout/campaign/montecarlo.hpp"
 
+#include <numbers>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -20,7 +21,7 @@ void fillInputs(McRow& row, const Problem& s) {
   row.dist_amplitude = s.disturbance.kind == DisturbanceKind::Constant ? s.disturbance.vector
                        : s.disturbance.kind == DisturbanceKind::Paper  ? Vec3::Constant(0.5)
                                                                         : s.disturbance.amplitude;
-  row.dist_phase = s.disturbance.kind == DisturbanceKind::Paper ? Vec3(0.0, M_PI / 2.0, 0.0) : s.disturbance.phase;
+  row.dist_phase = s.disturbance.kind == DisturbanceKind::Paper ? Vec3(0.0, std::numbers::pi / 2.0, 0.0) : s.disturbance.phase;
   row.lambda = s.controller.ftsmc.lambda;
 }
 

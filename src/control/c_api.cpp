@@ -7,6 +7,7 @@
 
 #include "keepout/keepout.h"
 
+#include <numbers>
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
@@ -169,7 +170,7 @@ class FieldCheck {
       std::snprintf(name, sizeof name, "cones[%d].half_angle_rad", i);
       // The scenario loader's smallest cone (limits.hpp): below it the cosine
       // no longer resolves the cone.
-      sub.number(name, z.half_angle_rad, limits::kMinHalfAngleDeg * M_PI / 180.0, M_PI, false, true,
+      sub.number(name, z.half_angle_rad, limits::kMinHalfAngleDeg * std::numbers::pi / 180.0, std::numbers::pi, false, true,
                  "in [1e-3 deg, pi) (limits.hpp, kMinHalfAngleDeg)");
       std::snprintf(name, sizeof name, "cones[%d].kind", i);
       sub.choice(name, z.kind, 2, "KEEPOUT_KEEP_OUT (0) or KEEPOUT_KEEP_IN (1)");
@@ -515,7 +516,7 @@ keepout_status keepout_safety_filter_init(keepout_safety_filter* filter, const k
   check.number("disturbance_bound", c.disturbance_bound, 0.0, u_min, false, true,
                "finite, >= 0 and < min_k max_torque_B[k] (the braking left after the worst disturbance)");
   check.flag("stored_momentum", c.stored_momentum);
-  check.number("buffer_rad", c.buffer_rad, 0.0, M_PI, false, true, "in [0, pi)");
+  check.number("buffer_rad", c.buffer_rad, 0.0, std::numbers::pi, false, true, "in [0, pi)");
   check.positive("control_period", c.control_period);
   // alpha T <= 1 as SafetyFilter::make writes it, so the two never disagree by a rounding.
   check.holds("alpha", c.alpha, c.alpha > 0.0 && c.alpha * c.control_period <= 1.0, "in (0, 1/control_period]");

@@ -1,3 +1,4 @@
+#include "keepout/platform.hpp"
 #include "keepout/control/ftsmc.hpp"
 
 #include <algorithm>
@@ -14,7 +15,7 @@ namespace {
 // it (docs/performance.md). The public evaluateRho stays an ordinary
 // function, as ftsmc.hpp declares it, and calls this.
 template <typename T>
-[[gnu::always_inline]] inline RhoEvalT<T> rhoAlongFlow(const FtsmcConfigT<T>& c, const SlidingTermsT<T>& t,
+KEEPOUT_ALWAYS_INLINE RhoEvalT<T> rhoAlongFlow(const FtsmcConfigT<T>& c, const SlidingTermsT<T>& t,
                                                        const Vec3T<T>& e_r, const Vec3T<T>& e_r_dot, T h,
                                                        T psi_dot) {
   const SlidingGainsT<T>& k = c.sliding;
@@ -76,7 +77,7 @@ FtsmcLaw<T>::FtsmcLaw(const FtsmcConfigT<T>& config, const ConeSetT<T>& cones_N)
       cached_R_ND_(Mat3T<T>::Identity()) {}
 
 template <typename T>
-[[gnu::always_inline]] inline const ConeSetT<T>& FtsmcLaw<T>::conesInDesired(const Mat3T<T>& R_ND, T t) {
+KEEPOUT_ALWAYS_INLINE const ConeSetT<T>& FtsmcLaw<T>::conesInDesired(const Mat3T<T>& R_ND, T t) {
   // One comparison of R_ND per update decides both the cones' frame and
   // whether R_d = I.
   if (!cache_valid_ || R_ND != cached_R_ND_) {

@@ -1,5 +1,6 @@
 #include "keepout/control/safety_filter.hpp"
 
+#include <numbers>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
@@ -47,7 +48,7 @@ ConeApproachT<T> approachFrom(const ConeSetT<T>& cones_N, int i, T buffer_rad, c
   // conditioned: each argument stays below 0.7072 in magnitude, away from
   // the ends where their slopes blow up, and both cost a third of atan2.
   const T c = k.cos_phi;
-  k.phi = std::abs(c) <= s ? std::acos(c) : (c > T(0) ? std::asin(s) : T(M_PI) - std::asin(s));
+  k.phi = std::abs(c) <= s ? std::acos(c) : (c > T(0) ? std::asin(s) : T(std::numbers::pi) - std::asin(s));
   k.delta = k.phi - cones_N[i].half_angle - buffer_rad;
   if (s > tol::Precision<T>::kSafetyAxisSin) {
     k.n_B = geo.c / s;
@@ -118,8 +119,14 @@ BrakeDriftT<T> BrakeDriftT<T>::make(const Mat3& inertia_B, const BrakingEnvelope
 
 namespace {
 
-void sinCos(double r, double& s, double& c) { ::sincos(r, &s, &c); }
-void sinCos(float r, float& s, float& c) { ::sincosf(r, &s, &c); }
+// Both from one argument: g++ (and clang) join the pair into one sincos call
+// where the C library has it (glibc's gives the same values as sin and cos),
+// and the code stays standard C++.
+template <typename T>
+void sinCos(T r, T& s, T& c) {
+  s = std::sin(r);
+  c = std::cos(r);
+}
 
 // sin and cos of S3's braking distance L, shared by the cones' windows.
 template <typename T>
@@ -170,7 +177,7 @@ DirectionalTerms<T> directionalTerms(const ConeApproachT<T>& k, T w_norm, const 
   // The factor is 1 (S3's H_i) where n is undefined, where hi reaches pi
   // (cot unbounded) and without guaranteed braking (m_B infinite).
   if (!(std::isfinite(L) && std::isfinite(drift.m_B) && t.k.sin_phi > tol::Precision<T>::kSafetyAxisSin &&
-        t.k.phi + L < T(M_PI)))
+        t.k.phi + L < T(std::numbers::pi)))
     return t;
   // sin and cos of phi + L from those of phi and L.
   const T sL = sc.sin, cL = sc.cos;
@@ -444,7 +451,7 @@ SafetyStepT<T> SafetyFilterT<T>::apply(const AttitudeStateT<T>& x, const Vec& ta
     const T sin_phi = gi.sin_phi, cos_phi = gi.cos_phi;
     // asin(s) >= s + s^3 / 6 (its series has no negative term); asin(s) <= s pi / 2 (it is convex).
     const T phi_lb =
-        cos_phi > T(0) ? sin_phi * (T(1) + sin_phi * sin_phi * T(1.0 / 6.0)) : T(M_PI) - T(0.5 * M_PI) * sin_phi;
+        cos_phi > T(0) ? sin_phi * (T(1) + sin_phi * sin_phi * T(1.0 / 6.0)) : T(std::numbers::pi) - T(0.5 * std::numbers::pi) * sin_phi;
     const T off = cones_N_[i].half_angle + buffer_rad_ + L;
     lb[static_cast<std::size_t>(i)] = (phi_lb - off) - P_::kSafetySlack * (phi_lb + std::abs(off)) - P_::kSafetyFloor;
     if (lb[static_cast<std::size_t>(i)] < lb[static_cast<std::size_t>(first)]) first = i;

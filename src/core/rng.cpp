@@ -1,5 +1,6 @@
 #include "keepout/random/rng.hpp"
 
+#include <numbers>
 #include <cmath>
 
 namespace keepout {
@@ -43,14 +44,14 @@ double RunRng::uniform(double lo, double hi) { return lo + (hi - lo) * uniform()
 double RunRng::normal() {
   const double u1 = 1.0 - uniform();  // (0, 1]
   const double u2 = uniform();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
 Quat RunRng::uniformRotation() {
   const double u1 = uniform(), u2 = uniform(), u3 = uniform();
   const double a = std::sqrt(1.0 - u1), b = std::sqrt(u1);
-  const Quat q(b * std::cos(2.0 * M_PI * u3), a * std::sin(2.0 * M_PI * u2), a * std::cos(2.0 * M_PI * u2),
-               b * std::sin(2.0 * M_PI * u3));
+  const Quat q(b * std::cos(2.0 * std::numbers::pi * u3), a * std::sin(2.0 * std::numbers::pi * u2), a * std::cos(2.0 * std::numbers::pi * u2),
+               b * std::sin(2.0 * std::numbers::pi * u3));
   return q.normalized();
 }
 

@@ -1,5 +1,6 @@
 #include "keepout/io/columns.hpp"
 
+#include <numbers>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -165,7 +166,7 @@ std::vector<TrajectoryColumn> trajectoryColumns(const TrajectoryLayout& layout) 
   t.integer("filter_active", "1 if the safety filter changed the torque at this step", CellKind::Flag,
             [](const S& s) { return s.filter_active ? 1L : 0L; });
   t.real("h_min", "deg", "braking barrier min_i H_i (docs/safety.md, S3): >= 0 where braking keeps every cone",
-         [filter](const S& s) { return filter ? std::optional(s.h_min * 180.0 / M_PI) : std::nullopt; },
+         [filter](const S& s) { return filter ? std::optional(s.h_min * 180.0 / std::numbers::pi) : std::nullopt; },
          "the safety filter is off");
   if (layout.estimator) {
     t.number("est_err_deg", "deg", "angle between the estimated and the true attitude (docs/sensing.md)",
@@ -182,7 +183,7 @@ std::vector<TrajectoryColumn> trajectoryColumns(const TrajectoryLayout& layout) 
   }
   for (int i = 0; i < n_wheels; ++i)
     t.real(fmt::format("wheel_speed_rpm_{}", i + 1), "rpm", fmt::format("speed of wheel {} relative to the body", i + 1),
-           [i](const S& s) { return s.wheel_speed[static_cast<std::size_t>(i)] * 30.0 / M_PI; });
+           [i](const S& s) { return s.wheel_speed[static_cast<std::size_t>(i)] * 30.0 / std::numbers::pi; });
   for (int i = 0; i < n_wheels; ++i)
     t.real(fmt::format("wheel_torque_Nm_{}", i + 1), "N*m",
            fmt::format("net torque on wheel {} held from t: motor torque after the limits, plus friction", i + 1),

@@ -1,3 +1,4 @@
+#include <numbers>
 #include <fmt/format.h>
 
 #include <cstdint>
@@ -62,7 +63,7 @@ nlohmann::ordered_json monteCarloSummaryJson(const Scenario& nominal, std::uint6
     infeasible_runs += r.filter_infeasible_steps > 0;
   }
   j["safety"] = {{"filter", nominal.safety.enabled ? "cbf" : "none"},
-                 {"buffer_deg", nominal.safety.buffer_rad * 180.0 / M_PI},
+                 {"buffer_deg", nominal.safety.buffer_rad * 180.0 / std::numbers::pi},
                  {"viable_starts", viable},
                  {"violated_viable", violated_viable},
                  {"settled_viable", settled_viable},

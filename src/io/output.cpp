@@ -1,5 +1,6 @@
 #include "keepout/io/output.hpp"
 
+#include <numbers>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -71,7 +72,7 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s) {
   j["safety_filter"] = s.filter ? "cbf" : "none";
   j["filter_active_steps"] = s.filter_active_steps;
   j["filter_infeasible_steps"] = s.filter_infeasible_steps;
-  j["min_barrier"] = s.min_barrier ? nlohmann::ordered_json(*s.min_barrier * 180.0 / M_PI) : nlohmann::ordered_json(nullptr);
+  j["min_barrier"] = s.min_barrier ? nlohmann::ordered_json(*s.min_barrier * 180.0 / std::numbers::pi) : nlohmann::ordered_json(nullptr);
   j["min_barrier_unit"] = "deg";
   j["actuator"] = p.wheels ? "wheels" : "ideal";
   j["n_wheels"] = s.n_wheels;
@@ -108,7 +109,7 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s) {
                      {"kind", toString(c.kind)},
                      {"sensor", sensorName(p, c.sensor)},
                      {"axis", vec(c.zoneAxis())},
-                     {"half_angle_deg", c.zoneHalfAngle() * 180.0 / M_PI},
+                     {"half_angle_deg", c.zoneHalfAngle() * 180.0 / std::numbers::pi},
                      {"axis_rate", vec(c.axis_rate)},
                      {"min_margin_deg", margins ? nlohmann::ordered_json(s.cone_min_margin_deg[ui]) : nullptr},
                      {"min_margin_t_s", margins ? nlohmann::ordered_json(s.cone_min_margin_t_s[ui]) : nullptr}});
@@ -120,7 +121,7 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s) {
     wheels.push_back({{"axis", vec(w.axis_B)},
                       {"spin_inertia", w.spin_inertia},
                       {"max_torque_Nm", w.max_torque},
-                      {"max_speed_rpm", w.max_speed * 30.0 / M_PI},
+                      {"max_speed_rpm", w.max_speed * 30.0 / std::numbers::pi},
                       {"failed", w.failed}});
   }
   j["wheels"] = wheels;

@@ -1,5 +1,6 @@
 #include "keepout/io/profile.hpp"
 
+#include <numbers>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -158,7 +159,7 @@ ReferenceProfile parseProfile(std::string_view text, const std::string& label) {
         rd.fail(line, fmt::format("the attitude turns {:.6g} deg from the row of line {}; at most {:g} deg is "
                                   "allowed between rows (docs/scenario.md, \"Limits\"): sample the profile "
                                   "more finely",
-                                  turn * 180.0 / M_PI, p.line.back(), limits::kMaxProfileRowTurn * 180.0 / M_PI));
+                                  turn * 180.0 / std::numbers::pi, p.line.back(), limits::kMaxProfileRowTurn * 180.0 / std::numbers::pi));
     }
     p.t_s.push_back(t);
     p.R_ND.push_back(R);

@@ -3,6 +3,7 @@
 // with wheels, the plant's J is the locked inertia minus the wheels' spin
 // inertia about their axes (W1), and the laws read J.
 
+#include <numbers>
 #include <Eigen/Cholesky>
 #include <algorithm>
 
@@ -12,7 +13,7 @@ namespace keepout::detail {
 
 namespace {
 
-constexpr double kRadPerSecPerRpm = M_PI / 30.0;
+constexpr double kRadPerSecPerRpm = std::numbers::pi / 30.0;
 
 /// The spin axes of a built-in layout.
 std::vector<Vec3> layoutAxes(const std::string& layout, const Section& w) {
@@ -20,7 +21,7 @@ std::vector<Vec3> layoutAxes(const std::string& layout, const Section& w) {
   const double c = w.number("cant_deg") * kRadPerDeg;  // pyramid4
   std::vector<Vec3> axes;
   for (int i = 0; i < 4; ++i) {
-    const double psi = i * M_PI / 2.0;
+    const double psi = i * std::numbers::pi / 2.0;
     axes.emplace_back(std::sin(c) * std::cos(psi), std::sin(c) * std::sin(psi), std::cos(c));
   }
   return axes;

@@ -1,6 +1,7 @@
 // The loader's sensing tables: [sensors.star_tracker], [sensors.gyro],
 // [estimator] and [timing] (docs/sensing.md, docs/scenario.md).
 
+#include <numbers>
 #include <climits>
 
 #include "loader_parts.hpp"
@@ -11,7 +12,7 @@ namespace keepout::detail {
 
 namespace {
 
-constexpr double kRadPerArcsec = M_PI / 180.0 / 3600.0;
+constexpr double kRadPerArcsec = std::numbers::pi / 180.0 / 3600.0;
 
 /// x as a positive integer, or nullopt when it is not one to within the step-count tolerance.
 std::optional<int> wholeNumber(double x) {

@@ -1,6 +1,7 @@
 // The loader's run settings: [disturbance], [simulation], [safety] and the
 // dispersions of [montecarlo] (docs/scenario.md, docs/montecarlo.md).
 
+#include <numbers>
 #include "loader_parts.hpp"
 #include "keepout/limits.hpp"
 #include "keepout/tolerances.hpp"
@@ -59,7 +60,7 @@ SimulationSettings readSimulation(const Section& m) {
 SafetyConfig readSafety(const Section& f, const Scenario& s) {
   SafetyConfig cfg;
   cfg.enabled = f.choice("filter") == "cbf";
-  cfg.buffer_rad = f.number("buffer_deg") * M_PI / 180.0;
+  cfg.buffer_rad = f.number("buffer_deg") * std::numbers::pi / 180.0;
   cfg.alpha = f.number("alpha");
   if (cfg.alpha * s.sim.control_period > 1.0)
     f.failAs("alpha", fmt::format("{:.6g}", cfg.alpha),

@@ -1,5 +1,6 @@
 #include "keepout/io/reports.hpp"
 
+#include <numbers>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -12,7 +13,7 @@ namespace keepout {
 
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 std::string num(const std::optional<double>& v) { return v ? fmt::format("{}", *v) : std::string(); }
 

@@ -38,10 +38,10 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "name", .type = T::String,
      .def = computed("the file name without its directory and extension (`examples/ex1.toml` → `ex1`)"),
      .description = "a label for reports"},
-    {.path = "spacecraft.inertia", .type = T::Mat3, .def = required(), .unit = "kg m^2",
+    {.path = "spacecraft.inertia", .type = T::Matrix3, .def = required(), .unit = "kg m^2",
      .also = "must meet all four conditions below",
      .description = "the inertia matrix, body frame, by rows; the loader uses its symmetric part"},
-    {.path = "spacecraft.boresight", .type = T::Vec3, .def = computed("**required** without `[[sensor]]` tables; "
+    {.path = "spacecraft.boresight", .type = T::Vector3, .def = computed("**required** without `[[sensor]]` tables; "
                                                                       "not allowed with them"),
      .also = "non-zero",
      .description = "the sensor axis g, body frame, when the spacecraft has one sensor; normalised, with a warning "
@@ -52,7 +52,7 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "sensor.#.name", .type = T::String, .def = computed("`sensor_<i>`, i from 1"),
      .also = "letters, digits, `_` and `-`, at most 32, unique among the sensors",
      .description = "the sensor's name, in messages, outputs and the constraints' `sensor` keys"},
-    {.path = "sensor.#.boresight", .type = T::Vec3, .def = required(), .also = "non-zero",
+    {.path = "sensor.#.boresight", .type = T::Vector3, .def = required(), .also = "non-zero",
      .description = "the sensor's boresight g_k, body frame; normalised, with a warning when its norm is not 1 to "
                     "within 1e-9"},
     {.path = "keep_out", .type = T::TableArray, .range = closed(0, kMaxCones),
@@ -65,10 +65,10 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "keep_out.#.sensor", .type = T::String, .def = computed("the first sensor"),
      .also = "a `[[sensor]]` name (`boresight` without `[[sensor]]` tables)",
      .description = "the sensor whose boresight must stay outside the cone"},
-    {.path = "keep_out.#.axis", .type = T::Vec3, .def = required(), .also = "non-zero",
+    {.path = "keep_out.#.axis", .type = T::Vector3, .def = required(), .also = "non-zero",
      .description = "the cone axis y', inertial frame; normalised, with a warning when its norm is not 1 to within "
                     "1e-9"},
-    {.path = "keep_out.#.axis_rate", .type = T::Vec3, .def = value(0), .unit = "rad/s",
+    {.path = "keep_out.#.axis_rate", .type = T::Vector3, .def = value(0), .unit = "rad/s",
      .description = "the axis turns at this constant angular velocity, inertial frame (the Earth's direction in a "
                     "circular orbit: the orbit rate about the orbit normal); see [constraints.md](constraints.md), C7"},
     {.path = "keep_out.#.half_angle_deg", .type = T::Number, .def = required(),
@@ -83,10 +83,10 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "keep_in.#.sensor", .type = T::String, .def = computed("the first sensor"),
      .also = "a `[[sensor]]` name (`boresight` without `[[sensor]]` tables)",
      .description = "the sensor whose boresight must stay inside the zone"},
-    {.path = "keep_in.#.axis", .type = T::Vec3, .def = required(), .also = "non-zero",
+    {.path = "keep_in.#.axis", .type = T::Vector3, .def = required(), .also = "non-zero",
      .description = "the zone's axis y, inertial frame; normalised, with a warning when its norm is not 1 to within "
                     "1e-9"},
-    {.path = "keep_in.#.axis_rate", .type = T::Vec3, .def = value(0), .unit = "rad/s",
+    {.path = "keep_in.#.axis_rate", .type = T::Vector3, .def = value(0), .unit = "rad/s",
      .description = "the axis turns at this constant angular velocity, inertial frame (the Earth's direction in a "
                     "circular orbit: the orbit rate about the orbit normal); see [constraints.md](constraints.md), C7"},
     {.path = "keep_in.#.half_angle_deg", .type = T::Number, .def = required(),
@@ -95,12 +95,12 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
      .description = "the half-angle theta: the boresight must stay within this angle of the axis"},
     {.path = "initial.attitude", .type = T::Attitude, .def = required(),
      .description = "`R_NB(0)`, body to inertial; see \"Attitudes\" below"},
-    {.path = "initial.omega", .type = T::Vec3, .def = value(0), .unit = "rad/s",
+    {.path = "initial.omega", .type = T::Vector3, .def = value(0), .unit = "rad/s",
      .description = "`omega_BN_B(0)`, body frame"},
     {.path = "desired.attitude", .type = T::Attitude, .def = value(0, "identity"),
      .used_with = "constant spin slew sequence",
      .description = "`R_ND0`, the reference at t = 0; see \"Attitudes\" below"},
-    {.path = "desired.omega", .type = T::Vec3, .def = value(0, "`[0, 0, 0]`; **required** for `spin`"),
+    {.path = "desired.omega", .type = T::Vector3, .def = value(0, "`[0, 0, 0]`; **required** for `spin`"),
      .unit = "rad/s", .used_with = "constant spin",
      .description = "desired frame: the reference is the constant-rate spin `R_ND0 exp(t omega^)`"},
     {.path = "desired.model", .type = T::Enum, .choices = "constant spin slew sequence table", .def = text("constant"),
@@ -120,7 +120,7 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
      .description = "the segments in order, each a `[[desired.segment]]` table (below)"},
     {.path = "desired.segment.#.model", .type = T::Enum, .choices = "spin slew hold", .def = required(),
      .description = "spin at `omega`, slew to `final_attitude`, or hold the attitude"},
-    {.path = "desired.segment.#.omega", .type = T::Vec3, .def = required(), .unit = "rad/s", .used_with = "spin",
+    {.path = "desired.segment.#.omega", .type = T::Vector3, .def = required(), .unit = "rad/s", .used_with = "spin",
      .description = "the spin rate, desired frame"},
     {.path = "desired.segment.#.duration_s", .type = T::Number, .def = required(), .range = gt(0), .unit = "s",
      .description = "the segment's duration"},
@@ -133,23 +133,23 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "disturbance.bound", .type = T::Number, .def = computed("the model's `amplitudeBound()`"),
      .range = ge(0), .unit = "N m",
      .description = "`tau_bar_d` in the controller's gamma; a loud warning when below the model's peak over the run"},
-    {.path = "disturbance.vector", .type = T::Vec3, .def = required(), .unit = "N m", .used_with = "constant",
+    {.path = "disturbance.vector", .type = T::Vector3, .def = required(), .unit = "N m", .used_with = "constant",
      .description = "`tau_d = vector`"},
-    {.path = "disturbance.amplitude", .type = T::Vec3, .def = required(), .unit = "N m", .used_with = "sinusoid",
+    {.path = "disturbance.amplitude", .type = T::Vector3, .def = required(), .unit = "N m", .used_with = "sinusoid",
      .description = "`a` in `tau_k = a_k sin(w_k t + phi_k)`"},
-    {.path = "disturbance.frequency", .type = T::Vec3, .def = required(), .unit = "rad/s", .used_with = "sinusoid",
+    {.path = "disturbance.frequency", .type = T::Vector3, .def = required(), .unit = "rad/s", .used_with = "sinusoid",
      .description = "`w` in `tau_k = a_k sin(w_k t + phi_k)`"},
-    {.path = "disturbance.phase", .type = T::Vec3, .def = value(0), .unit = "rad", .used_with = "sinusoid",
+    {.path = "disturbance.phase", .type = T::Vector3, .def = value(0), .unit = "rad", .used_with = "sinusoid",
      .description = "`phi` in `tau_k = a_k sin(w_k t + phi_k)`"},
     {.path = "disturbance.gravity_gradient.mean_motion", .type = T::Number,
      .def = required("**required** with the table (and for model `gravity_gradient`)"), .range = gt(0),
      .unit = "rad/s",
      .description = "the circular orbit's mean motion `n`: `tau = 3 n^2 r_B x (I r_B)`, added to the model's torque "
                     "([theory.md](theory.md), (G1))"},
-    {.path = "disturbance.gravity_gradient.nadir", .type = T::Vec3, .def = required(), .also = "non-zero",
+    {.path = "disturbance.gravity_gradient.nadir", .type = T::Vector3, .def = required(), .also = "non-zero",
      .description = "the nadir `r_N(0)`, inertial frame, at t = 0; normalised, with a warning when its norm is not "
                     "1 to within 1e-9"},
-    {.path = "disturbance.gravity_gradient.orbit_normal", .type = T::Vec3, .def = required(),
+    {.path = "disturbance.gravity_gradient.orbit_normal", .type = T::Vector3, .def = required(),
      .also = "non-zero and perpendicular to `nadir` (to 1e-6 in cosine)",
      .description = "the orbit normal `o_N`, inertial frame: the nadir turns about it, "
                     "`r_N(t) = cos(n t) r_N(0) + sin(n t) o_N x r_N(0)`"},
@@ -188,7 +188,7 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
      .also = "and > Psi(R_e(0)) of the chosen law", .description = "`Psi_max` of the rho barrier"},
     {.path = "controller.boundary_layer", .type = T::Number, .def = value(0), .range = ge(0), .unit = "rad/s",
      .description = "0 keeps the paper's `sgn(S)`; phi > 0 uses `sat(S/phi)`"},
-    {.path = "controller.kulumani-lee.G", .type = T::Vec3, .def = computed("`[0.9, 1.0, 1.1]` (the authors')"),
+    {.path = "controller.kulumani-lee.G", .type = T::Vector3, .def = computed("`[0.9, 1.0, 1.1]` (the authors')"),
      .range = gt(0), .description = "the diagonal of G in `A = 1/2 tr[G (I - R_d^T R)]`"},
     {.path = "controller.kulumani-lee.kp", .type = T::Number, .def = computed("`Jm wn^2` [4]"), .range = gt(0),
      .unit = "N m", .description = "attitude gain"},
@@ -222,7 +222,7 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "actuator.type", .type = T::Enum, .choices = "ideal wheels", .def = text("ideal"),
      .description = "`ideal`: the body receives the commanded torque, clipped per axis to `max_torque` when it is "
                     "given; `wheels`: reaction wheels, `[actuator.wheels]` ([actuators.md](actuators.md))"},
-    {.path = "actuator.max_torque", .type = T::Vec3, .def = computed("none: unbounded"), .range = gt(0),
+    {.path = "actuator.max_torque", .type = T::Vector3, .def = computed("none: unbounded"), .range = gt(0),
      .unit = "N m", .used_with = "ideal", .selector = "type",
      .description = "the saturation of the applied torque, per body axis"},
     {.path = "actuator.wheels.layout", .type = T::Enum, .choices = "orthogonal3 pyramid4 custom",
@@ -251,7 +251,7 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
      .used_with = "custom", .selector = "layout",
      .description = "one `[[actuator.wheels.wheel]]` table per wheel (`kMaxWheels` = 8 at most), in the order "
                     "of the CSV columns"},
-    {.path = "actuator.wheels.wheel.#.axis", .type = T::Vec3, .def = required(), .also = "non-zero",
+    {.path = "actuator.wheels.wheel.#.axis", .type = T::Vector3, .def = required(), .also = "non-zero",
      .description = "the spin axis `g_i`, body frame; normalised, with a warning when its norm is not 1 to within "
                     "1e-9"},
     {.path = "actuator.wheels.wheel.#.spin_inertia", .type = T::Number, .def = computed("`actuator.wheels.spin_inertia`"), .range = gt(0), .unit = "kg m^2", .description = "this wheel's own value"},
@@ -279,14 +279,14 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "sensors.star_tracker.rate_hz", .type = T::Number, .def = value(5), .range = gt(0), .unit = "Hz",
      .also = "`1 / (rate_hz * simulation.control_period)` a positive integer",
      .description = "measurements per second, taken at control instants"},
-    {.path = "sensors.star_tracker.bias_arcsec", .type = T::Vec3, .def = value(0), .unit = "arcsec",
+    {.path = "sensors.star_tracker.bias_arcsec", .type = T::Vector3, .def = value(0), .unit = "arcsec",
      .description = "a fixed misalignment, a body-frame rotation vector: the tracker reports `R exp(bias^) "
                     "exp(nu^)`; the estimator does not know it"},
     {.path = "sensors.star_tracker.sun_exclusion_deg", .type = T::Number, .def = value(0),
      .range = closedOpen(0, 180), .unit = "deg",
      .description = "no measurement while the tracker's boresight is within this angle of the Sun; 0: never "
                     "blind"},
-    {.path = "sensors.star_tracker.sun_direction", .type = T::Vec3,
+    {.path = "sensors.star_tracker.sun_direction", .type = T::Vector3,
      .def = computed("the axis of the `[[keep_out]]` named `sun`"), .also = "non-zero",
      .description = "the Sun's direction, inertial frame; needed when `sun_exclusion_deg > 0`"},
     {.path = "sensors.star_tracker.sensor", .type = T::String, .def = computed("the first sensor"),
@@ -355,12 +355,12 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
 });
 
 constexpr auto kAttitudeForms = std::to_array<SchemaKey>({
-    {.path = "rotvec", .type = T::Vec3, .unit = "rad",
+    {.path = "rotvec", .type = T::Vector3, .unit = "rad",
      .description = "`R = exp(rotvec^)`, the literal matrix exponential. The vector is not normalised, so the "
                     "rotation angle is its norm."},
     {.path = "quaternion", .type = T::Quaternion, .also = "non-zero",
      .description = "scalar first; normalised, with a warning when its norm is not 1 to within 1e-9"},
-    {.path = "matrix", .type = T::Mat3,
+    {.path = "matrix", .type = T::Matrix3,
      .also = "a rotation: `‖R^T R - I‖_F <= tol::kRotationInput` and `|det R - 1| <= tol::kRotationInput` (1e-6)",
      .description = "by rows; projected onto SO(3) (`so3::project`). Anything else, such as a reflection, is an "
                     "error."},
@@ -386,7 +386,7 @@ constexpr bool defaultsAllowed() {
   for (const SchemaKey& k : kSchema) {
     if (k.def.kind != DefaultKind::Value) continue;
     if (k.type == T::Enum && !contains(k.choices, k.def.text)) return false;
-    if ((k.type == T::Number || k.type == T::Integer || k.type == T::Vec3) && !k.range.contains(k.def.number))
+    if ((k.type == T::Number || k.type == T::Integer || k.type == T::Vector3) && !k.range.contains(k.def.number))
       return false;
   }
   return true;
@@ -500,7 +500,7 @@ std::string allowedText(const SchemaKey& k) {
     case T::Attitude: return "exactly one of " + listed(formNames(), "`", ", ");
     case T::Integer: return "integer " + rangeText(k.range);
     case T::IntegerList: return "integers, each " + rangeText(k.range);
-    case T::Vec3:
+    case T::Vector3:
     case T::Quaternion: return k.range.any() ? "" : "each component " + rangeText(k.range);
     default: return k.range.any() ? "" : rangeText(k.range);
   }
@@ -513,7 +513,7 @@ std::string mustText(const SchemaKey& k) {
     case T::TableArray: return fmt::format("must be {} [[{}]] tables", countText(k.range), k.path);
     case T::Integer: return fmt::format("must be an integer {}{}", rangeText(k.range), unitSuffix(k));
     case T::IntegerList: return fmt::format("must be an array of integers, each {}", rangeText(k.range));
-    case T::Vec3:
+    case T::Vector3:
     case T::Quaternion: return fmt::format("each component must be {}{}", rangeText(k.range), unitSuffix(k));
     default: return fmt::format("must be {}{}", rangeText(k.range), unitSuffix(k));
   }

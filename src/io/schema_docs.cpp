@@ -22,9 +22,9 @@ std::string_view typeName(ValueType t) {
     case ValueType::String: return "string";
     case ValueType::Enum: return "string";
     case ValueType::NumberOrAuto: return "`\"auto\"` or number";
-    case ValueType::Vec3: return "3-vector";
+    case ValueType::Vector3: return "3-vector";
     case ValueType::Quaternion: return "`[w, x, y, z]`";
-    case ValueType::Mat3: return "3×3 array (rows)";
+    case ValueType::Matrix3: return "3×3 array (rows)";
     case ValueType::Attitude: return "attitude table";
     case ValueType::TableArray: return "array of tables";
     case ValueType::IntegerList: return "integer array";
@@ -50,7 +50,7 @@ std::string defaultText(const SchemaKey& k) {
   const double x = k.def.number;
   switch (k.type) {
     case ValueType::Boolean: return x != 0.0 ? "`true`" : "`false`";
-    case ValueType::Vec3: return fmt::format("`[{}, {}, {}]`", x, x, x);
+    case ValueType::Vector3: return fmt::format("`[{}, {}, {}]`", x, x, x);
     case ValueType::Number:
     case ValueType::Integer: return fmt::format("{}", x);
     default: return fmt::format("`\"{}\"`", k.def.text);

@@ -4,6 +4,7 @@
 // key's schema entry, fails with the entry's one-line text, and records the
 // resolved value for the settings echo (Scenario::settings).
 
+#include <numbers>
 #include <fmt/format.h>
 
 #include <cmath>
@@ -21,7 +22,7 @@
 
 namespace keepout::detail {
 
-inline constexpr double kRadPerDeg = M_PI / 180.0;
+inline constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
 /// "a.b" from "a" and "b"; key alone when prefix is empty.
 std::string join(std::string_view prefix, std::string_view key);

@@ -1,5 +1,6 @@
 #include "keepout/simulation/reference.hpp"
 
+#include <numbers>
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -267,7 +268,7 @@ std::optional<ReferenceContact> firstConeContact(const ReferenceTrajectory& ref,
   if (segs.empty()) {
     int which = -1;
     const double m = marginAt(ref.at(0.0).R_ND, 0.0, which);
-    if (m <= tol) return ReferenceContact{0.0, which, m * 180.0 / M_PI};
+    if (m <= tol) return ReferenceContact{0.0, which, m * 180.0 / std::numbers::pi};
     if (!turning) return std::nullopt;
     ReferenceTrajectory::Segment hold;
     hold.kind = ReferenceTrajectory::Kind::Hold;
@@ -288,12 +289,12 @@ std::optional<ReferenceContact> firstConeContact(const ReferenceTrajectory& ref,
     const bool open_ended = last && (g.kind == ReferenceTrajectory::Kind::Spin || turning);
     double s_end = std::min(open_ended ? t_end - g.t_start : g.duration, t_end - g.t_start);
     const double rate = g.maxRate() + axis_rate;  // bounds the margins' rates over the segment [rad/s]
-    if (g.kind == ReferenceTrajectory::Kind::Spin && rate > 0.0 && !turning) s_end = std::min(s_end, 2.0 * M_PI / rate);
+    if (g.kind == ReferenceTrajectory::Kind::Spin && rate > 0.0 && !turning) s_end = std::min(s_end, 2.0 * std::numbers::pi / rate);
     if (!(rate > 0.0)) s_end = 0.0;
     for (double s = 0.0;;) {
       int which = -1;
       const double m = marginAt(evalSegment(g, s, last).R_ND, g.t_start + s, which);
-      if (m <= tol) return ReferenceContact{g.t_start + s, which, m * 180.0 / M_PI};
+      if (m <= tol) return ReferenceContact{g.t_start + s, which, m * 180.0 / std::numbers::pi};
       if (s >= s_end) break;
       // The margin is 1-Lipschitz in the boresight's and the axis's angles,
       // which move at most `rate` rad/s together: it stays above tol for

@@ -1,11 +1,12 @@
 #include "keepout/dynamics/sensors.hpp"
 
+#include <numbers>
 #include <cmath>
 
 namespace keepout {
 
 GyroNoise gyroNoiseFromSpec(double arw_deg_per_sqrt_h, double rrw_deg_per_h_per_sqrt_h) {
-  constexpr double kRad = M_PI / 180.0;
+  constexpr double kRad = std::numbers::pi / 180.0;
   // deg/sqrt(h) = (pi/180) rad / 60 sqrt(s); deg/h/sqrt(h) = (pi/180) rad / 3600 s / 60 sqrt(s).
   return {arw_deg_per_sqrt_h * kRad / 60.0, rrw_deg_per_h_per_sqrt_h * kRad / (3600.0 * 60.0)};
 }

@@ -1,5 +1,6 @@
 #include "keepout/simulation/simulator.hpp"
 
+#include <numbers>
 #include <fmt/format.h>
 
 #include <chrono>
@@ -9,13 +10,14 @@
 #include "keepout/dynamics/rigid_body.hpp"
 #include "keepout/dynamics/reaction_wheels.hpp"
 #include "keepout/limits.hpp"
+#include "keepout/platform.hpp"
 #include "keepout/simulation/rk4.hpp"
 
 namespace keepout {
 
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 // Tracks each cone's smallest angular margin over every RK4 step. Cone i's
 // margin, angle(y_i, b_i) - theta_i, falls as its cosine c_i = y_i . b_i
@@ -70,7 +72,7 @@ class SettleGate {
  public:
   explicit SettleGate(double tol_deg) : tol_deg_(tol_deg) {
     const double tol_rad = tol_deg / kRadToDeg;
-    gated_ = tol_rad >= 0.0 && tol_rad < M_PI - 1e-6;
+    gated_ = tol_rad >= 0.0 && tol_rad < std::numbers::pi - 1e-6;
     cos_tol_ = std::cos(tol_rad);
   }
   /// Whether the angle of R_DB = R_ND^T R_NB exceeds the tolerance. With
@@ -111,6 +113,22 @@ struct WheelLoop {
     max_speed = std::max(max_speed, w.speed(h, x.omega_BN_B).cwiseAbs().maxCoeff());
     max_drift = std::max(max_drift, (momentumN(body, x) - H_N0).norm());
   }
+};
+
+// The reference R_ND(t). A static reference (holds only, as in the paper's
+// examples) is the same at every instant, bit for bit: it is evaluated once,
+// for the control instants and the internal state's RK4 stages alike. Always
+// inlined: out of line, the loop's copy of the reference went through a
+// call, and the 1 kHz run took 10 % longer.
+class ReferenceSource {
+ public:
+  explicit ReferenceSource(const Problem& p) : p_(p), static_(p.reference.isStatic()), ref0_(p.referenceAt(0.0)) {}
+  KEEPOUT_ALWAYS_INLINE AttitudeReference operator()(double t) const { return static_ ? ref0_ : p_.referenceAt(t); }
+
+ private:
+  const Problem& p_;
+  bool static_;
+  AttitudeReference ref0_;
 };
 
 TrajectorySample makeSample(const Problem& sc, double t, const RigidState& x, const Mat3& R_ND,
@@ -202,16 +220,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   if (sc.sensing.estimated()) sensing.emplace(sc.sensing, sc.initial.R_NB, sc.initial.omega_BN_B, sc.sim.control_period);
   AttitudeState seen;   // the state the law and the filter read at the control instant
   double t_ctrl = 0.0;  // the last control instant [s]
-  // A static reference (holds only, as in the paper's examples) is the same
-  // at every instant, bit for bit: it is evaluated once, for the control
-  // instants and the internal state's RK4 stages alike. Always inlined: out
-  // of line, the loop's copy of the reference went through a call, and the
-  // 1 kHz run took 10 % longer.
-  const bool static_ref = sc.reference.isStatic();
-  const AttitudeReference ref0 = sc.referenceAt(0.0);
-  const auto referenceAt = [&](double t) __attribute__((always_inline)) {
-    return static_ref ? ref0 : sc.referenceAt(t);
-  };
+  const ReferenceSource referenceAt(sc);
   // The law's internal state (kulumani-lee's delta_hat) is integrated with
   // the plant by the same RK4 stages; the torque uses its value at the
   // control instant and is held over the period. With an estimator its rate
@@ -449,7 +458,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     if (filter || filter_float) sum.max_estimation_margin_deg = max_est_margin * kRadToDeg;
   }
   if (wl) {
-    sum.max_wheel_speed_rpm = wl->max_speed * 30.0 / M_PI;
+    sum.max_wheel_speed_rpm = wl->max_speed * 30.0 / std::numbers::pi;
     sum.momentum_drift_Nms = wl->max_drift;
   }
   if (sum.saturated_steps > 0)

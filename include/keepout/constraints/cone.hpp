@@ -9,6 +9,7 @@
 // So the potential, the laws, the safety filter and every margin treat both
 // kinds with the keep-out formulas (docs/constraints.md, C2).
 
+#include <numbers>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -69,7 +70,7 @@ struct ConeT {
     const double n = checkedNorm(axis, half_angle_rad);
     ConeT c;
     c.axis = -axis / n;
-    c.half_angle = M_PI - half_angle_rad;
+    c.half_angle = std::numbers::pi - half_angle_rad;
     c.zone_half_angle = half_angle_rad;
     c.cos_half = -std::cos(half_angle_rad);
     const double sh = std::sin(0.5 * half_angle_rad);
@@ -115,7 +116,7 @@ struct ConeT {
     const double n = axis.norm();
     if (!std::isfinite(n) || n == 0.0)
       throw std::invalid_argument("cone axis must be finite and non-zero");
-    if (!(half_angle_rad > 0.0 && half_angle_rad < M_PI))
+    if (!(half_angle_rad > 0.0 && half_angle_rad < std::numbers::pi))
       throw std::invalid_argument("cone half-angle must be in (0, pi) rad");
     return n;
   }

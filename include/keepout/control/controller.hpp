@@ -5,6 +5,7 @@
 #include <cmath>
 #include <type_traits>
 
+#include "keepout/platform.hpp"
 #include "keepout/geometry/so3.hpp"
 #include "keepout/potential/potential.hpp"
 
@@ -40,7 +41,7 @@ using AttitudeReference = AttitudeReferenceT<double>;
 /// tests them all, without a branch per coefficient. Always inlined: out of
 /// line, its arguments went through memory on every step (docs/performance.md).
 template <typename... M>
-[[gnu::always_inline]] inline bool allCoeffsFinite(const M&... m) {
+KEEPOUT_ALWAYS_INLINE bool allCoeffsFinite(const M&... m) {
   return (... + (m.array() * typename M::Scalar(0)).sum()) == 0;
 }
 

@@ -26,6 +26,7 @@
 // docs/constraints.md C7), ftsmc does not (the paper's fixed cones).
 // With omega_d = 0 and fixed axes it is the paper's law exactly.
 
+#include "keepout/platform.hpp"
 #include "keepout/constraints/cone.hpp"
 #include "keepout/control/controller.hpp"
 #include "keepout/control/sliding.hpp"
@@ -133,7 +134,7 @@ class FtsmcLaw {
  private:
   /// The cones at time t [s] in the frame of R_ND (cached while R_ND is
   /// unchanged and no axis turns); sets R_ND_identity_ for this R_ND.
-  [[gnu::always_inline]] inline const ConeSetT<T>& conesInDesired(const Mat3T<T>& R_ND, T t);
+  KEEPOUT_ALWAYS_INLINE const ConeSetT<T>& conesInDesired(const Mat3T<T>& R_ND, T t);
 
   FtsmcConfigT<T> config_;
   T eps_pm1_;                    // epsilon^(p-1) of the sliding gains [-]

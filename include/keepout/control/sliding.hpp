@@ -17,6 +17,7 @@
 #include <cmath>
 #include <type_traits>
 
+#include "keepout/platform.hpp"
 #include "keepout/geometry/so3.hpp"
 #include "keepout/tolerances.hpp"
 
@@ -70,7 +71,7 @@ using SlidingTerms = SlidingTermsT<double>;
 /// Always inlined: the law waits on it, and its terms then stay in registers
 /// instead of a returned struct (docs/performance.md).
 template <typename T = double>
-[[gnu::always_inline]] inline SlidingTermsT<T> slidingTerms(const std::type_identity_t<Vec3T<T>>& e_r,
+KEEPOUT_ALWAYS_INLINE SlidingTermsT<T> slidingTerms(const std::type_identity_t<Vec3T<T>>& e_r,
                                                             const std::type_identity_t<SlidingGainsT<T>>& k,
                                                             std::type_identity_t<T> eps_pm1) {
   SlidingTermsT<T> t;

@@ -3,6 +3,7 @@
 // (none, the paper's, constant, sinusoid) plus, optionally, the gravity-
 // gradient torque of a circular orbit, which depends on the attitude too.
 
+#include <numbers>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -88,7 +89,7 @@ struct Disturbance {
     switch (kind) {
       case DisturbanceKind::None: return Vec3::Zero();
       case DisturbanceKind::Paper:
-        return 0.5 * Vec3(std::sin(M_PI * t / 5.0), std::cos(M_PI * t / 10.0), std::sin(M_PI * t / 20.0));
+        return 0.5 * Vec3(std::sin(std::numbers::pi * t / 5.0), std::cos(std::numbers::pi * t / 10.0), std::sin(std::numbers::pi * t / 20.0));
       case DisturbanceKind::Constant: return vector;
       case DisturbanceKind::Sinusoid:
         return Vec3(amplitude.x() * std::sin(frequency.x() * t + phase.x()),
@@ -123,11 +124,11 @@ struct Disturbance {
   /// has no period (none, constant, zero frequencies).
   double peakResolutionStep() const {
     double w_max = 0.0;  // [rad/s]
-    if (kind == DisturbanceKind::Paper) w_max = M_PI / 5.0;
+    if (kind == DisturbanceKind::Paper) w_max = std::numbers::pi / 5.0;
     if (kind == DisturbanceKind::Sinusoid)
       for (int k = 0; k < 3; ++k)
         if (amplitude[k] != 0.0) w_max = std::max(w_max, std::abs(frequency[k]));
-    return w_max > 0.0 ? 2.0 * M_PI / (1000.0 * w_max) : std::numeric_limits<double>::infinity();
+    return w_max > 0.0 ? 2.0 * std::numbers::pi / (1000.0 * w_max) : std::numeric_limits<double>::infinity();
   }
 
   /// sup ||tau_d(t)|| over [0, t_end], sampled every dt, plus the gravity
@@ -173,7 +174,7 @@ class DisturbanceSampler {
  public:
   DisturbanceSampler(const Disturbance& d, double h) : d_(d) {
     if (d.kind == DisturbanceKind::Paper) {
-      const double dx = M_PI * h / 40.0;  // x advances by pi (h/2) / 20 per half step
+      const double dx = std::numbers::pi * h / 40.0;  // x advances by pi (h/2) / 20 per half step
       half_ = Turn{Vec3::Constant(std::cos(dx)), Vec3::Constant(std::sin(dx))};
       full_ = Turn{Vec3::Constant(std::cos(2.0 * dx)), Vec3::Constant(std::sin(2.0 * dx))};
     } else if (d.kind == DisturbanceKind::Sinusoid) {
@@ -224,7 +225,7 @@ class DisturbanceSampler {
   Angles anglesAt(double t) const {
     Angles a;
     if (d_.kind == DisturbanceKind::Paper) {
-      const double x = M_PI * t / 20.0;
+      const double x = std::numbers::pi * t / 20.0;
       a.s[0] = std::sin(x);
       a.c[0] = std::cos(x);
     } else if (d_.kind == DisturbanceKind::Sinusoid) {

@@ -8,6 +8,7 @@
 #include <Eigen/Cholesky>
 #include <stdexcept>
 
+#include "keepout/platform.hpp"
 #include "keepout/geometry/so3.hpp"
 
 namespace keepout {
@@ -47,7 +48,7 @@ class RigidBody {
   /// (tests/test_dynamics.cpp), and an axisymmetric body's k is exactly zero.
   /// Both forms are always inlined: out of line, each RK4 stage passed its
   /// rate and result through memory, on the chain to the next state.
-  [[gnu::always_inline]] Vec3 angularAcceleration(const Vec3& omega_B, const Vec3& tau_B) const {
+  KEEPOUT_ALWAYS_INLINE Vec3 angularAcceleration(const Vec3& omega_B, const Vec3& tau_B) const {
     if (diagonal_) {
       const Vec3& w = omega_B;
       return I_inv_diag_.cwiseProduct(tau_B) + euler_k_.cwiseProduct(Vec3(w.y() * w.z(), w.z() * w.x(), w.x() * w.y()));
@@ -55,7 +56,7 @@ class RigidBody {
     return I_inv_B_ * (tau_B - omega_B.cross(I_B_ * omega_B));
   }
   /// The same with stored momentum h_w_B [N*m*s] (reaction wheels, (W1)).
-  [[gnu::always_inline]] Vec3 angularAcceleration(const Vec3& omega_B, const Vec3& tau_B, const Vec3& h_w_B) const {
+  KEEPOUT_ALWAYS_INLINE Vec3 angularAcceleration(const Vec3& omega_B, const Vec3& tau_B, const Vec3& h_w_B) const {
     if (diagonal_)
       return I_inv_diag_.cwiseProduct(tau_B - omega_B.cross(Vec3(I_diag_.cwiseProduct(omega_B) + h_w_B)));
     return I_inv_B_ * (tau_B - omega_B.cross(I_B_ * omega_B + h_w_B));

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "keepout/platform.hpp"
 #include "keepout/tolerances.hpp"
 
 namespace keepout {
@@ -60,7 +61,7 @@ namespace so3 {
 
 /// exp(phi^) by Rodrigues' formula, series below tol::kSmallAngle.
 /// Domain: any finite phi [rad]. The result is orthogonal to ~1 ulp.
-[[gnu::always_inline]] inline Mat3 exp(const Vec3& phi) {
+KEEPOUT_ALWAYS_INLINE Mat3 exp(const Vec3& phi) {
   const double th2 = phi.squaredNorm();
   double a, b;  // R = I + a phi^ + b phi^2
   // The branch tests th^2, so that the series (the integrator's usual
@@ -130,7 +131,7 @@ inline double angle(const Mat3& R) {
 /// Inverse right Jacobian applied to w: J_r(u)^-1 w, so that for
 /// R(t) = R0 exp(u(t)^) with dR/dt = R w^, du/dt = J_r(u)^-1 w.
 /// Domain: |u| < 2 pi (used with |u| = O(dt |omega|) in the integrator).
-[[gnu::always_inline]] inline Vec3 dexpInvRight(const Vec3& u, const Vec3& w) {
+KEEPOUT_ALWAYS_INLINE Vec3 dexpInvRight(const Vec3& u, const Vec3& w) {
   const double th2 = u.squaredNorm();
   double c;  // 1/th^2 - (1 + cos th) / (2 th sin th)
   if (th2 < tol::kSmallAngle * tol::kSmallAngle) {  // th^2, as in exp: no square root on the series

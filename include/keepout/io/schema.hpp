@@ -26,9 +26,9 @@ enum class ValueType {
   String,
   Enum,          // a string, one of SchemaKey::choices
   NumberOrAuto,  // the string "auto" or a number
-  Vec3,          // an array of 3 finite numbers
+  Vector3,       // an array of 3 finite numbers
   Quaternion,    // [w, x, y, z], 4 finite numbers
-  Mat3,          // 3 rows of 3 finite numbers
+  Matrix3,       // 3 rows of 3 finite numbers
   Attitude,      // a table with exactly one key of attitudeForms()
   TableArray,    // an array of tables (the keys below path.#); the range bounds their count
   IntegerList,   // an array of TOML integers, each within the range

@@ -25,6 +25,7 @@
 
 #include "keepout/dynamics/disturbance.hpp"
 #include "keepout/dynamics/rigid_body.hpp"
+#include "keepout/platform.hpp"
 
 namespace keepout {
 
@@ -46,6 +47,25 @@ namespace detail {
 /// The rate functor of a step without internal state.
 struct NoInternalState {};
 
+/// domega/dt at stage time t + c h (the model's torque there is tau_c),
+/// rate w and attitude exp(u^) from R. Always inlined: out of line, g++
+/// passed each stage's rate and result through memory, on the chain from
+/// the torque to the next state (docs/performance.md).
+struct StageAcceleration {
+  const RigidBody& body;
+  const RigidState& x;
+  const Vec3& tau_B;           // the held control torque [N*m]
+  const GravityGradient* gg;   // the attitude-dependent part, or null
+  const StoredMomentum& stored;
+  double t, h;                 // the step's start and length [s]
+
+  KEEPOUT_ALWAYS_INLINE Vec3 operator()(double c, const Vec3& tau_c, const Vec3& w, const Vec3& u) const {
+    const Vec3 tau = gg ? Vec3(tau_B + (tau_c + gg->torqueB(t + c * h, x.R_NB * so3::exp(u)))) : Vec3(tau_B + tau_c);
+    if (!stored.active) return body.angularAcceleration(w, tau);
+    return body.angularAcceleration(w, tau, Vec3(stored.h_B + (c * h) * stored.rate_B));
+  }
+};
+
 /// The shared RK4 stages. With Rate = NoInternalState, z is not touched and
 /// no stage attitude is formed; otherwise rate(R, omega, z, t) -> dz/dt.
 template <class Rate>
@@ -55,15 +75,7 @@ RigidState rk4StepImpl(const RigidBody& body, const RigidState& x, const Vec3& t
   constexpr bool kAugmented = !std::is_same_v<Rate, NoInternalState>;
   [[maybe_unused]] Vec3 z0, m1, m2, m3, m4;
   const GravityGradient* gg = dist.gravity_gradient ? &*dist.gravity_gradient : nullptr;
-  // domega/dt at stage time t + c h (the model's torque there is tau_c),
-  // rate w and attitude exp(u^) from R. Always inlined: out of line, g++
-  // passed each stage's rate and result through memory, on the chain from
-  // the torque to the next state (docs/performance.md).
-  const auto accel = [&](double c, const Vec3& tau_c, const Vec3& w, const Vec3& u) __attribute__((always_inline)) {
-    const Vec3 tau = gg ? Vec3(tau_B + (tau_c + gg->torqueB(t + c * h, x.R_NB * so3::exp(u)))) : Vec3(tau_B + tau_c);
-    if (!stored.active) return body.angularAcceleration(w, tau);
-    return body.angularAcceleration(w, tau, Vec3(stored.h_B + (c * h) * stored.rate_B));
-  };
+  const StageAcceleration accel{body, x, tau_B, gg, stored, t, h};
   const Vec3& w0 = x.omega_BN_B;
   // stage 1
   const Vec3 k1 = w0;
