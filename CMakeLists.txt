@@ -24,11 +24,17 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
+# ERFA (Debian liberfa-dev): the sky layer's time scales and ephemerides. It
+# ships a pkg-config file and no CMake package.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ERFA REQUIRED IMPORTED_TARGET erfa)
 
-# ---- the library: five layers and the umbrella target ------------------------
+# ---- the library: six layers and the umbrella target -------------------------
 # core:     tolerances and input limits, SO(3), cones, the potential, the random-number streams
 # control:  the laws, the sliding variable, the paper's bounds, the factory, the safety filter, the attitude
 #           estimator (MEKF), the C interface
+# sky:      the epoch and its time scales, the orbit, the Sun, the Moon and the Earth seen from the
+#           spacecraft, and their interpolated per-step model (docs/sky.md)
 # sim:      dynamics, actuators, references, the integrator and the simulator
 # campaign: Monte Carlo, sweeps and certify, over problem values
 # io:       the scenario schema and loader, the CSV/JSON/table writers
@@ -46,7 +52,11 @@ keepout_layer(control BELOW core
           src/control/law.cpp src/control/safety_filter.cpp src/control/c_api.cpp src/estimation/mekf.cpp)
 # keepout_version() of the C interface (keepout.h).
 set_source_files_properties(src/control/c_api.cpp PROPERTIES COMPILE_DEFINITIONS KEEPOUT_VERSION="${PROJECT_VERSION}")
-keepout_layer(sim BELOW control
+keepout_layer(sky BELOW control
+  HEADERS sky
+  SOURCES src/sky/epoch.cpp src/sky/kepler.cpp src/sky/orbit.cpp src/sky/ephemeris.cpp src/sky/sky_model.cpp
+  PRIVATE_LIBS PkgConfig::ERFA)
+keepout_layer(sim BELOW sky
   HEADERS dynamics simulation
   SOURCES src/sim/problem.cpp src/sim/reference.cpp src/sim/simulator.cpp src/sim/reaction_wheels.cpp src/sim/sensors.cpp src/sim/sensing.cpp
           src/sim/wheel_allocation.cpp

@@ -8,7 +8,7 @@ set -euo pipefail
 PACKAGES=(
   cmake g++ make
   libeigen3-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
-  libgtest-dev libbenchmark-dev
+  libgtest-dev libbenchmark-dev liberfa-dev pkg-config
   python3-dev pybind11-dev python3-numpy python3-matplotlib python3-pytest python3-pil python3-distributed
   python3-pandas
 )

@@ -29,6 +29,7 @@
 #include "keepout/io/loader.hpp"
 #include "keepout/keepout.h"
 #include "keepout/simulation/simulator.hpp"
+#include "keepout/sky/sky_model.hpp"
 #include "test_scenarios.hpp"
 #include "test_support.hpp"
 
@@ -475,6 +476,19 @@ TEST(Estimation, AllocatesNothing) {
   }
   EXPECT_EQ(g_allocations - n0, 0u) << "allocations in 1000 estimator steps";
   EXPECT_LT(so3::angle(f.attitude().transpose() * R), 1e-3);
+}
+// The sky's per-step call (docs/sky.md), knot refits included: 100 Hz for
+// 1300 s crosses two body knots and twenty orbit knots, then a jump back.
+TEST(Sky, UpdateAllocatesNothing) {
+  const sky::Epoch epoch = sky::Epoch::parse("2027-06-01T00:00:00Z").value();
+  sky::SkyModel model =
+      sky::SkyModel::create(epoch, sky::Orbit::circular(sky::OrbitModel::J2, 500.0, 97.4, 0.0, 0.0).value()).value();
+  const std::uint64_t n0 = g_allocations;
+  bool ok = true;
+  for (int i = 0; i <= 130000; ++i) ok = ok && model.update(0.01 * i).ok();
+  ok = ok && model.update(5.0).ok();
+  EXPECT_EQ(g_allocations - n0, 0u) << "allocations in 130001 sky updates";
+  EXPECT_TRUE(ok);
 }
 //
 // simulate()'s step loop: law, safety filter, wheel allocation and limits,

@@ -168,6 +168,30 @@ inline constexpr double kTinyNorm = 1e-300;
 // margins are below ~1e-18 on average, which the guard forbids.
 inline constexpr double kLogProductFloor = 1e-290;
 
+// --- The sky (docs/sky.md) ------------------------------------------------------
+// Kepler's equation (sky/kepler.hpp) takes E - sin E from its Taylor series
+// below this eccentric anomaly [rad]: to E^19/19! the series is exact to
+// 1e-19 of its sum there, while the subtraction E - sin E would lose all
+// relative precision as E -> 0 (it is ~E^3/6), and with it the residual of
+// an orbit near e = 1 at perigee. Above it E - sin E >= 0.158 and the
+// subtraction loses under 3 bits.
+inline constexpr double kKeplerSeriesAngle = 1.0;
+
+// Newton steps of Kepler's equation at most. The start is within a factor 2
+// of the root and the iterates decrease monotonically (sky/kepler.hpp); the
+// most any (e, M) takes, over a grid of e up to 1 - 1e-9 and M down to
+// 1e-300, is 7 (test: SkyKepler.MachinePrecisionOverEveryEccentricity), so
+// 12 is never reached: it only bounds the loop.
+inline constexpr int kKeplerMaxIterations = 12;
+
+// A j2 orbit from a state (sky/orbit.hpp) refits its ellipse until the
+// model's velocity at t = 0 matches the given one to this fraction of |v|
+// [-], a few ulp: each pass shrinks the mismatch by ~1e-3 (J2 (R_E/p)^2),
+// from ~1e-4 of |v|, so 4 passes reach it and kOrbitStatePasses only bounds
+// the loop (test: SkyOrbit.FromStateReturnsTheStateUnderJ2).
+inline constexpr double kOrbitStateMatch = 1e-15;
+inline constexpr int kOrbitStatePasses = 8;
+
 // --- The control path in float (docs/precision.md) ---------------------------
 // The control path is templated on its scalar T. Its guards and thresholds are
 // read through Precision<T>: for double they are the constants above, bit for

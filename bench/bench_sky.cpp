@@ -1,0 +1,98 @@
+// Benchmarks of the sky layer (docs/sky.md, "Cost"; docs/performance.md).
+// The budget: the sky adds at most 40 ns per control step for three
+// bodies. BM_SkyStep_100Hz is that step: SkyModel::update at t advancing by
+// 10 ms, its knot refits amortised over the run (a body knot every 600 s, an
+// orbit knot every 60 s of t).
+#include <benchmark/benchmark.h>
+
+#include "keepout/sky/ephemeris.hpp"
+#include "keepout/sky/sky_model.hpp"
+
+using namespace keepout;
+
+namespace {
+
+sky::SkyModel leoSky() {
+  const sky::Epoch epoch = sky::Epoch::parse("2027-06-01T00:00:00Z").value();
+  return sky::SkyModel::create(epoch, sky::Orbit::circular(sky::OrbitModel::J2, 500.0, 97.4, 30.0, 0.0).value())
+      .value();
+}
+
+// The per-step call at 100 Hz: three bodies, the limb, r, v, a.
+void BM_SkyStep_100Hz(benchmark::State& st) {
+  sky::SkyModel model = leoSky();
+  double t = 0.0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(model.update(t));
+    benchmark::DoNotOptimize(model.state());
+    t += 0.01;
+  }
+  st.counters["t_end_s"] = t;
+}
+BENCHMARK(BM_SkyStep_100Hz);
+
+// The same on an eccentric orbit (the Earth's rates all non-zero; the work is
+// the same, so this only shows that nothing depends on e).
+void BM_SkyStep_100Hz_Eccentric(benchmark::State& st) {
+  const sky::Epoch epoch = sky::Epoch::parse("2027-06-01T00:00:00Z").value();
+  sky::SkyModel model =
+      sky::SkyModel::create(epoch, sky::Orbit::fromElements(sky::OrbitModel::J2, {26600.0, 0.74, 63.4, 0, 270, 0}).value())
+          .value();
+  double t = 0.0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(model.update(t));
+    benchmark::DoNotOptimize(model.state());
+    t += 0.01;
+  }
+}
+BENCHMARK(BM_SkyStep_100Hz_Eccentric);
+
+// The interpolation alone: t stays inside one segment of both grids.
+void BM_SkyStep_NoRefit(benchmark::State& st) {
+  sky::SkyModel model = leoSky();
+  double t = 100.0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(model.update(t));
+    benchmark::DoNotOptimize(model.state());
+    t = t < 110.0 ? t + 0.01 : 100.0;
+  }
+}
+BENCHMARK(BM_SkyStep_NoRefit);
+
+// What the interpolation saves: the direct sky (ERFA's series at t, with
+// the bodies' accelerations by differences, and the analytic orbit).
+void BM_SkyExact(benchmark::State& st) {
+  const sky::SkyModel model = leoSky();
+  double t = 0.0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(model.exact(t));
+    t += 0.01;
+  }
+}
+BENCHMARK(BM_SkyExact)->Unit(benchmark::kMicrosecond);
+
+// One body knot: TDB, the Sun (epv00) and the Moon (three moon98).
+void BM_SkyBodyKnot(benchmark::State& st) {
+  const sky::Epoch epoch = sky::Epoch::parse("2027-06-01T00:00:00Z").value();
+  double t = 0.0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(sky::sunGeocentric(epoch.tdb(t)));
+    benchmark::DoNotOptimize(sky::moonGeocentric(epoch.tt(t)));
+    t += 600.0;
+  }
+}
+BENCHMARK(BM_SkyBodyKnot)->Unit(benchmark::kMicrosecond);
+
+// The analytic orbit at one t (an orbit knot): Kepler's equation and the
+// secular rotations.
+void BM_OrbitAt(benchmark::State& st) {
+  const sky::Orbit orbit = sky::Orbit::fromElements(sky::OrbitModel::J2, {26600.0, 0.74, 63.4, 0, 270, 0}).value();
+  double t = 0.0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(orbit.at(t));
+    t += 0.01;
+  }
+}
+BENCHMARK(BM_OrbitAt);
+
+}  // namespace
