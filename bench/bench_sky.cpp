@@ -1,8 +1,8 @@
 // Benchmarks of the sky layer (docs/sky.md, "Cost"; docs/performance.md).
 // The budget: the sky adds at most 40 ns per control step for three
 // bodies. BM_SkyStep_100Hz is that step: SkyModel::update at t advancing by
-// 10 ms, its knot refits amortised over the run (a body knot every 600 s, an
-// orbit knot every 60 s of t).
+// 10 ms, its knot refits amortised over the run (an ephemeris knot every
+// 600 s of t, a sky knot every 30 s).
 #include <benchmark/benchmark.h>
 
 #include "keepout/sky/ephemeris.hpp"

@@ -96,6 +96,7 @@ TEST(SkyKepler, OddAndPeriodicInM) {
 }
 
 TEST(SkyOrbit, KeplerReturnsToItsStartAfterOnePeriod) {
+  double worst = 0;
   for (const auto& el : someOrbits()) {
     const Orbit o = orbitOf(OrbitModel::Kepler, el);
     const double T = 2 * kPi * std::sqrt(el.a_km * el.a_km * el.a_km / kMu);  // Kepler's third law
@@ -107,9 +108,10 @@ TEST(SkyOrbit, KeplerReturnsToItsStartAfterOnePeriod) {
       const double dv = (s1.v_N_km_s - s0.v_N_km_s).norm() / s0.v_N_km_s.norm();
       EXPECT_LT(dr, 1e-9) << "a = " << el.a_km << " e = " << el.e << " turns " << turns;
       EXPECT_LT(dv, 1e-9) << "a = " << el.a_km << " e = " << el.e << " turns " << turns;
-      if (turns == 1 && el.e > 0.7) kt::report("Kepler: |r(T) - r(0)|/|r(0)|, e = 0.74", dr);
+      if (turns == 1) worst = std::max(worst, dr);
     }
   }
+  kt::report("Kepler: largest |r(T) - r(0)|/|r(0)| after one period", worst);
 }
 
 TEST(SkyOrbit, KeplerConservesEnergyAndAngularMomentum) {

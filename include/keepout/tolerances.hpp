@@ -180,8 +180,9 @@ inline constexpr double kKeplerSeriesAngle = 1.0;
 // Newton steps of Kepler's equation at most. The start is within a factor 2
 // of the root and the iterates decrease monotonically (sky/kepler.hpp); the
 // most any (e, M) takes, over a grid of e up to 1 - 1e-9 and M down to
-// 1e-300, is 7 (test: SkyKepler.MachinePrecisionOverEveryEccentricity), so
-// 12 is never reached: it only bounds the loop.
+// 1e-300, is 8, the last of which only confirms the root (test:
+// SkyKepler.MachinePrecisionOverEveryEccentricity), so 12 is never reached:
+// it only bounds the loop.
 inline constexpr int kKeplerMaxIterations = 12;
 
 // A j2 orbit from a state (sky/orbit.hpp) refits its ellipse until the

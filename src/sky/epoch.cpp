@@ -13,20 +13,20 @@ namespace keepout::sky {
 namespace {
 
 constexpr Error kBadFormat{ErrorCode::InvalidArgument,
-                           "epoch: expected an ISO 8601 UTC instant YYYY-MM-DDTHH:MM:SS[.fff]Z "
+                           "expected an ISO 8601 UTC instant YYYY-MM-DDTHH:MM:SS[.fff]Z "
                            "(1 to 9 decimals, a capital T and Z), for example 2027-06-01T00:00:00Z"};
 constexpr Error kBadYear{ErrorCode::InvalidArgument,
-                         "epoch: the year must be 1900 to 2099 (ERFA's ephemerides hold over 1900-2100)"};
-constexpr Error kBadMonth{ErrorCode::InvalidArgument, "epoch: the month must be 1 to 12"};
-constexpr Error kBadDay{ErrorCode::InvalidArgument, "epoch: the day is not in the month"};
-constexpr Error kBadHour{ErrorCode::InvalidArgument, "epoch: the hour must be 0 to 23"};
-constexpr Error kBadMinute{ErrorCode::InvalidArgument, "epoch: the minute must be 0 to 59"};
+                         "the year must be 1900 to 2099 (ERFA's ephemerides hold over 1900-2100)"};
+constexpr Error kBadMonth{ErrorCode::InvalidArgument, "the month must be 1 to 12"};
+constexpr Error kBadDay{ErrorCode::InvalidArgument, "the day is not in the month"};
+constexpr Error kBadHour{ErrorCode::InvalidArgument, "the hour must be 0 to 23"};
+constexpr Error kBadMinute{ErrorCode::InvalidArgument, "the minute must be 0 to 59"};
 constexpr Error kBadSecond{ErrorCode::InvalidArgument,
-                           "epoch: the second must be finite, in [0, 60), or in [60, 61) at 23:59 of a day "
+                           "the second must be finite, in [0, 60), or in [60, 61) at 23:59 of a day "
                            "that ends with a leap second in ERFA's table (2016-12-31 is one)"};
 constexpr Error kBadTime{ErrorCode::InvalidArgument,
-                         "epoch: the time from the epoch must be finite and stay within 1900-01-01 to 2100-12-31"};
-constexpr Error kBadDecimals{ErrorCode::InvalidArgument, "epoch: a UTC string has 0 to 9 decimals of the second"};
+                         "the time from the epoch must be finite and stay within 1900-01-01 to 2100-12-31"};
+constexpr Error kBadDecimals{ErrorCode::InvalidArgument, "a UTC string has 0 to 9 decimals of the second"};
 
 // n decimal digits of s from position at, or -1 if one is not a digit.
 int digits(std::string_view s, std::size_t at, std::size_t n) {

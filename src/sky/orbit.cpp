@@ -13,27 +13,27 @@
 namespace keepout::sky {
 namespace {
 
-constexpr Error kNotFinite{ErrorCode::InvalidArgument, "orbit: every element must be finite"};
-constexpr Error kBadA{ErrorCode::InvalidArgument, "orbit: a_km must be positive"};
+constexpr Error kNotFinite{ErrorCode::InvalidArgument, "every element must be finite"};
+constexpr Error kBadA{ErrorCode::InvalidArgument, "a_km must be positive"};
 constexpr Error kBadE{ErrorCode::InvalidArgument,
-                      "orbit: e must be in [0, 1): keepout models closed (elliptic) orbits"};
-constexpr Error kBadI{ErrorCode::InvalidArgument, "orbit: i_deg must be in [0, 180]"};
+                      "e must be in [0, 1): keepout models closed (elliptic) orbits"};
+constexpr Error kBadI{ErrorCode::InvalidArgument, "i_deg must be in [0, 180]"};
 constexpr Error kLowPerigee{ErrorCode::InvalidArgument,
-                            "orbit: the perigee a(1 - e) must be above the Earth's surface, R_E = 6378.137 km "
+                            "the perigee a(1 - e) must be above the Earth's surface, R_E = 6378.137 km "
                             "(by 1 m at least)"};
 constexpr Error kHighApogee{ErrorCode::InvalidArgument,
-                            "orbit: the apogee a(1 + e) must be at most 1.5e6 km, the Earth's Hill sphere "
+                            "the apogee a(1 + e) must be at most 1.5e6 km, the Earth's Hill sphere "
                             "(beyond it the Sun's pull dominates)"};
 constexpr Error kBadAltitude{ErrorCode::InvalidArgument,
-                             "orbit: altitude_km must be finite and at least 0.001 (a circular orbit above "
+                             "altitude_km must be finite and at least 0.001 (a circular orbit above "
                              "R_E = 6378.137 km)"};
-constexpr Error kStateNotFinite{ErrorCode::InvalidArgument, "orbit: r_km and v_km_s must be finite"};
+constexpr Error kStateNotFinite{ErrorCode::InvalidArgument, "r_km and v_km_s must be finite"};
 constexpr Error kNoMomentum{ErrorCode::InvalidArgument,
-                            "orbit: r_km must be non-zero and v_km_s not parallel to it (the orbit needs a plane)"};
+                            "r_km must be non-zero and v_km_s not parallel to it (the orbit needs a plane)"};
 constexpr Error kNotElliptic{ErrorCode::InvalidArgument,
-                             "orbit: the state is not on a closed orbit: |v|^2/2 - mu/|r| >= 0, so e >= 1"};
+                             "the state is not on a closed orbit: |v|^2/2 - mu/|r| >= 0, so e >= 1"};
 constexpr Error kNoSso{ErrorCode::InvalidArgument,
-                       "orbit: no sun-synchronous inclination at this altitude (J2's node drift is too slow)"};
+                       "no sun-synchronous inclination at this altitude (J2's node drift is too slow)"};
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 

@@ -8,10 +8,10 @@ namespace keepout::sky {
 namespace {
 
 constexpr Error kBadEphemerisKnot{ErrorCode::InvalidArgument,
-                                  "sky: ephemeris_knot_s must be in [1, 3600] s and a whole multiple of knot_s"};
-constexpr Error kBadKnot{ErrorCode::InvalidArgument, "sky: knot_s must be in [1, 60] s"};
+                                  "ephemeris_knot_s must be in [1, 3600] s and a whole multiple of knot_s"};
+constexpr Error kBadKnot{ErrorCode::InvalidArgument, "knot_s must be in [1, 60] s"};
 constexpr Error kBadTime{ErrorCode::InvalidArgument,
-                         "sky: t must be finite and at most 3.2e9 s (100 years) from the epoch"};
+                         "t must be finite and at most 3.2e9 s (100 years) from the epoch"};
 
 bool timeInDomain(double t) { return std::isfinite(t) && std::fabs(t) <= kMaxSkyTime_s; }
 
