@@ -83,7 +83,7 @@ Result<Orbit> Orbit::build(OrbitModel model, const Mat3& R_NP, double a, double 
   o.M_rate_ = o.n_;
   if (model == OrbitModel::J2) {
     // SK4: the first-order secular rates of the mean elements (Vallado,
-    // Fundamentals of Astrodynamics, 4th ed., eqs. 9-41), p = a (1 - e^2).
+    // Fundamentals of Astrodynamics and Applications, 4th ed., ch. 9), p = a (1 - e^2).
     const double cos_i = R_NP(2, 2);  // W . z
     const double p = a * o.b_over_a_ * o.b_over_a_;
     const double k = 0.75 * o.n_ * kJ2 * (kEarthRadius / p) * (kEarthRadius / p);

@@ -96,7 +96,7 @@ class Orbit {
   /// The sun-synchronous inclination of a circular j2 orbit altitude_km above
   /// R_E: the i whose node drift matches the Sun's mean motion, 360 deg per
   /// tropical year (365.2421897 d), cos i = -Omega_dot_sun / (3/2 n J2 (R_E/a)^2)
-  /// [rad]. Domain: altitude_km > 0 with |cos i| <= 1 (below ~5970 km).
+  /// [rad]. Domain: altitude_km > 0 with |cos i| <= 1 (below about 5980 km).
   static Result<double> sunSynchronousInclination_rad(double altitude_km);
 
  private:
