@@ -119,26 +119,26 @@ JulianDate Epoch::tdb(double t_s) const {
   return d;
 }
 
-Result<UtcTime> Epoch::utc(double t_s) const {
-  if (!std::isfinite(t_s)) return kBadTime;
-  const JulianDate a = tai(t_s);
+// The UTC calendar fields of a TAI date, the second rounded to `decimals`
+// (eraD2dtf carries the rounding into the minute, a leap second and the
+// day). False outside the domain of Epoch::utc.
+static bool utcFields(const JulianDate& tai, int decimals, int& y, int& m, int& d, int hmsf[4]) {
   double utc1 = 0, utc2 = 0;
-  if (eraTaiutc(a.jd1, a.jd2, &utc1, &utc2) < 0) return kBadTime;
+  if (eraTaiutc(tai.jd1, tai.jd2, &utc1, &utc2) < 0) return false;
+  if (eraD2dtf("UTC", decimals, utc1, utc2, &y, &m, &d, hmsf) < 0) return false;
+  return y >= kMinEpochYear && y <= kMaxEpochYear + 1;
+}
+
+Result<UtcTime> Epoch::utc(double t_s) const {
   int y = 0, m = 0, d = 0, hmsf[4] = {0, 0, 0, 0};
-  if (eraD2dtf("UTC", 9, utc1, utc2, &y, &m, &d, hmsf) < 0) return kBadTime;
-  if (y < kMinEpochYear || y > kMaxEpochYear + 1) return kBadTime;
+  if (!std::isfinite(t_s) || !utcFields(tai(t_s), 9, y, m, d, hmsf)) return kBadTime;
   return UtcTime{y, m, d, hmsf[0], hmsf[1], hmsf[2] + hmsf[3] * 1e-9};
 }
 
 Result<UtcString> Epoch::formatUtc(double t_s, int decimals) const {
   if (decimals < 0 || decimals > 9) return kBadDecimals;
-  if (!std::isfinite(t_s)) return kBadTime;
-  const JulianDate a = tai(t_s);
-  double utc1 = 0, utc2 = 0;
-  if (eraTaiutc(a.jd1, a.jd2, &utc1, &utc2) < 0) return kBadTime;
   int y = 0, m = 0, d = 0, hmsf[4] = {0, 0, 0, 0};
-  if (eraD2dtf("UTC", decimals, utc1, utc2, &y, &m, &d, hmsf) < 0) return kBadTime;
-  if (y < kMinEpochYear || y > kMaxEpochYear + 1) return kBadTime;
+  if (!std::isfinite(t_s) || !utcFields(tai(t_s), decimals, y, m, d, hmsf)) return kBadTime;
   UtcString out;
   char* p = out.text.data();
   const std::size_t size = out.text.size();

@@ -65,11 +65,7 @@ Result<SkyModel> SkyModel::create(const Epoch& epoch, const std::optional<Orbit>
   if (!(options.ephemeris_knot_s >= 1.0 && options.ephemeris_knot_s <= 3600.0) ||
       !(std::fabs(ratio - std::round(ratio)) <= 1e-9 * ratio))
     return kBadEphemerisKnot;
-  SkyModel m;
-  m.epoch_ = epoch;
-  m.orbit_ = orbit;
-  m.options_ = options;
-  return m;
+  return SkyModel(epoch, orbit, options);
 }
 
 SkyModel::EphemerisKnot SkyModel::ephemerisKnot(std::int64_t k) const {

@@ -88,6 +88,8 @@ class Epoch {
   Result<UtcString> formatUtc(double t_s, int decimals = 3) const;
 
  private:
+  Epoch() = default;  // through fromUtc or parse only
+
   UtcTime utc0_;
   double jd0_ = 0;              // the Julian date of 0h UTC of the epoch's day [d]
   double tai0_s_ = 0;           // TAI at t = 0, in SI seconds from jd0_ [s]

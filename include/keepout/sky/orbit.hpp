@@ -100,6 +100,8 @@ class Orbit {
   static Result<double> sunSynchronousInclination_rad(double altitude_km);
 
  private:
+  Orbit() = default;  // through the factories only
+
   // The ellipse through (r, v) with the model's rates.
   static Result<Orbit> osculating(OrbitModel model, const Vec3& r_N_km, const Vec3& v_N_km_s);
   static Result<Orbit> build(OrbitModel model, const Mat3& R_NP, double a, double e, double M0);

@@ -4,22 +4,24 @@
 // derivatives, the Earth's limb radius with its two derivatives, and the
 // spacecraft's r, v, a in N.
 //
-// Evaluated directly, the sky costs ~150 us (ERFA) plus ~0.3 us (the
+// Evaluated directly, the sky costs ~157 us (ERFA) plus ~0.3 us (the
 // analytic orbit), and from interpolated positions ~80 ns (three
 // normalisations and their derivatives): all over the per-step budget of
 // 40 ns. So it is built in two levels of knots, on fixed grids anchored at
 // t = 0 (docs/theory.md, SK9):
 //   ephemeris knots, every ephemeris_knot_s: the geocentric Sun and Moon
 //     from ERFA (r, v), joined by cubic Hermite interpolants;
-//   sky knots, every knot_s (ephemeris_knot_s is a whole multiple of it):
-//     the exact sky of those interpolants and of the analytic orbit (each
-//     direction and its two derivatives, the limb radius and its two, r, v,
-//     a; sky/bodies.hpp), joined by one quintic Hermite interpolant of all
-//     of them stacked in one vector.
+//   sky knots, every knot_s (ephemeris_knot_s is a whole multiple of it, so
+//     that no sky segment straddles an ephemeris knot): the exact sky of
+//     those interpolants and of the analytic orbit (each direction and its
+//     two derivatives, the limb's sine and its two; sky/bodies.hpp), joined
+//     by one quintic Hermite interpolant of them stacked in one vector
+//     (SkyStack).
 // A step evaluates that one quintic (three Horner sums over the stacked
-// vector, in packed SIMD) and nothing else. docs/sky.md gives the measured
-// error against direct evaluation (SkyModel::exact), below 1e-6 rad by
-// orders. The interpolated directions are unit to that error, not exactly.
+// vector, in packed SIMD) and the limb radius from its sine. docs/sky.md
+// gives the measured error against direct evaluation (SkyModel::exact):
+// below 1e-9 rad everywhere in the domain, 1e-12 in LEO. The interpolated
+// directions are unit to that error, not exactly.
 //
 // The knot cache. update(t) keeps the segment that holds t; when t leaves
 // it, the next segment is fitted (one new knot: the last one is reused when
@@ -119,6 +121,9 @@ class SkyModel {
   static constexpr double kBodyAccelerationStep_s = 60.0;
 
  private:
+  SkyModel(const Epoch& epoch, const std::optional<Orbit>& orbit, const SkyOptions& options)
+      : epoch_(epoch), orbit_(orbit), options_(options) {}
+
   struct EphemerisKnot {
     BodyPositionVelocity sun, moon;
   };
