@@ -49,7 +49,8 @@ set_source_files_properties(src/control/c_api.cpp PROPERTIES COMPILE_DEFINITIONS
 keepout_layer(sim BELOW control
   HEADERS dynamics simulation
   SOURCES src/sim/problem.cpp src/sim/reference.cpp src/sim/simulator.cpp src/sim/reaction_wheels.cpp src/sim/sensors.cpp src/sim/sensing.cpp
-          src/sim/wheel_allocation.cpp
+          src/sim/wheel_allocation.cpp src/sim/actuator.cpp src/sim/wheel_actuator.cpp src/sim/law_stage.cpp
+          src/sim/run_metrics.cpp
   PRIVATE_LIBS fmt::fmt)
 keepout_layer(campaign BELOW sim
   HEADERS campaign

@@ -1,7 +1,8 @@
 #pragma once
 // The closed-loop simulator: sampled control (zero-order hold), RK4 substeps,
-// optional actuator saturation, and the run metrics of summary.json. The
-// run's geometry and settings stay in the Problem; writers take both.
+// the actuator, and the run metrics of summary.json. The run's geometry and
+// settings stay in the Problem; writers take both. simulate() is a loop over
+// components (docs/architecture.md, "The simulator's components").
 
 #include <array>
 #include <functional>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "keepout/control/bounds.hpp"
+#include "keepout/simulation/actuator.hpp"
 #include "keepout/simulation/problem.hpp"
 
 namespace keepout {
@@ -104,6 +106,9 @@ inline constexpr double kReachTol = 1e-3;
 struct SimulationOptions {
   bool keep_trajectory = true;                     // false: metrics only (Monte Carlo)
   std::function<void(double fraction)> progress;   // called ~100 times if set
+  /// Builds the run's actuator in place of makeActuator(problem) when set:
+  /// a caller's own actuator model (tests/test_actuator.cpp has one).
+  ActuatorFactory make_actuator;
 };
 
 struct SimulationResult {

@@ -1,0 +1,111 @@
+#pragma once
+// The flight computer's control step: the law, and the braking-aware safety
+// filter between it and the actuator (docs/safety.md), in the law's scalar:
+// with controller.scalar = "float" both run in float, as a single-precision
+// flight build runs them (docs/precision.md). With an estimator the filter's
+// buffer grows by the estimation margin each step (E9); with an actuator that
+// keeps momentum in the body (wheels) it shapes the reaction torque (S8).
+// The law's internal state, when it has one, is integrated by the plant
+// with the rate given here.
+//
+// Lifecycle: construction from the Problem leaves the law at its initial
+// condition; reset() returns there; step() at each control instant and
+// endPeriod() after the period's RK4 substeps. Allocation-free after
+// construction.
+
+#include <memory>
+#include <optional>
+
+#include "keepout/control/law.hpp"
+#include "keepout/control/safety_filter.hpp"
+#include "keepout/simulation/problem.hpp"
+#include "keepout/simulation/rk4.hpp"
+#include "reference_source.hpp"
+#include "state_estimator.hpp"
+
+namespace keepout::sim {
+
+/// The control step's outputs at t.
+struct LawStep {
+  ControlOutput u;               // the law's
+  SafetyStep f;                  // the filter's; f.tau_B is the command (u.tau_B when the filter did not run)
+  bool filtered = false;         // the filter ran (it is on and u's status is Ok)
+  double est_margin_rad = 0.0;   // the estimation margin added to the filter's buffer (E9); 0 without [rad]
+  Vec3 z = Vec3::Zero();         // the law's internal state at t (zero without) [N*m]
+};
+
+/// The safety filter in the law's scalar, or none.
+class FilterStage {
+ public:
+  explicit FilterStage(const Problem& p);
+  bool on() const { return d_ || f_; }
+  /// beta, the angle kept from every cone edge [rad], rounded to the filter's scalar.
+  void setBuffer(double buffer_rad);
+  /// SafetyFilterT::apply in the filter's scalar, widened back. Domain: on().
+  SafetyStep apply(const AttitudeState& x, const Vec3& tau_nom_B, double h_w) const {
+    if (d_) return d_->apply(x, tau_nom_B, h_w);
+    return f_->apply(x.cast<float>(), tau_nom_B.cast<float>(), static_cast<float>(h_w)).cast<double>();
+  }
+
+ private:
+  std::optional<SafetyFilter> d_;
+  std::optional<SafetyFilterT<float>> f_;
+};
+
+/// dz/dt of the law's internal state at an RK4 stage. With an estimator it
+/// reads what the flight computer knows between two control instants: the
+/// estimate dead-reckoned with its rate (E7).
+struct InternalStateRate {
+  const AttitudeController& law;
+  const StateEstimator& est;
+  const ReferenceSource& reference;
+  double t_ctrl;  // the last control instant [s]
+
+  Vec3 operator()(const Mat3& R_NB, const Vec3& omega_B, const Vec3& z, double ts) const {
+    if (const SensingLoop* s = est.sensing())
+      return law.internalStateRate(AttitudeState{s->predicted(ts - t_ctrl), est.seen().omega_BN_B}, z,
+                                   reference(ts), ts);
+    return law.internalStateRate(AttitudeState{R_NB, omega_B}, z, reference(ts), ts);
+  }
+};
+
+class LawStage {
+ public:
+  /// The problem, the estimator and the reference must outlive it.
+  LawStage(const Problem& p, const StateEstimator& est, const ReferenceSource& reference);
+
+  void reset();
+
+  /// At control instant t: the law at the state it reads and the
+  /// reference, then the filter; stored is the actuator's momentum inside
+  /// the body at t (Actuator::stored()).
+  const LawStep& step(const AttitudeState& seen, const AttitudeReference& ref, double t, const StoredMomentum& stored);
+
+  /// The outputs of the last step().
+  const LawStep& last() const { return out_; }
+  /// The internal state the plant integrates over the period, from the
+  /// last step's z; null when the law has none.
+  Vec3* integrated() { return has_z_ ? &z_next_ : nullptr; }
+  InternalStateRate rate() const { return {*ctrl_, est_, reference_, t_ctrl_}; }
+  /// After the period's substeps: the integrated internal state back into the law.
+  void endPeriod() {
+    if (has_z_) ctrl_->setInternalState(z_next_);
+  }
+  /// Whether the integrated internal state is finite.
+  bool finite() const { return allCoeffsFinite(z_next_); }
+  bool filterOn() const { return filter_.on(); }
+
+ private:
+  const Problem& p_;
+  const StateEstimator& est_;
+  const ReferenceSource& reference_;
+  std::unique_ptr<AttitudeController> ctrl_;
+  FilterStage filter_;
+  double brake_;      // the envelope's guaranteed brake U_bar - d_bar, for the estimation margin [N*m]
+  bool has_z_;
+  double t_ctrl_ = 0.0;              // [s]
+  Vec3 z_next_ = Vec3::Zero();       // the internal state as the plant integrates it
+  LawStep out_;
+};
+
+}  // namespace keepout::sim
