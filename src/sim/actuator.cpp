@@ -1,15 +1,17 @@
 #include "keepout/simulation/actuator.hpp"
 
-#include "box_actuator.hpp"
-#include "wheel_actuator.hpp"
+#include <type_traits>
+#include <utility>
+
+#include "library_actuator.hpp"
 
 namespace keepout {
 
-// One line per actuator the library builds (docs/architecture.md, "Where a
-// new part goes").
+// The library's factory (makeLibraryActuator), behind the interface.
 std::unique_ptr<Actuator> makeActuator(const Problem& p) {
-  if (p.wheels) return std::make_unique<sim::WheelActuator>(p);
-  return std::make_unique<sim::BoxActuator>(p);
+  return std::visit(
+      [](auto&& a) -> std::unique_ptr<Actuator> { return std::make_unique<std::decay_t<decltype(a)>>(std::move(a)); },
+      sim::makeLibraryActuator(p));
 }
 
 }  // namespace keepout

@@ -108,4 +108,34 @@ class LawStage {
   LawStep out_;
 };
 
+// Inline: it runs at every control instant, and out of line its outputs went
+// through memory (docs/performance.md, "The simulator's components").
+inline const LawStep& LawStage::step(const AttitudeState& seen, const AttitudeReference& ref, double t,
+                                     const StoredMomentum& stored) {
+  t_ctrl_ = t;
+  if (const SensingLoop* s = est_.sensing(); s && filter_.on()) {
+    out_.est_margin_rad = s->estimationMargin(p_.inertia_B, brake_);
+    filter_.setBuffer(p_.safety.buffer_rad + out_.est_margin_rad);
+  }
+  ControlOutput& u = out_.u;
+  u = ctrl_->update(seen, ref, t);
+  out_.z = ctrl_->internalState();
+  z_next_ = out_.z;
+  SafetyStep& f = out_.f;
+  f = SafetyStep{};
+  f.tau_B = u.tau_B;
+  out_.filtered = filter_.on() && u.diag.status == DomainStatus::Ok;
+  if (!out_.filtered) return out_;
+  if (stored.active) {
+    // The filter shapes the reaction torque -G u = tau + omega x G h; the
+    // gyroscopic part does no work (docs/safety.md).
+    const Vec3 gyro = seen.omega_BN_B.cross(stored.h_B);
+    f = filter_.apply(seen, Vec3(u.tau_B + gyro), stored.h_B.norm());
+    f.tau_B = f.active || f.clipped ? Vec3(f.tau_B - gyro) : u.tau_B;
+  } else {
+    f = filter_.apply(seen, u.tau_B, 0.0);
+  }
+  return out_;
+}
+
 }  // namespace keepout::sim

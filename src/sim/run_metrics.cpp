@@ -46,34 +46,12 @@ RunMetrics::RunMetrics(const Problem& p, const SimulationOptions& opt, Simulatio
         std::min(static_cast<double>(p.sim.trajectoryRows()), limits::kMaxTrajectoryRows)));
 }
 
-bool RunMetrics::step(const ControlInstant& c) {
-  const double est_err_deg = observeEstimate(c);
-  const ControlOutput& u = c.law.u;
-  max_est_margin_ = std::max(max_est_margin_, c.law.est_margin_rad);
-  if (c.law.filtered) min_barrier_ = std::min(min_barrier_, c.law.f.h_min);
-  const bool ok = u.diag.status == DomainStatus::Ok;
-  const bool last = c.k == n_steps_ || !ok;
-  if (settle_.unsettled(c.ref.R_ND, c.x.R_NB, last, err_deg_)) last_unsettled_ = c.k;
-  if (ok && has_S_ && !sum_.reach_time_s && u.diag.S.norm() <= kReachTol) sum_.reach_time_s = c.t;
-  if (opt_.keep_trajectory && (c.k % p_.sim.output_every == 0 || last)) record(c, est_err_deg);
-  sum_.final_delta_hat = c.law.z;  // the last control instant's value is the final one
-  if (!ok) {
-    stopped(c);
-    return true;
-  }
-  if (last) return true;
-  count(c);
-  return false;
-}
-
-double RunMetrics::observeEstimate(const ControlInstant& c) {
-  const SensingLoop* s = est_.sensing();
-  if (!s) return 0.0;
+double RunMetrics::observeEstimate(const ControlInstant& c, const SensingLoop& s) {
   const double err_deg = so3::angle(Mat3(est_.seen().R_NB.transpose() * c.x.R_NB)) * kRadToDeg;
   est_err_sq_ += err_deg * err_deg;
   ++n_est_;
   est_err_max_ = std::max(est_err_max_, err_deg);
-  if (s->trackerBlind()) blind_s_ += std::min(s->trackerPeriod(), t_end_ - c.t);
+  if (s.trackerBlind()) blind_s_ += std::min(s.trackerPeriod(), t_end_ - c.t);
   return err_deg;
 }
 
@@ -117,22 +95,6 @@ void RunMetrics::record(const ControlInstant& c, double est_err_deg) {
     s.est_nees = e->filter().attitudeNees(x.R_NB);
   }
   res_.samples.push_back(s);
-}
-
-void RunMetrics::count(const ControlInstant& c) {
-  const SafetyStep& f = c.law.f;
-  if (c.act.clipped || f.clipped) ++sum_.saturated_steps;
-  if (c.act.torque_limited) ++sum_.wheel_torque_saturated_steps;
-  if (c.act.speed_limited) ++sum_.wheel_speed_saturated_steps;
-  if (f.active) ++sum_.filter_active_steps;
-  if (f.infeasible) ++sum_.filter_infeasible_steps;
-  const Vec3& tau = c.act.tau_B;
-  const double tn = tau.norm();
-  sum_.peak_torque_Nm = std::max(sum_.peak_torque_Nm, tau.cwiseAbs().maxCoeff());
-  sum_.peak_torque_norm_Nm = std::max(sum_.peak_torque_norm_Nm, tn);
-  sum_.effort_Nms += tn * T_;
-  if (c.k > 0) torque_variation_ += (tau - tau_prev_).norm();
-  tau_prev_ = tau;
 }
 
 void RunMetrics::stopped(const ControlInstant& c) {

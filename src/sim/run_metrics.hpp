@@ -11,6 +11,8 @@
 // loop: the samples go into the reserve, and the warnings are written only
 // where the run stops.
 
+#include <algorithm>
+
 #include "keepout/simulation/actuator.hpp"
 #include "keepout/simulation/environment.hpp"
 #include "keepout/simulation/simulator.hpp"
@@ -54,7 +56,7 @@ class RunMetrics {
   void finish(long k, const LawStep& last);
 
  private:
-  double observeEstimate(const ControlInstant& c);  // the estimate's error at t [deg], accumulated
+  double observeEstimate(const ControlInstant& c, const SensingLoop& s);  // the estimate's error at t [deg], accumulated
   void record(const ControlInstant& c, double est_err_deg);
   void count(const ControlInstant& c);
   void stopped(const ControlInstant& c);
@@ -84,5 +86,43 @@ class RunMetrics {
   Vec3 tau_prev_ = Vec3::Zero();  // the applied torque of the previous control step [N*m]
   double torque_variation_ = 0.0; // sum of ||tau_k - tau_(k-1)|| [N*m]
 };
+
+// step() and count() are inline: they run at every control instant (docs/performance.md).
+inline bool RunMetrics::step(const ControlInstant& c) {
+  const SensingLoop* s = est_.sensing();
+  const double est_err_deg = s ? observeEstimate(c, *s) : 0.0;
+  const ControlOutput& u = c.law.u;
+  max_est_margin_ = std::max(max_est_margin_, c.law.est_margin_rad);
+  if (c.law.filtered) min_barrier_ = std::min(min_barrier_, c.law.f.h_min);
+  const bool ok = u.diag.status == DomainStatus::Ok;
+  const bool last = c.k == n_steps_ || !ok;
+  if (settle_.unsettled(c.ref.R_ND, c.x.R_NB, last, err_deg_)) last_unsettled_ = c.k;
+  if (ok && has_S_ && !sum_.reach_time_s && u.diag.S.norm() <= kReachTol) sum_.reach_time_s = c.t;
+  if (opt_.keep_trajectory && (c.k % p_.sim.output_every == 0 || last)) record(c, est_err_deg);
+  sum_.final_delta_hat = c.law.z;  // the last control instant's value is the final one
+  if (!ok) {
+    stopped(c);
+    return true;
+  }
+  if (last) return true;
+  count(c);
+  return false;
+}
+
+inline void RunMetrics::count(const ControlInstant& c) {
+  const SafetyStep& f = c.law.f;
+  if (c.act.clipped || f.clipped) ++sum_.saturated_steps;
+  if (c.act.torque_limited) ++sum_.wheel_torque_saturated_steps;
+  if (c.act.speed_limited) ++sum_.wheel_speed_saturated_steps;
+  if (f.active) ++sum_.filter_active_steps;
+  if (f.infeasible) ++sum_.filter_infeasible_steps;
+  const Vec3& tau = c.act.tau_B;
+  const double tn = tau.norm();
+  sum_.peak_torque_Nm = std::max(sum_.peak_torque_Nm, tau.cwiseAbs().maxCoeff());
+  sum_.peak_torque_norm_Nm = std::max(sum_.peak_torque_norm_Nm, tn);
+  sum_.effort_Nms += tn * T_;
+  if (c.k > 0) torque_variation_ += (tau - tau_prev_).norm();
+  tau_prev_ = tau;
+}
 
 }  // namespace keepout::sim

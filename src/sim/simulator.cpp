@@ -7,6 +7,7 @@
 #include "disturbance_source.hpp"
 #include "keepout/simulation/environment.hpp"
 #include "law_stage.hpp"
+#include "library_actuator.hpp"
 #include "plant.hpp"
 #include "reference_source.hpp"
 #include "run_metrics.hpp"
@@ -27,37 +28,38 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   Environment env(sc);
   Plant plant(sc);
   DisturbanceSource dist(sc);
-  const std::unique_ptr<Actuator> act = opt.make_actuator ? opt.make_actuator(sc) : makeActuator(sc);
   StateEstimator est(sc);
   const ReferenceSource reference(sc);
   LawStage law(sc, est, reference);
   DelayLine delay(sc);
-  RunMetrics metrics(sc, opt, res, env, est, *act, dist);
+  ActuatorStage act(sc, opt);
+  RunMetrics metrics(sc, opt, res, env, est, act.get(), dist);
   metrics.observe(0.0, plant.state());
 
   const long n_steps = sc.sim.steps();
   const double T = sc.sim.control_period;
   const double h = plant.substepLength();
   const long progress_every = std::max(1L, n_steps / 100);
+  StoredMomentum stored = act.stored();  // the actuator's, at t and then at each RK4 step's start
   long k = 0;
   for (;; ++k) {
     const double t = static_cast<double>(k) * T;
     const AttitudeReference ref = reference(t);
     env.step(t);
-    const LawStep& u = law.step(est.step(k, plant.state()), ref, t, act->stored());
-    const ActuatorOutput a = act->step({delay.step(k, u.f.tau_B), plant.state(), delay.quantiser()});
+    const LawStep& u = law.step(est.step(k, plant.state()), ref, t, stored);
+    const ActuatorOutput a = act.step({delay.step(k, u.f.tau_B), plant.state(), delay.quantiser()});
     if (metrics.step({k, t, plant.state(), ref, u, a})) break;
-    StoredMomentum stored = a.stored;
+    stored = a.stored;
     for (int j = 0; j < sc.sim.substeps; ++j) {
       const double ts = t + j * h;
       plant.step(ts, a.tau_hold_B, stored, dist, law.integrated(), law.rate());
       env.step(ts + h);
       metrics.observe(ts + h, plant.state());
       est.substep(j, plant.state());
-      stored = act->advance(h, plant.state());
+      stored = act.advance(h, plant.state());
     }
     law.endPeriod();
-    if (!plant.finite() || !law.finite() || !act->finite()) {
+    if (!plant.finite() || !law.finite() || !act.finite()) {
       metrics.diverged(t, T, h);
       ++k;
       break;

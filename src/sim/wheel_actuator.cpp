@@ -40,8 +40,6 @@ ActuatorOutput WheelActuator::step(const ActuatorInput& in) {
   return out;
 }
 
-bool WheelActuator::finite() const { return allCoeffsFinite(h_); }
-
 void WheelActuator::observe(const RigidState& x) {
   max_speed_ = std::max(max_speed_, w_.speed(h_, x.omega_BN_B).cwiseAbs().maxCoeff());
   max_drift_ = std::max(max_drift_, (momentumN(x) - H_N0_).norm());

@@ -27,7 +27,7 @@ class WheelActuator final : public Actuator {
     observe(x);
     return stored_;
   }
-  bool finite() const override;
+  bool finite() const override { return allCoeffsFinite(h_); }
   void record(const RigidState& x, TrajectorySample& s) const override;
   void finish(RunSummary& sum) const override;
 
