@@ -185,11 +185,12 @@ TEST(EndToEnd, ADivergedIntegrationStopsTheRunBeforeAnyNonFiniteSample) {
 }
 
 // The loop gates the atan2 of the margins and of the settle angle behind
-// cosine comparisons (simulator.cpp). With a sample at every control step the
-// summary must equal what the samples' exact angles give: the smallest
-// margin to the bit, at the same step and cone, and the settle time of the
-// last sample above settle_tol_deg. Example 1 unconstrained crosses its cone
-// (margins below zero), Example 2 has three cones.
+// cosine comparisons (src/sim/margin_tracker.hpp, settle_gate.hpp). With a
+// sample at every control step the summary must equal what the samples'
+// exact angles give: the smallest margin to the bit, at the same step and
+// cone, and the settle time of the last sample above settle_tol_deg.
+// Example 1 unconstrained crosses its cone (margins below zero), Example 2
+// has three cones.
 TEST(EndToEnd, GatedMarginsAndSettleTimeEqualTheExactAnglesAtEveryStep) {
   for (const char* file : {"example1.toml", "example2.toml", "example1_unconstrained.toml"}) {
     const Scenario sc = scenario(file, {{"simulation.output_every", "1"}});

@@ -29,6 +29,7 @@
 #include "keepout/io/loader.hpp"
 #include "keepout/keepout.h"
 #include "keepout/simulation/simulator.hpp"
+#include "test_actuators.hpp"
 #include "test_scenarios.hpp"
 #include "test_support.hpp"
 
@@ -532,6 +533,25 @@ const LoopCase kLoopCases[] = {
                                           {"sensors.star_tracker.sun_exclusion_deg", "179"},
                                           {"sensors.star_tracker.sun_direction", "[1, 0, 0]"}}},
 };
+
+// A caller's actuator (SimulationOptions::make_actuator) in the same loop:
+// the test-only SlewLimitedActuator (tests/test_actuators.hpp), with the
+// filter and the estimator, called through the Actuator interface.
+TEST(StepLoopCallersActuator, AllocatesNothingAfterInit) {
+  const Scenario sc = kt::scenario("example2.toml", {{"actuator.max_torque", "[1, 1, 1]"}, {"safety.filter", "\"cbf\""},
+                                                     {"estimator.type", "\"mekf\""}, {"simulation.duration", "20"}});
+  std::vector<std::uint64_t> seen;
+  seen.reserve(256);
+  SimulationOptions opt;
+  opt.make_actuator = [](const Problem& p) { return std::make_unique<kt::SlewLimitedActuator>(p, 20.0); };
+  opt.progress = [&seen](double f) {
+    if (f < 1.0) seen.push_back(g_allocations);
+  };
+  const SimulationResult r = simulate(sc, opt);
+  ASSERT_GE(seen.size(), 50u) << "the loop ran " << r.summary.steps << " steps";
+  EXPECT_GT(r.summary.saturated_steps, 0) << "the slew limit never bound";
+  EXPECT_EQ(seen.back() - seen.front(), 0u) << "allocations in the step loop over " << r.summary.steps << " steps";
+}
 
 INSTANTIATE_TEST_SUITE_P(
     LawContract, StepLoop, testing::Combine(testing::ValuesIn(kLoopCases), testing::Bool()),

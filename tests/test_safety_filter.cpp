@@ -442,8 +442,8 @@ TEST(SafetyFilter, LeavesTheConstrainedDemoRunsUnchangedWhereNothingBinds) {
     const Scenario plain = loadScenario(scenarioPath(f), {{"actuator.max_torque", "[1000, 1000, 1000]"}});
     Scenario filtered = plain;
     filtered.safety.enabled = true;
-    const RunSummary a = simulate(plain, {.keep_trajectory = false, .progress = {}}).summary;
-    const RunSummary b = simulate(filtered, {.keep_trajectory = false, .progress = {}}).summary;
+    const RunSummary a = simulate(plain, {.keep_trajectory = false, .progress = {}, .make_actuator = {}}).summary;
+    const RunSummary b = simulate(filtered, {.keep_trajectory = false, .progress = {}, .make_actuator = {}}).summary;
     EXPECT_EQ(b.filter_active_steps, 0) << f;
     ASSERT_TRUE(a.min_margin_deg && b.min_margin_deg && a.settle_time_s && b.settle_time_s);
     EXPECT_EQ(*a.min_margin_deg, *b.min_margin_deg) << f;
@@ -456,8 +456,8 @@ TEST(SafetyFilter, KeepsTheConeThatTheUnconstrainedLawEnters) {
   const Scenario plain = loadScenario(scenarioPath("example1_unconstrained.toml"), {{"actuator.max_torque", "[2, 2, 2]"}});
   Scenario filtered = plain;
   filtered.safety.enabled = true;
-  EXPECT_TRUE(simulate(plain, {.keep_trajectory = false, .progress = {}}).summary.violated);
-  const RunSummary s = simulate(filtered, {.keep_trajectory = false, .progress = {}}).summary;
+  EXPECT_TRUE(simulate(plain, {.keep_trajectory = false, .progress = {}, .make_actuator = {}}).summary.violated);
+  const RunSummary s = simulate(filtered, {.keep_trajectory = false, .progress = {}, .make_actuator = {}}).summary;
   EXPECT_FALSE(s.violated);
   EXPECT_GT(s.filter_active_steps, 0);
   EXPECT_GE(*s.min_barrier, -1e-12);

@@ -75,7 +75,7 @@ TEST(Tracking, SequenceStartsEachSegmentWhereThePreviousEnded) {
   EXPECT_EQ(moved.at(12.3).omega_DN_D, r.at(12.3).omega_DN_D);
 }
 
-// The simulator evaluates a static reference once (simulator.cpp): that is
+// The simulator evaluates a static reference once (src/sim/reference_source.hpp): that is
 // exact only if every static form (a fixed attitude, holds, a zero spin, a
 // slew back to where it is) gives R_d(0) and zero rates at every instant,
 // bit for bit, and a moving one is not static.

@@ -17,7 +17,9 @@ namespace keepout::sim {
 class DisturbanceSource {
  public:
   explicit DisturbanceSource(const Problem& p)
-      : model_(massDistribution(p)), h_(p.sim.control_period / p.sim.substeps), sampler_(model_, h_) {}
+      : model_(massDistribution(p)), h_(p.sim.control_period / p.sim.substeps), sampler_(model_, h_) {
+    reset();
+  }
 
   void reset() { sampler_ = DisturbanceSampler(model_, h_); }
 

@@ -32,7 +32,9 @@ LawStage::LawStage(const Problem& p, const StateEstimator& est, const ReferenceS
       ctrl_(makeController(p.controller, p.cones)),
       filter_(p),
       brake_(brakingEnvelope(p).guaranteedBrake()),
-      has_z_(ctrl_->hasInternalState()) {}
+      has_z_(ctrl_->hasInternalState()) {
+  reset();
+}
 
 void LawStage::reset() {
   ctrl_->reset();

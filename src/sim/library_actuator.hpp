@@ -51,7 +51,6 @@ class ActuatorStage {
       : a_(opt.make_actuator ? ActuatorVariant(std::in_place_type<CallerActuator>, opt.make_actuator(p))
                              : makeLibraryActuator(p)) {}
 
-  void reset() { std::visit([](auto& a) { a.reset(); }, a_); }
   ActuatorOutput step(const ActuatorInput& in) { return std::visit([&](auto& a) { return a.step(in); }, a_); }
   StoredMomentum stored() const { return std::visit([](const auto& a) { return a.stored(); }, a_); }
   StoredMomentum advance(double dt, const RigidState& x) { return std::visit([&](auto& a) { return a.advance(dt, x); }, a_); }

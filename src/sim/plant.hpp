@@ -32,15 +32,17 @@ class Plant {
   double substepLength() const { return h_; }
 
   /// One RK4 step from ts [s] with the actuator's tau_hold_B [N*m] and
-  /// stored momentum held, and the disturbance's stage torques. With z
-  /// non-null, z advances by the same stages at rate(R_NB, omega_B, z, t)
-  /// -> dz/dt. Domain: as rk4Step.
-  template <class Rate>
-  void step(double ts, const Vec3& tau_hold_B, const StoredMomentum& stored, DisturbanceSource& d, Vec3* z,
-            const Rate& rate) {
+  /// stored momentum held, and the disturbance's stage torques. When the
+  /// law has an internal state (law.integrated() non-null), it advances by
+  /// the same stages at law.rate()(R_NB, omega_B, z, t) -> dz/dt.
+  /// Domain: as rk4Step.
+  template <class Law>
+  void step(double ts, const Vec3& tau_hold_B, const StoredMomentum& stored, DisturbanceSource& d, Law& law) {
     const StageTorques td = d.step(ts);
-    x_ = z ? rk4StepAugmented(body_, x_, tau_hold_B, d.model(), td, ts, h_, *z, rate, stored)
-           : rk4Step(body_, x_, tau_hold_B, d.model(), td, ts, h_, stored);
+    if (Vec3* z = law.integrated())
+      x_ = rk4StepAugmented(body_, x_, tau_hold_B, d.model(), td, ts, h_, *z, law.rate(), stored);
+    else
+      x_ = rk4Step(body_, x_, tau_hold_B, d.model(), td, ts, h_, stored);
   }
 
   /// Whether the state is finite (a step too long for the dynamics diverges).

@@ -52,7 +52,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     stored = a.stored;
     for (int j = 0; j < sc.sim.substeps; ++j) {
       const double ts = t + j * h;
-      plant.step(ts, a.tau_hold_B, stored, dist, law.integrated(), law.rate());
+      plant.step(ts, a.tau_hold_B, stored, dist, law);
       env.step(ts + h);
       metrics.observe(ts + h, plant.state());
       est.substep(j, plant.state());
