@@ -5,8 +5,9 @@
 #
 # Runs `keepout simulate` with each binary on every scenarios/*.toml and on
 # variants that reach the simulator's other paths (the safety filter in
-# double and float, with the box and with wheels; the MEKF with delay and
-# quantum; the tracking law; geometric-pd), then compares the exit codes,
+# double and float, with the box and with wheels; wheels at their speed
+# limit; the MEKF with delay and quantum; the tracking law; geometric-pd;
+# substeps and sparse output; a diverged integration), then compares the exit codes,
 # trajectory.csv byte for byte, and summary.json with its one
 # non-deterministic line (wall_time_s) removed. Prints one line per run and
 # exits 1 if any differs. A refactor of the simulator must pass it.
@@ -36,6 +37,8 @@ cases+=(
   "wheels_cbf|example1_wheels.toml|safety.filter=\"cbf\""
   "wheels_cbf_float|example1_wheels.toml|safety.filter=\"cbf\" controller.scalar=\"float\""
   "smallsat_cbf|smallsat_sun.toml|safety.filter=\"cbf\""
+  "smallsat_speed_limit|smallsat_sun.toml|actuator.wheels.initial_speed_rpm=5990"
+  "smallsat_diverged|smallsat_sun.toml|disturbance.gravity_gradient.mean_motion=1000"
   "tracking_spin_ftsmc|tracking_spin.toml|controller.law=\"ftsmc-tracking\""
   "multi_sensor_box_cbf|multi_sensor.toml|actuator.max_torque=[1,1,1] safety.filter=\"cbf\""
   "example2_mekf_cbf_delay_quantum|example2.toml|actuator.max_torque=[1,1,1] safety.filter=\"cbf\" estimator.type=\"mekf\" timing.delay_steps=2 timing.torque_quantum_Nm=0.001"

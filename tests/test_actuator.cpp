@@ -195,7 +195,8 @@ TEST(Environment, GivesTheConesAtTheLastStep) {
   expectAt(0.0);
   env.step(300.0);
   double turned = 0.0;  // [rad]
-  for (int i = 0; i < sc.cones.size(); ++i) turned = std::max(turned, angleBetween(env.cones()[i].axis, sc.cones[i].axis));
+  for (int i = 0; i < sc.cones.size(); ++i)
+    turned = std::max(turned, angleBetween(env.cones()[i].axis, sc.cones[i].axis));
   EXPECT_GT(turned, 0.1) << "no axis turned: the case does not test the turning";
 
   const Scenario fixed = kt::scenario("example2.toml");

@@ -53,7 +53,9 @@ class ActuatorStage {
 
   ActuatorOutput step(const ActuatorInput& in) { return std::visit([&](auto& a) { return a.step(in); }, a_); }
   StoredMomentum stored() const { return std::visit([](const auto& a) { return a.stored(); }, a_); }
-  StoredMomentum advance(double dt, const RigidState& x) { return std::visit([&](auto& a) { return a.advance(dt, x); }, a_); }
+  StoredMomentum advance(double dt, const RigidState& x) {
+    return std::visit([&](auto& a) { return a.advance(dt, x); }, a_);
+  }
   bool finite() const { return std::visit([](const auto& a) { return a.finite(); }, a_); }
   /// The actuator through its interface (its sample columns and summary figures).
   const Actuator& get() const { return std::visit([](const auto& a) -> const Actuator& { return a; }, a_); }

@@ -56,7 +56,8 @@ class RunMetrics {
   void finish(long k, const LawStep& last);
 
  private:
-  double observeEstimate(const ControlInstant& c, const SensingLoop& s);  // the estimate's error at t [deg], accumulated
+  // The estimate's error at t [deg], accumulated into the estimation metrics.
+  double observeEstimate(const ControlInstant& c, const SensingLoop& s);
   void record(const ControlInstant& c, double est_err_deg);
   void count(const ControlInstant& c);
   void stopped(const ControlInstant& c);

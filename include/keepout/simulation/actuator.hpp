@@ -63,9 +63,10 @@ class Actuator {
   /// At a control instant: the command in, what the body receives over
   /// the period out. Domain: finite input.
   virtual ActuatorOutput step(const ActuatorInput& in) = 0;
-  /// The momentum kept inside the body now, as step() gives it (the
-  /// safety filter shapes the reaction torque of such an actuator,
-  /// docs/safety.md S8); inactive for an actuator that keeps none.
+  /// The momentum kept inside the body now and its rate: at the run's
+  /// start, then as step() and advance() return it (the safety filter
+  /// shapes the reaction torque of such an actuator, docs/safety.md S8);
+  /// inactive for an actuator that keeps none.
   virtual StoredMomentum stored() const { return {}; }
   /// After each RK4 substep of dt [s], which ended at the true state x:
   /// its own state advanced to the substep's end; returns stored() there.
