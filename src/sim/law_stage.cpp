@@ -41,7 +41,6 @@ void LawStage::reset() {
   filter_.setBuffer(p_.safety.buffer_rad);
   t_ctrl_ = 0.0;
   z_next_ = Vec3::Zero();
-  out_ = LawStep{};
 }
 
 }  // namespace keepout::sim

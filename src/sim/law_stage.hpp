@@ -79,10 +79,8 @@ class LawStage {
   /// At control instant t: the law at the state it reads and the
   /// reference, then the filter; stored is the actuator's momentum inside
   /// the body at t (Actuator::stored()).
-  const LawStep& step(const AttitudeState& seen, const AttitudeReference& ref, double t, const StoredMomentum& stored);
+  LawStep step(const AttitudeState& seen, const AttitudeReference& ref, double t, const StoredMomentum& stored);
 
-  /// The outputs of the last step().
-  const LawStep& last() const { return out_; }
   /// The internal state the plant integrates over the period, from the
   /// last step's z; null when the law has none.
   Vec3* integrated() { return has_z_ ? &z_next_ : nullptr; }
@@ -105,27 +103,28 @@ class LawStage {
   bool has_z_;
   double t_ctrl_ = 0.0;              // [s]
   Vec3 z_next_ = Vec3::Zero();       // the internal state as the plant integrates it
-  LawStep out_;
 };
 
-// Inline: it runs at every control instant, and out of line its outputs went
-// through memory (docs/performance.md, "The simulator's components").
-inline const LawStep& LawStage::step(const AttitudeState& seen, const AttitudeReference& ref, double t,
-                                     const StoredMomentum& stored) {
+// Inline: it runs at every control instant. The law's output is built in
+// place (the return slot of update() is the step's own u): assigned into a
+// member instead, it went through a copy on the chain from the state to the
+// torque, and Example 1's run took 5 % longer (docs/performance.md, "The
+// simulator as components").
+inline LawStep LawStage::step(const AttitudeState& seen, const AttitudeReference& ref, double t,
+                              const StoredMomentum& stored) {
   t_ctrl_ = t;
+  double est_margin_rad = 0.0;
   if (const SensingLoop* s = est_.sensing(); s && filter_.on()) {
-    out_.est_margin_rad = s->estimationMargin(p_.inertia_B, brake_);
-    filter_.setBuffer(p_.safety.buffer_rad + out_.est_margin_rad);
+    est_margin_rad = s->estimationMargin(p_.inertia_B, brake_);
+    filter_.setBuffer(p_.safety.buffer_rad + est_margin_rad);
   }
-  ControlOutput& u = out_.u;
-  u = ctrl_->update(seen, ref, t);
-  out_.z = ctrl_->internalState();
-  z_next_ = out_.z;
-  SafetyStep& f = out_.f;
-  f = SafetyStep{};
+  LawStep out{ctrl_->update(seen, ref, t), SafetyStep{}, false, est_margin_rad, ctrl_->internalState()};
+  z_next_ = out.z;
+  const ControlOutput& u = out.u;
+  SafetyStep& f = out.f;
   f.tau_B = u.tau_B;
-  out_.filtered = filter_.on() && u.diag.status == DomainStatus::Ok;
-  if (!out_.filtered) return out_;
+  out.filtered = filter_.on() && u.diag.status == DomainStatus::Ok;
+  if (!out.filtered) return out;
   if (stored.active) {
     // The filter shapes the reaction torque -G u = tau + omega x G h; the
     // gyroscopic part does no work (docs/safety.md).
@@ -135,7 +134,7 @@ inline const LawStep& LawStage::step(const AttitudeState& seen, const AttitudeRe
   } else {
     f = filter_.apply(seen, u.tau_B, 0.0);
   }
-  return out_;
+  return out;
 }
 
 }  // namespace keepout::sim

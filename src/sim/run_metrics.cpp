@@ -119,13 +119,12 @@ void RunMetrics::diverged(double t, double T, double h) {
       t + T, t, t + T, h));
 }
 
-void RunMetrics::finish(long k, const LawStep& last) {
+void RunMetrics::finish(long k) {
   sum_.steps = k;
   if (sum_.status == DomainStatus::Ok && last_unsettled_ < n_steps_)
     sum_.settle_time_s = static_cast<double>(last_unsettled_ + 1) * T_;
   sum_.final_err_angle_deg = err_deg_;
-  sum_.final_ew_norm = last.u.diag.e_w.norm();
-  sum_.final_psi = last.u.diag.psi;
+  sum_.final_ew_norm = final_e_w_.norm();
   // Total variation of the applied (piecewise-constant) torque over the
   // simulated time k T, per second.
   if (k > 0) sum_.chattering_Nm_per_s = torque_variation_ / (static_cast<double>(k) * T_);

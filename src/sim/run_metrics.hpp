@@ -52,8 +52,8 @@ class RunMetrics {
   /// The integration of [t, t + T] diverged to a non-finite state (RK4 step h) [s].
   void diverged(double t, double T, double h);
 
-  /// The summary's run figures after k control steps; last: the last control step's outputs.
-  void finish(long k, const LawStep& last);
+  /// The summary's run figures after k control steps.
+  void finish(long k);
 
  private:
   // The estimate's error at t [deg], accumulated into the estimation metrics.
@@ -79,6 +79,7 @@ class RunMetrics {
   MarginTracker margins_;
   long last_unsettled_ = -1;      // the last control step with error angle > settle_tol
   double err_deg_ = 0.0;          // the error angle at the last control instant [deg]
+  Vec3 final_e_w_ = Vec3::Zero(); // the rate error there [rad/s]
   double min_barrier_ = INFINITY; // [rad]
   double max_est_margin_ = 0.0;   // [rad]
   double est_err_sq_ = 0.0, est_err_max_ = 0.0;  // [deg^2], [deg]
@@ -100,7 +101,10 @@ inline bool RunMetrics::step(const ControlInstant& c) {
   if (settle_.unsettled(c.ref.R_ND, c.x.R_NB, last, err_deg_)) last_unsettled_ = c.k;
   if (ok && has_S_ && !sum_.reach_time_s && u.diag.S.norm() <= kReachTol) sum_.reach_time_s = c.t;
   if (opt_.keep_trajectory && (c.k % p_.sim.output_every == 0 || last)) record(c, est_err_deg);
-  sum_.final_delta_hat = c.law.z;  // the last control instant's value is the final one
+  // The last control instant's values are the final ones.
+  sum_.final_delta_hat = c.law.z;
+  final_e_w_ = u.diag.e_w;
+  sum_.final_psi = u.diag.psi;
   if (!ok) {
     stopped(c);
     return true;

@@ -46,7 +46,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     const double t = static_cast<double>(k) * T;
     const AttitudeReference ref = reference(t);
     env.step(t);
-    const LawStep& u = law.step(est.step(k, plant.state()), ref, t, stored);
+    const LawStep u = law.step(est.step(k, plant.state()), ref, t, stored);
     const ActuatorOutput a = act.step({delay.step(k, u.f.tau_B), plant.state(), delay.quantiser()});
     if (metrics.step({k, t, plant.state(), ref, u, a})) break;
     stored = a.stored;
@@ -66,7 +66,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     }
     if (opt.progress && k % progress_every == 0) opt.progress(static_cast<double>(k) / n_steps);
   }
-  metrics.finish(k, law.last());
+  metrics.finish(k);
   if (opt.progress) opt.progress(1.0);
   res.summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
