@@ -37,6 +37,8 @@ std::string exitCodesFooter(const std::string& command) {
   std::string codes = "Exit codes: 0 success, 2 bad input (one-line error, nothing written)";
   if (command == "simulate") codes += ", 3 run stopped because the state left the law's domain (outputs written)";
   if (command == "montecarlo") codes += ", 4 --fail-on-violation saw a violation (outputs written)";
+  if (command == "montecarlo" || command == "sweep")
+    codes += ", 5 some runs have status error: see their detail (outputs written)";
   return codes + ", 1 other failure.";
 }
 

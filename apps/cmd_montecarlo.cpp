@@ -47,6 +47,11 @@ int runMonteCarloCmd(const McArgs& a) {
              threads, wall);
   fmt::print("status          ok {}, violated {}, not_settled {}, error {}\n", c["ok"].get<long>(),
              c["violated"].get<long>(), c["not_settled"].get<long>(), c["error"].get<long>());
+  for (const auto& e : j["errors"])
+    fmt::print("error           {} runs (the first: run {}): {}\n", e["runs"].get<long>(), e["first_run"].get<long>(),
+               e["detail"].get<std::string>());
+  if (const long more = j["errors_unlisted"].get<long>(); more > 0)
+    fmt::print("error           {} runs more, with other details (runs.csv)\n", more);
   const auto& sf = j["safety"];
   fmt::print("viable starts   {} (violated {}, settled {}); non-viable {} (violated {}); filter {}\n",
              sf["viable_starts"].get<long>(), sf["violated_viable"].get<long>(), sf["settled_viable"].get<long>(),
@@ -69,12 +74,15 @@ int runMonteCarloCmd(const McArgs& a) {
   std::string replay = "keepout simulate " + shellQuote(a.scenario);
   for (const std::string& s : a.sets) replay += " --set " + shellQuote(s);
   fmt::print("replay run K    {} --mc-run K --seed {} --scenario-hash {}\n", replay, a.seed, scenarioHash(sc));
-  const long violated = c["violated"].get<long>();
+  const long violated = c["violated"].get<long>(), errors = c["error"].get<long>();
+  if (errors > 0)
+    fmt::print(stderr, "keepout: montecarlo: {} of {} runs have status error (runs.csv detail, summary.json errors)\n",
+               errors, a.runs);
   if (a.fail_on_violation && violated > 0) {
     fmt::print(stderr, "keepout: montecarlo: {} of {} runs entered a cone (--fail-on-violation)\n", violated, a.runs);
     return kExitViolation;
   }
-  return 0;
+  return errors > 0 ? kExitRunErrors : 0;
 }
 
 }  // namespace
@@ -91,7 +99,7 @@ void addMontecarloCommand(CLI::App& app, Command& run) {
   sub->add_option("--set", a->sets, "Override a key (repeatable)");
   sub->add_flag("--fail-on-violation", a->fail_on_violation,
                 "Exit with code 4 when any run entered a cone (the outputs are written first), so a CI job can gate "
-                "on a campaign");
+                "on a campaign; 4 wins over 5 (runs with status error), which is returned with or without this flag");
   sub->callback([&run, a] { run = [a] { return runMonteCarloCmd(*a); }; });
 }
 

@@ -1,6 +1,7 @@
 // keepout sweep SCENARIO --set key=v1,v2,... [--set ...] [--runs N] [--seed S] [--threads T] [-o DIR]
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <thread>
@@ -21,6 +22,19 @@ struct SweepArgs {
   std::uint64_t seed = 1;
   int threads = 0;
 };
+
+/// Exit 5 with one line on stderr when some runs have status error, naming
+/// the first point that has one and its first detail; 0 otherwise.
+int reportErrors(const std::vector<std::string>& keys, const std::vector<SweepPoint>& pts, long runs_per_point) {
+  const long errors = errorCount(pts);
+  if (errors == 0) return 0;
+  const auto first = std::find_if(pts.begin(), pts.end(), [](const SweepPoint& p) { return p.errors > 0; });
+  std::string where;
+  for (std::size_t i = 0; i < keys.size(); ++i) where += fmt::format("{}{}={}", i ? ", " : "", keys[i], first->values[i]);
+  fmt::print(stderr, "keepout: sweep: {} of {} runs have status error (the errors column); the first at {}: {}\n",
+             errors, runs_per_point * static_cast<long>(pts.size()), where, first->first_error);
+  return kExitRunErrors;
+}
 
 int runSweepCmd(const SweepArgs& a) {
   std::vector<Override> base;
@@ -52,7 +66,7 @@ int runSweepCmd(const SweepArgs& a) {
   fmt::print("{}", md);
   fmt::print("wrote {}/sweep.csv, {}/sweep.md ({} per point: {})\n", dir, dir, a.runs > 0 ? "Monte Carlo runs" : "run",
              a.runs > 0 ? a.runs : 1);
-  return 0;
+  return reportErrors(keys, pts, a.runs > 0 ? a.runs : 1);
 }
 
 }  // namespace

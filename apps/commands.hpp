@@ -18,6 +18,7 @@ using Command = std::function<int()>;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitDomain = 3;
 inline constexpr int kExitViolation = 4;  // montecarlo --fail-on-violation
+inline constexpr int kExitRunErrors = 5;  // montecarlo, sweep: some runs have status error (outputs written)
 
 void addSimulateCommand(CLI::App& app, Command& run);
 void addCheckCommand(CLI::App& app, Command& run);
@@ -33,7 +34,7 @@ void addExportCommand(CLI::App& app, Command& run);
 std::vector<Override> parseOverrides(const std::vector<std::string>& sets);
 
 /// The help footer of a command: the exit codes it can return (3 only for
-/// simulate, 4 only for montecarlo).
+/// simulate, 4 only for montecarlo, 5 for montecarlo and sweep).
 std::string exitCodesFooter(const std::string& command);
 
 /// s as one POSIX shell word: as it is when it holds only characters the

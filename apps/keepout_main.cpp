@@ -1,7 +1,8 @@
 // keepout: the command-line program. Subcommands live in apps/cmd_*.cpp.
 // Exit codes: 0 success; 2 bad input (one line on stderr, nothing written);
 // 3 the run stopped because the state left the law's domain; 4 a campaign
-// run with --fail-on-violation entered a cone; 1 other failures.
+// run with --fail-on-violation entered a cone; 5 some runs of a campaign or
+// a sweep have status error; 1 other failures.
 
 #include <fmt/format.h>
 
@@ -16,7 +17,8 @@ int main(int argc, char** argv) {
   app.footer(
       "Exit codes: 0 success, 2 bad input (one-line error, nothing written), 3 run stopped because the state\n"
       "left the law's domain (outputs written), 4 montecarlo --fail-on-violation saw a violation (outputs\n"
-      "written), 1 other failure. Theory: docs/theory.md; schema: docs/scenario.md.");
+      "written), 5 montecarlo or sweep: some runs have status error (outputs written), 1 other failure.\n"
+      "Theory: docs/theory.md; schema: docs/scenario.md.");
   cli::Command run;
   cli::addSimulateCommand(app, run);
   cli::addCheckCommand(app, run);

@@ -75,4 +75,11 @@ inline constexpr double kMaxBoundSamples = 4e6;
 // any flight computer's latency.
 inline constexpr int kMaxDelaySteps = 64;
 
+// A campaign's summary.json lists the reasons of its error runs, one entry
+// per distinct detail, at most this many (in order of their first run); the
+// rest are counted in errors_unlisted. Most campaigns fail for one or two
+// reasons; a detail that names a run (a number in it) would otherwise make
+// the summary grow with the runs. runs.csv keeps every detail.
+inline constexpr std::size_t kMaxSummaryErrorDetails = 20;
+
 }  // namespace keepout::limits

@@ -19,8 +19,9 @@ Without ``--scheduler`` it starts a ``LocalCluster`` on 127.0.0.1
 the end. With ``--scheduler tcp://host:8786`` it uses that cluster, whose
 workers must have keepout installed (docs/python.md).
 
-Exit codes, as the CLI's: 0 success; 2 bad input (one line on stderr, nothing
-written); 1 any other failure (nothing written).
+Exit codes, as the CLI's: 0 success; 5 some runs have status error (the
+outputs are written, each such row's reason is its ``detail``); 2 bad input
+(one line on stderr, nothing written); 1 any other failure (nothing written).
 
 From Python: :func:`run_campaign`.
 """
@@ -48,6 +49,9 @@ PROG = "python3 -m keepout.dask_mc"
 #: Default chunking: about this many chunks per worker thread, so that the
 #: cluster stays busy while the last chunks finish.
 CHUNKS_PER_THREAD = 4
+
+#: The exit code when some runs have status error (the CLI's kExitRunErrors).
+EXIT_RUN_ERRORS = 5
 
 #: How long to wait for a remote scheduler's first worker [s].
 WORKER_WAIT_S = 60.0
@@ -230,7 +234,8 @@ def _parser() -> argparse.ArgumentParser:
         "Run a keepout Monte Carlo campaign on a Dask cluster and write DIR/runs.csv and DIR/summary.json, "
         "byte-identical to `keepout montecarlo` with the same scenario, --set overrides, --runs and --seed "
         "(docs/montecarlo.md)."),
-        epilog="Exit codes: 0 success, 2 bad input (one-line error, nothing written), 1 other failure.")
+        epilog="Exit codes: 0 success, 2 bad input (one-line error, nothing written), 5 some runs have status "
+               "error: see their detail (outputs written), 1 other failure.")
     p.add_argument("scenario", help="scenario file (TOML); read here, its text is shipped to the workers")
     p.add_argument("--runs", required=True, metavar="N", help="number of runs (run indices 0..N-1)")
     p.add_argument("--seed", default="1", metavar="S", help="campaign seed (default 1, as the CLI)")
@@ -284,6 +289,10 @@ def _print_report(args, sc: Scenario, rows: McRows, seed: int, where: str, wall:
     print(f"runs            {len(rows)} (seed {seed}, {where}, {wall:.2f} s wall)")
     print(f"status          ok {c['ok']}, violated {c['violated']}, not_settled {c['not_settled']}, "
           f"error {c['error']}")
+    for e in j["errors"]:
+        print(f"error           {e['runs']} runs (the first: run {e['first_run']}): {e['detail']}")
+    if j["errors_unlisted"] > 0:
+        print(f"error           {j['errors_unlisted']} runs more, with other details (runs.csv)")
     for key, unit in (("min_margin_deg", "deg"), ("settle_time_s", "s"), ("peak_torque_Nm", "N*m"),
                       ("effort_Nms", "N*m*s")):
         m = j["metrics"][key]
@@ -333,6 +342,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"keepout: error: {' '.join(msg.split())}", file=sys.stderr)
         return 1
     _print_report(args, sc, rows, seed, where, wall, out_dir)
+    errors = rows.status_counts()["error"]
+    if errors > 0:
+        print(f"keepout: montecarlo: {errors} of {len(rows)} runs have status error (runs.csv detail, "
+              "summary.json errors)", file=sys.stderr)
+        return EXIT_RUN_ERRORS
     return 0
 
 

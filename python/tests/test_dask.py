@@ -152,6 +152,17 @@ def test_pickle_keeps_every_field(source_dir):
     assert min(z["min_margin_deg"]["min"] for z in s["cones"]) == s["metrics"]["min_margin_deg"]["min"]
 
 
+def test_error_rows_and_their_summary(example1):
+    # a setting that draws no admissible start: every run is an error row with the reason, none is lost
+    bad = keepout.load_scenario(example1, ["simulation.duration=5", "montecarlo.min_initial_margin_deg=179"])
+    rows = keepout.montecarlo(bad, 3, SEED, threads=2)
+    assert rows.status_counts()["error"] == 3 and list(rows.runs) == [0, 1, 2]
+    assert "min_initial_margin_deg" in rows[0]["detail"]
+    s = rows.summary(bad)
+    assert s["errors"] == [{"detail": rows[0]["detail"], "runs": 3, "first_run": 0}] and s["errors_unlisted"] == 0
+    assert keepout.montecarlo(bad, 3, SEED, threads=1) == rows
+
+
 def test_scenario_pickles_as_its_text(scenario, full):
     back = pickle.loads(pickle.dumps(scenario))
     assert (back.text, back.source, back.overrides, back.name) == (scenario.text, scenario.source,
@@ -294,3 +305,16 @@ def test_dask_cli_is_byte_identical_to_keepout_montecarlo(cluster, tmp_path, run
     assert (tmp_path / "remote" / "runs.csv").read_bytes() == csv_cli
     assert (tmp_path / "remote" / "summary.json").read_bytes() == summary_cli
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cli", "local", "remote"]  # nothing else written here
+
+
+def test_dask_cli_exits_5_on_error_runs_as_keepout_montecarlo(cluster, tmp_path, run_cli, example1):
+    lc, _ = cluster
+    args = [example1, "--runs", 3, "--seed", SEED, "--set", "simulation.duration=5",
+            "--set", "montecarlo.min_initial_margin_deg=179"]
+    ref = run_cli("montecarlo", *args, "-o", tmp_path / "cli")
+    proc = run_dask_mc(*args, "--scheduler", lc.scheduler_address, "-o", tmp_path / "dask", cwd=tmp_path)
+    assert ref.returncode == 5 and proc.returncode == 5, proc.stderr
+    assert error_lines(proc) == error_lines(ref) == [
+        "keepout: montecarlo: 3 of 3 runs have status error (runs.csv detail, summary.json errors)"]
+    for f in ("runs.csv", "summary.json"):
+        assert (tmp_path / "dask" / f).read_bytes() == (tmp_path / "cli" / f).read_bytes()

@@ -1,6 +1,7 @@
 #include "keepout/campaign/dispersion.hpp"
 
 #include <numbers>
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <fmt/format.h>
@@ -118,6 +119,26 @@ Disturbance drawDisturbance(const Problem& s, const DispersionSpec& d, RunRng& r
   return out;
 }
 
+// The drawn plant, checked before it is simulated. Settings in their ranges
+// keep it valid by construction, but a setting near the largest double
+// (inertia_axis_deg = 1e308 overflows the axis rotation to NaN) does not:
+// the run then gets status error with this reason, never a crash (the
+// campaign's fault path, docs/montecarlo.md).
+void checkDrawnPlant(const Problem& s, const DispersionSpec& d) {
+  const Eigen::LLT<Mat3> llt(s.inertia_B);
+  if (!s.inertia_B.allFinite() || llt.info() != Eigen::Success)
+    throw DispersionError(fmt::format(
+        "the drawn inertia is not a finite symmetric positive-definite matrix: reduce montecarlo.inertia_percent "
+        "({:g}) or montecarlo.inertia_axis_deg ({:g})",
+        d.inertia_percent, d.inertia_axis_deg));
+  if (!s.initial.omega_BN_B.allFinite())
+    throw DispersionError(
+        fmt::format("the drawn initial rate is not finite: reduce montecarlo.omega_sigma ({:g})", d.omega_sigma));
+  if (!s.disturbance.amplitude.allFinite() || !s.disturbance.vector.allFinite() || !s.disturbance.phase.allFinite())
+    throw DispersionError(fmt::format(
+        "the drawn disturbance is not finite: reduce montecarlo.disturbance_phase_deg ({:g})", d.disturbance_phase_deg));
+}
+
 }  // namespace
 
 const char* toString(AttitudeDispersion d) {
@@ -145,6 +166,7 @@ Problem disperse(const Problem& nominal, const DispersionSpec& d, std::uint64_t 
   // The sensors draw from the run's own streams (docs/sensing.md, E7).
   s.sensing.seed = seed;
   s.sensing.run = run;
+  checkDrawnPlant(s, d);
   resolveAutoLambda(s);
   return s;
 }

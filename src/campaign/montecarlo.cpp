@@ -3,11 +3,11 @@
 #include <numbers>
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cmath>
-#include <thread>
+#include <exception>
 
 #include "keepout/simulation/simulator.hpp"
+#include "workers.hpp"
 
 namespace keepout {
 
@@ -23,6 +23,45 @@ void fillInputs(McRow& row, const Problem& s) {
                                                                         : s.disturbance.amplitude;
   row.dist_phase = s.disturbance.kind == DisturbanceKind::Paper ? Vec3(0.0, std::numbers::pi / 2.0, 0.0) : s.disturbance.phase;
   row.lambda = s.controller.ftsmc.lambda;
+}
+
+// The message of the exception being handled.
+std::string currentMessage() {
+  try {
+    throw;
+  } catch (const std::exception& e) {
+    return e.what();
+  } catch (...) {
+    return "an exception that is not a std::exception";
+  }
+}
+
+void fillResults(McRow& row, const RunSummary& r) {
+  row.min_margin_deg = r.min_margin_deg;
+  row.min_margin_t_s = r.min_margin_t_s;
+  if (r.min_margin_deg) {
+    row.n_cones = r.n_cones;
+    row.cone_min_margin_deg = r.cone_min_margin_deg;
+    row.cone_min_margin_t_s = r.cone_min_margin_t_s;
+  }
+  row.violated = r.violated;
+  row.viable_start = r.viable_start;
+  row.filter_active_steps = r.filter_active_steps;
+  row.filter_infeasible_steps = r.filter_infeasible_steps;
+  row.max_wheel_speed_rpm = r.max_wheel_speed_rpm;
+  row.wheel_torque_saturated_steps = r.wheel_torque_saturated_steps;
+  row.wheel_speed_saturated_steps = r.wheel_speed_saturated_steps;
+  row.settle_time_s = r.settle_time_s;
+  row.reach_time_s = r.reach_time_s;
+  row.final_err_angle_deg = r.final_err_angle_deg;
+  row.peak_torque_Nm = r.peak_torque_Nm;
+  row.effort_Nms = r.effort_Nms;
+  row.chattering_Nm_per_s = r.chattering_Nm_per_s;
+  row.est_err_rms_deg = r.est_err_rms_deg;
+  row.est_err_max_deg = r.est_err_max_deg;
+  row.tracker_blind_s = r.tracker_blind_s;
+  row.detail = toString(r.status);
+  row.status = outcomeOf(r);
 }
 
 }  // namespace
@@ -53,78 +92,68 @@ McOutcome outcomeOf(const RunSummary& r) {
   return McOutcome::Ok;
 }
 
-McRow monteCarloRun(const Problem& nominal, const DispersionSpec& d, std::uint64_t seed, long k) {
+McRow monteCarloRun(const Problem& nominal, const DispersionSpec& d, std::uint64_t seed, long k,
+                    const McSimulate& sim) {
   McRow row;
   row.run = k;
+  row.status = McOutcome::Error;
   Problem s;
   try {
     s = disperse(nominal, d, seed, k);
-  } catch (const std::exception& e) {
-    row.status = McOutcome::Error;
-    row.detail = e.what();
+  } catch (...) {
+    row.detail = currentMessage();  // a DispersionError names the key to change
     return row;
   }
   fillInputs(row, s);
-  SimulationOptions opt;
-  opt.keep_trajectory = false;
-  const RunSummary r = simulate(s, opt).summary;
-  row.min_margin_deg = r.min_margin_deg;
-  row.min_margin_t_s = r.min_margin_t_s;
-  if (r.min_margin_deg) {
-    row.n_cones = r.n_cones;
-    row.cone_min_margin_deg = r.cone_min_margin_deg;
-    row.cone_min_margin_t_s = r.cone_min_margin_t_s;
+  // Whatever the simulation throws stays in this run: the row keeps its
+  // drawn inputs (simulate --mc-run K replays it) and says what was thrown.
+  RunSummary r;
+  try {
+    if (sim) {
+      r = sim(s);
+    } else {
+      SimulationOptions opt;
+      opt.keep_trajectory = false;
+      r = simulate(s, opt).summary;
+    }
+  } catch (...) {
+    row.detail = "exception in simulate: " + currentMessage();
+    return row;
   }
-  row.violated = r.violated;
-  row.viable_start = r.viable_start;
-  row.filter_active_steps = r.filter_active_steps;
-  row.filter_infeasible_steps = r.filter_infeasible_steps;
-  row.max_wheel_speed_rpm = r.max_wheel_speed_rpm;
-  row.wheel_torque_saturated_steps = r.wheel_torque_saturated_steps;
-  row.wheel_speed_saturated_steps = r.wheel_speed_saturated_steps;
-  row.settle_time_s = r.settle_time_s;
-  row.reach_time_s = r.reach_time_s;
-  row.final_err_angle_deg = r.final_err_angle_deg;
-  row.peak_torque_Nm = r.peak_torque_Nm;
-  row.effort_Nms = r.effort_Nms;
-  row.chattering_Nm_per_s = r.chattering_Nm_per_s;
-  row.est_err_rms_deg = r.est_err_rms_deg;
-  row.est_err_max_deg = r.est_err_max_deg;
-  row.tracker_blind_s = r.tracker_blind_s;
-  row.detail = toString(r.status);
-  row.status = outcomeOf(r);
+  fillResults(row, r);
   return row;
 }
 
 std::vector<McRow> runMonteCarlo(const Problem& nominal, const DispersionSpec& d, std::uint64_t seed, long first,
                                  long last, int threads,
-                                 const std::function<void(const McProgress&)>& progress) {
+                                 const std::function<void(const McProgress&)>& progress, const McSimulate& sim) {
   const long n = std::max(0L, last - first);
   std::vector<McRow> rows(static_cast<std::size_t>(n));
   std::atomic<long> next{0}, done{0}, violated{0};
-  const auto worker = [&] {
+  const auto work = [&] {
     for (long i; (i = next.fetch_add(1)) < n;) {
-      rows[static_cast<std::size_t>(i)] = monteCarloRun(nominal, d, seed, first + i);
-      if (rows[static_cast<std::size_t>(i)].status == McOutcome::Violated) violated.fetch_add(1);
+      McRow& row = rows[static_cast<std::size_t>(i)];
+      row = monteCarloRun(nominal, d, seed, first + i, sim);
+      if (row.status == McOutcome::Violated) violated.fetch_add(1);
       done.fetch_add(1);
     }
   };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(worker);
-  if (progress) {
-    // The caller's thread reports; the workers compute.
-    std::thread last_worker(worker);
-    while (done.load() < n) {
+  std::function<bool()> report;
+  if (progress)
+    report = [&] {
+      if (done.load() >= n) return false;
       progress({done.load(), n, violated.load()});
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    last_worker.join();
-    progress({n, n, violated.load()});
-  } else {
-    worker();
-  }
-  for (std::thread& t : pool) t.join();
+      return true;
+    };
+  // The caller's thread reports while the helpers compute.
+  detail::runOnThreads(threads, work, report);
+  if (progress) progress({n, n, violated.load()});
   return rows;
+}
+
+long errorCount(const std::vector<McRow>& rows) {
+  return static_cast<long>(
+      std::count_if(rows.begin(), rows.end(), [](const McRow& r) { return r.status == McOutcome::Error; }));
 }
 
 MetricStats metricStats(const std::vector<McRow>& rows, const std::function<std::optional<double>(const McRow&)>& get,

@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "keepout/campaign/montecarlo.hpp"
+#include "workers.hpp"
 
 namespace keepout {
 
@@ -16,7 +17,7 @@ SweepPoint aggregate(const std::vector<std::string>& values, const std::vector<M
   double effort = 0.0;
   for (const McRow& r : rows) {
     if (r.status == McOutcome::Error) {
-      ++p.errors;
+      if (p.errors++ == 0) p.first_error = r.detail;
       continue;
     }
     if (r.status == McOutcome::Violated) ++p.violations;
@@ -34,17 +35,17 @@ SweepPoint aggregate(const std::vector<std::string>& values, const std::vector<M
 
 // The nominal run as a campaign row: every dispersion off (the defaults of
 // DispersionSpec are off except the start attitude and the rate noise).
-McRow nominalRow(const Problem& p) {
+McRow nominalRow(const Problem& p, const McSimulate& sim) {
   DispersionSpec none;
   none.initial_attitude = AttitudeDispersion::Nominal;
   none.omega_sigma = 0.0;
-  return monteCarloRun(p, none, 0, 0);
+  return monteCarloRun(p, none, 0, 0, sim);
 }
 
 }  // namespace
 
 std::vector<SweepPoint> runSweep(const std::vector<SweepCase>& cases, long runs, std::uint64_t seed, int threads,
-                                 const std::function<void(const McProgress&)>& progress) {
+                                 const std::function<void(const McProgress&)>& progress, const McSimulate& sim) {
   std::vector<SweepPoint> out(cases.size());
   const long n_cases = static_cast<long>(cases.size());
   if (runs > 0) {
@@ -55,7 +56,7 @@ std::vector<SweepPoint> runSweep(const std::vector<SweepCase>& cases, long runs,
       if (progress)
         each = [&](const McProgress& p) { progress({before + p.done, n_cases * runs, violated + p.violated}); };
       out[i] = aggregate(cases[i].values,
-                         runMonteCarlo(cases[i].problem, cases[i].dispersion, seed, 0, runs, threads, each));
+                         runMonteCarlo(cases[i].problem, cases[i].dispersion, seed, 0, runs, threads, each, sim));
       violated += out[i].violations;
     }
     if (progress) progress({n_cases * runs, n_cases * runs, violated});
@@ -63,20 +64,25 @@ std::vector<SweepPoint> runSweep(const std::vector<SweepCase>& cases, long runs,
   }
   std::atomic<std::size_t> next{0};
   std::atomic<long> done{0}, violated{0};
-  const auto worker = [&](bool report) {
+  const std::thread::id caller = std::this_thread::get_id();
+  const auto work = [&] {
+    const bool report = progress && std::this_thread::get_id() == caller;  // the caller's thread reports as it goes
     for (std::size_t i; (i = next.fetch_add(1)) < cases.size();) {
-      out[i] = aggregate(cases[i].values, {nominalRow(cases[i].problem)});
+      out[i] = aggregate(cases[i].values, {nominalRow(cases[i].problem, sim)});
       violated.fetch_add(out[i].violations);
       done.fetch_add(1);
-      if (report && progress) progress({done.load(), n_cases, violated.load()});
+      if (report) progress({done.load(), n_cases, violated.load()});
     }
   };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(worker, false);
-  worker(true);  // the caller's thread reports as it goes
-  for (std::thread& t : pool) t.join();
+  detail::runOnThreads(threads, work);
   if (progress) progress({n_cases, n_cases, violated.load()});
   return out;
+}
+
+long errorCount(const std::vector<SweepPoint>& points) {
+  long n = 0;
+  for (const SweepPoint& p : points) n += p.errors;
+  return n;
 }
 
 }  // namespace keepout

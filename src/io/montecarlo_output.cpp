@@ -1,9 +1,12 @@
 #include <numbers>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <utility>
 
+#include "keepout/limits.hpp"
 #include "keepout/io/columns.hpp"
 #include "keepout/io/output.hpp"
 #include "keepout/io/schema.hpp"
@@ -16,6 +19,24 @@ nlohmann::ordered_json statsJson(const MetricStats& s) {
   if (s.n == 0) return {{"n", 0}};
   return {{"n", s.n}, {"min", s.min}, {"p50", s.p50}, {"p95", s.p95},
           {"p99", s.p99}, {"max", s.max}, {"worst_run", s.worst_run}};
+}
+
+// The reasons of the error runs: one entry per distinct detail, in order of
+// its first run, with the count of its runs (limits::kMaxSummaryErrorDetails).
+void addErrors(nlohmann::ordered_json& j, const std::vector<McRow>& rows) {
+  std::vector<std::pair<const McRow*, long>> seen;  // first row of each detail, and its runs
+  long unlisted = 0;
+  for (const McRow& r : rows) {
+    if (r.status != McOutcome::Error) continue;
+    const auto it = std::find_if(seen.begin(), seen.end(), [&](const auto& e) { return e.first->detail == r.detail; });
+    if (it != seen.end()) ++it->second;
+    else if (seen.size() < limits::kMaxSummaryErrorDetails) seen.emplace_back(&r, 1);
+    else ++unlisted;
+  }
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const auto& [row, n] : seen) list.push_back({{"detail", row->detail}, {"runs", n}, {"first_run", row->run}});
+  j["errors"] = list;
+  j["errors_unlisted"] = unlisted;
 }
 
 }  // namespace
@@ -44,6 +65,7 @@ nlohmann::ordered_json monteCarloSummaryJson(const Scenario& nominal, std::uint6
   nlohmann::ordered_json counts = {{"ok", 0}, {"violated", 0}, {"not_settled", 0}, {"error", 0}};
   for (const McRow& r : rows) counts[toString(r.status)] = counts[toString(r.status)].get<long>() + 1;
   j["status_counts"] = counts;
+  addErrors(j, rows);
   // Violations split by the start's viability (docs/safety.md): a start no
   // bounded torque can save is counted, not charged to the filter.
   long viable = 0, violated_viable = 0, nonviable = 0, violated_nonviable = 0, settled_viable = 0;

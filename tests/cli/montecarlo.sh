@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # keepout montecarlo: threads = 1 and threads = 2 give byte-identical outputs,
-# and `simulate --mc-run K --seed S` replays row K. Args: KEEPOUT_BIN SOURCE_DIR.
+# `simulate --mc-run K --seed S` replays row K, and runs with status error
+# give exit code 5 (montecarlo and sweep). Args: KEEPOUT_BIN SOURCE_DIR.
 set -uo pipefail
 bin=$1 src=$2
 tmp=$(mktemp -d)
@@ -42,6 +43,33 @@ check test "$rc" -eq 4 -a -s "$tmp/viol/runs.csv" -a -s "$tmp/viol/summary.json"
 "$bin" montecarlo "$sc" --runs 2 --seed 5 --set simulation.duration=30 --fail-on-violation -o "$tmp/clean" \
   > /dev/null 2>&1; rc=$?
 desc="--fail-on-violation exits 0 when no run is violated (rc $rc)"; check test "$rc" -eq 0
+# Runs with status error: the others go on, the outputs are written, the
+# reason is each row's detail and summary.json's errors, and the exit code is
+# 5 (4 wins with --fail-on-violation and a violation).
+"$bin" montecarlo "$sc" --runs 3 --threads 2 --set simulation.duration=5 --set montecarlo.min_initial_margin_deg=179 \
+  -o "$tmp/errs" > "$tmp/errs.out" 2> "$tmp/errs.err"; rc=$?
+desc="a campaign with error runs exits 5, outputs written, one line on stderr (rc $rc)"
+check test "$rc" -eq 5 -a -s "$tmp/errs/runs.csv" -a -s "$tmp/errs/summary.json" \
+  -a "$(grep -c 'keepout: montecarlo: 3 of 3 runs have status error' "$tmp/errs.err")" -eq 1
+desc="each error row names the key to relax in detail"
+check test "$(grep -c ',error,no admissible initial attitude found: .*min_initial_margin_deg' "$tmp/errs/runs.csv")" -eq 3
+desc="summary.json lists the reason with its run count and first run"
+check /usr/bin/python3 -c "import json,sys; j=json.load(open(sys.argv[1])); e=j['errors']; \
+sys.exit(not (len(e) == 1 and e[0]['runs'] == 3 and e[0]['first_run'] == 0 and 'min_initial_margin_deg' in e[0]['detail'] \
+and j['errors_unlisted'] == 0 and j['status_counts']['error'] == 3))" "$tmp/errs/summary.json"
+desc="the report prints the reason"; check grep -q '^error  *3 runs (the first: run 0): no admissible' "$tmp/errs.out"
+"$bin" montecarlo "$sc" --runs 2 --seed 5 --set simulation.duration=30 -o "$tmp/noerr" > /dev/null 2>&1; rc=$?
+desc="a campaign without error runs exits 0 (rc $rc)"; check test "$rc" -eq 0
+help=$("$bin" montecarlo --help 2>&1)
+desc="montecarlo --help documents exit code 5"; check test "${help#*5 some runs have status error}" != "$help"
+# sweep shares the path: the point whose draws fail is named, the other is clean.
+"$bin" sweep "$sc" --runs 2 --set simulation.duration=5 --set montecarlo.min_initial_margin_deg=1,179 -o "$tmp/sw" \
+  > /dev/null 2> "$tmp/sw.err"; rc=$?
+desc="a sweep with error runs exits 5 and names the first failing point ($(tail -n 1 "$tmp/sw.err"))"
+check test "$rc" -eq 5 -a -s "$tmp/sw/sweep.csv" \
+  -a "$(grep -c 'keepout: sweep: 2 of 4 runs have status error (the errors column); the first at montecarlo.min_initial_margin_deg=179: no admissible' "$tmp/sw.err")" -eq 1
+help=$("$bin" sweep --help 2>&1)
+desc="sweep --help documents exit code 5"; check test "${help#*5 some runs have status error}" != "$help"
 # report: a campaign directory is reported (not a JSON type error), with the
 # scenario's name; a directory without a summary is bad input naming the file.
 out=$("$bin" report "$tmp/t1" "$tmp/replay" 2>&1); rc=$?

@@ -40,7 +40,10 @@ class DispersionError : public std::runtime_error {
 /// d applied. The plant gets the dispersed inertia and
 /// disturbance; the controller keeps the nominal inertia and tau_bar_d (it
 /// does not know the dispersion). lambda = "auto" is recomputed for the new
-/// initial state. Throws DispersionError when no admissible start is found.
+/// initial state. Throws DispersionError, naming the key to change, when no
+/// admissible start is found or when the drawn plant is not valid (an
+/// inertia that is not finite and symmetric positive-definite, a rate or a
+/// disturbance that is not finite).
 Problem disperse(const Problem& nominal, const DispersionSpec& d, std::uint64_t seed, long k);
 
 }  // namespace keepout

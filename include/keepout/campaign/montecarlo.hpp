@@ -61,18 +61,35 @@ struct McRow {
   std::optional<double> tracker_blind_s;                   // [s]; none for truth
 };
 
-/// The row of run k. Never throws for a bad draw: status McOutcome::Error.
-McRow monteCarloRun(const Problem& nominal, const DispersionSpec& d, std::uint64_t seed, long k);
+/// What a campaign runs on each drawn problem: by default (an empty
+/// function) simulate() without a trajectory. Tests pass one that throws, to
+/// prove that a fault stays inside its run; the CLI and Python never set it.
+using McSimulate = std::function<RunSummary(const Problem&)>;
+
+/// The row of run k. Never throws: a run that cannot be drawn (disperse()'s
+/// DispersionError, which names the key to change), or whose simulation
+/// throws, becomes a row with status McOutcome::Error and the reason in
+/// detail ("exception in simulate: ..." for the latter, with the run's drawn
+/// inputs kept so that it can be replayed). The row depends only on
+/// (nominal, d, seed, k), error rows included.
+McRow monteCarloRun(const Problem& nominal, const DispersionSpec& d, std::uint64_t seed, long k,
+                    const McSimulate& sim = {});
 
 struct McProgress {
   long done = 0, total = 0, violated = 0;
 };
 
 /// Runs k = first .. last-1 on `threads` threads (>= 1). progress, if set, is
-/// called from the calling thread about ten times a second.
+/// called from the calling thread about ten times a second. Never throws for
+/// a run (see monteCarloRun); when the system refuses a thread, the threads
+/// that started share its runs. sim: as for monteCarloRun.
 std::vector<McRow> runMonteCarlo(const Problem& nominal, const DispersionSpec& d, std::uint64_t seed, long first,
                                  long last, int threads,
-                                 const std::function<void(const McProgress&)>& progress = {});
+                                 const std::function<void(const McProgress&)>& progress = {},
+                                 const McSimulate& sim = {});
+
+/// The number of rows with status McOutcome::Error.
+long errorCount(const std::vector<McRow>& rows);
 
 /// Order statistics of one metric over the runs that have it.
 struct MetricStats {

@@ -26,6 +26,7 @@ struct SweepPoint {
   std::vector<std::string> values;       // one per axis, in axis order
   long runs = 0;                         // simulations at this point
   long violations = 0, not_settled = 0, errors = 0;
+  std::string first_error;               // the detail of the first error run, in run order ("" without)
   std::optional<double> min_margin_deg;  // worst (smallest) over the runs [deg]
   std::optional<double> settle_time_s;   // worst (largest) over the settled runs [s]
   double final_err_angle_deg = 0.0;      // largest over the runs [deg]
@@ -37,8 +38,14 @@ struct SweepPoint {
 /// off); runs > 0 -> runs 0..runs-1 of its Monte Carlo campaign with `seed`.
 /// The points come back in case order, whatever the thread count.
 /// progress, if set, is called from the calling thread with the simulations
-/// done so far (over every point) and the violations among them.
+/// done so far (over every point) and the violations among them. A run that
+/// throws is an error of its point (monteCarloRun); the others go on.
+/// sim: as for monteCarloRun.
 std::vector<SweepPoint> runSweep(const std::vector<SweepCase>& cases, long runs, std::uint64_t seed, int threads,
-                                 const std::function<void(const McProgress&)>& progress = {});
+                                 const std::function<void(const McProgress&)>& progress = {},
+                                 const McSimulate& sim = {});
+
+/// The runs with status error over the points.
+long errorCount(const std::vector<SweepPoint>& points);
 
 }  // namespace keepout
