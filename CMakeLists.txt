@@ -53,7 +53,7 @@ keepout_layer(sim BELOW control
   PRIVATE_LIBS fmt::fmt)
 keepout_layer(campaign BELOW sim
   HEADERS campaign
-  SOURCES src/campaign/dispersion.cpp src/campaign/montecarlo.cpp src/campaign/sweep.cpp src/campaign/workers.cpp
+  SOURCES src/campaign/dispersion.cpp src/campaign/montecarlo.cpp src/campaign/sweep.cpp src/campaign/workers.cpp src/campaign/check.cpp
           src/campaign/critical_points.cpp
   PUBLIC_LIBS Threads::Threads
   PRIVATE_LIBS fmt::fmt)

@@ -1,16 +1,13 @@
 // keepout check SCENARIO [--set key=value ...]
 #include <numbers>
 #include <fmt/format.h>
-#include <algorithm>
-#include <cmath>
 #include <memory>
+#include <optional>
 
 #include "commands.hpp"
+#include "keepout/campaign/check.hpp"
 #include "keepout/control/bounds.hpp"
-#include "keepout/dynamics/reaction_wheels.hpp"
-#include "keepout/dynamics/rigid_body.hpp"
 #include "keepout/io/output.hpp"
-#include "keepout/simulation/simulator.hpp"
 
 namespace keepout::cli {
 
@@ -23,7 +20,7 @@ struct CheckArgs {
   std::vector<std::string> sets;
 };
 
-void printMargins(const Scenario& sc) {
+void printMargins(const Scenario& sc, const std::vector<ConstraintCheck>& margins) {
   if (sc.cones.empty()) {
     fmt::print("constraints: none\n");
     return;
@@ -33,37 +30,36 @@ void printMargins(const Scenario& sc) {
              "in its keep-out form, docs/constraints.md)\n");
   fmt::print("{:>6} {:<16} {:<8} {:<12} {:>10} {:>19} {:>19} {:>14} {:>14}\n", "cone", "name", "kind", "sensor",
              "theta_deg", "initial_margin_deg", "desired_margin_deg", "initial_m", "desired_m");
-  for (int i = 0; i < sc.cones.size(); ++i)
+  for (int i = 0; i < sc.cones.size(); ++i) {
+    const ConstraintCheck& c = margins[static_cast<std::size_t>(i)];
     fmt::print("{:>6} {:<16} {:<8} {:<12} {:>10.4f} {:>19.6f} {:>19.6f} {:>14.6e} {:>14.6e}\n", i + 1,
                constraintName(sc, i), toString(sc.cones[i].kind), sensorName(sc, sc.cones[i].sensor),
-               sc.cones[i].zoneHalfAngle() * kRadToDeg, sc.cones.angularMargin(i, sc.initial.R_NB) * kRadToDeg,
-               sc.cones.angularMargin(i, sc.R_ND0) * kRadToDeg, sc.cones.margin(i, sc.initial.R_NB),
-               sc.cones.margin(i, sc.R_ND0));
+               c.half_angle_rad * kRadToDeg, c.initial_margin_rad * kRadToDeg, c.desired_margin_rad * kRadToDeg,
+               c.initial_m, c.desired_m);
+  }
 }
 
 /// The filter's barrier at the start (docs/safety.md, S9): whether a bounded
 /// torque can keep every cone from there.
-void printViability(const Scenario& sc) {
-  if (sc.cones.empty()) return;
-  const BrakingEnvelope env = brakingEnvelope(sc);
-  int cone = -1;
-  const double h = directionalBarrier(sc.cones, sc.inertia_B, env, BrakeDrift::make(sc.inertia_B, env),
-                                      sc.safety.buffer_rad, sc.initial, &cone);
-  const double brake = env.guaranteedBrake();
-  if (!std::isfinite(brake)) {
-    fmt::print("viable start: {} (no torque bound: the start's margin to {} minus buffer_deg is {:.6g} deg)\n",
-               h >= 0.0 ? "yes" : "NO", constraintLabel(sc, cone), h * kRadToDeg);
-  } else if (!(brake > 0.0)) {
-    fmt::print("viable start: NO (min max_torque {:.6g} N m <= disturbance.bound {:.6g} N m: nothing is left to brake "
-               "with)\n", env.max_torque_B.minCoeff(), sc.disturbance_bound);
-  } else {
-    const double E = RigidBody::fromInertia(sc.inertia_B).energy(sc.initial.omega_BN_B);  // [J]
-    const double L = stoppingAngle(sc.inertia_B, sc.initial.omega_BN_B, env);           // [rad]
-    const double delta = sc.cones.angularMargin(cone, sc.initial.R_NB) - sc.safety.buffer_rad;
-    fmt::print("viable start: {} (barrier H' = {:.6g} deg at {}: margin minus buffer minus {:.3g} of the "
-               "stopping angle E/(U_bar - d_bar) = {:.6g} J / {:.6g} N m = {:.6g} deg, the share that can close on it)\n",
-               h >= 0.0 ? "yes" : "NO", h * kRadToDeg, constraintLabel(sc, cone), L > 0.0 ? (delta - h) / L : 0.0, E, brake,
-               L * kRadToDeg);
+void printViability(const Scenario& sc, const std::optional<ViabilityCheck>& v) {
+  if (!v) return;
+  const char* verdict = v->viable ? "yes" : "NO";
+  switch (v->bound) {
+    case BrakingBound::Unbounded:
+      fmt::print("viable start: {} (no torque bound: the start's margin to {} minus buffer_deg is {:.6g} deg)\n",
+                 verdict, constraintLabel(sc, v->constraint), v->barrier_rad * kRadToDeg);
+      break;
+    case BrakingBound::None:
+      fmt::print("viable start: NO (min max_torque {:.6g} N m <= disturbance.bound {:.6g} N m: nothing is left to "
+                 "brake with)\n", v->min_max_torque_Nm, sc.disturbance_bound);
+      break;
+    case BrakingBound::Bounded:
+      fmt::print("viable start: {} (barrier H' = {:.6g} deg at {}: margin minus buffer minus {:.3g} of the "
+                 "stopping angle E/(U_bar - d_bar) = {:.6g} J / {:.6g} N m = {:.6g} deg, the share that can close on "
+                 "it)\n",
+                 verdict, v->barrier_rad * kRadToDeg, constraintLabel(sc, v->constraint), v->closing_share,
+                 v->kinetic_energy_J, v->guaranteed_brake_Nm, v->stopping_angle_rad * kRadToDeg);
+      break;
   }
   fmt::print("safety filter: {}\n", sc.safety.enabled ? "cbf" : "none");
 }
@@ -95,104 +91,57 @@ void printSensing(const Scenario& sc) {
              n.gyro_per_period, n.gyro.sigma_v, n.gyro.sigma_u, n.gyro_bias_sigma * kRadToDeg * 3600.0);
 }
 
-/// With a torque box: whether it will clip the law, from the law's torque at
-/// the start and along the nominal run with the box removed. A clipped law
-/// loses the paper's guarantee, so the check warns and points to the filter.
-void printTorqueLimit(const Scenario& sc) {
-  if (!sc.actuator.enabled) return;
-  const Vec3& U = sc.actuator.max_torque;
-  const ControlOutput u0 = makeController(sc.controller, sc.cones)->update(sc.initial, sc.referenceAt(0.0), 0.0);
-  Problem free = sc;
-  free.actuator.enabled = false;
-  free.safety.enabled = false;
-  Vec3 peak = Vec3::Zero();  // per-axis peak of the law's torque along the unlimited run [N*m]
-  for (const TrajectorySample& x : simulate(free).samples) peak = peak.cwiseMax(x.tau.cwiseAbs());
+/// With a torque box: whether it will clip the law. A clipped law loses the
+/// paper's guarantee, so the check warns and points to the filter.
+void printTorqueLimit(const Scenario& sc, const std::optional<TorqueLimitCheck>& c) {
+  if (!c) return;
+  const Vec3& U = c->max_torque_B;
+  const Vec3& u0 = c->initial_torque_B;
+  const Vec3& peak = c->peak_torque_B;
   fmt::print("torque limit: max_torque = [{:.4g}, {:.4g}, {:.4g}] N m; the law asks [{:.4g}, {:.4g}, {:.4g}] N m at "
              "t = 0 and up to [{:.4g}, {:.4g}, {:.4g}] N m per axis along the run without the limit\n",
-             U.x(), U.y(), U.z(), u0.tau_B.x(), u0.tau_B.y(), u0.tau_B.z(), peak.x(), peak.y(), peak.z());
-  const bool binds = (peak.array() > U.array()).any() || (u0.tau_B.cwiseAbs().array() > U.array()).any();
-  if (!binds) {
+             U.x(), U.y(), U.z(), u0.x(), u0.y(), u0.z(), peak.x(), peak.y(), peak.z());
+  if (!c->binds) {
     fmt::print("  the limit does not bind along the nominal run (dispersed runs may still reach it)\n");
     return;
   }
-  const double over = (peak.array() / U.array()).maxCoeff();
   fmt::print("  WARNING: the limit binds: the law asks up to {:.3g}x the box. The paper's guarantee assumes "
              "unbounded torque, and a clipped run can enter a cone. {}\n",
-             over,
+             c->ratio,
              sc.safety.enabled ? "The safety filter is on ([safety] filter = \"cbf\")."
                                : "Add [safety] filter = \"cbf\" (docs/safety.md), or slow the law down "
                                  "(docs/gains.md, scaling the gains).");
 }
 
-/// With wheels (docs/actuators.md, "Sizing check"): the wheel momentum and
-/// torque the law's nominal slew needs, from the run with an ideal
-/// unbounded actuator, against the wheels' capacity along the same body
-/// direction; and the shortest rest-to-rest slew of the start's error angle
-/// about its eigenaxis that the wheels allow, against the run's duration.
-void printWheels(const Scenario& sc) {
-  if (!sc.wheels) return;
-  const WheelArray& w = *sc.wheels;
-  const int n = w.size();
-  WheelVec H_max(n), U_max(n);
-  for (int i = 0; i < n; ++i) {
-    H_max[i] = w.wheel(i).spin_inertia * w.wheel(i).max_speed;
-    U_max[i] = w.wheel(i).max_torque;
-  }
-  double rpm_max = 0.0;
-  for (int i = 0; i < n; ++i) rpm_max = std::max(rpm_max, w.wheel(i).max_speed * 30.0 / std::numbers::pi);
-  fmt::print("wheels: {} ({} working), the largest {:.4g} N m, {:.4g} N m s and {:.6g} rpm\n", n, w.workingCount(),
-             U_max.maxCoeff(), H_max.maxCoeff(), rpm_max);
-  Problem ideal = sc;
-  ideal.wheels.reset();
-  ideal.safety.enabled = false;
-  const WheelVec h0 = w.momentum(w.initialSpeed(), sc.initial.omega_BN_B);
-  const Vec3 H_N0 = sc.initial.R_NB * (sc.inertia_B * sc.initial.omega_BN_B + w.storedMomentumB(h0));  // [N*m*s]
-  double worst_h = 0.0, need_h = 0.0, worst_u = 0.0, need_u = 0.0, t_h = 0.0, t_u = 0.0;
-  for (const TrajectorySample& x : simulate(ideal).samples) {
-    // The wheels hold what the body does not: G h = R^T H_N - J omega; they
-    // give the body tau = -G a - omega x G h, so G a = -(tau + omega x G h).
-    const Mat3 R = x.q_NB.toRotationMatrix();
-    const Vec3 Gh = R.transpose() * H_N0 - sc.inertia_B * x.omega_B;
-    const Vec3 Ga = x.tau + x.omega_B.cross(Gh);
-    if (Gh.norm() > 0.0) {
-      const double r = Gh.norm() / capacityAlong(w, H_max, Gh);
-      if (r > worst_h) worst_h = r, need_h = Gh.norm(), t_h = x.t;
-    }
-    if (Ga.norm() > 0.0) {
-      const double r = Ga.norm() / capacityAlong(w, U_max, Ga);
-      if (r > worst_u) worst_u = r, need_u = Ga.norm(), t_u = x.t;
-    }
-  }
+/// With wheels (docs/actuators.md, "Sizing check"): what the law's nominal
+/// slew needs of the wheels, and the shortest rest-to-rest slew they allow
+/// against the run's duration.
+void printWheels(const Scenario& sc, const std::optional<WheelCheck>& c) {
+  if (!c) return;
+  fmt::print("wheels: {} ({} working), the largest {:.4g} N m, {:.4g} N m s and {:.6g} rpm\n", c->wheels, c->working,
+             c->max_torque_Nm, c->max_momentum_Nms, c->max_speed_rpm);
   fmt::print("  the law's nominal slew (ideal actuator) needs wheel momentum up to {:.4g} N m s ({:.3g} % of the "
              "capacity along it, t = {:.4g} s) and wheel torque up to {:.4g} N m ({:.3g} % of the capacity along it, "
              "t = {:.4g} s); disturbances come on top\n",
-             need_h, 100.0 * worst_h, t_h, need_u, 100.0 * worst_u, t_u);
-  if (worst_h > 1.0) fmt::print("  WARNING: the slew needs more momentum than the wheels hold: they will saturate\n");
-  if (worst_u > 1.0)
+             c->momentum_need_Nms, 100.0 * c->momentum_ratio, c->momentum_t_s, c->torque_need_Nm,
+             100.0 * c->torque_ratio, c->torque_t_s);
+  if (c->momentum_ratio > 1.0)
+    fmt::print("  WARNING: the slew needs more momentum than the wheels hold: they will saturate\n");
+  if (c->torque_ratio > 1.0)
     fmt::print("  WARNING: the law asks more torque than the wheels give: the allocation scales it down{}\n",
                sc.safety.enabled ? "" : "; add [safety] filter = \"cbf\" (docs/safety.md)");
-  // The shortest rest-to-rest slew: bang-bang at the torque left after the
-  // disturbance bound, coasting at the momentum limit if it is reached.
-  const Vec3 u = so3::log(sc.R_ND0.transpose() * sc.initial.R_NB);  // body frame [rad]
-  const double theta = u.norm();
-  if (theta == 0.0) return;
-  const Vec3 e = u / theta;
-  const double J_e = e.dot(sc.inertia_B * e);                            // [kg*m^2]
-  const double torque = capacityAlong(w, U_max, e) - sc.disturbance_bound;  // [N*m]
-  const double momentum = capacityAlong(w, H_max, e);                    // [N*m*s]
-  if (!(torque > 0.0)) {
+  if (!c->slew) return;
+  const SlewCheck& s = *c->slew;
+  if (!s.min_time_s) {
     fmt::print("  WARNING: along the start's eigenaxis the wheels give {:.4g} N m, not more than disturbance.bound = "
                "{:.4g} N m: no rest-to-rest slew is guaranteed\n",
-               torque + sc.disturbance_bound, sc.disturbance_bound);
+               s.torque_capacity_Nm, sc.disturbance_bound);
     return;
   }
-  const double a = torque / J_e, w_max = momentum / J_e;  // [rad/s^2], [rad/s]
-  const double t_min = std::sqrt(theta * a) <= w_max ? 2.0 * std::sqrt(theta / a) : theta / w_max + w_max / a;
   fmt::print("  a rest-to-rest slew of {:.4g} deg about the start's eigenaxis takes at least {:.4g} s with these "
              "wheels ({:.4g} N m after disturbance.bound and {:.4g} N m s along the axis); the run lasts {:.6g} s\n",
-             theta * kRadToDeg, t_min, torque, momentum, sc.sim.duration);
-  if (t_min > sc.sim.duration)
-    fmt::print("  WARNING: that slew cannot fit the wheels' torque and momentum within the run\n");
+             s.angle_rad * kRadToDeg, *s.min_time_s, s.torque_Nm, s.momentum_Nms, sc.sim.duration);
+  if (!s.fits) fmt::print("  WARNING: that slew cannot fit the wheels' torque and momentum within the run\n");
 }
 
 void printBounds(const Scenario& sc, const PaperBounds& b) {
@@ -239,11 +188,12 @@ int runCheck(const CheckArgs& a) {
   requireTrajectoryFits(sc, a.scenario);  // what simulate refuses, check refuses
   fmt::print("scenario: {} ({})\nlaw: {}\n", sc.name, a.scenario, toString(sc.controller.law));
   printBaselineGains(sc);
-  printMargins(sc);
+  const CheckReport rep = checkProblem(sc);
+  printMargins(sc, rep.constraints);
   fmt::print("Assumption 3 (pairwise disjoint cones): {}\n", sc.assumption3_holds ? "holds" : "FAILS (warning)");
-  printViability(sc);
-  printTorqueLimit(sc);
-  printWheels(sc);
+  printViability(sc, rep.viability);
+  printTorqueLimit(sc, rep.torque_limit);
+  printWheels(sc, rep.wheels);
   printSensing(sc);
   if (!sc.reference.isStatic()) {
     // A profile has a segment per interval, then the spin after its last row.

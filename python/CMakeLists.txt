@@ -31,7 +31,7 @@ add_custom_target(keepout_python_files ALL DEPENDS ${KEEPOUT_PY_COPIES})
 # NO_EXTRAS: no LTO and no strip, so the module runs the very same object code
 # of libkeepout as the CLI (bit-identical results) and builds fast.
 pybind11_add_module(_core MODULE NO_EXTRAS keepout/_core.cpp keepout/_bind_scenario.cpp keepout/_bind_run.cpp
-  keepout/_bind_montecarlo.cpp keepout/_bind_evaluate.cpp keepout/_bind_so3.cpp)
+  keepout/_bind_montecarlo.cpp keepout/_bind_evaluate.cpp keepout/_bind_so3.cpp keepout/_bind_check.cpp)
 target_link_libraries(_core PRIVATE keepout nlohmann_json::nlohmann_json fmt::fmt)
 keepout_warnings(_core)
 set_target_properties(_core PROPERTIES UNITY_BUILD ON)  # pybind11 parsed once per batch (docs/testing.md)

@@ -11,7 +11,8 @@ code the ``keepout`` CLI runs, so results are bit-identical to the CLI's.
 Scenarios: :func:`load_scenario`, :meth:`Scenario.from_dict`,
 :meth:`Scenario.with_overrides`; runs: :func:`simulate` -> :class:`Result`;
 the law at given states: :func:`evaluate`, :func:`margins`,
-:func:`is_admissible`, :func:`potential`; SO(3): :mod:`keepout.so3`;
+:func:`is_admissible`, :func:`potential`; the analyses of ``keepout check``:
+:func:`check`; SO(3): :mod:`keepout.so3`;
 Monte Carlo slices: :func:`montecarlo` -> :class:`McRows` (and
 ``python3 -m keepout.dask_mc`` on a Dask cluster).
 Bad scenario input raises :class:`ScenarioError`, a ``ValueError`` whose
@@ -31,6 +32,7 @@ __all__ = [
     "margins",
     "is_admissible",
     "potential",
+    "check",
     "so3",
     "trajectory_header",
     "TOLERANCES",
@@ -56,6 +58,7 @@ except ImportError as _core_error:  # the extension is not built or not importab
 else:
     from . import so3
     from ._analysis import evaluate, is_admissible, margins, potential
+    from ._check import check
     from ._montecarlo import McRows, montecarlo
     from ._result import Result, simulate
     from ._scenario import Scenario, ScenarioError, load_scenario

@@ -7,6 +7,7 @@ from ._analysis import evaluate as evaluate
 from ._analysis import is_admissible as is_admissible
 from ._analysis import margins as margins
 from ._analysis import potential as potential
+from ._check import check as check
 from ._montecarlo import McRows as McRows
 from ._montecarlo import montecarlo as montecarlo
 from ._result import Result as Result

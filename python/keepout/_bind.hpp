@@ -28,5 +28,6 @@ void bindRun(py::module_& m);         // _bind_run.cpp: simulate, Result, trajec
 void bindMonteCarlo(py::module_& m);  // _bind_montecarlo.cpp: montecarlo, McRows and its binary form
 void bindEvaluate(py::module_& m);    // _bind_evaluate.cpp: evaluate, margins, admissible, potential
 void bindSo3(py::module_& m);         // _bind_so3.cpp: the batched SO(3) helpers, tolerances
+void bindCheck(py::module_& m);       // _bind_check.cpp: check, the analyses of `keepout check`
 
 }  // namespace keepout::bind

@@ -15,6 +15,7 @@
 //   _bind_montecarlo.cpp  montecarlo, McRows (columns, files, the pickle format)
 //   _bind_evaluate.cpp    evaluate, margins, admissible, potential
 //   _bind_so3.cpp         so3_*, quaternions, tolerances
+//   _bind_check.cpp       check (keepout::checkProblem)
 
 #include <pybind11/pybind11.h>
 
@@ -33,4 +34,5 @@ PYBIND11_MODULE(_core, m) {
   keepout::bind::bindMonteCarlo(m);
   keepout::bind::bindEvaluate(m);
   keepout::bind::bindSo3(m);
+  keepout::bind::bindCheck(m);
 }
