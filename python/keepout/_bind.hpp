@@ -25,7 +25,7 @@ struct CoreScenario {
 
 void bindScenario(py::module_& m);    // _bind_scenario.cpp: Scenario, ScenarioError, loading
 void bindRun(py::module_& m);         // _bind_run.cpp: simulate, Result, trajectory columns
-void bindMonteCarlo(py::module_& m);  // _bind_montecarlo.cpp: montecarlo, McRows and its binary form
+void bindMonteCarlo(py::module_& m);  // _bind_montecarlo.cpp: montecarlo, McRows and its dict of numpy columns
 void bindEvaluate(py::module_& m);    // _bind_evaluate.cpp: evaluate, margins, admissible, potential
 void bindSo3(py::module_& m);         // _bind_so3.cpp: the batched SO(3) helpers, tolerances
 void bindCheck(py::module_& m);       // _bind_check.cpp: check, the analyses of `keepout check`

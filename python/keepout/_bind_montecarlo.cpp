@@ -1,16 +1,18 @@
 // keepout._core, Monte Carlo campaigns: slices of keepout::runMonteCarlo,
 // their runs.csv columns, the CLI's files (keepout::writeMonteCarlo), and the
-// exact binary form that pickles McRows between Dask workers.
+// exact dict of numpy columns that carries McRows between Dask workers.
 
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cstdint>
-#include <cstring>
+#include <limits>
 #include <optional>
+#include <type_traits>
 #include <stdexcept>
 #include <string>
-#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -43,213 +45,250 @@ CoreMcRows runMonteCarloSlice(const CoreScenario& c, long first, long last, std:
   return out;
 }
 
-// The pickle format: exact, every field. Little-endian, doubles as their
-// IEEE-754 bit patterns (so NaN payloads and -0.0 survive), strings as
-// u32 length + bytes, optionals as a u8 flag then the value if set.
-//   "KOMCROW3"  u64 seed  u64 n  then n rows:
-//   i64 run, str status, str detail, q0 w x y z, omega0 x y z, qd w x y z,
-//   inertia 3x3 row-major, amplitude x y z, phase x y z, lambda,
-//   opt min_margin_deg, opt min_margin_t_s, u8 violated, u8 viable_start,
-//   i64 filter_active_steps, i64 filter_infeasible_steps,
-//   opt max_wheel_speed_rpm, i64 wheel_torque_saturated_steps,
-//   i64 wheel_speed_saturated_steps, opt settle_time_s, opt reach_time_s,
-//   final_err_angle_deg, peak_torque_Nm, effort_Nms, chattering_Nm_per_s,
-//   opt est_err_rms_deg, opt est_err_max_deg, opt tracker_blind_s,
-//   u32 n_cones then n_cones x (cone_min_margin_deg, cone_min_margin_t_s)
-// When keepout::McRow gains a field, add it to both functions below and bump
-// the magic's digit (McRows pickled by an older build then fail loudly).
-// McRows.PickleKeepsEveryField (python/tests/test_dask.py) fails on a field
-// left out.
-constexpr char kMcMagic[] = "KOMCROW3";
+// ---- the transport form: a dict of numpy columns ---------------------------
+// McRows cross between processes (pickle, Dask) as
+//   {"format": kMcFormat, "seed": int, "columns": {field: numpy array}}
+// with one column per McRow field, generated from keepout::forEachMcRowField:
+// a member added to McRow is carried, or the build stops (montecarlo.hpp).
+// With n rows, a field of type
+//   long, int         -> int64 (n)           bool -> bool (n)
+//   double            -> float64 (n), by its bits (NaN payloads and -0.0 survive)
+//   optional<double>  -> float64 (n), NaN where unset, and "<field>_set" bool (n)
+//   Vec3, Quat, Mat3  -> float64 (n, 3), (n, 4) as w x y z, (n, 3, 3) row-major
+//   array<double, K>  -> float64 (n, K)
+//   McOutcome         -> object array of its runs.csv spelling
+//   std::string       -> object array of str (UTF-8; bytes that are not UTF-8
+//                        as surrogate escapes, so that any string round-trips).
+// Bump the format's digit when a field changes meaning: dicts of an older
+// build then fail loudly.
+constexpr const char* kMcFormat = "keepout.McRows/4";
 
-class ByteWriter {
- public:
-  void u64(std::uint64_t v) {
-    for (int i = 0; i < 8; ++i) out_.push_back(static_cast<char>((v >> (8 * i)) & 0xFFu));
-  }
-  void u32(std::uint32_t v) {
-    for (int i = 0; i < 4; ++i) out_.push_back(static_cast<char>((v >> (8 * i)) & 0xFFu));
-  }
-  void u8(std::uint8_t v) { out_.push_back(static_cast<char>(v)); }
-  void f64(double d) {
-    std::uint64_t v;
-    std::memcpy(&v, &d, sizeof v);
-    u64(v);
-  }
-  void opt(const std::optional<double>& d) {
-    u8(d ? 1 : 0);
-    if (d) f64(*d);
-  }
-  void str(const std::string& s) {
-    if (s.size() > 0xFFFFFFFFu) throw std::length_error("McRows: a string is too long to serialise");
-    u32(static_cast<std::uint32_t>(s.size()));
-    out_ += s;
-  }
-  void raw(const char* p, std::size_t n) { out_.append(p, n); }
-  std::string& text() { return out_; }
+template <class T>
+inline constexpr bool kIsBlockArray = false;
+template <std::size_t K>
+inline constexpr bool kIsBlockArray<std::array<double, K>> = true;
+template <class T>
+inline constexpr bool kIsText = std::is_same_v<T, std::string> || std::is_same_v<T, McOutcome>;
+template <class T>
+inline constexpr bool kIsBlock = std::is_same_v<T, Vec3> || std::is_same_v<T, Quat> || std::is_same_v<T, Mat3> ||
+                                 kIsBlockArray<T>;
 
- private:
-  std::string out_;
-};
-
-class ByteReader {
- public:
-  explicit ByteReader(std::string_view in) : in_(in) {}
-  std::uint64_t u64() {
-    need(8);
-    std::uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(in_[pos_ + i])) << (8 * i);
-    pos_ += 8;
-    return v;
-  }
-  std::uint32_t u32() {
-    need(4);
-    std::uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(static_cast<unsigned char>(in_[pos_ + i])) << (8 * i);
-    pos_ += 4;
-    return v;
-  }
-  std::uint8_t u8() {
-    need(1);
-    return static_cast<std::uint8_t>(in_[pos_++]);
-  }
-  bool flag() {
-    const std::uint8_t b = u8();
-    if (b > 1) fail("a flag byte is neither 0 nor 1");
-    return b == 1;
-  }
-  double f64() {
-    const std::uint64_t v = u64();
-    double d;
-    std::memcpy(&d, &v, sizeof d);
-    return d;
-  }
-  std::optional<double> opt() {
-    if (!flag()) return std::nullopt;
-    return f64();
-  }
-  std::string str() {
-    const std::uint32_t n = u32();
-    need(n);
-    std::string s(in_.substr(pos_, n));
-    pos_ += n;
-    return s;
-  }
-  std::string_view raw(std::size_t n) {
-    need(n);
-    const std::string_view v = in_.substr(pos_, n);
-    pos_ += n;
-    return v;
-  }
-  bool done() const { return pos_ == in_.size(); }
-  [[noreturn]] static void fail(const std::string& why) {
-    throw py::value_error("McRows: not a serialised keepout McRows (" + why + ")");
-  }
-
- private:
-  void need(std::size_t n) const {
-    if (in_.size() - pos_ < n) fail("truncated");
-  }
-  std::string_view in_;
-  std::size_t pos_ = 0;
-};
-
-py::bytes mcRowsToBytes(const CoreMcRows& m) {
-  ByteWriter w;
-  w.raw(kMcMagic, 8);
-  w.u64(m.seed);
-  w.u64(m.rows.size());
-  for (const McRow& r : m.rows) {
-    w.u64(static_cast<std::uint64_t>(static_cast<std::int64_t>(r.run)));
-    w.str(toString(r.status));
-    w.str(r.detail);
-    for (double d : {r.q0_NB.w(), r.q0_NB.x(), r.q0_NB.y(), r.q0_NB.z()}) w.f64(d);
-    for (int k = 0; k < 3; ++k) w.f64(r.omega0_B[k]);
-    for (double d : {r.qd_ND.w(), r.qd_ND.x(), r.qd_ND.y(), r.qd_ND.z()}) w.f64(d);
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) w.f64(r.inertia_B(i, j));
-    for (int k = 0; k < 3; ++k) w.f64(r.dist_amplitude[k]);
-    for (int k = 0; k < 3; ++k) w.f64(r.dist_phase[k]);
-    w.f64(r.lambda);
-    w.opt(r.min_margin_deg);
-    w.opt(r.min_margin_t_s);
-    w.u8(r.violated ? 1 : 0);
-    w.u8(r.viable_start ? 1 : 0);
-    w.u64(static_cast<std::uint64_t>(static_cast<std::int64_t>(r.filter_active_steps)));
-    w.u64(static_cast<std::uint64_t>(static_cast<std::int64_t>(r.filter_infeasible_steps)));
-    w.opt(r.max_wheel_speed_rpm);
-    w.u64(static_cast<std::uint64_t>(static_cast<std::int64_t>(r.wheel_torque_saturated_steps)));
-    w.u64(static_cast<std::uint64_t>(static_cast<std::int64_t>(r.wheel_speed_saturated_steps)));
-    w.opt(r.settle_time_s);
-    w.opt(r.reach_time_s);
-    w.f64(r.final_err_angle_deg);
-    w.f64(r.peak_torque_Nm);
-    w.f64(r.effort_Nms);
-    w.f64(r.chattering_Nm_per_s);
-    w.opt(r.est_err_rms_deg);
-    w.opt(r.est_err_max_deg);
-    w.opt(r.tracker_blind_s);
-    w.u32(static_cast<std::uint32_t>(r.n_cones));
-    for (int i = 0; i < r.n_cones; ++i) {
-      w.f64(r.cone_min_margin_deg[static_cast<std::size_t>(i)]);
-      w.f64(r.cone_min_margin_t_s[static_cast<std::size_t>(i)]);
-    }
-  }
-  return py::bytes(w.text());
+[[noreturn]] void badDict(const std::string& why) {
+  throw py::value_error("McRows: not a keepout McRows dict (" + why + ")");
 }
 
-CoreMcRows mcRowsFromBytes(const py::bytes& data) {
-  const std::string text = data;  // a copy: the view below must not outlive it
-  ByteReader r(text);
-  if (r.raw(8) != std::string_view(kMcMagic, 8)) ByteReader::fail("bad header");
-  CoreMcRows m;
-  m.seed = r.u64();
-  const std::uint64_t n = r.u64();
-  if (n > text.size()) ByteReader::fail("bad row count");
-  m.rows.resize(static_cast<std::size_t>(n));
-  for (McRow& row : m.rows) {
-    row.run = static_cast<long>(static_cast<std::int64_t>(r.u64()));
-    if (!mcOutcomeFromString(r.str(), row.status)) ByteReader::fail("bad run status");
-    row.detail = r.str();
-    double q[4];
-    for (double& d : q) d = r.f64();
-    row.q0_NB = Quat(q[0], q[1], q[2], q[3]);  // Eigen's (w, x, y, z) constructor: stored as given
-    for (int k = 0; k < 3; ++k) row.omega0_B[k] = r.f64();
-    for (double& d : q) d = r.f64();
-    row.qd_ND = Quat(q[0], q[1], q[2], q[3]);
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) row.inertia_B(i, j) = r.f64();
-    for (int k = 0; k < 3; ++k) row.dist_amplitude[k] = r.f64();
-    for (int k = 0; k < 3; ++k) row.dist_phase[k] = r.f64();
-    row.lambda = r.f64();
-    row.min_margin_deg = r.opt();
-    row.min_margin_t_s = r.opt();
-    row.violated = r.flag();
-    row.viable_start = r.flag();
-    row.filter_active_steps = static_cast<long>(static_cast<std::int64_t>(r.u64()));
-    row.filter_infeasible_steps = static_cast<long>(static_cast<std::int64_t>(r.u64()));
-    row.max_wheel_speed_rpm = r.opt();
-    row.wheel_torque_saturated_steps = static_cast<long>(static_cast<std::int64_t>(r.u64()));
-    row.wheel_speed_saturated_steps = static_cast<long>(static_cast<std::int64_t>(r.u64()));
-    row.settle_time_s = r.opt();
-    row.reach_time_s = r.opt();
-    row.final_err_angle_deg = r.f64();
-    row.peak_torque_Nm = r.f64();
-    row.effort_Nms = r.f64();
-    row.chattering_Nm_per_s = r.f64();
-    row.est_err_rms_deg = r.opt();
-    row.est_err_max_deg = r.opt();
-    row.tracker_blind_s = r.opt();
-    const std::uint32_t n_cones = r.u32();
-    if (n_cones > static_cast<std::uint32_t>(kMaxCones)) ByteReader::fail("bad constraint count");
-    row.n_cones = static_cast<int>(n_cones);
-    for (std::size_t i = 0; i < n_cones; ++i) {
-      row.cone_min_margin_deg[i] = r.f64();
-      row.cone_min_margin_t_s[i] = r.f64();
+// The shape of one row's value of a block field, after the row dimension.
+template <class T>
+std::vector<py::ssize_t> blockShape() {
+  if constexpr (std::is_same_v<T, Vec3>) return {3};
+  else if constexpr (std::is_same_v<T, Quat>) return {4};
+  else if constexpr (std::is_same_v<T, Mat3>) return {3, 3};
+  else return {static_cast<py::ssize_t>(std::tuple_size_v<T>)};
+}
+
+void putBlock(double* p, const Vec3& v) { putVec(p, v); }
+void putBlock(double* p, const Mat3& m) { putMat(p, m); }
+void putBlock(double* p, const Quat& q) {
+  p[0] = q.w(), p[1] = q.x(), p[2] = q.y(), p[3] = q.z();
+}
+template <std::size_t K>
+void putBlock(double* p, const std::array<double, K>& a) {
+  std::copy(a.begin(), a.end(), p);
+}
+void getBlock(const double* p, Vec3& v) { v = vecAt(p); }
+void getBlock(const double* p, Mat3& m) { m = matAt(p); }
+void getBlock(const double* p, Quat& q) { q = Quat(p[0], p[1], p[2], p[3]); }  // Eigen's (w, x, y, z): as stored
+template <std::size_t K>
+void getBlock(const double* p, std::array<double, K>& a) {
+  std::copy(p, p + K, a.begin());
+}
+
+py::object textObject(const std::string& s) {
+  PyObject* o = PyUnicode_DecodeUTF8(s.data(), static_cast<py::ssize_t>(s.size()), "surrogateescape");
+  if (o == nullptr) throw py::error_already_set();
+  return py::reinterpret_steal<py::object>(o);
+}
+py::object textObject(McOutcome o) { return py::str(toString(o)); }
+
+void readText(const py::handle& h, const std::string& name, std::string& out) {
+  PyObject* b = PyUnicode_Check(h.ptr()) ? PyUnicode_AsEncodedString(h.ptr(), "utf-8", "surrogateescape") : nullptr;
+  if (b == nullptr) {
+    PyErr_Clear();
+    badDict("column '" + name + "' holds a value that is not a str");
+  }
+  out = std::string(py::reinterpret_steal<py::bytes>(b));
+}
+void readText(const py::handle& h, const std::string& name, McOutcome& out) {
+  std::string s;
+  readText(h, name, s);
+  if (!mcOutcomeFromString(s, out)) badDict("column '" + name + "' holds the status '" + s + "'");
+}
+
+template <class E>
+py::array_t<E> newColumn(py::ssize_t n, std::vector<py::ssize_t> tail = {}) {
+  tail.insert(tail.begin(), n);
+  return py::array_t<E>(tail);
+}
+
+// Column `name` of dict cols: an array of element type E (object for text)
+// and shape (n, tail...), C-contiguous; refused with the column's name.
+py::array column(const py::dict& cols, const std::string& name, const py::dtype& dt, py::ssize_t n,
+                 std::vector<py::ssize_t> tail = {}) {
+  if (!cols.contains(name)) badDict("column '" + name + "' is missing");
+  const py::object o = cols[name.c_str()];
+  if (!py::isinstance<py::array>(o)) badDict("column '" + name + "' is not a numpy array");
+  const py::array a = o;
+  if (!a.dtype().equal(dt))
+    badDict("column '" + name + "' has dtype " + std::string(py::str(static_cast<py::handle>(a.dtype()))) + ", not " +
+            std::string(py::str(static_cast<py::handle>(dt))));
+  tail.insert(tail.begin(), n);
+  bool shape_ok = a.ndim() == static_cast<py::ssize_t>(tail.size());
+  for (std::size_t k = 0; shape_ok && k < tail.size(); ++k) shape_ok = a.shape(static_cast<py::ssize_t>(k)) == tail[k];
+  if (!shape_ok) badDict("column '" + name + "' has the wrong shape for " + std::to_string(n) + " rows");
+  return py::module_::import("numpy").attr("ascontiguousarray")(a);
+}
+
+// Writes field `member` of every row into cols (two columns for an optional).
+template <class T>
+void putColumn(py::dict& cols, const char* name, const std::vector<McRow>& rows, T McRow::*member) {
+  const auto n = static_cast<py::ssize_t>(rows.size());
+  if constexpr (kIsText<T>) {
+    py::list l(static_cast<std::size_t>(n));
+    for (py::ssize_t i = 0; i < n; ++i) l[static_cast<std::size_t>(i)] = textObject(rows[static_cast<std::size_t>(i)].*member);
+    cols[name] = py::module_::import("numpy").attr("array")(l, py::arg("dtype") = "object");  // 1-D: a str is no sequence to numpy
+  } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+    py::array_t<double> v = newColumn<double>(n);
+    py::array_t<bool> set = newColumn<bool>(n);
+    for (py::ssize_t i = 0; i < n; ++i) {
+      const std::optional<double>& x = rows[static_cast<std::size_t>(i)].*member;
+      v.mutable_data()[i] = x ? *x : kNaN;
+      set.mutable_data()[i] = x.has_value();
+    }
+    cols[name] = v;
+    cols[(std::string(name) + "_set").c_str()] = set;
+  } else if constexpr (kIsBlock<T>) {
+    py::array_t<double> a = newColumn<double>(n, blockShape<T>());
+    const auto w = static_cast<py::ssize_t>(a.size() / std::max<py::ssize_t>(n, 1));
+    for (py::ssize_t i = 0; i < n; ++i) putBlock(a.mutable_data() + i * w, rows[static_cast<std::size_t>(i)].*member);
+    cols[name] = a;
+  } else if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, double>) {
+    py::array_t<T> a = newColumn<T>(n);
+    for (py::ssize_t i = 0; i < n; ++i) a.mutable_data()[i] = rows[static_cast<std::size_t>(i)].*member;
+    cols[name] = a;
+  } else {
+    static_assert(std::is_integral_v<T>, "a McRow field of a type the transport does not know: add it here");
+    py::array_t<std::int64_t> a = newColumn<std::int64_t>(n);
+    for (py::ssize_t i = 0; i < n; ++i) a.mutable_data()[i] = rows[static_cast<std::size_t>(i)].*member;
+    cols[name] = a;
+  }
+}
+
+// Reads field `member` of every row from cols, checking dtype and shape.
+template <class T>
+void getColumn(const py::dict& cols, const std::string& name, std::vector<McRow>& rows, T McRow::*member) {
+  const auto n = static_cast<py::ssize_t>(rows.size());
+  if constexpr (kIsText<T>) {
+    const py::list l = column(cols, name, py::dtype("O"), n).attr("tolist")();
+    for (py::ssize_t i = 0; i < n; ++i) readText(l[static_cast<std::size_t>(i)], name, rows[static_cast<std::size_t>(i)].*member);
+  } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+    const py::array v = column(cols, name, py::dtype::of<double>(), n);
+    const py::array set = column(cols, name + "_set", py::dtype::of<bool>(), n);
+    const auto* pv = static_cast<const double*>(v.data());
+    const auto* ps = static_cast<const bool*>(set.data());
+    for (py::ssize_t i = 0; i < n; ++i)
+      rows[static_cast<std::size_t>(i)].*member = ps[i] ? std::optional<double>(pv[i]) : std::nullopt;
+  } else if constexpr (kIsBlock<T>) {
+    const py::array a = column(cols, name, py::dtype::of<double>(), n, blockShape<T>());
+    const auto* p = static_cast<const double*>(a.data());
+    const auto w = static_cast<py::ssize_t>(a.size() / std::max<py::ssize_t>(n, 1));
+    for (py::ssize_t i = 0; i < n; ++i) getBlock(p + i * w, rows[static_cast<std::size_t>(i)].*member);
+  } else if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, double>) {
+    const py::array a = column(cols, name, py::dtype::of<T>(), n);
+    const auto* p = static_cast<const T*>(a.data());
+    for (py::ssize_t i = 0; i < n; ++i) rows[static_cast<std::size_t>(i)].*member = p[i];
+  } else {
+    const py::array a = column(cols, name, py::dtype::of<std::int64_t>(), n);
+    const auto* p = static_cast<const std::int64_t*>(a.data());
+    for (py::ssize_t i = 0; i < n; ++i) {
+      if (p[i] < std::numeric_limits<T>::min() || p[i] > std::numeric_limits<T>::max())
+        badDict("column '" + name + "' holds " + std::to_string(p[i]) + ", out of range");
+      rows[static_cast<std::size_t>(i)].*member = static_cast<T>(p[i]);
     }
   }
-  if (!r.done()) ByteReader::fail("trailing bytes");
+}
+
+py::dict mcRowsToDict(const CoreMcRows& m) {
+  py::dict cols;
+  forEachMcRowField([&](const char* name, auto member) { putColumn(cols, name, m.rows, member); });
+  py::dict d;
+  d["format"] = kMcFormat;
+  d["seed"] = m.seed;
+  d["columns"] = cols;
+  return d;
+}
+
+// The column names of the transport form, in order.
+std::vector<std::string> mcColumnNames() {
+  std::vector<std::string> names;
+  forEachMcRowField([&](const char* name, auto member) {
+    names.emplace_back(name);
+    if constexpr (std::is_same_v<std::remove_cvref_t<decltype(std::declval<McRow&>().*member)>, std::optional<double>>)
+      names.push_back(std::string(name) + "_set");
+  });
+  return names;
+}
+
+CoreMcRows mcRowsFromDict(const py::dict& d) {
+  if (!d.contains("format") || !py::isinstance<py::str>(d["format"]) || d["format"].cast<std::string>() != kMcFormat)
+    badDict(std::string("format is not ") + kMcFormat + ": written by another keepout version?");
+  if (!d.contains("seed") || !d.contains("columns") || !py::isinstance<py::dict>(d["columns"]))
+    badDict("it needs seed and columns");
+  CoreMcRows m;
+  try {
+    m.seed = d["seed"].cast<std::uint64_t>();
+  } catch (const py::cast_error&) {
+    badDict("seed is not an integer in [0, 2**64 - 1]");
+  }
+  const py::dict cols = d["columns"];
+  const std::vector<std::string> names = mcColumnNames();
+  for (const auto& kv : cols) {
+    const std::string key = py::str(kv.first);
+    if (std::find(names.begin(), names.end(), key) == names.end()) badDict("unknown column '" + key + "'");
+  }
+  if (!cols.contains("run") || !py::isinstance<py::array>(cols["run"]) || py::array(cols["run"]).ndim() != 1)
+    badDict("column 'run' is missing or not 1-D");
+  m.rows.resize(static_cast<std::size_t>(py::array(cols["run"]).shape(0)));
+  forEachMcRowField([&](const char* name, auto member) { getColumn(cols, name, m.rows, member); });
+  for (const McRow& r : m.rows)
+    if (r.n_cones < 0 || r.n_cones > kMaxCones) badDict("run " + std::to_string(r.run) + " has a bad constraint count");
   return m;
+}
+
+// Bitwise equality of two values of a McRow field (NaN equals the same NaN, -0.0 is not 0.0).
+bool sameBits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+bool sameBits(const double* a, const double* b, std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k)
+    if (!sameBits(a[k], b[k])) return false;
+  return true;
+}
+template <class T>
+bool sameField(const T& a, const T& b) {
+  if constexpr (std::is_same_v<T, double>) return sameBits(a, b);
+  else if constexpr (std::is_same_v<T, std::optional<double>>) return a.has_value() == b.has_value() && (!a || sameBits(*a, *b));
+  else if constexpr (std::is_same_v<T, Quat>) return sameBits(a.coeffs().data(), b.coeffs().data(), 4);
+  else if constexpr (kIsBlock<T>) return sameBits(a.data(), b.data(), static_cast<std::size_t>(a.size()));
+  else return a == b;
+}
+
+/// The same seed and the same rows, every field bit for bit.
+bool sameRows(const CoreMcRows& a, const CoreMcRows& b) {
+  if (a.seed != b.seed || a.rows.size() != b.rows.size()) return false;
+  for (std::size_t i = 0; i < a.rows.size(); ++i) {
+    bool same = true;
+    forEachMcRowField([&](const char*, auto member) { same = same && sameField(a.rows[i].*member, b.rows[i].*member); });
+    if (!same) return false;
+  }
+  return true;
 }
 
 /// Rows of several slices of one campaign, sorted by run index (stable);
@@ -323,16 +362,17 @@ void bindMonteCarlo(py::module_& m) {
   py::class_<CoreMcRows>(m, "McRows")
       .def("__len__", [](const CoreMcRows& r) { return r.rows.size(); })
       .def_property_readonly("seed", [](const CoreMcRows& r) { return r.seed; })
-      .def("to_bytes", &mcRowsToBytes)
-      .def_static("from_bytes", &mcRowsFromBytes, py::arg("data"))
+      .def("to_dict", &mcRowsToDict)
+      .def_static("from_dict", &mcRowsFromDict, py::arg("state"))
+      .def("same", &sameRows, py::arg("other"))
       .def_static("merge", &mergeMcRows, py::arg("parts"), py::arg("seed") = py::none())
       .def("take", &takeMcRows, py::arg("indices"))
       .def("columns", &mcColumns)
       .def("csv", &mcCsv)
       .def("summary_json", &mcSummaryText, py::arg("scenario"), py::arg("seed") = py::none())
       .def("write", &mcWrite, py::arg("dir"), py::arg("scenario"), py::arg("seed") = py::none())
-      .def(py::pickle([](const CoreMcRows& r) { return mcRowsToBytes(r); },
-                      [](const py::bytes& b) { return mcRowsFromBytes(b); }));
+      .def(py::pickle([](const CoreMcRows& r) { return mcRowsToDict(r); },
+                      [](const py::dict& d) { return mcRowsFromDict(d); }));
 
   m.def("montecarlo", &runMonteCarloSlice, py::arg("scenario"), py::arg("first"), py::arg("last"), py::arg("seed"),
         py::arg("threads"));

@@ -12,7 +12,7 @@
 // helpers in _bind_arrays.hpp:
 //   _bind_scenario.cpp    Scenario, ScenarioError, load_file / parse_text / with_overrides
 //   _bind_run.cpp         simulate, Result, trajectory_header / trajectory_columns
-//   _bind_montecarlo.cpp  montecarlo, McRows (columns, files, the pickle format)
+//   _bind_montecarlo.cpp  montecarlo, McRows (columns, files, the dict of numpy columns it pickles as)
 //   _bind_evaluate.cpp    evaluate, margins, admissible, potential
 //   _bind_so3.cpp         so3_*, quaternions, tolerances
 //   _bind_check.cpp       check (keepout::checkProblem)

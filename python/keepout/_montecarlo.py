@@ -52,8 +52,9 @@ class McRows:
     Returned by :func:`montecarlo` for a slice of runs. The rows carry the
     seed they were drawn with. They are immutable, and
 
-    - pickle exactly (every field, doubles by their bits), so they travel
-      between Dask workers and processes;
+    - pickle exactly (every field, doubles by their bits), as a dict of
+      numpy columns (:meth:`to_dict`), so they travel between Dask workers
+      and processes;
     - merge: :meth:`merge` (or ``a + b``) sorts the runs of several slices
       into run order and refuses duplicates and mixed seeds;
     - give the CLI's files: :meth:`to_csv` (``keepout::monteCarloCsv``),
@@ -67,28 +68,38 @@ class McRows:
 
     def __init__(self, core: "_core.McRows") -> None:
         if not isinstance(core, _core.McRows):
-            raise TypeError("McRows come from keepout.montecarlo, McRows.merge or McRows.from_bytes")
+            raise TypeError("McRows come from keepout.montecarlo, McRows.merge or McRows.from_dict")
         self._c = core
         self._columns: Optional[Dict[str, np.ndarray]] = None
 
-    # ---- pickling and bytes ----------------------------------------------------------
+    # ---- pickling: a dict of numpy columns ---------------------------------------------
     def __getstate__(self) -> dict:
-        return {"format": 1, "rows": self._c.to_bytes()}
+        return self._c.to_dict()
 
     def __setstate__(self, state: dict) -> None:
-        if not isinstance(state, dict) or state.get("format") != 1:
-            raise ValueError("McRows: unknown pickle format (written by another keepout version?)")
-        self._c = _core.McRows.from_bytes(state["rows"])
+        self._c = _core.McRows.from_dict(state)
         self._columns = None
 
-    def to_bytes(self) -> bytes:
-        """An exact binary form of the rows and their seed (what pickling stores)."""
-        return self._c.to_bytes()
+    def to_dict(self) -> dict:
+        """The exact transport form that pickling stores (docs/python.md, "Pickling").
+
+        ``{"format": "keepout.McRows/4", "seed": int, "columns": {field: numpy array}}`` with one
+        column per field of ``keepout::McRow`` (generated from ``keepout::forEachMcRowField``), each
+        with the rows along its first axis: ``float64`` by the doubles' bits, ``int64``, ``bool``,
+        (n, 3) vectors, (n, 4) quaternions [w, x, y, z], (n, 3, 3) matrices, (n, 16) per-constraint
+        margins, object arrays of str; an optional value as NaN where unset plus ``<field>_set``.
+        These are the fields of the C++ row (``q0_NB``, ``inertia_B``, ...), not runs.csv's columns
+        (:attr:`columns`).
+        """
+        return self._c.to_dict()
 
     @classmethod
-    def from_bytes(cls, data: bytes) -> "McRows":
-        """The inverse of :meth:`to_bytes`; ``ValueError`` on data that is not such bytes."""
-        return cls(_core.McRows.from_bytes(bytes(data)))
+    def from_dict(cls, state: dict) -> "McRows":
+        """The inverse of :meth:`to_dict`; ``ValueError`` naming the column on a dict that is not one
+        (a missing, unknown or mistyped column, another format)."""
+        if not isinstance(state, dict):
+            raise TypeError(f"McRows.from_dict takes a dict, not {type(state).__name__}")
+        return cls(_core.McRows.from_dict(state))
 
     # ---- merging and indexing -----------------------------------------------------
     @classmethod
@@ -140,7 +151,7 @@ class McRows:
         """Equal when the seeds and every field of every row are equal, bit for bit."""
         if not isinstance(other, McRows):
             return NotImplemented
-        return self.to_bytes() == other.to_bytes()
+        return bool(self._c.same(other._c))
 
     __hash__ = None  # type: ignore[assignment]
 

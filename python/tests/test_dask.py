@@ -1,7 +1,8 @@
 """Monte Carlo slices from Python and campaigns on a Dask cluster.
 
 - keepout.montecarlo on a slice gives exactly the rows of the full campaign;
-- McRows pickle and merge exactly (every field, bit for bit);
+- McRows pickle and merge exactly (every field, bit for bit), as a dict of
+  numpy columns;
 - `python3 -m keepout.dask_mc` on a LocalCluster of 2 workers on loopback
   writes runs.csv and summary.json byte-identical to `keepout montecarlo`
   (the binary in KEEPOUT_CLI) for the same scenario, overrides and seed;
@@ -121,15 +122,61 @@ def test_pickle_round_trip_is_exact(example1, full):
     rows = keepout.McRows.merge(full, err, nan)
     for protocol in (2, pickle.HIGHEST_PROTOCOL):
         back = pickle.loads(pickle.dumps(rows, protocol=protocol))
-        assert back == rows and back.to_bytes() == rows.to_bytes() and back.seed == SEED
+        assert back == rows and back.seed == SEED
         assert same_columns(back, rows)
         assert back.to_csv() == rows.to_csv()
         assert back[RUNS]["detail"] == err[0]["detail"]  # the ',' survives (runs.csv shows ';')
-    assert keepout.McRows.from_bytes(rows.to_bytes()) == rows
-    data = rows.to_bytes()
-    for broken in (b"", b"not rows", data[:-1], data + b"\0"):
-        with pytest.raises(ValueError, match="not a serialised keepout McRows"):
-            keepout.McRows.from_bytes(broken)
+    assert keepout.McRows.from_dict(rows.to_dict()) == rows
+
+
+def test_the_transport_is_a_dict_of_numpy_columns(full):
+    d = full.to_dict()
+    assert d["format"] == "keepout.McRows/4" and d["seed"] == SEED
+    cols = d["columns"]
+    assert all(isinstance(a, np.ndarray) and a.shape[0] == RUNS for a in cols.values())
+    assert cols["run"].dtype == np.int64 and list(cols["run"]) == list(range(RUNS))
+    assert cols["q0_NB"].shape == (RUNS, 4) and cols["inertia_B"].shape == (RUNS, 3, 3)
+    assert cols["cone_min_margin_deg"].shape[1] == 16 and cols["status"].dtype == object
+    assert cols["settle_time_s_set"].dtype == np.bool_
+    # the runs.csv columns are views of the same doubles
+    np.testing.assert_array_equal(cols["inertia_B"][:, 0, 1], full.columns["I_xy"])
+    np.testing.assert_array_equal(cols["q0_NB"][:, 0], full.columns["q0_w"])
+    np.testing.assert_array_equal(cols["peak_torque_Nm"], full.columns["peak_torque_Nm"])
+
+
+def test_the_transport_keeps_bits_and_odd_text(full):
+    d = full[:3].to_dict()
+    c = d["columns"]
+    c["peak_torque_Nm"][0] = -0.0
+    c["effort_Nms"][1] = np.frombuffer(np.uint64(0x7FF8_0000_DEAD_BEEF).tobytes(), dtype=np.float64)[0]  # a NaN payload
+    c["settle_time_s_set"][2] = False
+    c["detail"][0] = "a\0b,\udcff"  # a NUL, a comma and a byte that is not UTF-8 (surrogate escape)
+    rows = keepout.McRows.from_dict(d)
+    back = pickle.loads(pickle.dumps(rows)).to_dict()["columns"]
+    assert same(back["peak_torque_Nm"], c["peak_torque_Nm"]) and same(back["effort_Nms"], c["effort_Nms"])
+    assert np.signbit(back["peak_torque_Nm"][0]) and back["detail"][0] == "a\0b,\udcff"
+    assert not back["settle_time_s_set"][2] and np.isnan(back["settle_time_s"][2])
+    assert rows != full[:3]  # -0.0 is not 0.0 bit for bit
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda d: d["columns"].pop("lambda"), "column 'lambda' is missing"),
+    (lambda d: d["columns"].__setitem__("bogus", np.zeros(3)), "unknown column 'bogus'"),
+    (lambda d: d["columns"].__setitem__("lambda", d["columns"]["lambda"].astype(np.float32)), "column 'lambda' has dtype"),
+    (lambda d: d["columns"].__setitem__("omega0_B", d["columns"]["omega0_B"][:, :2]), "column 'omega0_B' has the wrong"),
+    (lambda d: d["columns"].__setitem__("lambda", d["columns"]["lambda"][:2]), "column 'lambda' has the wrong shape"),
+    (lambda d: d["columns"]["status"].__setitem__(0, "fine"), "holds the status 'fine'"),
+    (lambda d: d["columns"]["detail"].__setitem__(0, 5), "column 'detail' holds a value that is not a str"),
+    (lambda d: d["columns"]["n_cones"].__setitem__(0, 17), "bad constraint count"),
+    (lambda d: d.__setitem__("format", "keepout.McRows/3"), "written by another keepout version"),
+    (lambda d: d.__setitem__("seed", -1), "seed is not an integer"),
+    (lambda d: d.pop("columns"), "it needs seed and columns"),
+])
+def test_a_broken_dict_is_refused_naming_the_column(full, edit, message):
+    d = full[:3].to_dict()
+    edit(d)
+    with pytest.raises(ValueError, match=f"not a keepout McRows dict .*{message}"):
+        keepout.McRows.from_dict(d)
 
 
 def test_pickle_keeps_every_field(source_dir):

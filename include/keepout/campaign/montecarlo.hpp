@@ -61,6 +61,64 @@ struct McRow {
   std::optional<double> tracker_blind_s;                   // [s]; none for truth
 };
 
+/// Calls f(name, &McRow::member) for every member of McRow, in declaration
+/// order: the one list of its fields. The Python package's exact transport
+/// of rows between processes (a dict of numpy columns, one per field,
+/// python/keepout/_bind_montecarlo.cpp) is generated from it.
+template <class F>
+constexpr void forEachMcRowField(F&& f) {
+  f("run", &McRow::run);
+  f("status", &McRow::status);
+  f("detail", &McRow::detail);
+  f("q0_NB", &McRow::q0_NB);
+  f("omega0_B", &McRow::omega0_B);
+  f("qd_ND", &McRow::qd_ND);
+  f("inertia_B", &McRow::inertia_B);
+  f("dist_amplitude", &McRow::dist_amplitude);
+  f("dist_phase", &McRow::dist_phase);
+  f("lambda", &McRow::lambda);
+  f("min_margin_deg", &McRow::min_margin_deg);
+  f("min_margin_t_s", &McRow::min_margin_t_s);
+  f("n_cones", &McRow::n_cones);
+  f("cone_min_margin_deg", &McRow::cone_min_margin_deg);
+  f("cone_min_margin_t_s", &McRow::cone_min_margin_t_s);
+  f("violated", &McRow::violated);
+  f("viable_start", &McRow::viable_start);
+  f("filter_active_steps", &McRow::filter_active_steps);
+  f("filter_infeasible_steps", &McRow::filter_infeasible_steps);
+  f("max_wheel_speed_rpm", &McRow::max_wheel_speed_rpm);
+  f("wheel_torque_saturated_steps", &McRow::wheel_torque_saturated_steps);
+  f("wheel_speed_saturated_steps", &McRow::wheel_speed_saturated_steps);
+  f("settle_time_s", &McRow::settle_time_s);
+  f("reach_time_s", &McRow::reach_time_s);
+  f("final_err_angle_deg", &McRow::final_err_angle_deg);
+  f("peak_torque_Nm", &McRow::peak_torque_Nm);
+  f("effort_Nms", &McRow::effort_Nms);
+  f("chattering_Nm_per_s", &McRow::chattering_Nm_per_s);
+  f("est_err_rms_deg", &McRow::est_err_rms_deg);
+  f("est_err_max_deg", &McRow::est_err_max_deg);
+  f("tracker_blind_s", &McRow::tracker_blind_s);
+}
+
+namespace detail {
+
+// McRow's member count, held by the compiler: the structured binding below
+// must name every member, so a member added to McRow stops the build here,
+// and the static_assert then stops it until forEachMcRowField lists it.
+inline constexpr int kMcRowMembers = 31;
+[[maybe_unused]] inline void mcRowMembersAreCounted(McRow& r) {
+  [[maybe_unused]] auto& [m1, m2, m3, m4, m5, m6, m7, m8, m9, m10, m11, m12, m13, m14, m15, m16, m17, m18, m19, m20,
+                          m21, m22, m23, m24, m25, m26, m27, m28, m29, m30, m31] = r;
+}
+constexpr int mcRowFieldCount() {
+  int n = 0;
+  forEachMcRowField([&n](const char*, auto) { ++n; });
+  return n;
+}
+static_assert(mcRowFieldCount() == kMcRowMembers, "forEachMcRowField must list every member of McRow");
+
+}  // namespace detail
+
 /// What a campaign runs on each drawn problem: by default (an empty
 /// function) simulate() without a trajectory. Tests pass one that throws, to
 /// prove that a fault stays inside its run; the CLI and Python never set it.
