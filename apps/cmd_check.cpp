@@ -198,9 +198,9 @@ int runCheck(const CheckArgs& a) {
   if (!sc.reference.isStatic()) {
     // A profile has a segment per interval, then the spin after its last row.
     const auto& segs = sc.reference.segments();
-    const std::string what = sc.reference.model == "table"
+    const std::string what = sc.reference.model == ReferenceModel::Table
                                  ? fmt::format("table ({} rows, t = 0 to {:.6g} s)", segs.size(), segs.back().t_start)
-                                 : sc.reference.model;
+                                 : std::string(toString(sc.reference.model));
     fmt::print("reference: {}, |omega_d| <= {:.6g} rad/s; outside every cone over the {:.6g} s run (Assumption 2)\n",
                what, sc.reference.maxRate(), sc.sim.duration);
   }

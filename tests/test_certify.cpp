@@ -16,11 +16,11 @@ TEST(Certify, Example1HasTheMinimumAndOneSaddleAtEveryAlpha) {
     const CertifyReport rep = certifyCriticalPoints(ex.cones_D, r.alpha, true, delta, opt);
     ASSERT_EQ(rep.points.size(), 2u) << "alpha " << r.alpha;
     const CriticalPoint& min = rep.points[0];
-    EXPECT_EQ(min.type, "minimum");
+    EXPECT_EQ(min.type, CriticalPointType::Minimum);
     EXPECT_LT(so3::angle(min.R_DB), 1e-9);
     EXPECT_TRUE(min.in_delta_set);
     const CriticalPoint& saddle = rep.points[1];
-    EXPECT_EQ(saddle.type, "saddle-1") << "alpha " << r.alpha;
+    EXPECT_EQ(saddle.type, CriticalPointType::Saddle1) << "alpha " << r.alpha;
     EXPECT_NEAR(saddle.R_DB.trace(), r.tr, 0.01) << "alpha " << r.alpha;
     EXPECT_NEAR(saddle.margin_deg[0], r.margin_deg, 0.01) << "alpha " << r.alpha;
     EXPECT_FALSE(saddle.in_delta_set) << "the saddle lies in the gap the theorem excludes";
@@ -48,6 +48,6 @@ TEST(Certify, WithoutTheBarrierOnlyTheIdentity) {
   opt.starts = 100;
   const CertifyReport rep = certifyCriticalPoints(ex.cones_D, 20.0, false, 0.1, opt);
   ASSERT_EQ(rep.points.size(), 1u);
-  EXPECT_EQ(rep.points[0].type, "minimum");
+  EXPECT_EQ(rep.points[0].type, CriticalPointType::Minimum);
   EXPECT_NEAR(rep.hessian_at_identity[0], 0.5, 1e-12) << "Psi_x: J(I) = I/2";
 }

@@ -532,16 +532,16 @@ TEST(Constraints, CertifyClassifiesTheCriticalPointsOfAKeepInScenario) {
   opt.starts = 200;
   const CertifyReport rep = certifyCriticalPoints(cones_D, 20.0, true, 0.1, opt);
   ASSERT_FALSE(rep.points.empty());
-  EXPECT_EQ(rep.points[0].type, "minimum");
+  EXPECT_EQ(rep.points[0].type, CriticalPointType::Minimum);
   EXPECT_LT(so3::angle(rep.points[0].R_DB), 1e-9) << "the target is the lowest point";
   for (const CriticalPoint& c : rep.points) {
-    EXPECT_NE(c.type, "degenerate");
+    EXPECT_NE(c.type, CriticalPointType::Degenerate);
     // stationary along every body axis (central differences), and admissible
     for (int j = 0; j < 3; ++j) {
       const auto psi = [&](double h) {
         return evaluatePotential(c.R_DB * kt::expq(h * Vec3::Unit(j)), cones_D, 20.0, true, false).psi;
       };
-      EXPECT_LT(std::abs(kt::centralDiff4Scalar(psi, 1e-6)), 1e-7) << c.type;
+      EXPECT_LT(std::abs(kt::centralDiff4Scalar(psi, 1e-6)), 1e-7) << toString(c.type);
     }
     for (int i = 0; i < cones_D.size(); ++i) EXPECT_GT(c.margin[static_cast<std::size_t>(i)], 0.0);
   }

@@ -360,7 +360,7 @@ TEST(Profile, TheLoaderReadsValidatesAndWarns) {
   dir.write("yaw.csv", yawProfile(40.0, 1.0));
   {
     const Scenario s = loadScenario(path);
-    EXPECT_EQ(s.reference.model, "table");
+    EXPECT_EQ(s.reference.model, ReferenceModel::Table);
     EXPECT_EQ(s.reference.segments().size(), 21u) << "20 intervals and the spin after the last row";
     EXPECT_LT(rotationAngle(s.reference.at(20.0).R_ND, kt::expq(Vec3(0, 0, 40.0 * std::numbers::pi / 180.0))), 1e-15);
     EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
@@ -421,7 +421,7 @@ TEST(Profile, TheLoaderReadsValidatesAndWarns) {
 // run of a 100-run campaign joins the scan and keeps both margins.
 TEST(Profile, ACampaignOnTheImportedScanKeepsEveryMargin) {
   const Scenario sc = loadScenario(std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/profile_scan.toml");
-  ASSERT_EQ(sc.reference.model, "table");
+  ASSERT_EQ(sc.reference.model, ReferenceModel::Table);
   const std::vector<McRow> rows = runMonteCarlo(sc, sc.montecarlo, 1, 0, 100, 2);
   double worst = INFINITY, final_err = 0.0;
   for (const McRow& row : rows) {

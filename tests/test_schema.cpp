@@ -131,6 +131,10 @@ TEST(SchemaTable, ChoicesAreTheLibrarysNames) {
   Disturbance none, paper = Disturbance::paper(), constant = Disturbance::constant(Vec3::Zero()),
                     sinusoid = Disturbance::sinusoid(Vec3::Zero(), Vec3::Zero(), Vec3::Zero()), gg;
   gg.gravity_gradient = GravityGradient{};
+  EXPECT_EQ(key("desired.model").choices,
+            fmt::format("{} {} {} {} {}", toString(ReferenceModel::Constant), toString(ReferenceModel::Spin),
+                        toString(ReferenceModel::Slew), toString(ReferenceModel::Sequence),
+                        toString(ReferenceModel::Table)));
   EXPECT_EQ(key("disturbance.model").choices,
             fmt::format("{} {} {} {} {}", none.name(), paper.name(), constant.name(), sinusoid.name(), gg.name()));
 }

@@ -36,6 +36,33 @@ const Mat3 kR1 = kt::expq(Vec3(-0.4, 0.5, 0.9));
 
 }  // namespace
 
+// The model is an enum the loader's checks branch on; its spellings are the
+// scenario's (test_schema.cpp checks them against desired.model's choices).
+TEST(Tracking, EachReferenceKnowsItsModel) {
+  const Mat3 R1 = so3::exp(Vec3(0.0, 0.0, 1.0));
+  EXPECT_EQ(ReferenceTrajectory::constant(Mat3::Identity(), Vec3::Zero()).model, ReferenceModel::Constant);
+  EXPECT_EQ(ReferenceTrajectory::constant(Mat3::Identity(), Vec3(0.0, 0.01, 0.0)).model, ReferenceModel::Spin);
+  EXPECT_EQ(ReferenceTrajectory::slew(Mat3::Identity(), R1, 0.0, 10.0).model, ReferenceModel::Slew);
+  EXPECT_EQ(ReferenceTrajectory::table({0.0, 1.0}, {Mat3::Identity(), R1}, {}).model, ReferenceModel::Table);
+  EXPECT_EQ(ReferenceTrajectory(Mat3::Identity()).model, ReferenceModel::Sequence);
+  for (ReferenceModel m : {ReferenceModel::Constant, ReferenceModel::Spin, ReferenceModel::Slew,
+                           ReferenceModel::Sequence, ReferenceModel::Table}) {
+    ReferenceModel back = ReferenceModel::Constant;
+    EXPECT_TRUE(referenceModelFromString(toString(m), back));
+    EXPECT_EQ(back, m);
+  }
+  ReferenceModel untouched = ReferenceModel::Slew;
+  EXPECT_FALSE(referenceModelFromString("Spin", untouched));
+  EXPECT_EQ(untouched, ReferenceModel::Slew);
+  // The loader sets the file's model, also where the factory would name another: a spin of zero rate.
+  const std::string dir = std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/";
+  EXPECT_EQ(loadScenario(dir + "tracking_spin.toml").reference.model, ReferenceModel::Spin);
+  EXPECT_EQ(loadScenario(dir + "tracking_slew.toml").reference.model, ReferenceModel::Slew);
+  EXPECT_EQ(loadScenario(dir + "example1.toml").reference.model, ReferenceModel::Constant);
+  EXPECT_EQ(loadScenario(dir + "tracking_spin.toml", {{"desired.omega", "[0, 0, 0]"}}).reference.model,
+            ReferenceModel::Spin);
+}
+
 TEST(Tracking, SpinIsAConstantRateRotation) {
   const Vec3 w(0.01, -0.02, 0.03);
   const ReferenceTrajectory r = ReferenceTrajectory::constant(kR0, w);

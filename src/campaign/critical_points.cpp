@@ -58,8 +58,9 @@ CriticalPoint classify(const Mat3& R, const PotentialEval& p, const ConeSet& con
     if (c.hessian_eigenvalues[k] < 0.0) ++c.index;
     if (std::abs(c.hessian_eigenvalues[k]) < o.zero_eigenvalue) degenerate = true;
   }
-  static const char* kTypes[] = {"minimum", "saddle-1", "saddle-2", "maximum"};
-  c.type = degenerate ? "degenerate" : kTypes[c.index];
+  static constexpr CriticalPointType kByIndex[] = {CriticalPointType::Minimum, CriticalPointType::Saddle1,
+                                                   CriticalPointType::Saddle2, CriticalPointType::Maximum};
+  c.type = degenerate ? CriticalPointType::Degenerate : kByIndex[c.index];
   c.in_delta_set = true;
   for (int i = 0; i < cones_D.size(); ++i) {
     c.margin[static_cast<std::size_t>(i)] = cones_D.margin(i, R);
@@ -88,6 +89,17 @@ Mat3 boundaryStart(RunRng& rng, const ConeSet& cones_D, int i) {
 }
 
 }  // namespace
+
+const char* toString(CriticalPointType t) {
+  switch (t) {
+    case CriticalPointType::Minimum: return "minimum";
+    case CriticalPointType::Saddle1: return "saddle-1";
+    case CriticalPointType::Saddle2: return "saddle-2";
+    case CriticalPointType::Maximum: return "maximum";
+    case CriticalPointType::Degenerate: return "degenerate";
+  }
+  return "degenerate";
+}
 
 CertifyReport certifyCriticalPoints(const ConeSet& cones_D, double alpha, bool barrier, double delta,
                                     const CertifyOptions& opt) {

@@ -44,24 +44,34 @@ void readTable(const Section& d, Scenario& s) {
 
 /// [desired]: the reference trajectory.
 void readReference(const Section& d, Scenario& s) {
-  const std::string model = d.choice("model");
-  d.rejectUnused(model);
-  if (model == "table") {
+  const std::string name = d.choice("model");
+  d.rejectUnused(name);
+  ReferenceModel model = ReferenceModel::Constant;
+  if (!referenceModelFromString(name, model))  // the schema's choices are the models' names
+    d.fail("model", mustText(d.entry("model")));
+  if (model == ReferenceModel::Table) {
     readTable(d, s);  // the first row is R_ND0: no desired.attitude
   } else {
     const Mat3 R0 = readAttitude(d, s.warnings);
-    if (model == "constant" || model == "spin") {
-      if (model == "spin" && !d.has("omega"))
-        d.fail("omega", fmt::format("required for model = \"spin\" [{}, desired frame]", d.entry("omega").unit));
-      s.reference = ReferenceTrajectory::constant(R0, d.vec3("omega"));
-    } else if (model == "slew") {
-      const double t0 = d.number("start_s");
-      s.reference =
-          ReferenceTrajectory::slew(R0, readAttitude(d, s.warnings, "final_attitude"), t0, d.number("duration_s"));
-    } else {  // sequence
-      const std::size_t n = d.tableCount("segment");
-      s.reference = ReferenceTrajectory(R0);
-      for (std::size_t i = 0; i < n; ++i) appendSegment(d.subAt("segment", i), s.reference, s.warnings);
+    switch (model) {
+      case ReferenceModel::Spin:
+        if (!d.has("omega"))
+          d.fail("omega", fmt::format("required for model = \"spin\" [{}, desired frame]", d.entry("omega").unit));
+        [[fallthrough]];
+      case ReferenceModel::Constant: s.reference = ReferenceTrajectory::constant(R0, d.vec3("omega")); break;
+      case ReferenceModel::Slew: {
+        const double t0 = d.number("start_s");
+        s.reference =
+            ReferenceTrajectory::slew(R0, readAttitude(d, s.warnings, "final_attitude"), t0, d.number("duration_s"));
+        break;
+      }
+      case ReferenceModel::Sequence: {
+        const std::size_t n = d.tableCount("segment");
+        s.reference = ReferenceTrajectory(R0);
+        for (std::size_t i = 0; i < n; ++i) appendSegment(d.subAt("segment", i), s.reference, s.warnings);
+        break;
+      }
+      case ReferenceModel::Table: break;  // read above
     }
   }
   s.reference.model = model;

@@ -94,7 +94,7 @@ nlohmann::ordered_json pointJson(const CriticalPoint& c, const ConeSet& cones_N,
   const Quat qe = so3::toQuaternion(c.R_DB);
   nlohmann::ordered_json margins = nlohmann::ordered_json::array();
   for (int i = 0; i < cones_N.size(); ++i) margins.push_back(c.margin_deg[static_cast<std::size_t>(i)]);
-  return {{"type", c.type},
+  return {{"type", toString(c.type)},
           {"psi", c.psi},
           {"tr_Re", c.R_DB.trace()},
           {"err_angle_deg", so3::angle(c.R_DB) * kRadToDeg},
@@ -144,7 +144,7 @@ std::string certifyText(const CertifyRun& run, const ConeSet& cones_N, const Cer
     const CriticalPoint& c = rep.points[i];
     const double mm = *std::min_element(c.margin_deg.begin(), c.margin_deg.begin() + cones_N.size());
     out += fmt::format("{:>3} {:<10} {:>11.6g} {:>9.5f} {:>10.4f} {:>12.5f} {:>11.4g} {:>11.4g} {:>11.4g} {:>7} {:>6}\n",
-                       i + 1, c.type, c.psi, c.R_DB.trace(), so3::angle(c.R_DB) * kRadToDeg, mm,
+                       i + 1, toString(c.type), c.psi, c.R_DB.trace(), so3::angle(c.R_DB) * kRadToDeg, mm,
                        c.hessian_eigenvalues[0], c.hessian_eigenvalues[1], c.hessian_eigenvalues[2],
                        c.in_delta_set ? "yes" : "no", c.hits);
   }

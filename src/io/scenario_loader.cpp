@@ -113,7 +113,7 @@ void checkReferenceRates(const Section& top, const Scenario& s) {
   const double T = s.sim.control_period;
   const Section desired = top.sub("desired");
   const auto& segs = s.reference.segments();
-  if (s.reference.model == "table") {
+  if (s.reference.model == ReferenceModel::Table) {
     // A bound over every interval of the profile; the worst one is named.
     std::size_t worst = 0;
     for (std::size_t i = 0; i < segs.size(); ++i)
@@ -125,7 +125,7 @@ void checkReferenceRates(const Section& top, const Scenario& s) {
   } else {
     for (std::size_t i = 0; i < segs.size(); ++i) {
       const bool spin = segs[i].kind == ReferenceTrajectory::Kind::Spin;
-      checkReferenceTurn(s.reference.model == "sequence" ? desired.subAt("segment", i) : desired,
+      checkReferenceTurn(s.reference.model == ReferenceModel::Sequence ? desired.subAt("segment", i) : desired,
                          spin ? "omega" : "duration_s", segs[i].maxRate(), T,
                          spin ? "lower the rate or shorten simulation.control_period"
                               : "lengthen duration_s or shorten simulation.control_period");
@@ -153,7 +153,7 @@ void checkReference(const Section& desired, const Scenario& s) {
   if (s.reference.isStatic() && !s.cones.moving()) return;  // the t = 0 check in checkStart covers it
   const auto hit = firstConeContact(s.reference, s.cones, s.sim.duration);
   if (!hit) return;
-  desired.failAs("model", fmt::format("\"{}\"", s.reference.model),
+  desired.failAs("model", fmt::format("\"{}\"", toString(s.reference.model)),
                  fmt::format("the reference {} {} at t = {:.6g} s (angular margin {:.4g} deg): "
                              "Assumption 2 needs R_d(t) admissible for the whole run; change the reference "
                              "or the duration",
@@ -164,7 +164,7 @@ void checkReference(const Section& desired, const Scenario& s) {
 
 /// A profile shorter than the run: after its last row the reference spins.
 void warnProfileEnd(const Section& desired, Scenario& s) {
-  if (s.reference.model != "table") return;
+  if (s.reference.model != ReferenceModel::Table) return;
   // The table's last segment is the spin that follows its last row.
   const ReferenceTrajectory::Segment& after = s.reference.segments().back();
   if (s.sim.duration > after.t_start)

@@ -89,11 +89,32 @@ Mat3 segmentEnd(const ReferenceTrajectory::Segment& g) { return evalSegment(g, g
 
 }  // namespace
 
+const char* toString(ReferenceModel m) {
+  switch (m) {
+    case ReferenceModel::Constant: return "constant";
+    case ReferenceModel::Spin: return "spin";
+    case ReferenceModel::Slew: return "slew";
+    case ReferenceModel::Sequence: return "sequence";
+    case ReferenceModel::Table: return "table";
+  }
+  return "sequence";
+}
+
+bool referenceModelFromString(std::string_view s, ReferenceModel& out) {
+  for (ReferenceModel m : {ReferenceModel::Constant, ReferenceModel::Spin, ReferenceModel::Slew,
+                           ReferenceModel::Sequence, ReferenceModel::Table})
+    if (s == toString(m)) {
+      out = m;
+      return true;
+    }
+  return false;
+}
+
 ReferenceTrajectory::ReferenceTrajectory(const Mat3& R_ND0) : R0_(R_ND0) {}
 
 ReferenceTrajectory ReferenceTrajectory::constant(const Mat3& R_ND0, const Vec3& omega_D) {
   ReferenceTrajectory r(R_ND0);
-  r.model = omega_D.isZero(0.0) ? "constant" : "spin";
+  r.model = omega_D.isZero(0.0) ? ReferenceModel::Constant : ReferenceModel::Spin;
   r.appendSpin(omega_D, std::numeric_limits<double>::infinity());
   return r;
 }
@@ -138,7 +159,7 @@ ReferenceTrajectory ReferenceTrajectory::table(const std::vector<double>& t_s, c
   assert(t_s[0] == 0.0);
   const KnotRates k = knotRates(t_s, R_ND, omega_D);
   ReferenceTrajectory r(R_ND[0]);
-  r.model = "table";
+  r.model = ReferenceModel::Table;
   r.segs_.reserve(t_s.size());
   for (std::size_t i = 0; i + 1 < t_s.size(); ++i) {
     // The quintic Hermite in tau of the chart R_i exp(p^): p(0) = 0,
@@ -173,7 +194,7 @@ ReferenceTrajectory ReferenceTrajectory::table(const std::vector<double>& t_s, c
 
 ReferenceTrajectory ReferenceTrajectory::slew(const Mat3& R0, const Mat3& R1, double t_start, double duration) {
   ReferenceTrajectory r(R0);
-  r.model = "slew";
+  r.model = ReferenceModel::Slew;
   if (t_start > 0.0) r.appendHold(t_start);
   r.appendSlew(R1, duration);
   return r;

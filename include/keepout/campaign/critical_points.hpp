@@ -23,13 +23,19 @@ struct CertifyOptions {
   double zero_eigenvalue = 1e-9; // |eigenvalue| below this: degenerate
 };
 
+/// A critical point's kind, from the signs of its Hessian's eigenvalues: its
+/// index 0..3, or degenerate when an eigenvalue is within zero_eigenvalue of 0.
+enum class CriticalPointType { Minimum, Saddle1, Saddle2, Maximum, Degenerate };
+/// certify's spelling: minimum | saddle-1 | saddle-2 | maximum | degenerate.
+const char* toString(CriticalPointType t);
+
 struct CriticalPoint {
   Mat3 R_DB = Mat3::Identity();   // attitude error (body -> desired)
   double psi = 0.0;              // Psi [-]
   double residual = 0.0;         // |e_r| at the point [-]
   Vec3 hessian_eigenvalues = Vec3::Zero();  // ascending [-]
   int index = 0;                 // number of negative eigenvalues
-  std::string type;              // minimum | saddle-1 | saddle-2 | maximum | degenerate
+  CriticalPointType type = CriticalPointType::Minimum;  // from index, or Degenerate
   std::array<double, kMaxCones> margin_deg{};  // angular margin to each cone [deg]
   std::array<double, kMaxCones> margin{};      // m_i, cos units [-]
   bool in_delta_set = false;     // every m_i >= delta (the set of Theorem 1)

@@ -18,12 +18,21 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "keepout/constraints/cone.hpp"
 #include "keepout/control/controller.hpp"
 
 namespace keepout {
+
+/// The [desired] model a reference came from (docs/tracking.md): reports
+/// name it and the loader's checks branch on it.
+enum class ReferenceModel { Constant, Spin, Slew, Sequence, Table };
+/// The scenario's spelling: constant | spin | slew | sequence | table.
+const char* toString(ReferenceModel m);
+/// The model spelled s; false if there is none.
+bool referenceModelFromString(std::string_view s, ReferenceModel& out);
 
 class ReferenceTrajectory {
  public:
@@ -100,7 +109,7 @@ class ReferenceTrajectory {
 
   const std::vector<Segment>& segments() const { return segs_; }
   bool isStatic() const { return maxRate() == 0.0; }
-  std::string model;  // the [desired] model it came from, for reports
+  ReferenceModel model = ReferenceModel::Sequence;  // the [desired] model it came from (a factory's, or the loader's)
 
  private:
   Mat3 endAttitude() const;
