@@ -160,7 +160,7 @@ TEST(CampaignFaults, ASweepCountsTheErrorsOfItsPoints) {
   // nominal points: the one whose alpha is 20 throws, the other is its clean run
   const std::vector<SweepPoint> nominal = runSweep(grid, 0, 1, 2, {}, [](const Problem& p) -> RunSummary {
     if (p.controller.ftsmc.alpha == 20.0) throw std::runtime_error("alpha 20");
-    return simulate(p, {false, {}}).summary;
+    return simulate(p, {.keep_trajectory = false, .progress = {}, .make_actuator = {}}).summary;
   });
   const std::vector<SweepPoint> clean = runSweep(grid, 0, 1, 2);
   EXPECT_EQ(nominal[0].errors, 0);
