@@ -43,9 +43,11 @@ keepout_layer(core
 keepout_layer(control BELOW core
   HEADERS control estimation keepout.h
   SOURCES src/control/ftsmc.cpp src/control/bounds.cpp src/control/kulumani_lee.cpp src/control/geometric_pd.cpp
-          src/control/law.cpp src/control/safety_filter.cpp src/control/c_api.cpp src/estimation/mekf.cpp)
+          src/control/law.cpp src/control/safety_filter.cpp src/estimation/mekf.cpp
+          src/control/c_api.cpp src/control/c_api_float.cpp src/control/c_api_common.cpp src/control/c_api_check.cpp
+          src/control/decimal.cpp)
 # keepout_version() of the C interface (keepout.h).
-set_source_files_properties(src/control/c_api.cpp PROPERTIES COMPILE_DEFINITIONS KEEPOUT_VERSION="${PROJECT_VERSION}")
+set_source_files_properties(src/control/c_api_common.cpp PROPERTIES COMPILE_DEFINITIONS KEEPOUT_VERSION="${PROJECT_VERSION}")
 keepout_layer(sim BELOW control
   HEADERS dynamics simulation
   SOURCES src/sim/problem.cpp src/sim/reference.cpp src/sim/simulator.cpp src/sim/reaction_wheels.cpp src/sim/sensors.cpp src/sim/sensing.cpp

@@ -10,6 +10,7 @@
 #include "keepout/dynamics/reaction_wheels.hpp"
 #include "keepout/dynamics/rigid_body.hpp"
 #include "keepout/io/output.hpp"
+#include "keepout/simulation/checked.hpp"
 #include "keepout/simulation/simulator.hpp"
 
 namespace keepout::cli {
@@ -101,7 +102,7 @@ void printSensing(const Scenario& sc) {
 void printTorqueLimit(const Scenario& sc) {
   if (!sc.actuator.enabled) return;
   const Vec3& U = sc.actuator.max_torque;
-  const ControlOutput u0 = makeController(sc.controller, sc.cones)->update(sc.initial, sc.referenceAt(0.0), 0.0);
+  const ControlOutput u0 = checked(makeController(sc.controller, sc.cones))->update(sc.initial, sc.referenceAt(0.0), 0.0);
   Problem free = sc;
   free.actuator.enabled = false;
   free.safety.enabled = false;

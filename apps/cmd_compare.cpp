@@ -18,6 +18,7 @@
 #include "keepout/control/law.hpp"
 #include "keepout/io/output.hpp"
 #include "keepout/io/reports.hpp"
+#include "keepout/simulation/checked.hpp"
 #include "keepout/simulation/simulator.hpp"
 
 namespace keepout::cli {
@@ -60,7 +61,7 @@ std::vector<std::string> splitLaws(const std::string& text) {
 
 /// Median ns per update() call at the scenario's initial state and reference.
 double evaluationNs(const Scenario& sc) {
-  const std::unique_ptr<AttitudeController> ctrl = makeController(sc.controller, sc.cones);
+  const std::unique_ptr<AttitudeController> ctrl = checked(makeController(sc.controller, sc.cones));
   const AttitudeReference ref = sc.referenceAt(0.0);
   double sink = 0.0;
   for (int i = 0; i < kTimingBatch; ++i) sink += ctrl->update(sc.initial, ref, 0.0).tau_B.x();  // warm-up

@@ -23,6 +23,8 @@ function(keepout_layer name)
   endif()
   set_property(GLOBAL PROPERTY KEEPOUT_LAYER_ENTRIES_${name} ${entries})
   set_property(GLOBAL PROPERTY KEEPOUT_LAYER_OWN_${name} ${L_HEADERS})
+  list(TRANSFORM L_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE sources)
+  set_property(GLOBAL PROPERTY KEEPOUT_LAYER_SOURCES_${name} ${sources})  # the flight build's (tests/CMakeLists.txt)
 
   set(root ${PROJECT_BINARY_DIR}/layers/${name})
   file(REMOVE_RECURSE ${root})

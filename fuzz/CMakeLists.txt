@@ -9,3 +9,10 @@ add_executable(keepout_fuzz_profile fuzz_profile.cpp)
 keepout_warnings(keepout_fuzz_profile)
 target_link_libraries(keepout_fuzz_profile PRIVATE keepout)
 target_link_options(keepout_fuzz_profile PRIVATE -fsanitize=fuzzer)
+# The C interface: one harness, both scalars (a translation unit each, kept
+# out of the unity build, which would include keepout.h once for both).
+add_executable(keepout_fuzz_capi fuzz_capi.cpp fuzz_capi_float.cpp)
+keepout_warnings(keepout_fuzz_capi)
+target_link_libraries(keepout_fuzz_capi PRIVATE keepout_control)
+target_link_options(keepout_fuzz_capi PRIVATE -fsanitize=fuzzer)
+set_source_files_properties(fuzz_capi.cpp fuzz_capi_float.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

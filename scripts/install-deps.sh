@@ -3,6 +3,10 @@
 # Idempotent: does nothing (and needs no network) when all are installed.
 #   --tools  also the analysis tools of make sanitize, fuzz and lint: clang
 #            with its sanitizer and libFuzzer runtimes, clang-tidy, cppcheck.
+#   --flight also the cross toolchains of make flight (docs/c_api.md, "Flight
+#            builds"): arm-none-eabi gcc with newlib's libstdc++ for the
+#            Cortex-M7 image, aarch64-linux-gnu g++ and qemu-user to run the
+#            C interface's test on aarch64.
 set -euo pipefail
 
 PACKAGES=(
@@ -13,7 +17,13 @@ PACKAGES=(
   python3-pandas
 )
 
-if [ "${1:-}" = --tools ]; then PACKAGES+=(clang libclang-rt-14-dev clang-tidy cppcheck); fi
+for option in "$@"; do
+  case "$option" in
+    --tools) PACKAGES+=(clang libclang-rt-14-dev clang-tidy cppcheck) ;;
+    --flight) PACKAGES+=(gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib g++-aarch64-linux-gnu qemu-user) ;;
+    *) echo "keepout: install-deps.sh: unknown option $option (--tools, --flight)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${PACKAGES[@]}"; do

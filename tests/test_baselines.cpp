@@ -42,8 +42,8 @@ using kt::scenario;
 
 /// A random set of n cones (inertial axes) and a random boresight.
 ConeSet randomCones(kt::Rng& rng, int n) {
-  ConeSet c(kt::randomUnit(rng));
-  for (int i = 0; i < n; ++i) c.add(Cone::fromAxisAngle(kt::randomUnit(rng), kt::uniform(rng, 0.1, 0.6)));
+  ConeSet c = kt::conesOn(kt::randomUnit(rng));
+  for (int i = 0; i < n; ++i) kt::add(c, kt::cone(kt::randomUnit(rng), kt::uniform(rng, 0.1, 0.6)));
   return c;
 }
 
@@ -115,7 +115,7 @@ TEST(KulumaniLee, AttractivePartIsAccurateNearTheIdentity) {
 
 TEST(KulumaniLee, InsideAConeGivesZeroTorqueAndAStatus) {
   const Scenario sc = scenario("kulumani_lee_multi.toml");
-  const std::unique_ptr<AttitudeController> ctrl = makeController(sc.controller, sc.cones);
+  const std::unique_ptr<AttitudeController> ctrl = kt::ok(makeController(sc.controller, sc.cones));
   // Point the boresight down cone 1's axis.
   const Vec3 v = sc.cones[0].axis, r = sc.cones.boresight();
   const Vec3 k = r.cross(v);
@@ -133,7 +133,7 @@ TEST(KulumaniLee, InsideAConeGivesZeroTorqueAndAStatus) {
 
 TEST(KulumaniLee, DiagnosticsFollowTheDocumentedConvention) {
   const Scenario sc = scenario("kulumani_lee_multi_adaptive.toml");
-  const std::unique_ptr<AttitudeController> ctrl = makeController(sc.controller, sc.cones);
+  const std::unique_ptr<AttitudeController> ctrl = kt::ok(makeController(sc.controller, sc.cones));
   ctrl->setInternalState(Vec3(0.1, -0.2, 0.3));
   const AttitudeState x{sc.initial.R_NB, Vec3(0.01, -0.02, 0.03)};
   const ControlOutput out = ctrl->update(x, sc.referenceAt(0.0), 0.0);
@@ -145,7 +145,7 @@ TEST(KulumaniLee, DiagnosticsFollowTheDocumentedConvention) {
   EXPECT_TRUE(ctrl->internalStateRate(x, Vec3::Zero(), sc.referenceAt(0.0), 0.0).isApprox(k.kd * out.diag.S));
   // With adaptive = false the estimate is not fed back.
   const Scenario plain = scenario("kulumani_lee_multi.toml");
-  const std::unique_ptr<AttitudeController> c2 = makeController(plain.controller, plain.cones);
+  const std::unique_ptr<AttitudeController> c2 = kt::ok(makeController(plain.controller, plain.cones));
   c2->setInternalState(Vec3(0.1, -0.2, 0.3));
   const ControlOutput o2 = c2->update(x, plain.referenceAt(0.0), 0.0);
   EXPECT_TRUE((out.tau_B - o2.tau_B).isApprox(-Vec3(0.1, -0.2, 0.3), 1e-12));
@@ -183,7 +183,7 @@ TEST(GeometricPd, ClosedLoopErrorDynamicsWithAMovingReference) {
   c.kW = 80.0;
   GeometricPdController ctrl(c);
   for (int n = 0; n < 50; ++n) {
-    const Mat3 R = kt::randomAdmissible(rng, ConeSet(Vec3::UnitX()), 0.0, 1e-2);
+    const Mat3 R = kt::randomAdmissible(rng, ConeSet(), 0.0, 1e-2);
     const Vec3 w = kt::randomInBall(rng, 0.2), wd = kt::randomInBall(rng, 0.2), ad = kt::randomInBall(rng, 0.05);
     const Vec3 tau_d = kt::randomInBall(rng, 1.0);
     const Mat3 R_d = kt::randomRotation(rng);
@@ -423,7 +423,7 @@ TEST(BaselineScenario, KeysAreValidatedWithOneLineErrors) {
 TEST(BaselineScenario, FactoryBuildsEveryLaw) {
   for (const char* law : {"ftsmc", "ftsmc-unconstrained", "kulumani-lee", "geometric-pd"}) {
     const Scenario sc = scenario("example1.toml", {{"controller.law", law}});
-    const std::unique_ptr<AttitudeController> c = makeController(sc.controller, sc.cones);
+    const std::unique_ptr<AttitudeController> c = kt::ok(makeController(sc.controller, sc.cones));
     EXPECT_STREQ(c->name(), law);
     EXPECT_STREQ(toString(sc.controller.law), law);
     EXPECT_EQ(c->hasInternalState(), std::string(law) == "kulumani-lee");

@@ -1,65 +1,52 @@
-// The C interface's defaults are the C++ library's, field by field (the
-// rest of keepout.h is tested from C, tests/capi/test_capi.c).
+// The C interface's configs against the C++ ones, in double
+// (tests/capi/defaults_tests.inc), and the decimal text of its messages
+// against printf's. Built without exceptions (tests/CMakeLists.txt).
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string_view>
+
+#include "keepout/control/decimal.hpp"
+#include "keepout/control/gain_table.hpp"
 #include "keepout/control/law.hpp"
 #include "keepout/keepout.h"
 
 using namespace keepout;
 
-namespace {
-Mat3 fromC(const double a[3][3]) {
-  Mat3 m;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) m(i, j) = a[i][j];
-  return m;
-}
-}  // namespace
+#define KEEPOUT_CAPI_SUITE CApi
+#include "capi/defaults_tests.inc"
 
-TEST(CApi, FtsmcDefaultsAreTheCppDefaults) {
-  keepout_ftsmc_config c;
-  keepout_ftsmc_config_default(&c);
-  const FtsmcConfig d;
-  EXPECT_EQ(c.variant, KEEPOUT_FTSMC);
-  EXPECT_EQ(fromC(c.inertia_B), d.inertia_B);
-  EXPECT_EQ(c.alpha, d.alpha);
-  EXPECT_EQ(c.beta1, d.sliding.beta1);
-  EXPECT_EQ(c.beta2, d.sliding.beta2);
-  EXPECT_EQ(c.p, d.sliding.p);
-  EXPECT_EQ(c.q, d.sliding.q);
-  EXPECT_EQ(c.epsilon, d.sliding.epsilon);
-  EXPECT_EQ(c.beta3, d.beta3);
-  EXPECT_EQ(c.beta4, d.beta4);
-  EXPECT_EQ(c.p1, d.p1);
-  EXPECT_EQ(c.q1, d.q1);
-  EXPECT_EQ(c.lambda, d.lambda);
-  EXPECT_EQ(c.psi_max, d.psi_max);
-  EXPECT_EQ(c.boundary_layer, d.boundary_layer);
-  EXPECT_EQ(c.tau_bar_d, d.tau_bar_d);
-  EXPECT_EQ(c.tracking_epsilon, d.tracking_epsilon);
-  EXPECT_TRUE(d.constrained && !d.tracking) << "KEEPOUT_FTSMC is the C++ default variant";
-}
-
-TEST(CApi, BaselineDefaultsScaleWithTheInertia) {
-  const Mat3 J = (Mat3() << 90, 1, 0, 1, 110, 2, 0, 2, 70).finished();
-  keepout_kulumani_lee_config k{};
-  keepout_geometric_pd_config g{};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) k.inertia_B[i][j] = g.inertia_B[i][j] = J(i, j);
-  ASSERT_EQ(keepout_kulumani_lee_config_default(&k), KEEPOUT_OK);
-  ASSERT_EQ(keepout_geometric_pd_config_default(&g), KEEPOUT_OK);
-  const KulumaniLeeConfig kd = defaultKulumaniLeeConfig(J);
-  const GeometricPdConfig gd = defaultGeometricPdConfig(J);
-  EXPECT_EQ(fromC(k.inertia_B), J);
-  EXPECT_EQ(Vec3(k.G[0], k.G[1], k.G[2]), kd.G);
-  EXPECT_EQ(k.kp, kd.kp);
-  EXPECT_EQ(k.kv, kd.kv);
-  EXPECT_EQ(k.alpha, kd.alpha);
-  EXPECT_EQ(k.kd, kd.kd);
-  EXPECT_EQ(k.c, kd.c);
-  EXPECT_EQ(k.adaptive, kd.adaptive ? 1 : 0);
-  EXPECT_EQ(g.kR, gd.kR);
-  EXPECT_EQ(g.kW, gd.kW);
-  EXPECT_GT(g.kR, 0.1) << "the gains scale with the largest moment (~110 kg m^2), not the unit inertia's";
+// formatGeneral is printf's "%.*g" without printf (the C interface's
+// messages): glibc's printf is the oracle, over random bit patterns of every
+// kind (normal, subnormal, zero, infinite, NaN), every precision, and the
+// rounding cases of short decimals.
+TEST(CApi, DecimalTextIsPrintfs) {
+  std::mt19937_64 rng(20240611);
+  const auto check = [](double v, int precision) {
+    char expected[64];
+    std::snprintf(expected, sizeof expected, "%.*g", precision, v);
+    const DecimalText got = formatGeneral(v, precision);
+    EXPECT_STREQ(got.text, expected) << std::hexfloat << v << " at precision " << precision;
+    EXPECT_EQ(got.length, static_cast<int>(std::strlen(expected)));
+  };
+  for (int k = 0; k < 100000; ++k) {
+    std::uint64_t bits = rng();
+    if (k % 4 == 1) bits &= 0x800f'ffff'ffff'ffffULL | ((rng() % 64) << 52);  // subnormal and tiny
+    if (k % 4 == 2) {  // a short decimal: ties and carries in the last kept digit
+      const double d = static_cast<double>(static_cast<std::int64_t>(rng() % 2000001) - 1000000) /
+                       static_cast<double>(1 + rng() % 1000);
+      std::memcpy(&bits, &d, sizeof bits);
+    }
+    double v;
+    std::memcpy(&v, &bits, sizeof v);
+    check(v, k % 3 == 0 ? 17 : 1 + static_cast<int>(rng() % 17));
+  }
+  for (double v : {0.0, -0.0, 0.5, 1.5, 2.5, 9.5, 0.1, 1e-9, 5e-324, 2.2250738585072014e-308, 1.7976931348623157e308,
+                   1e16, 1e17, 123456789012345678.0, 1e-4, 1e-5, 999999.5, static_cast<double>(INFINITY),
+                   -static_cast<double>(INFINITY), static_cast<double>(NAN), -static_cast<double>(NAN)})
+    for (int p = 1; p <= 17; ++p) check(v, p);
 }

@@ -76,16 +76,16 @@ double minMarginByDefinition(const Mat3& R, const std::vector<Zone>& zones, int*
 
 /// The library's set of the zones: one sensor per distinct boresight.
 ConeSet coneSetOf(const std::vector<Zone>& zones) {
-  ConeSet set(zones.front().g);
+  ConeSet set = kt::conesOn(zones.front().g);
   std::vector<Vec3> sensors{zones.front().g};
   for (const Zone& z : zones) {
     int k = 0;
     while (k < static_cast<int>(sensors.size()) && sensors[static_cast<std::size_t>(k)] != z.g) ++k;
     if (k == static_cast<int>(sensors.size())) {
-      EXPECT_EQ(set.addSensor(z.g), k);
+      EXPECT_EQ(kt::ok(set.addSensor(z.g)), k);
       sensors.push_back(z.g);
     }
-    set.add(z.kind == ConstraintKind::KeepIn ? Cone::keepIn(z.axis, z.theta) : Cone::fromAxisAngle(z.axis, z.theta), k);
+    kt::add(set, z.kind == ConstraintKind::KeepIn ? kt::keepInZone(z.axis, z.theta) : kt::cone(z.axis, z.theta), k);
   }
   return set;
 }
@@ -178,8 +178,8 @@ TEST(Constraints, AKeepInZoneIsItsMirroredKeepOutCone) {
   double worst_m = 0.0, worst_a = 0.0, worst_log = 0.0;
   for (int k = 0; k < 2000; ++k) {
     const Zone z{ConstraintKind::KeepIn, kt::randomUnit(rng), kt::uniform(rng, 1e-3, std::numbers::pi - 1e-3), kt::randomUnit(rng)};
-    ConeSet set(z.g);
-    set.add(Cone::keepIn(z.axis, z.theta));
+    ConeSet set = kt::conesOn(z.g);
+    kt::add(set, kt::keepInZone(z.axis, z.theta));
     const Cone& c = set[0];
     EXPECT_EQ(c.kind, ConstraintKind::KeepIn);
     EXPECT_EQ(c.zoneHalfAngle(), z.theta) << "the stated half-angle, not pi - (pi - theta)";
@@ -202,21 +202,24 @@ TEST(Constraints, AKeepInZoneIsItsMirroredKeepOutCone) {
 }
 
 TEST(Constraints, EveryConeReadsItsOwnSensor) {
-  ConeSet set(Vec3::UnitX());
-  EXPECT_EQ(set.addSensor(Vec3(0, 2, 0)), 1);
-  set.add(Cone::fromAxisAngle(Vec3::UnitY(), kt::deg(10)), 1);
-  set.add(Cone::fromAxisAngle(Vec3::UnitY(), kt::deg(10)), 0);
+  ConeSet set;  // sensor 0: body x
+  EXPECT_EQ(kt::ok(set.addSensor(Vec3(0, 2, 0))), 1);
+  kt::add(set, kt::cone(Vec3::UnitY(), kt::deg(10)), 1);
+  kt::add(set, kt::cone(Vec3::UnitY(), kt::deg(10)), 0);
   EXPECT_EQ(set[0].g, Vec3::UnitY()) << "normalised";
   EXPECT_EQ(set[1].g, Vec3::UnitX());
   // At the identity sensor 1 sits on the axis (inside), sensor 0 is 90 deg off.
   EXPECT_NEAR(set.angularMargin(0, Mat3::Identity()), -kt::deg(10), 1e-15);
   EXPECT_NEAR(set.angularMargin(1, Mat3::Identity()), kt::deg(80), 1e-15);
   EXPECT_FALSE(set.oneSensor());
-  EXPECT_TRUE(ConeSet(Vec3::UnitX()).oneSensor());
-  set.setSensor(1, Vec3::UnitZ());
+  EXPECT_TRUE(ConeSet().oneSensor());
+  kt::ok(set.setSensor(1, Vec3::UnitZ()));
   EXPECT_EQ(set[0].g, Vec3::UnitZ()) << "the cones on a sensor follow it";
-  EXPECT_THROW(set.add(Cone::fromAxisAngle(Vec3::UnitY(), 0.1), 2), std::invalid_argument);
-  EXPECT_THROW(set.addSensor(Vec3::Zero()), std::invalid_argument);
+  // Refusals leave the set as it was (tests/test_control_layer.cpp has the rest).
+  EXPECT_FALSE(set.add(kt::cone(Vec3::UnitY(), 0.1), 2));
+  EXPECT_FALSE(set.addSensor(Vec3::Zero()));
+  EXPECT_EQ(set.size(), 2);
+  EXPECT_EQ(set.sensorCount(), 2);
   // Cones on different sensors never overlap in Assumption 3's sense.
   std::array<ConeOverlap, 4> pairs;
   EXPECT_EQ(set.overlaps(pairs), 0);
@@ -564,12 +567,12 @@ TEST(Constraints, TurningAxesTermsMatchCentralDifferencesInTime) {
   for (int k = 0; k < 200; ++k) {
     ConeSet cones_N = coneSetOf(zones);
     {
-      ConeSet turned(cones_N.boresight(0));
-      for (int s = 1; s < cones_N.sensorCount(); ++s) turned.addSensor(cones_N.boresight(s));
+      ConeSet turned = kt::conesOn(cones_N.boresight(0));
+      for (int s = 1; s < cones_N.sensorCount(); ++s) kt::ok(turned.addSensor(cones_N.boresight(s)));
       for (int i = 0; i < cones_N.size(); ++i) {
         Cone c = cones_N[i];
         if (i != 3) c.axis_rate = kt::uniform(rng, 0.0, 0.3) * kt::randomUnit(rng);  // one axis stays fixed
-        turned.add(c, c.sensor);
+        kt::add(turned, c, c.sensor);
       }
       cones_N = turned;
     }

@@ -213,7 +213,7 @@ TEST(ControlClosedLoop, ReachingLawIdentityUnconstrainedMovingReference) {
     ref.omega_DN_D = kt::uniform(rng, 0.05, 0.5) * kt::randomUnit(rng);
     ref.omega_dot_DN_D = k % 2 ? Vec3(kt::uniform(rng, 0.0, 0.1) * kt::randomUnit(rng)) : Vec3::Zero();
     AttitudeState x;
-    x.R_NB = ref.R_ND * randomError(rng, ConeSet(Vec3::UnitX()), k % 3 == 0 ? 1 : 0);
+    x.R_NB = ref.R_ND * randomError(rng, ConeSet(), k % 3 == 0 ? 1 : 0);
     x.omega_BN_B = kt::uniform(rng, 0.0, 1.0) * kt::randomUnit(rng);
     const IdentityCheck r = closedLoopResidual(c, ex.cones_N, x, ref);
     if (!r.valid) continue;
@@ -430,7 +430,7 @@ TEST(ControlLambda, AutoLambdaGivesSInsideRhoAtTheStart) {
         x.omega_BN_B = kt::uniform(rng, 0.0, 1.0) * kt::randomUnit(rng);
       }
       FtsmcController probe(base, ex.cones_N);
-      const double l0 = probe.smallestLambda(x, ref);
+      const double l0 = kt::ok(probe.smallestLambda(x, ref));
       ASSERT_GE(l0, 0.0);
       auto run = [&](double lambda) {
         FtsmcConfig c = base;
@@ -458,13 +458,17 @@ TEST(ControlLambda, AutoLambdaGivesSInsideRhoAtTheStart) {
     FtsmcController probe(base, ex.cones_N);
     AttitudeState bad;
     bad.R_NB = ex.R_d * kt::placeAtMargin(kt::randomAdmissible(rng, ex.cones_D, 1e-2, 1e-2), ex.cones_D, 0, -0.01);
-    EXPECT_THROW(probe.smallestLambda(bad, ref), std::invalid_argument);
+    const Result<double> inside = probe.smallestLambda(bad, ref);
+    ASSERT_FALSE(inside);
+    EXPECT_STREQ(inside.error().message, "initial state outside the admissible set: inside_cone");
     FtsmcConfig tiny = base;
     tiny.psi_max = 1e-12;
     FtsmcController capped(tiny, ex.cones_N);
     AttitudeState far;
     far.R_NB = ex.R_d * kt::randomAdmissible(rng, ex.cones_D, 1e-2, 1e-2, 0.5);
-    EXPECT_THROW(capped.smallestLambda(far, ref), std::invalid_argument);
+    const Result<double> beyond = capped.smallestLambda(far, ref);
+    ASSERT_FALSE(beyond);
+    EXPECT_STREQ(beyond.error().message, "Psi(R_e(0)) >= psi_max: raise controller.psi_max");
   }
   EXPECT_GE(positive, 100);
   EXPECT_GE(zero, 50);
@@ -547,7 +551,7 @@ TEST(ControlBounds, ReachingAndSlidingTimeBounds) {
     EXPECT_NEAR(b2.m_lemma7, msum, 1e-14);
   }
   // no cones: alpha* and T_s undefined (flagged, zero), T_r still defined
-  const PaperBounds bn = computeBounds(c, ConeSet(Vec3::UnitX()), R0, e1.R_d);
+  const PaperBounds bn = computeBounds(c, ConeSet(), R0, e1.R_d);
   EXPECT_FALSE(bn.has_cones);
   EXPECT_EQ(bn.alpha1_star, 0.0);
   EXPECT_EQ(bn.T_s_lemma1, 0.0);

@@ -204,7 +204,7 @@ namespace keepout {  // gtest prints parameters and statuses by name (internal l
 
 TEST_P(EveryLaw, NonFiniteInputGivesNonFiniteStatusAndZeroTorque) {
   const LawSetup s = setupFor(GetParam());
-  const std::unique_ptr<AttitudeController> ctrl = makeController(s.spec, s.cones);
+  const std::unique_ptr<AttitudeController> ctrl = kt::ok(makeController(s.spec, s.cones));
   kt::Rng rng = kt::makeRng(901);
   const DomainStatus nonfinite = DomainStatus::NonFinite;
   int cases = 0;
@@ -240,7 +240,7 @@ TEST_P(EveryLaw, NonFiniteInputGivesNonFiniteStatusAndZeroTorque) {
 
 TEST_P(EveryLaw, NanTimeGivesStatusAndZeroTorque) {
   const LawSetup s = setupFor(GetParam());
-  const std::unique_ptr<AttitudeController> ctrl = makeController(s.spec, s.cones);
+  const std::unique_ptr<AttitudeController> ctrl = kt::ok(makeController(s.spec, s.cones));
   kt::Rng rng = kt::makeRng(902);
   for (double bad : {double(NAN), double(INFINITY)}) {
     int accepted = 0, nan_torque = 0;
@@ -261,7 +261,7 @@ TEST_P(EveryLaw, NanTimeGivesStatusAndZeroTorque) {
 TEST_P(EveryLaw, InadmissibleStateGivesStatusAndZeroTorque) {
   const LawDomain dom = lawDomain(GetParam());
   const LawSetup s = setupFor(GetParam());
-  const std::unique_ptr<AttitudeController> ctrl = makeController(s.spec, s.cones);
+  const std::unique_ptr<AttitudeController> ctrl = kt::ok(makeController(s.spec, s.cones));
   kt::Rng rng = kt::makeRng(903);
   const DomainStatus inside = DomainStatus::InsideCone, antipodal = DomainStatus::Antipodal;
   int n_inside = 0, n_anti = 0;
@@ -314,12 +314,12 @@ TEST_P(EveryLaw, ResetIsIdempotentAndRestoresTheFreshController) {
   int compared = 0;
   for (int k = 0; k < 20; ++k) {
     const Input x = randomInput(rng, s.cones);
-    const std::unique_ptr<AttitudeController> fresh = makeController(s.spec, s.cones);
+    const std::unique_ptr<AttitudeController> fresh = kt::ok(makeController(s.spec, s.cones));
     const Vec3 z0 = fresh->internalState();
     const ControlOutput o_fresh = fresh->update(x.x, x.ref, x.t);
     ASSERT_EQ(o_fresh.diag.status, DomainStatus::Ok);
 
-    const std::unique_ptr<AttitudeController> c = makeController(s.spec, s.cones);
+    const std::unique_ptr<AttitudeController> c = kt::ok(makeController(s.spec, s.cones));
     c->reset();
     const ControlOutput o1 = c->update(x.x, x.ref, x.t);
     c->reset();
@@ -367,7 +367,7 @@ TEST_P(EveryLaw, UpdateDoesNotAllocate) {
   ASSERT_EQ(g_allocations - before, 3u) << "the counting operator new is not in effect";
 
   const LawSetup s = setupFor(GetParam());
-  const std::unique_ptr<AttitudeController> ctrl = makeController(s.spec, s.cones);
+  const std::unique_ptr<AttitudeController> ctrl = kt::ok(makeController(s.spec, s.cones));
   kt::Rng rng = kt::makeRng(905);
   constexpr int kN = 1000;
   std::vector<Input> in;
@@ -425,7 +425,7 @@ TEST_P(LawOnScenario, UpdateEqualsSimulatedTorqueAtStepZero) {
     GTEST_SKIP() << "the loader rejects " << toString(law) << " on " << file << ": " << e.what();
   }
   ASSERT_EQ(sc.controller.law, law);
-  const std::unique_ptr<AttitudeController> ctrl = makeController(sc.controller, sc.cones);
+  const std::unique_ptr<AttitudeController> ctrl = kt::ok(makeController(sc.controller, sc.cones));
   const ControlOutput o = ctrl->update(sc.initial, sc.referenceAt(0.0), 0.0);
   EXPECT_EQ(o.diag.status, DomainStatus::Ok) << "a loaded scenario starts in the law's domain";
   EXPECT_GT(o.tau_B.norm(), 0.0);

@@ -31,7 +31,7 @@ struct Case {
 
 std::vector<Case> coneCases() {
   const kt::Example e1 = kt::example1(), e2 = kt::example2();
-  return {{"no cones", ConeSet(Vec3::UnitX())}, {"Example 1", e1.cones_D}, {"Example 2", e2.cones_D}};
+  return {{"no cones", ConeSet()}, {"Example 1", e1.cones_D}, {"Example 2", e2.cones_D}};
 }
 
 PotentialEval eval(const Mat3& R, const ConeSet& c, double alpha, bool barrier = true, bool jac = true) {
@@ -325,7 +325,7 @@ TEST(PotentialEdge, NearIdentityClosedForms) {
 
 TEST(PotentialEdge, NearTheAntipodeStaysFiniteAndAccurate) {
   kt::Rng rng = kt::makeRng(108);
-  const ConeSet none(Vec3::UnitX());
+  const ConeSet none;  // sensor 0: body x
   const kt::Example e1 = kt::example1();
   double worst_s2 = 0.0, worst_er = 0.0, worst_J = 0.0, worst_fd = 0.0, worst_fd3 = 0.0, naive_at_1e9 = 0.0;
   for (double delta : {1e-9, 1e-6, 1e-3})
@@ -425,7 +425,7 @@ TEST(PotentialEdge, AtTheConeBoundary) {
 
 TEST(PotentialEdge, ExactAntipodeIsRejected) {
   kt::Rng rng = kt::makeRng(110);
-  const ConeSet none(Vec3::UnitX());
+  const ConeSet none;  // sensor 0: body x
   const kt::Example e1 = kt::example1();
   for (int k = 0; k < 200; ++k) {
     const Vec3 u = kt::randomUnit(rng);

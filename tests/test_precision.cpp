@@ -123,8 +123,8 @@ TEST(Precision, FloatGuardsReportWhatFloatCannotResolve) {
   // it, double does not (its guard is 1e-24).
   FtsmcConfig u = c;
   u.constrained = false;
-  FtsmcLaw<double> free_d(u, ConeSet(Vec3::UnitX()));
-  FtsmcLaw<float> free_f(u.cast<float>(), ConeSetT<float>(Vec3T<float>::UnitX()));
+  FtsmcLaw<double> free_d(u, ConeSet());
+  FtsmcLaw<float> free_f(u.cast<float>(), ConeSetT<float>());
   for (int n = 0; n < 50; ++n) {
     AttitudeState x;
     x.R_NB = kt::nearPi(kt::randomUnit(rng), 1e-5);
@@ -259,8 +259,8 @@ TEST(Precision, FloatFilterMatchesTheDoubleFilter) {
   BrakingEnvelope env;
   env.max_torque_B = Vec3(1.0, 1.0, 1.0);
   env.disturbance_bound = 0.1;
-  const SafetyFilter fd = SafetyFilter::make(cfg, ex.cones_N, ex.inertia, env, 0.01);
-  const SafetyFilterT<float> ff = SafetyFilterT<float>::make(cfg, ex.cones_N, ex.inertia, env, 0.01);
+  const SafetyFilter fd = kt::ok(SafetyFilter::make(cfg, ex.cones_N, ex.inertia, env, 0.01));
+  const SafetyFilterT<float> ff = kt::ok(SafetyFilterT<float>::make(cfg, ex.cones_N, ex.inertia, env, 0.01));
   kt::Rng rng = kt::makeRng(1403);
   int same = 0, differ = 0, active = 0;
   double worst_tau = 0.0, worst_h = 0.0;
@@ -320,8 +320,8 @@ TEST(Precision, DoubleCastOfAConeSetIsTheSet) {
   kt::Rng rng = kt::makeRng(1405);
   int renormalised_would_move = 0;
   for (int n = 0; n < 500; ++n) {
-    ConeSet cones(kt::randomUnit(rng) * kt::uniform(rng, 0.5, 2.0));
-    cones.add(Cone::fromAxisAngle(kt::randomUnit(rng), 0.2));
+    ConeSet cones = kt::conesOn(kt::randomUnit(rng) * kt::uniform(rng, 0.5, 2.0));
+    kt::add(cones, kt::cone(kt::randomUnit(rng), 0.2));
     const ConeSet c = cones.cast<double>();
     const Vec3& g = cones.boresight();
     ASSERT_EQ(c.boresight(), g);
@@ -339,12 +339,12 @@ TEST(Precision, DoubleCastOfAConeSetIsTheSet) {
 // of the sum of eight logarithms, here in double from the definition.
 TEST(Precision, FloatBarrierSumFoldsAProductBelowTheNormalRange) {
   const Vec3 g = Vec3::UnitX();
-  ConeSet cones(g);
+  ConeSet cones = kt::conesOn(g);
   const double theta = 10.0 * std::numbers::pi / 180.0, delta = 1e-4;
   for (int k = 0; k < 8; ++k) {
     const double az = 2.0 * std::numbers::pi * k / 8.0;
     const Vec3 n(0.0, std::cos(az), std::sin(az));  // the tilt direction, perpendicular to g
-    cones.add(Cone::fromAxisAngle(std::cos(theta + delta) * g + std::sin(theta + delta) * n, theta));
+    kt::add(cones, kt::cone(std::cos(theta + delta) * g + std::sin(theta + delta) * n, theta));
   }
   double want = 0.0, prod = 1.0;
   for (int i = 0; i < cones.size(); ++i) {

@@ -44,7 +44,8 @@ struct FilterCase {
   BrakingEnvelope env;
   SafetyConfig cfg;
   double T = 0.01;
-  SafetyFilter filter() const { return SafetyFilter::make(cfg, cones, J, env, T); }
+  Result<SafetyFilter> made() const { return SafetyFilter::make(cfg, cones, J, env, T); }
+  SafetyFilter filter() const { return kt::ok(made()); }
 };
 
 FilterCase exampleCase(double torque, double d_bar) {
@@ -325,8 +326,8 @@ TEST(SafetyFilter, DirectionalBarrierRateIsItsTimeDerivativeAndTheBrakeKeepsIt) 
     const AttitudeState x{randomRotation(rng), kt::randomInBall(rng, 0.05)};
     const int i = static_cast<int>(trial % c.cones.size());
     const BarrierRate r = directionalBarrierRate(c.cones, i, c.J, c.env, drift, 0.0, x);
-    ConeSet one(c.cones.boresight());
-    one.add(c.cones[i]);
+    ConeSet one = kt::conesOn(c.cones.boresight());
+    kt::add(one, c.cones[i]);
     const auto H = [&](const AttitudeState& y) { return directionalBarrier(one, c.J, c.env, drift, 0.0, y); };
     const double U_bar = c.env.max_torque_B.minCoeff(), d_bar = c.env.disturbance_bound;
     if (H(x) >= 0.0 && x.omega_BN_B.norm() > 1e-6) {
@@ -389,13 +390,14 @@ TEST(SafetyFilter, ViableStartFollowsTheStoppingAngle) {
 
 TEST(SafetyFilter, RejectsAnEnvelopeItCannotBrakeWith) {
   FilterCase c = exampleCase(1.0, 1.0);  // the disturbance bound eats the whole box
-  EXPECT_THROW(c.filter(), std::invalid_argument);
+  EXPECT_FALSE(c.made());
   c = exampleCase(1.0, 0.1);
   c.env.max_torque_B = Vec3::Constant(INFINITY);
-  EXPECT_THROW(c.filter(), std::invalid_argument);
+  EXPECT_FALSE(c.made());
   c = exampleCase(1.0, 0.1);
   c.cfg.alpha = 200.0;  // alpha T = 2 > 1
-  EXPECT_THROW(c.filter(), std::invalid_argument);
+  ASSERT_FALSE(c.made());
+  EXPECT_STREQ(c.made().error().message, "safety.alpha must be in (0, 1/control_period]");
 }
 
 namespace {
@@ -556,9 +558,9 @@ TEST(SafetyFilter, ReportsTheExactBarrierWithFarConesSkipped) {
   kt::Rng rng = kt::makeRng(311);
   int checked = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    ConeSet cones(kt::randomUnit(rng));
+    ConeSet cones = kt::conesOn(kt::randomUnit(rng));
     const int n = 1 + trial % kMaxCones;
-    for (int i = 0; i < n; ++i) cones.add(Cone::fromAxisAngle(kt::randomUnit(rng), kt::uniform(rng, 0.02, 0.4)));
+    for (int i = 0; i < n; ++i) kt::add(cones, kt::cone(kt::randomUnit(rng), kt::uniform(rng, 0.02, 0.4)));
     BrakingEnvelope env;
     env.max_torque_B = Vec3(kt::uniform(rng, 0.5, 2), kt::uniform(rng, 0.5, 2), kt::uniform(rng, 0.5, 2));
     env.disturbance_bound = kt::uniform(rng, 0.0, 0.3);
@@ -566,7 +568,7 @@ TEST(SafetyFilter, ReportsTheExactBarrierWithFarConesSkipped) {
     SafetyConfig cfg;
     cfg.enabled = true;
     cfg.buffer_rad = trial % 3 == 0 ? 0.01 : 0.0;
-    const SafetyFilter f = SafetyFilter::make(cfg, cones, J, env, 0.01);
+    const SafetyFilter f = kt::ok(SafetyFilter::make(cfg, cones, J, env, 0.01));
     const AttitudeState x{kt::randomRotation(rng), kt::randomInBall(rng, 0.05)};
     int cone = -1;
     const double h = directionalBarrier(cones, J, env, BrakeDrift::make(J, env), cfg.buffer_rad, x, &cone);

@@ -23,10 +23,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
+#include <utility>
 
 #include "keepout/constraints/cone.hpp"
 #include "keepout/geometry/so3.hpp"
+#include "keepout/result.hpp"
 
 namespace kt {
 
@@ -38,6 +41,34 @@ using Rng = std::mt19937_64;
 
 /// A generator with a fixed, per-test seed.
 inline Rng makeRng(std::uint64_t salt) { return Rng(0x6b65'6570'6f75'7400ULL ^ (salt * 0x9E3779B97F4A7C15ULL)); }
+
+/// The value of a Result that the test expects to hold one. A refusal fails
+/// the test, with its reason, and stops it: the control layer's tests build
+/// without exceptions (tests/CMakeLists.txt), and no value follows.
+template <typename T>
+T ok(keepout::Result<T> r, const char* what = "") {
+  if (!r) {
+    ADD_FAILURE() << what << " refused: " << r.error().message;
+    std::abort();
+  }
+  return std::move(r).value();
+}
+/// A Status that the test expects to be success; a refusal fails the test.
+inline void ok(const keepout::Status& s, const char* what = "") {
+  if (!s) ADD_FAILURE() << what << " refused: " << s.error().message;
+}
+/// The keep-out cone (axis, half-angle [rad]), of a test that keeps to the domain.
+inline keepout::Cone cone(const Vec3& axis, double half_angle_rad) {
+  return ok(keepout::Cone::fromAxisAngle(axis, half_angle_rad), "Cone::fromAxisAngle");
+}
+/// The keep-in zone (axis, half-angle [rad]).
+inline keepout::Cone keepInZone(const Vec3& axis, double half_angle_rad) {
+  return ok(keepout::Cone::keepIn(axis, half_angle_rad), "Cone::keepIn");
+}
+/// An empty set whose sensor 0 is boresight_B (finite, non-zero).
+inline ConeSet conesOn(const Vec3& boresight_B) { return ok(ConeSet::withBoresight(boresight_B), "ConeSet::withBoresight"); }
+/// Adds c on sensor k; a refusal fails the test.
+inline void add(ConeSet& set, const keepout::Cone& c, int sensor = 0) { ok(set.add(c, sensor), "ConeSet::add"); }
 
 /// Prints an achieved accuracy so that the log documents it (grep "[ accuracy ]").
 inline void report(const char* what, double value) {
@@ -258,8 +289,8 @@ struct Example {
 /// boresight x, R_d = I, I = diag(250, 400, 300).
 inline Example example1() {
   Example e;
-  e.cones_N = ConeSet(Vec3::UnitX());
-  e.cones_N.add(keepout::Cone::fromAxisAngle(Vec3(0.9276, 0.3736, 0.0), deg(12.0)));
+  e.cones_N = ConeSet();  // sensor 0: body x
+  add(e.cones_N, cone(Vec3(0.9276, 0.3736, 0.0), deg(12.0)));
   e.R_d = Mat3::Identity();
   e.cones_D = e.cones_N.inFrame(e.R_d);
   e.inertia = Vec3(250.0, 400.0, 300.0).asDiagonal();
@@ -270,10 +301,10 @@ inline Example example1() {
 /// LITERAL e = [0, -0.4155, -0.8942] (norm 0.986, ERRATA E8: not normalised).
 inline Example example2() {
   Example e;
-  e.cones_N = ConeSet(Vec3::UnitX());
-  e.cones_N.add(keepout::Cone::fromAxisAngle(Vec3(-0.7576, -0.5527, 0.3473), deg(20.0)));
-  e.cones_N.add(keepout::Cone::fromAxisAngle(Vec3(-0.4134, -0.5731, 0.7076), deg(20.0)));
-  e.cones_N.add(keepout::Cone::fromAxisAngle(Vec3(-0.2603, -0.6040, -0.7533), deg(20.0)));
+  e.cones_N = ConeSet();  // sensor 0: body x
+  add(e.cones_N, cone(Vec3(-0.7576, -0.5527, 0.3473), deg(20.0)));
+  add(e.cones_N, cone(Vec3(-0.4134, -0.5731, 0.7076), deg(20.0)));
+  add(e.cones_N, cone(Vec3(-0.2603, -0.6040, -0.7533), deg(20.0)));
   e.R_d = expq(0.5 * Vec3(0.0, -0.4155, -0.8942));
   e.cones_D = e.cones_N.inFrame(e.R_d);
   e.inertia = Vec3(250.0, 400.0, 300.0).asDiagonal();

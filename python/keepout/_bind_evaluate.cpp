@@ -19,6 +19,7 @@
 #include "keepout/control/law.hpp"
 #include "keepout/dynamics/actuator.hpp"
 #include "keepout/potential/potential.hpp"
+#include "keepout/simulation/checked.hpp"
 #include "keepout/tolerances.hpp"
 
 namespace keepout::bind {
@@ -73,7 +74,7 @@ py::dict evaluateBatch(const CoreScenario& c, const InArray& R, const InArray& o
     // The simulator's factory: the same law, gains and cones, reset. update()
     // leaves the law's internal state alone, so every item of the batch sees
     // the initial one and a batch equals the items evaluated one by one.
-    const std::unique_ptr<AttitudeController> law = makeController(sc.controller, sc.cones);
+    const std::unique_ptr<AttitudeController> law = checked(makeController(sc.controller, sc.cones));
     for (py::ssize_t k = 0; k < n; ++k) {
       const AttitudeState x{matAt(pR + 9 * k), vecAt(pw + 3 * k)};
       const AttitudeReference ref = sc.referenceAt(pt[k]);
@@ -208,7 +209,7 @@ py::dict potentialBatch(const InArray& R_DB, const InArray& axes, const InArray&
   if (nc > kMaxCones) throw py::value_error("at most " + std::to_string(kMaxCones) + " constraints are supported");
   if (!(alpha > 0.0) || !std::isfinite(alpha)) throw py::value_error("alpha must be a finite number > 0");
   // One sensor per distinct boresight, in order of first use.
-  ConeSet cones = nc > 0 ? ConeSet(vecAt(boresights.data())) : ConeSet();
+  ConeSet cones = nc > 0 ? checked(ConeSet::withBoresight(vecAt(boresights.data()))) : ConeSet();
   std::vector<Vec3> seen;
   for (py::ssize_t i = 0; i < nc; ++i) {
     const double hd = half_deg.data()[i];
@@ -219,12 +220,13 @@ py::dict potentialBatch(const InArray& R_DB, const InArray& axes, const InArray&
     if (at == seen.end()) {
       if (seen.size() >= static_cast<std::size_t>(kMaxSensors))
         throw py::value_error("at most " + std::to_string(kMaxSensors) + " distinct boresights are supported");
-      sensor = seen.empty() ? 0 : cones.addSensor(g);  // sensor 0 is the set's own
+      sensor = seen.empty() ? 0 : checked(cones.addSensor(g));  // sensor 0 is the set's own
       seen.push_back(g);
     }
     const Vec3 axis = vecAt(axes.data() + 3 * i);
-    cones.add(keep_in.data()[i] ? Cone::keepIn(axis, hd * kDegToRad) : Cone::fromAxisAngle(axis, hd * kDegToRad),
-              sensor);
+    checked(cones.add(
+        checked(keep_in.data()[i] ? Cone::keepIn(axis, hd * kDegToRad) : Cone::fromAxisAngle(axis, hd * kDegToRad)),
+        sensor));
   }
   OutArray psi = outArray(n, {}), psi_x = outArray(n, {}), psi_y = outArray(n, {}), s2 = outArray(n, {});
   OutArray e_r = outArray(n, {3}), e_b = outArray(n, {3}), J = outArray(n, {3, 3});

@@ -2,7 +2,6 @@
 #include "keepout/control/ftsmc.hpp"
 
 #include <algorithm>
-#include <stdexcept>
 
 namespace keepout {
 
@@ -223,13 +222,31 @@ DomainStatus FtsmcLaw<T>::smallestLambda(const AttitudeStateT<T>& x, const Attit
   return DomainStatus::Ok;
 }
 
-double FtsmcController::smallestLambda(const AttitudeState& x, const AttitudeReference& ref) {
+namespace {
+
+// The refusal of smallestLambda for each status outside the domain, as the
+// scenario loader reports it (a static string per status: nothing allocates).
+Error startRefusal(DomainStatus s) {
+  switch (s) {
+    case DomainStatus::PsiMaxReached:
+      return {ErrorCode::InvalidArgument, "Psi(R_e(0)) >= psi_max: raise controller.psi_max"};
+    case DomainStatus::Antipodal:
+      return {ErrorCode::InvalidArgument, "initial state outside the admissible set: antipodal"};
+    case DomainStatus::InsideCone:
+      return {ErrorCode::InvalidArgument, "initial state outside the admissible set: inside_cone"};
+    case DomainStatus::NonFinite:
+      return {ErrorCode::InvalidArgument, "initial state outside the admissible set: non_finite"};
+    case DomainStatus::Ok: break;
+  }
+  return {ErrorCode::InvalidArgument, "initial state outside the admissible set: unknown"};
+}
+
+}  // namespace
+
+Result<double> FtsmcController::smallestLambda(const AttitudeState& x, const AttitudeReference& ref) {
   double lambda = 0.0;
   const DomainStatus s = law_.smallestLambda(x, ref, lambda);
-  if (s == DomainStatus::PsiMaxReached)
-    throw std::invalid_argument("Psi(R_e(0)) >= psi_max: raise controller.psi_max");
-  if (s != DomainStatus::Ok)
-    throw std::invalid_argument(std::string("initial state outside the admissible set: ") + toString(s));
+  if (s != DomainStatus::Ok) return startRefusal(s);
   return lambda;
 }
 

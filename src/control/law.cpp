@@ -1,6 +1,4 @@
 #include <Eigen/Eigenvalues>
-#include <stdexcept>
-#include <string>
 
 #include "keepout/control/law.hpp"
 
@@ -64,7 +62,7 @@ FtsmcConfig withFtsmcVariant(FtsmcConfig f, LawKind law) {
   return f;
 }
 
-std::unique_ptr<AttitudeController> makeController(const ControllerSpec& spec, const ConeSet& cones_N) {
+Result<std::unique_ptr<AttitudeController>> makeController(const ControllerSpec& spec, const ConeSet& cones_N) {
   std::unique_ptr<AttitudeController> c;
   const bool single = spec.scalar == ScalarKind::Float;
   switch (spec.law) {
@@ -96,16 +94,19 @@ std::unique_ptr<AttitudeController> makeController(const ControllerSpec& spec, c
   }
   // A LawKind outside the enumerators (a cast from a bad integer) is a
   // caller's bug at the boundary, not a null law to dereference later.
-  if (!c) throw std::invalid_argument("makeController: unknown LawKind " + std::to_string(static_cast<int>(spec.law)));
+  if (!c) return Error{ErrorCode::InvalidArgument, "makeController: unknown LawKind (not one of kAllLaws)"};
   c->reset();
   return c;
 }
 
-void resolveAutoLambda(ControllerSpec& spec, const ConeSet& cones_N, const AttitudeState& x0,
-                       const AttitudeReference& ref0) {
+Status resolveAutoLambda(ControllerSpec& spec, const ConeSet& cones_N, const AttitudeState& x0,
+                         const AttitudeReference& ref0) {
   FtsmcController ctrl(spec.ftsmc, cones_N);
-  spec.lambda_smallest = ctrl.smallestLambda(x0, ref0);
+  const Result<double> smallest = ctrl.smallestLambda(x0, ref0);
+  if (!smallest) return smallest.error();
+  spec.lambda_smallest = *smallest;
   if (spec.lambda_auto) spec.ftsmc.lambda = autoLambda(spec.lambda_smallest);
+  return Status::success();
 }
 
 }  // namespace keepout

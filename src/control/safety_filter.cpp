@@ -5,8 +5,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <stdexcept>
-#include <string>
 
 #include "keepout/control/box_rows_qp.hpp"
 #include "keepout/tolerances.hpp"
@@ -283,24 +281,24 @@ BarrierRateT<T> directionalBarrierRate(const std::type_identity_t<ConeSetT<T>>& 
 }
 
 template <typename T>
-SafetyFilterT<T> SafetyFilterT<T>::make(const SafetyConfig& cfg, const ConeSet& cones_N, const Mat3& inertia_B,
+Result<SafetyFilterT<T>> SafetyFilterT<T>::make(const SafetyConfig& cfg, const ConeSet& cones_N, const Mat3& inertia_B,
                                         const BrakingEnvelope& env, double control_period) {
   if (cones_N.moving())
-    throw std::invalid_argument("the safety filter's braking barrier holds for fixed cone axes only: no axis_rate");
+    return Error{ErrorCode::InvalidArgument, "the safety filter's braking barrier holds for fixed cone axes only: no axis_rate"};
   if (!env.max_torque_B.allFinite() || !(env.max_torque_B.minCoeff() > 0.0))
-    throw std::invalid_argument(
-        "the safety filter needs a finite torque box with every component > 0: set [actuator] max_torque");
+    return Error{ErrorCode::InvalidArgument,
+        "the safety filter needs a finite torque box with every component > 0: set [actuator] max_torque"};
   if (!(env.guaranteedBrake() > 0.0))
-    throw std::invalid_argument("the safety filter needs min_k max_torque_k > disturbance.bound (the braking left "
+    return Error{ErrorCode::InvalidArgument, "the safety filter needs min_k max_torque_k > disturbance.bound (the braking left "
                                 "after the worst disturbance): raise [actuator] max_torque or lower "
-                                "[disturbance] bound");
-  if (!(control_period > 0.0)) throw std::invalid_argument("the safety filter needs control_period > 0");
+                                "[disturbance] bound"};
+  if (!(control_period > 0.0)) return Error{ErrorCode::InvalidArgument, "the safety filter needs control_period > 0"};
   if (!(cfg.alpha > 0.0 && cfg.alpha * control_period <= 1.0))
-    throw std::invalid_argument("safety.alpha must be in (0, 1/control_period]");
-  if (!(cfg.buffer_rad >= 0.0)) throw std::invalid_argument("safety.buffer_deg must be >= 0");
+    return Error{ErrorCode::InvalidArgument, "safety.alpha must be in (0, 1/control_period]"};
+  if (!(cfg.buffer_rad >= 0.0)) return Error{ErrorCode::InvalidArgument, "safety.buffer_deg must be >= 0"};
   const Eigen::SelfAdjointEigenSolver<Mat3> eig(inertia_B);
   if (eig.info() != Eigen::Success || !(eig.eigenvalues().minCoeff() > 0.0))
-    throw std::invalid_argument("the safety filter needs a symmetric positive-definite inertia");
+    return Error{ErrorCode::InvalidArgument, "the safety filter needs a symmetric positive-definite inertia"};
   // Formed in double, then rounded to T once.
   const double lambda_min = eig.eigenvalues().minCoeff();
   SafetyFilterT f;

@@ -5,6 +5,7 @@
 #include <array>
 
 #include "loader_parts.hpp"
+#include "keepout/simulation/checked.hpp"
 #include "keepout/tolerances.hpp"
 
 namespace keepout::detail {
@@ -75,7 +76,7 @@ void readConstraints(const Section& top, Scenario& s) {
   if (n_sensors == 0) {
     if (!sc.has("boresight"))
       sc.fail("boresight", "required: give spacecraft.boresight = [x, y, z] (body frame), or [[sensor]] tables");
-    s.cones = ConeSet(readDirection(sc, "boresight", s.warnings));
+    s.cones = checked(ConeSet::withBoresight(readDirection(sc, "boresight", s.warnings)));
     s.sensor_names.push_back("boresight");
   } else {
     if (sc.has("boresight"))
@@ -85,9 +86,9 @@ void readConstraints(const Section& top, Scenario& s) {
       readName(t, "sensor", k, s.sensor_names, "sensor");
       const Vec3 g_B = readDirection(t, "boresight", s.warnings);
       if (k == 0)
-        s.cones = ConeSet(g_B);
+        s.cones = checked(ConeSet::withBoresight(g_B));
       else
-        s.cones.addSensor(g_B);
+        checked(s.cones.addSensor(g_B));
     }
   }
   const std::size_t n_out = top.tableCount("keep_out"), n_in = top.tableCount("keep_in");
@@ -102,9 +103,10 @@ void readConstraints(const Section& top, Scenario& s) {
       const int sensor = readSensorRef(c, s.sensor_names);
       const Vec3 axis_N = readDirection(c, "axis", s.warnings);
       const double half_rad = c.number("half_angle_deg") * kRadPerDeg;
-      Cone cone = kind == ConstraintKind::KeepIn ? Cone::keepIn(axis_N, half_rad) : Cone::fromAxisAngle(axis_N, half_rad);
+      Cone cone =
+          checked(kind == ConstraintKind::KeepIn ? Cone::keepIn(axis_N, half_rad) : Cone::fromAxisAngle(axis_N, half_rad));
       cone.axis_rate = c.vec3("axis_rate");
-      s.cones.add(cone, sensor);
+      checked(s.cones.add(cone, sensor));
     }
   }
 }

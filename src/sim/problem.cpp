@@ -1,5 +1,7 @@
 #include "keepout/simulation/problem.hpp"
 
+#include "keepout/simulation/checked.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -7,7 +9,7 @@ namespace keepout {
 
 long SimulationSettings::steps() const { return std::lround(duration / control_period); }
 
-void resolveAutoLambda(Problem& p) { resolveAutoLambda(p.controller, p.cones, p.initial, p.referenceAt(0.0)); }
+void resolveAutoLambda(Problem& p) { checked(resolveAutoLambda(p.controller, p.cones, p.initial, p.referenceAt(0.0))); }
 
 std::string constraintName(const Problem& p, int i) {
   const std::size_t ui = static_cast<std::size_t>(i);

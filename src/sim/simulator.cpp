@@ -11,6 +11,7 @@
 #include "keepout/dynamics/reaction_wheels.hpp"
 #include "keepout/limits.hpp"
 #include "keepout/platform.hpp"
+#include "keepout/simulation/checked.hpp"
 #include "keepout/simulation/rk4.hpp"
 
 namespace keepout {
@@ -198,17 +199,17 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   Disturbance dist = sc.disturbance;
   if (dist.gravity_gradient)
     dist.gravity_gradient->inertia_B = sc.inertia_B + (sc.wheels ? sc.wheels->spinInertiaB() : Mat3::Zero());
-  const std::unique_ptr<AttitudeController> ctrl = makeController(sc.controller, sc.cones);
+  const std::unique_ptr<AttitudeController> ctrl = checked(makeController(sc.controller, sc.cones));
   // The safety filter sits between the law and the actuator (docs/safety.md).
   // With controller.scalar = "float" it runs in float too, as the law does:
   // the two are what a single-precision flight build runs (docs/precision.md).
   std::optional<SafetyFilter> filter;
   std::optional<SafetyFilterT<float>> filter_float;
   if (sc.safety.enabled && sc.controller.scalar == ScalarKind::Float)
-    filter_float =
-        SafetyFilterT<float>::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period);
+    filter_float = checked(
+        SafetyFilterT<float>::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period));
   else if (sc.safety.enabled)
-    filter = SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period);
+    filter = checked(SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period));
   const auto applyFilter = [&](const AttitudeState& s, const Vec3& tau_nom_B, double h_w) {
     if (filter) return filter->apply(s, tau_nom_B, h_w);
     return filter_float->apply(s.cast<float>(), tau_nom_B.cast<float>(), static_cast<float>(h_w)).cast<double>();

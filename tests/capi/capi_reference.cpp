@@ -1,24 +1,36 @@
 // The C++ side of the C-interface test (tests/capi/test_capi.c): for each
 // case, the law's config and cones and, for the first kSteps control steps
-// of the run, the C++ law's inputs and torque, as text the C99 program reads.
+// of the run, the C++ law's inputs and outputs, in double and in float, as
+// text the C99 program reads.
 //
 // The states are those of the simulated run (trajectory rows, one per
-// control step); the torque recorded with each is the C++ law's update()
-// at that very state, so the C program, given the same numbers, must
-// reproduce it. Numbers are printed with 17 significant digits, which
-// round-trip a double exactly.
+// control step); the outputs recorded with each are the C++ law's update()
+// (and the filter's apply()) at that very state, so the C program, given
+// the same numbers, must reproduce them. Numbers are printed with 17
+// significant digits, which round-trip a double (and a float) exactly.
+//
+// The float outputs are those of the float law and filter built from the
+// inputs as the C program in float holds them: every number of the config
+// and the cones rounded to float (the file's double read into a float),
+// then formed in double and rounded once, as keepout.h's init functions in
+// float form them (src/control/c_api_body.hpp). So the C torque in float is
+// the C++ float torque of the same inputs, and a difference is the
+// platform's, not the rounding of an axis. x86 writes this file; the
+// aarch64 run under qemu reads it (make flight, scripts/flight.sh).
 //
 // Usage: keepout_capi_reference SOURCE_DIR OUT_DIR  (writes OUT_DIR/index.txt
 // and OUT_DIR/<case>.txt)
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "keepout/io/loader.hpp"
+#include "keepout/simulation/checked.hpp"
 #include "keepout/simulation/simulator.hpp"
 
 using namespace keepout;
@@ -162,6 +174,102 @@ void writeCones(Writer& w, const ConeSet& cones) {
   }
 }
 
+// A double as the C program in float holds it: rounded to float, widened.
+// Through a volatile float: g++ 12's -O2 vectoriser drops the rounding of a
+// double -> float -> double round trip of three or more values in a row
+// (Eigen's v.cast<float>().cast<double>() returns v unrounded), and the
+// reference must hold the rounded value the C program reads.
+double viaFloat(double v) {
+  const volatile float f = static_cast<float>(v);
+  return static_cast<double>(f);
+}
+Vec3 viaFloat(const Vec3& v) { return Vec3(viaFloat(v[0]), viaFloat(v[1]), viaFloat(v[2])); }
+Mat3 viaFloat(const Mat3& m) {
+  Mat3 out;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out(i, j) = viaFloat(m(i, j));
+  return out;
+}
+
+// The cones as the C interface in float builds them from the written zones
+// (writeCones): each number rounded to float, then the set formed in double.
+ConeSet roundedCones(const ConeSet& cones) {
+  ConeSet out = checked(ConeSet::withBoresight(viaFloat(cones.boresight(0))));
+  for (int k = 1; k < cones.sensorCount(); ++k) checked(out.addSensor(viaFloat(cones.boresight(k))));
+  for (int i = 0; i < cones.size(); ++i) {
+    const Vec3 axis = viaFloat(cones[i].zoneAxis());
+    const double half = viaFloat(cones[i].zoneHalfAngle());
+    Cone c = checked(cones[i].kind == ConstraintKind::KeepIn ? Cone::keepIn(axis, half) : Cone::fromAxisAngle(axis, half));
+    c.axis_rate = viaFloat(cones[i].axis_rate);
+    checked(out.add(c, cones[i].sensor));
+  }
+  return out;
+}
+
+void writeSafety(Writer& w, const Scenario& sc) {
+  const BrakingEnvelope env = brakingEnvelope(sc);
+  w.key("inertia_B");
+  w.mat(sc.inertia_B);
+  w.key("max_torque_B");
+  w.vec(env.max_torque_B);
+  w.field("disturbance_bound", env.disturbance_bound);
+  w.key("stored_momentum");
+  w.integer(env.stored_momentum ? 1 : 0);
+  w.field("buffer_rad", sc.safety.buffer_rad);
+  w.field("alpha", sc.safety.alpha);
+  w.field("control_period", sc.sim.control_period);
+}
+
+// The float filter of the C program in float: each written number rounded.
+SafetyFilterT<float> floatFilter(const Scenario& sc) {
+  SafetyConfig cfg = sc.safety;
+  cfg.buffer_rad = viaFloat(cfg.buffer_rad);
+  cfg.alpha = viaFloat(cfg.alpha);
+  BrakingEnvelope env = brakingEnvelope(sc);
+  env.max_torque_B = viaFloat(env.max_torque_B);
+  env.disturbance_bound = viaFloat(env.disturbance_bound);
+  return checked(SafetyFilterT<float>::make(cfg, roundedCones(sc.cones), viaFloat(sc.inertia_B), env,
+                                            viaFloat(sc.sim.control_period)));
+}
+
+// One scalar's law and filter, and what they give at a step.
+template <typename T>
+struct Run {
+  std::unique_ptr<AttitudeController> law;
+  std::optional<SafetyFilterT<T>> filter;
+
+  void write(Writer& w, const AttitudeState& x, const AttitudeReference& ref, const Vec3& z, double t) const {
+    if (law->hasInternalState()) law->setInternalState(z);
+    const ControlOutput out = law->update(x, ref, t);
+    w.vec(law->internalStateRate(x, z, ref, t));
+    w.vec(out.tau_B);
+    w.integer(static_cast<long>(out.diag.status));
+    if (!filter) return;
+    const SafetyStep f =
+        filter->apply(x.cast<T>(), out.tau_B.cast<T>(), T(0)).template cast<double>();
+    w.vec(f.tau_B);
+    w.num(f.h_min);
+    w.integer(f.cone);
+    w.integer(f.active);
+    w.integer(f.infeasible);
+    w.integer(f.clipped);
+  }
+};
+
+// ftsmc: the smallest lambda at the first row's state, in both scalars
+// (keepout_ftsmc_smallest_lambda).
+void writeSmallestLambda(Writer& w, const Scenario& sc, const AttitudeState& x, const AttitudeReference& ref) {
+  const LawKind law = sc.controller.law;
+  if (law != LawKind::Ftsmc && law != LawKind::FtsmcUnconstrained && law != LawKind::FtsmcTracking) return;
+  const FtsmcConfig f = withFtsmcVariant(sc.controller.ftsmc, law);
+  w.field("lambda_smallest", checked(FtsmcController(f, sc.cones).smallestLambda(x, ref)));
+  FtsmcLaw<float> single(f.cast<float>(), roundedCones(sc.cones).cast<float>());
+  float lambda = -1.0f;
+  if (single.smallestLambda(x.cast<float>(), ref.cast<float>(), lambda) != DomainStatus::Ok)
+    throw std::runtime_error("the float law's smallest lambda is outside its domain");
+  w.field("lambda_smallest_f32", lambda);
+}
+
 void writeCase(const Case& c, const std::string& source_dir, const std::string& out_dir) {
   std::vector<Override> sets = c.sets;
   sets.push_back({"simulation.output_every", "1"});
@@ -177,39 +285,26 @@ void writeCase(const Case& c, const std::string& source_dir, const std::string& 
   w.word(c.name);
   writeLaw(w, sc);
   writeCones(w, sc.cones);
-  std::optional<SafetyFilter> filter;
   w.key("safety");
   w.integer(sc.safety.enabled ? 1 : 0);
-  if (sc.safety.enabled) {
-    const BrakingEnvelope env = brakingEnvelope(sc);
-    filter = SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, env, sc.sim.control_period);
-    w.key("inertia_B");
-    w.mat(sc.inertia_B);
-    w.key("max_torque_B");
-    w.vec(env.max_torque_B);
-    w.field("disturbance_bound", env.disturbance_bound);
-    w.key("stored_momentum");
-    w.integer(env.stored_momentum ? 1 : 0);
-    w.field("buffer_rad", sc.safety.buffer_rad);
-    w.field("alpha", sc.safety.alpha);
-    w.field("control_period", sc.sim.control_period);
-  }
+  if (sc.safety.enabled) writeSafety(w, sc);
 
-  const auto law = makeController(sc.controller, sc.cones);
-  // ftsmc: the smallest lambda at the first row's state (keepout_ftsmc_smallest_lambda).
-  if (auto* f = dynamic_cast<FtsmcController*>(law.get())) {
-    const TrajectorySample& row = run.samples.front();
-    w.field("lambda_smallest", f->smallestLambda(AttitudeState{so3::fromQuaternion(row.q_NB), row.omega_B},
-                                                 sc.referenceAt(row.t)));
+  Run<double> d{checked(makeController(sc.controller, sc.cones)), {}};
+  ControllerSpec single = sc.controller;
+  single.scalar = ScalarKind::Float;
+  Run<float> f{checked(makeController(single, roundedCones(sc.cones))), {}};
+  if (sc.safety.enabled) {
+    d.filter = checked(SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period));
+    f.filter = floatFilter(sc);
   }
+  const TrajectorySample& first = run.samples.front();
+  writeSmallestLambda(w, sc, AttitudeState{so3::fromQuaternion(first.q_NB), first.omega_B}, sc.referenceAt(first.t));
   w.key("steps");
   w.integer(kSteps);
   for (int k = 0; k < kSteps; ++k) {
     const TrajectorySample& row = run.samples[static_cast<std::size_t>(k)];
     const AttitudeState x{so3::fromQuaternion(row.q_NB), row.omega_B};
     const AttitudeReference ref = sc.referenceAt(row.t);
-    if (law->hasInternalState()) law->setInternalState(row.delta_hat);
-    const ControlOutput out = law->update(x, ref, row.t);
     w.key("step");
     w.num(row.t);
     w.mat(x.R_NB);
@@ -218,18 +313,11 @@ void writeCase(const Case& c, const std::string& source_dir, const std::string& 
     w.vec(ref.omega_DN_D);
     w.vec(ref.omega_dot_DN_D);
     w.vec(row.delta_hat);
-    w.vec(law->internalStateRate(x, row.delta_hat, ref, row.t));
-    w.vec(out.tau_B);
-    w.integer(static_cast<long>(out.diag.status));
-    if (filter) {
-      const SafetyStep f = filter->apply(x, out.tau_B);
-      w.vec(f.tau_B);
-      w.num(f.h_min);
-      w.integer(f.cone);
-      w.integer(f.active);
-      w.integer(f.infeasible);
-      w.integer(f.clipped);
-    }
+    d.write(w, x, ref, row.delta_hat, row.t);
+    // The float law at the state as the C program in float holds it.
+    const AttitudeState xf{viaFloat(x.R_NB), viaFloat(x.omega_BN_B)};
+    const AttitudeReference rf{viaFloat(ref.R_ND), viaFloat(ref.omega_DN_D), viaFloat(ref.omega_dot_DN_D)};
+    f.write(w, xf, rf, viaFloat(row.delta_hat), viaFloat(row.t));
   }
   w.close();
 }

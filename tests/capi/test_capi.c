@@ -1,14 +1,18 @@
 /*
  * The C interface (include/keepout/keepout.h), from C99 (-std=c99 -Wall
- * -Wextra -Werror -pedantic).
+ * -Wextra -Werror -pedantic), in the scalar it is compiled for: double, or
+ * float with -DKEEPOUT_REAL_FLOAT. `make test` builds both against the
+ * library built with -fno-exceptions -fno-rtti, and `make flight` runs both
+ * on aarch64 under qemu against the files the x86 build wrote.
  *
  * 1. Every case that keepout_capi_reference wrote (the four demo runs,
  *    ftsmc-tracking, kulumani-lee, geometric-pd and the safety filter): the
  *    C law, given the C++ law's inputs of the first 1000 control steps,
- *    returns the C++ torque to 1e-12 N*m with the same status, and the C
- *    filter the C++ filter's torque and flags. All the cases' instances are
- *    initialised first and stepped in lockstep, so any state shared between
- *    instances would show as a difference.
+ *    returns the C++ torque, in this scalar, to REL_TOL relative (|tau_C -
+ *    tau_C++|_inf <= REL_TOL |tau_C++|_inf at every step) with the same
+ *    status, and the C filter the C++ filter's torque, h_min and flags. All
+ *    the cases' instances are initialised first and stepped in lockstep, so
+ *    any state shared between instances would show as a difference.
  * 2. The interface's contract: version, status names, NULL pointers,
  *    uninitialised storage, every kind of config error with its message,
  *    non-finite inputs, the wrong law.
@@ -22,7 +26,16 @@
 
 #include "keepout/keepout.h"
 
-#define TORQUE_TOL 1e-12 /* [N*m] */
+/* The tolerance of the reproduction, relative (make flight's: the same
+ * library on another processor, docs/c_api.md). On x86 the C and C++
+ * results are equal; the tolerance is for another libm and compiler. */
+#ifdef KEEPOUT_REAL_FLOAT
+#define REL_TOL 1e-5
+#define SCALAR "float"
+#else
+#define REL_TOL 1e-12
+#define SCALAR "double"
+#endif
 #define MAX_CASES 16
 
 static int failures = 0;
@@ -68,32 +81,41 @@ static void word(char* out, size_t size) {
   if (fscanf(in, format, out) != 1) bad_file("expected a word");
 }
 
-static void vec(double v[3]) {
+/* A number of the file in this scalar: a float rounds the double read. */
+static keepout_real real(void) { return (keepout_real)num(); }
+
+static void vec(keepout_real v[3]) {
   int i;
-  for (i = 0; i < 3; ++i) v[i] = num();
+  for (i = 0; i < 3; ++i) v[i] = real();
 }
 
-static void mat(double m[3][3]) {
+static void mat(keepout_real m[3][3]) {
   int i, j;
   for (i = 0; i < 3; ++i)
-    for (j = 0; j < 3; ++j) m[i][j] = num();
+    for (j = 0; j < 3; ++j) m[i][j] = real();
 }
 
-static double field(const char* key) {
+static keepout_real field(const char* key) {
   expect(key);
-  return num();
+  return real();
 }
 
 /* ---- one case --------------------------------------------------------------- */
 
-typedef struct step_record {
-  double t;
-  keepout_state x;
-  keepout_reference ref;
-  double z[3], z_dot[3];
-  double tau[3];
+/* One scalar's outputs of a step, as the C++ side wrote them. */
+typedef struct step_outputs {
+  keepout_real z_dot[3];
+  keepout_real tau[3];
   int status;
   keepout_safety_step filtered;
+} step_outputs;
+
+typedef struct step_record {
+  keepout_real t;
+  keepout_state x;
+  keepout_reference ref;
+  keepout_real z[3];
+  step_outputs want; /* in this scalar; the other scalar's are read and dropped */
 } step_record;
 
 typedef struct case_data {
@@ -103,10 +125,10 @@ typedef struct case_data {
   int has_filter;
   keepout_safety_filter filter;
   int has_lambda;
-  double lambda_smallest; /* [1/s] */
+  keepout_real lambda_smallest; /* [1/s] */
   int steps;
   step_record* rec;
-  double tau_err, filter_err; /* largest |tau_C - tau_C++| [N*m] */
+  double tau_err, filter_err; /* largest relative difference to C++ [-] */
   int status_mismatch, flag_mismatch, api_errors, filter_active;
 } case_data;
 
@@ -125,7 +147,7 @@ static void read_cones(keepout_cone_set* cones) {
   for (i = 0; i < cones->count; ++i) {
     expect("cone");
     vec(cones->cones[i].axis_N);
-    cones->cones[i].half_angle_rad = num();
+    cones->cones[i].half_angle_rad = real();
     cones->cones[i].kind = integer();
     cones->cones[i].sensor = integer();
     vec(cones->cones[i].axis_rate_N);
@@ -215,6 +237,20 @@ static void init_law(case_data* c) {
   }
 }
 
+static void read_outputs(step_outputs* o, int has_filter) {
+  vec(o->z_dot);
+  vec(o->tau);
+  o->status = integer();
+  if (has_filter) {
+    vec(o->filtered.tau_B);
+    o->filtered.h_min = real();
+    o->filtered.cone = integer();
+    o->filtered.active = integer();
+    o->filtered.infeasible = integer();
+    o->filtered.clipped = integer();
+  }
+}
+
 static void read_case(const char* dir, const char* name, case_data* c) {
   char path[1024];
   int k;
@@ -231,8 +267,11 @@ static void read_case(const char* dir, const char* name, case_data* c) {
     char token[64];
     if (fscanf(in, "%63s", token) != 1) bad_file("truncated");
     if (strcmp(token, "lambda_smallest") == 0) {
+      const double d = num();
+      expect("lambda_smallest_f32");
       c->has_lambda = 1;
-      c->lambda_smallest = num();
+      c->lambda_smallest = sizeof(keepout_real) == sizeof(float) ? (keepout_real)num() : (keepout_real)d;
+      if (sizeof(keepout_real) != sizeof(float)) (void)num();
       expect("steps");
     } else if (strcmp(token, "steps") != 0) {
       bad_file("expected 'steps'");
@@ -251,63 +290,60 @@ static void read_case(const char* dir, const char* name, case_data* c) {
     vec(r->ref.omega_DN_D);
     vec(r->ref.omega_dot_DN_D);
     vec(r->z);
-    vec(r->z_dot);
-    vec(r->tau);
-    r->status = integer();
-    if (c->has_filter) {
-      vec(r->filtered.tau_B);
-      r->filtered.h_min = num();
-      r->filtered.cone = integer();
-      r->filtered.active = integer();
-      r->filtered.infeasible = integer();
-      r->filtered.clipped = integer();
+    {
+      step_outputs in_double, in_float;
+      read_outputs(&in_double, c->has_filter);
+      read_outputs(&in_float, c->has_filter);
+      r->want = sizeof(keepout_real) == sizeof(float) ? in_float : in_double;
     }
   }
   fclose(in);
   in = NULL;
 }
 
-static double max_abs_diff(const double a[3], const double b[3]) {
-  double m = 0.0;
+/* |a - b|_inf / |b|_inf, 0 when both are zero; a NaN difference gives NaN, which fails every check. */
+static double rel_diff(const keepout_real a[3], const keepout_real b[3]) {
+  double d = 0.0, n = 0.0;
   int i;
   for (i = 0; i < 3; ++i) {
-    const double d = fabs(a[i] - b[i]);
-    if (!(d <= m)) m = d; /* a NaN difference wins */
+    const double e = fabs((double)a[i] - (double)b[i]);
+    if (!(e <= d)) d = e;
+    if (fabs((double)b[i]) > n) n = fabs((double)b[i]);
   }
-  return m;
+  return d == 0.0 ? 0.0 : d / n;
+}
+
+static double rel_diff1(keepout_real a, keepout_real b) {
+  const double e = fabs((double)a - (double)b);
+  return e == 0.0 ? 0.0 : e / fabs((double)b);
+}
+
+static void worst(double* m, double e) {
+  if (!(e <= *m)) *m = e;
 }
 
 static void step_case(case_data* c, int k) {
   const step_record* r = &c->rec[k];
+  const step_outputs* want = &r->want;
   keepout_output out;
   keepout_status s;
   if (strcmp(c->law_name, "kulumani-lee") == 0) {
-    double z_dot[3];
+    keepout_real z_dot[3];
     if (keepout_law_set_internal_state(&c->law, r->z) != KEEPOUT_OK) ++c->api_errors;
     if (keepout_law_internal_state_rate(&c->law, &r->x, r->z, &r->ref, r->t, z_dot) != KEEPOUT_OK) ++c->api_errors;
-    {
-      const double e = max_abs_diff(z_dot, r->z_dot);
-      if (!(e <= c->tau_err)) c->tau_err = e;
-    }
+    worst(&c->tau_err, rel_diff(z_dot, want->z_dot));
   }
   s = keepout_law_update(&c->law, &r->x, &r->ref, r->t, &out);
-  if ((int)s != r->status || out.diag.status != r->status) ++c->status_mismatch;
-  {
-    const double e = max_abs_diff(out.tau_B, r->tau);
-    if (!(e <= c->tau_err)) c->tau_err = e;
-  }
+  if ((int)s != want->status || out.diag.status != want->status) ++c->status_mismatch;
+  worst(&c->tau_err, rel_diff(out.tau_B, want->tau));
   if (c->has_filter) {
     keepout_safety_step f;
     /* The C++ filter filtered the C++ torque: give the C filter that one. */
-    if (keepout_safety_filter_apply(&c->filter, &r->x, r->tau, 0.0, &f) != KEEPOUT_OK) ++c->api_errors;
-    {
-      const double e = max_abs_diff(f.tau_B, r->filtered.tau_B);
-      const double eh = fabs(f.h_min - r->filtered.h_min);
-      if (!(e <= c->filter_err)) c->filter_err = e;
-      if (!(eh <= c->filter_err)) c->filter_err = eh;
-    }
-    if (f.cone != r->filtered.cone || f.active != r->filtered.active || f.infeasible != r->filtered.infeasible ||
-        f.clipped != r->filtered.clipped)
+    if (keepout_safety_filter_apply(&c->filter, &r->x, want->tau, 0, &f) != KEEPOUT_OK) ++c->api_errors;
+    worst(&c->filter_err, rel_diff(f.tau_B, want->filtered.tau_B));
+    worst(&c->filter_err, rel_diff1(f.h_min, want->filtered.h_min));
+    if (f.cone != want->filtered.cone || f.active != want->filtered.active ||
+        f.infeasible != want->filtered.infeasible || f.clipped != want->filtered.clipped)
       ++c->flag_mismatch;
     c->filter_active += f.active;
   }
@@ -340,19 +376,23 @@ static void reproduce(const char* dir) {
   for (i = 0; i < n; ++i) {
     case_data* c = &cases[i];
     strcpy(name, c->name);
-    snprintf(what, sizeof what, "%s (%s, %d steps): torque within %g N*m of C++ (largest difference %.3g), status equal",
-             name, c->law_name, c->steps, TORQUE_TOL, c->tau_err);
-    check(c->steps >= 1000 && c->tau_err <= TORQUE_TOL && c->status_mismatch == 0 && c->api_errors == 0, what);
+    snprintf(what, sizeof what,
+             "%s, %s (%s, %d steps): torque within %g relative of C++ (largest difference %.3g), status equal",
+             SCALAR, name, c->law_name, c->steps, REL_TOL, c->tau_err);
+    check(c->steps >= 1000 && c->tau_err <= REL_TOL && c->status_mismatch == 0 && c->api_errors == 0, what);
     if (c->has_filter) {
-      snprintf(what, sizeof what, "%s: filtered torque and h_min within %g of C++ (largest %.3g), flags equal; active at %d steps",
-               name, TORQUE_TOL, c->filter_err, c->filter_active);
-      check(c->filter_err <= TORQUE_TOL && c->flag_mismatch == 0 && c->filter_active > 0, what);
+      snprintf(what, sizeof what,
+               "%s, %s: filtered torque and h_min within %g relative of C++ (largest %.3g), flags equal; active at %d steps",
+               SCALAR, name, REL_TOL, c->filter_err, c->filter_active);
+      check(c->filter_err <= REL_TOL && c->flag_mismatch == 0 && c->filter_active > 0, what);
     }
     if (c->has_lambda) {
-      double lambda = -1.0;
+      keepout_real lambda = -1;
       const keepout_status s = keepout_ftsmc_smallest_lambda(&c->law, &c->rec[0].x, &c->rec[0].ref, &lambda);
-      snprintf(what, sizeof what, "%s: smallest lambda %.17g 1/s equals C++ %.17g", name, lambda, c->lambda_smallest);
-      check(s == KEEPOUT_OK && lambda == c->lambda_smallest, what);
+      const double e = rel_diff1(lambda, c->lambda_smallest);
+      snprintf(what, sizeof what, "%s, %s: smallest lambda %.17g 1/s within %g relative of C++ %.17g (%.3g)", SCALAR, name,
+               (double)lambda, REL_TOL, (double)c->lambda_smallest, e);
+      check(s == KEEPOUT_OK && e <= REL_TOL, what);
     }
     free(c->rec);
   }
@@ -360,7 +400,7 @@ static void reproduce(const char* dir) {
 
 /* ---- the contract ------------------------------------------------------------- */
 
-static void identity(double m[3][3]) {
+static void identity(keepout_real m[3][3]) {
   int i, j;
   for (i = 0; i < 3; ++i)
     for (j = 0; j < 3; ++j) m[i][j] = i == j ? 1.0 : 0.0;
@@ -377,6 +417,19 @@ static keepout_cone_set one_cone(void) {
 }
 
 static int contains(const char* text, const char* part) { return strstr(text, part) != NULL; }
+
+/* The scalar's smallest subnormal and its exact text; a component whose
+ * square overflows the norm (double), or an infinite one (a float's square
+ * does not overflow: the init checks in double). */
+#ifdef KEEPOUT_REAL_FLOAT
+#define TINY 1.40129846e-45f
+#define TINY_TEXT "1.4012984643248171e-45"
+#define HUGE_COMPONENT INFINITY
+#else
+#define TINY 5e-324
+#define TINY_TEXT "4.9406564584124654e-324"
+#define HUGE_COMPONENT 1e300
+#endif
 
 static void contract(void) {
   keepout_law law;
@@ -438,7 +491,7 @@ static void contract(void) {
   }
 
   {
-    double z[3] = {0, 0, 0};
+    keepout_real z[3] = {0, 0, 0};
     check(keepout_law_internal_state(&law, z) == KEEPOUT_WRONG_LAW &&
               keepout_law_set_internal_state(&law, z) == KEEPOUT_WRONG_LAW,
           "ftsmc has no internal state: wrong_law");
@@ -477,11 +530,11 @@ static void contract(void) {
     s = keepout_law_init_ftsmc(&law, &f, &c, error, sizeof error);
     check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "keepout_cone_set.count = 17"), error);
     c = cones;
-    c.cones[0].half_angle_rad = 5e-324;
+    c.cones[0].half_angle_rad = TINY; /* the smallest subnormal of the scalar, printed exactly */
     s = keepout_law_init_ftsmc(&law, &f, &c, error, sizeof error);
-    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "cones[0].half_angle_rad = 4.9406564584124654e-324"), error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "cones[0].half_angle_rad = " TINY_TEXT), error);
     c = cones;
-    c.cones[0].axis_N[0] = 1e300, c.cones[0].axis_N[1] = 1e300;
+    c.cones[0].axis_N[0] = HUGE_COMPONENT, c.cones[0].axis_N[1] = HUGE_COMPONENT;
     s = keepout_law_init_ftsmc(&law, &f, &c, error, sizeof error);
     check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "cones[0].axis_N"), error);
     c = cones;
@@ -553,7 +606,7 @@ static void contract(void) {
     keepout_safety_filter filter;
     keepout_safety_config c = {0};
     keepout_safety_step step;
-    double tau[3] = {0.1, 0.0, 0.0};
+    keepout_real tau[3] = {0.1f, 0, 0};
     identity(c.inertia_B);
     c.max_torque_B[0] = c.max_torque_B[1] = c.max_torque_B[2] = 1.0;
     c.disturbance_bound = 0.1;
@@ -579,10 +632,10 @@ static void contract(void) {
     c.max_torque_B[2] = 1.0;
     {
       keepout_cone_set turning = cones;
-      turning.cones[0].axis_rate_N[1] = 0.001;
+      turning.cones[0].axis_rate_N[1] = 0.25;
       s = keepout_safety_filter_init(&filter, &c, &turning, error, sizeof error);
       check(s == KEEPOUT_INVALID_ARGUMENT &&
-                contains(error, "keepout_cone_set.cones[0].axis_rate_N = [0, 0.001, 0]: must be zero for the safety filter"),
+                contains(error, "keepout_cone_set.cones[0].axis_rate_N = [0, 0.25, 0]: must be zero for the safety filter"),
             error);
     }
     check(keepout_safety_filter_init(&filter, &c, &cones, error, sizeof error) == KEEPOUT_OK, "the filter again");
@@ -593,7 +646,7 @@ static void contract(void) {
     tau[1] = 0.0;
     check(keepout_safety_filter_apply(&filter, &x, tau, -1.0, &step) == KEEPOUT_INVALID_ARGUMENT, "a negative h_w");
     s = keepout_safety_filter_apply(&filter, &x, tau, 0.0, &step);
-    check(s == KEEPOUT_OK && step.tau_B[0] == 0.1 && step.active == 0 && step.clipped == 0,
+    check(s == KEEPOUT_OK && step.tau_B[0] == tau[0] && step.active == 0 && step.clipped == 0,
           "a small torque at rest, far from the cone, passes bit for bit");
   }
 }

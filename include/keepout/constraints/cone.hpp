@@ -14,9 +14,9 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 
 #include "keepout/geometry/so3.hpp"
+#include "keepout/result.hpp"
 
 namespace keepout {
 
@@ -47,11 +47,13 @@ struct ConeT {
   Vec3T<T> axis_rate = Vec3T<T>::Zero();
 
   /// A keep-out cone. Domain: axis finite and non-zero (normalised here),
-  /// half_angle in (0, pi). Throws std::invalid_argument outside it. (double
+  /// half_angle in (0, pi); an InvalidArgument Error outside it. (double
   /// only: a float cone is the cast of a double one, whose cosine and
   /// logarithm are then exact.)
-  static ConeT fromAxisAngle(const Vec3& axis, double half_angle_rad) {
-    const double n = checkedNorm(axis, half_angle_rad);
+  static Result<ConeT> fromAxisAngle(const Vec3& axis, double half_angle_rad) {
+    const Status domain = checkDomain(axis, half_angle_rad);
+    if (!domain) return domain.error();
+    const double n = axis.norm();
     ConeT c;
     c.axis = axis / n;
     c.half_angle = half_angle_rad;
@@ -65,9 +67,11 @@ struct ConeT {
   /// Stored as its mirror, the keep-out cone (-axis, pi - half_angle_rad);
   /// cos_half = -cos(theta) and log_norm = ln(1 - cos theta) = ln(2 sin^2(theta/2))
   /// are formed from theta itself, so a narrow zone keeps its precision.
-  /// Domain and throws as fromAxisAngle.
-  static ConeT keepIn(const Vec3& axis, double half_angle_rad) {
-    const double n = checkedNorm(axis, half_angle_rad);
+  /// Domain and refusals as fromAxisAngle.
+  static Result<ConeT> keepIn(const Vec3& axis, double half_angle_rad) {
+    const Status domain = checkDomain(axis, half_angle_rad);
+    if (!domain) return domain.error();
+    const double n = axis.norm();
     ConeT c;
     c.axis = -axis / n;
     c.half_angle = std::numbers::pi - half_angle_rad;
@@ -112,13 +116,12 @@ struct ConeT {
   }
 
  private:
-  static double checkedNorm(const Vec3& axis, double half_angle_rad) {
+  static Status checkDomain(const Vec3& axis, double half_angle_rad) {
     const double n = axis.norm();
-    if (!std::isfinite(n) || n == 0.0)
-      throw std::invalid_argument("cone axis must be finite and non-zero");
+    if (!std::isfinite(n) || n == 0.0) return Error{ErrorCode::InvalidArgument, "cone axis must be finite and non-zero"};
     if (!(half_angle_rad > 0.0 && half_angle_rad < std::numbers::pi))
-      throw std::invalid_argument("cone half-angle must be in (0, pi) rad");
-    return n;
+      return Error{ErrorCode::InvalidArgument, "cone half-angle must be in (0, pi) rad"};
+    return Status::success();
   }
 };
 using Cone = ConeT<double>;
@@ -143,8 +146,13 @@ class ConeSetT {
   /// An empty set whose sensor 0 is +x.
   ConeSetT() { sensors_.fill(Vec::UnitX()); }
   /// An empty set whose sensor 0 is boresight_B. Domain: boresight_B finite,
-  /// non-zero (normalised here).
-  explicit ConeSetT(const Vec& boresight_B) : ConeSetT() { sensors_[0] = unit(boresight_B); }
+  /// non-zero (normalised here); an InvalidArgument Error outside it.
+  static Result<ConeSetT> withBoresight(const Vec& boresight_B) {
+    ConeSetT set;
+    const Status s = set.setSensor(0, boresight_B);
+    if (!s) return s.error();
+    return set;
+  }
 
   /// The set in scalar U, each cone and boresight rounded from this one and
   /// not normalised again (cast<double>() of a double set is the set, bit
@@ -163,33 +171,45 @@ class ConeSetT {
   }
 
   /// Adds a sensor and returns its index. Domain: boresight_B finite and
-  /// non-zero (normalised here). Throws std::invalid_argument outside it or
-  /// when the set already holds kMaxSensors. (The set starts with sensor 0,
-  /// the constructor's boresight: the first call gives 1.)
-  int addSensor(const Vec& boresight_B) {
-    if (n_sensors_ >= kMaxSensors) throw std::invalid_argument("at most 8 sensors are supported");
-    sensors_[static_cast<std::size_t>(n_sensors_)] = unit(boresight_B);
+  /// non-zero (normalised here), fewer than kMaxSensors sensors so far; an
+  /// InvalidArgument or CapacityExceeded Error outside it, the set
+  /// unchanged. (The set starts with sensor 0: the first call gives 1.)
+  Result<int> addSensor(const Vec& boresight_B) {
+    if (n_sensors_ >= kMaxSensors) return Error{ErrorCode::CapacityExceeded, "at most 8 sensors are supported"};
+    const Result<Vec> g = unit(boresight_B);
+    if (!g) return g.error();
+    sensors_[static_cast<std::size_t>(n_sensors_)] = *g;
     return n_sensors_++;
   }
-  /// Replaces sensor k's boresight (k < sensorCount()), and the copy in
-  /// every cone on it. Same domain as addSensor.
-  void setSensor(int k, const Vec& boresight_B) {
-    sensors_[static_cast<std::size_t>(k)] = unit(boresight_B);
+  /// Replaces sensor k's boresight, and the copy in every cone on it.
+  /// Domain: 0 <= k < sensorCount(), boresight_B as addSensor's; an
+  /// InvalidArgument Error outside it, the set unchanged.
+  Status setSensor(int k, const Vec& boresight_B) {
+    // k < kMaxSensors too (n_sensors_ never exceeds it): g++ cannot see that
+    // invariant and warns of the array's bound for a constant k otherwise.
+    if (k < 0 || k >= n_sensors_ || k >= kMaxSensors)
+      return Error{ErrorCode::InvalidArgument, "a sensor index must be one of the set's"};
+    const Result<Vec> g = unit(boresight_B);
+    if (!g) return g.error();
+    sensors_[static_cast<std::size_t>(k)] = *g;
     for (int i = 0; i < n_; ++i)
-      if (cones_[static_cast<std::size_t>(i)].sensor == k) cones_[static_cast<std::size_t>(i)].g = sensors_[static_cast<std::size_t>(k)];
+      if (cones_[static_cast<std::size_t>(i)].sensor == k) cones_[static_cast<std::size_t>(i)].g = *g;
+    return Status::success();
   }
 
-  /// Adds cone c on sensor k (0 <= k < sensorCount()). Throws
-  /// std::invalid_argument when the set already holds kMaxCones or k is not
-  /// a sensor.
-  void add(ConeT<T> c, int sensor = 0) {
-    if (n_ >= kMaxCones) throw std::invalid_argument("at most 16 keep-out cones are supported");
-    if (sensor < 0 || sensor >= n_sensors_) throw std::invalid_argument("a cone's sensor must be one of the set's");
+  /// Adds cone c on sensor k. Domain: fewer than kMaxCones cones so far,
+  /// 0 <= k < sensorCount(); a CapacityExceeded or InvalidArgument Error
+  /// outside it, the set unchanged.
+  Status add(ConeT<T> c, int sensor = 0) {
+    if (n_ >= kMaxCones) return Error{ErrorCode::CapacityExceeded, "at most 16 keep-out cones are supported"};
+    if (sensor < 0 || sensor >= n_sensors_ || sensor >= kMaxSensors)  // the last: as in setSensor
+      return Error{ErrorCode::InvalidArgument, "a cone's sensor must be one of the set's"};
     c.sensor = sensor;
     c.g = sensors_[static_cast<std::size_t>(sensor)];
     moving_ = moving_ || c.axis_rate != Vec::Zero();
     one_sensor_ = one_sensor_ && sensor == 0;
     cones_[static_cast<std::size_t>(n_++)] = c;
+    return Status::success();
   }
 
   int size() const { return n_; }
@@ -286,10 +306,10 @@ class ConeSetT {
   template <typename>
   friend class ConeSetT;  // cast() sets another scalar's boresights as they are
 
-  static Vec unit(const Vec& v) {
+  static Result<Vec> unit(const Vec& v) {
     const T n = v.norm();
-    if (!std::isfinite(n) || n == T(0)) throw std::invalid_argument("boresight must be finite and non-zero");
-    return v / n;
+    if (!std::isfinite(n) || n == T(0)) return Error{ErrorCode::InvalidArgument, "boresight must be finite and non-zero"};
+    return Vec(v / n);
   }
 
   std::array<ConeT<T>, kMaxCones> cones_{};

@@ -30,25 +30,28 @@
 #include "keepout/constraints/cone.hpp"
 #include "keepout/control/controller.hpp"
 #include "keepout/control/sliding.hpp"
+#include "keepout/result.hpp"
 
 namespace keepout {
 
+// The gains' defaults: the gain table (gain_table.hpp), which the C
+// interface's defaults read too.
 template <typename T>
 struct FtsmcConfigT {
-  Mat3T<T> inertia_B = Mat3T<T>::Identity();  // I, body frame [kg*m^2]
-  bool constrained = true;            // false: Psi = Psi_x (ftsmc-unconstrained)
-  T alpha = T(20);                    // barrier weight [-]
-  SlidingGainsT<T> sliding;           // beta1, beta2, p, q, epsilon
-  T beta3 = T(2);                     // reaching gain on |S|^p1 [N*m/(rad/s)^p1]
-  T beta4 = T(2);                     // reaching gain on |S|^q1 [N*m/(rad/s)^q1]
-  T p1 = T(0.6);                      // in (0, 1) [-]
-  T q1 = T(1.4);                      // > 1 [-]
-  T lambda = T(1e-3);                 // rho barrier rate [1/s]
-  T psi_max = T(10);                  // Psi_max [-]
-  T boundary_layer = T(0);            // phi [rad/s]; 0 = the paper's sgn
-  T tau_bar_d = T(0.9);               // disturbance bound used in gamma [N*m]
-  bool tracking = false;              // ftsmc-tracking: moving-axes terms and the kappa shift
-  T tracking_epsilon = T(0.5);        // eps_k of kappa = e_r sigma/(|e_r|^2 + eps_k^2) [-]
+  Mat3T<T> inertia_B = Mat3T<T>::Identity();            // I, body frame [kg*m^2]
+  bool constrained = true;                              // false: Psi = Psi_x (ftsmc-unconstrained)
+  T alpha = T(defaults::ftsmc::alpha);                  // barrier weight [-]
+  SlidingGainsT<T> sliding;                             // beta1, beta2, p, q, epsilon
+  T beta3 = T(defaults::ftsmc::beta3);                  // reaching gain on |S|^p1 [N*m/(rad/s)^p1]
+  T beta4 = T(defaults::ftsmc::beta4);                  // reaching gain on |S|^q1 [N*m/(rad/s)^q1]
+  T p1 = T(defaults::ftsmc::p1);                        // in (0, 1) [-]
+  T q1 = T(defaults::ftsmc::q1);                        // > 1 [-]
+  T lambda = T(defaults::ftsmc::lambda);                // rho barrier rate [1/s]
+  T psi_max = T(defaults::ftsmc::psi_max);              // Psi_max [-]
+  T boundary_layer = T(defaults::ftsmc::boundary_layer);  // phi [rad/s]; 0 = the paper's sgn
+  T tau_bar_d = T(defaults::ftsmc::tau_bar_d);          // disturbance bound used in gamma [N*m]
+  bool tracking = false;                                // ftsmc-tracking: moving-axes terms and the kappa shift
+  T tracking_epsilon = T(defaults::ftsmc::tracking_epsilon);  // eps_k of kappa = e_r sigma/(|e_r|^2 + eps_k^2) [-]
 
   /// The config in scalar U, each gain rounded from this one.
   template <typename U>
@@ -162,12 +165,13 @@ class FtsmcController final : public AttitudeController {
   const FtsmcConfig& config() const { return law_.config(); }
 
   /// The smallest lambda [1/s] for which |S(0)| <= rho(0) at (x, ref), or 0
-  /// when it holds for every lambda >= 0. Domain: x admissible, Psi < Psi_max
-  /// (throws std::invalid_argument otherwise: it is a boundary check).
-  double smallestLambda(const AttitudeState& x, const AttitudeReference& ref);
-  /// The same without exceptions, for the C interface: writes lambda_smallest
-  /// and returns Ok, or returns why (x, ref) is outside the domain (then
-  /// lambda_smallest is untouched). NonFinite for a non-finite input.
+  /// when it holds for every lambda >= 0. Domain: x admissible, Psi < Psi_max;
+  /// outside it an InvalidArgument Error that says what to change (the
+  /// scenario loader's message).
+  Result<double> smallestLambda(const AttitudeState& x, const AttitudeReference& ref);
+  /// The same with the DomainStatus itself, for the C interface: writes
+  /// lambda_smallest and returns Ok, or returns why (x, ref) is outside the
+  /// domain (then lambda_smallest is untouched). NonFinite for a non-finite input.
   DomainStatus smallestLambda(const AttitudeState& x, const AttitudeReference& ref, double& lambda_smallest) {
     return law_.smallestLambda(x, ref, lambda_smallest);
   }

@@ -46,16 +46,17 @@ FtsmcConfig withFtsmcVariant(FtsmcConfig f, LawKind law);
 
 /// The law spec.law with its gains, reset to its initial condition, in
 /// spec.scalar. cones_N: the keep-out cones in the inertial frame (unused by
-/// geometric-pd). Exhaustive over LawKind; throws std::invalid_argument for a
-/// value outside it.
-std::unique_ptr<AttitudeController> makeController(const ControllerSpec& spec, const ConeSet& cones_N);
+/// geometric-pd). Exhaustive over LawKind; an InvalidArgument Error for a
+/// value outside it. (It allocates the law: the one function of the control
+/// layer that does, called once per run, never on the control path.)
+Result<std::unique_ptr<AttitudeController>> makeController(const ControllerSpec& spec, const ConeSet& cones_N);
 
 /// Sets spec.lambda_smallest for the start (x0, ref0) and, when
 /// spec.lambda_auto, spec.ftsmc.lambda = autoLambda(lambda_smallest).
-/// Domain: x0 admissible for cones_N, Psi(R_e(0)) < psi_max; throws
-/// std::invalid_argument otherwise.
-void resolveAutoLambda(ControllerSpec& spec, const ConeSet& cones_N, const AttitudeState& x0,
-                       const AttitudeReference& ref0);
+/// Domain: x0 admissible for cones_N, Psi(R_e(0)) < psi_max; outside it an
+/// InvalidArgument Error saying what to change, spec unchanged.
+Status resolveAutoLambda(ControllerSpec& spec, const ConeSet& cones_N, const AttitudeState& x0,
+                         const AttitudeReference& ref0);
 
 /// The default gains of the baselines for a spacecraft of inertia J
 /// (docs/scenario.md). Both are a linear design about the largest principal

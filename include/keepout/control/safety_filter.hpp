@@ -17,6 +17,7 @@
 
 #include "keepout/constraints/cone.hpp"
 #include "keepout/control/controller.hpp"
+#include "keepout/result.hpp"
 
 namespace keepout {
 
@@ -173,11 +174,11 @@ class SafetyFilterT {
   /// Domain: a finite box with every U_k > 0, env.guaranteedBrake() > 0,
   /// inertia_B symmetric positive-definite, control_period > 0,
   /// 0 < alpha <= 1 / control_period, buffer_rad >= 0, no turning cone axis
-  /// (ConeSet::moving). Throws
-  /// std::invalid_argument outside it, naming what to change. The inputs are
+  /// (ConeSet::moving). An InvalidArgument Error outside it, naming what to
+  /// change. The inputs are
   /// double for every T: they are checked, and the filter's inverse inertia
   /// and principal moments formed, in double; a float filter rounds them.
-  static SafetyFilterT make(const SafetyConfig& cfg, const ConeSet& cones_N, const Mat3& inertia_B,
+  static Result<SafetyFilterT> make(const SafetyConfig& cfg, const ConeSet& cones_N, const Mat3& inertia_B,
                             const BrakingEnvelope& env, double control_period);
 
   /// The filtered torque for the law's torque tau_nom_B at state x, held

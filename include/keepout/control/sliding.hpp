@@ -19,17 +19,19 @@
 
 #include "keepout/platform.hpp"
 #include "keepout/geometry/so3.hpp"
+#include "keepout/control/gain_table.hpp"
 #include "keepout/tolerances.hpp"
 
 namespace keepout {
 
+// Defaults: the gain table (gain_table.hpp).
 template <typename T>
 struct SlidingGainsT {
-  T beta1 = T(0.05);    // [rad/s]
-  T beta2 = T(0.05);    // [rad/s]
-  T p = T(0.6);         // in (0, 1) [-]
-  T q = T(1.4);         // > 1 [-]
-  T epsilon = T(0.01);  // regularisation radius of f_p [-]
+  T beta1 = T(defaults::ftsmc::beta1);      // [rad/s]
+  T beta2 = T(defaults::ftsmc::beta2);      // [rad/s]
+  T p = T(defaults::ftsmc::p);              // in (0, 1) [-]
+  T q = T(defaults::ftsmc::q);              // > 1 [-]
+  T epsilon = T(defaults::ftsmc::epsilon);  // regularisation radius of f_p [-]
 
   template <typename U>
   SlidingGainsT<U> cast() const {

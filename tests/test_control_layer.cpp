@@ -1,0 +1,191 @@
+// The control layer's refusals as values (keepout::Result, Status): what
+// used to throw in core and control now says why and leaves its object as
+// it was. Built, with the layer, without exceptions or RTTI
+// (tests/CMakeLists.txt): compiling this file is half the test.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "keepout/control/law.hpp"
+#include "keepout/control/safety_filter.hpp"
+#include "test_support.hpp"
+
+using namespace keepout;
+
+#if defined(__cpp_exceptions) || defined(__GXX_RTTI)
+#error "the control layer's tests build with -fno-exceptions -fno-rtti"
+#endif
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Two sets hold the same cones and sensors, bit for bit.
+bool sameSet(const ConeSet& a, const ConeSet& b) {
+  if (a.size() != b.size() || a.sensorCount() != b.sensorCount()) return false;
+  for (int k = 0; k < a.sensorCount(); ++k)
+    if (a.boresight(k) != b.boresight(k)) return false;
+  for (int i = 0; i < a.size(); ++i)
+    if (a[i].axis != b[i].axis || a[i].cos_half != b[i].cos_half || a[i].g != b[i].g || a[i].sensor != b[i].sensor)
+      return false;
+  return true;
+}
+
+}  // namespace
+
+TEST(ControlLayer, ACouldNotBeConeIsRefusedWithItsReason) {
+  for (const Vec3& axis : {Vec3(Vec3::Zero()), Vec3(kNaN, 0, 0), Vec3(kInf, 1, 0), Vec3(1e300, 1e300, 0)}) {
+    const Result<Cone> c = Cone::fromAxisAngle(axis, 0.3);
+    ASSERT_FALSE(c);
+    EXPECT_EQ(c.error().code, ErrorCode::InvalidArgument);
+    EXPECT_STREQ(c.error().message, "cone axis must be finite and non-zero");
+    EXPECT_FALSE(Cone::keepIn(axis, 0.3));
+  }
+  for (double half : {0.0, -0.1, std::numbers::pi, 4.0, kNaN, kInf}) {
+    const Result<Cone> c = Cone::keepIn(Vec3::UnitY(), half);
+    ASSERT_FALSE(c) << half;
+    EXPECT_STREQ(c.error().message, "cone half-angle must be in (0, pi) rad");
+  }
+  // Inside the domain, the cone itself: its axis normalised, the half-angle's cosine.
+  const Cone c = kt::ok(Cone::fromAxisAngle(Vec3(0, 3, 4), 0.3));
+  EXPECT_NEAR((c.axis - Vec3(0, 0.6, 0.8)).norm(), 0.0, 1e-16);
+  EXPECT_EQ(c.cos_half, std::cos(0.3));
+}
+
+TEST(ControlLayer, AFullSetRefusesTheNextConeAndStaysAsItWas) {
+  kt::Rng rng = kt::makeRng(3201);
+  ConeSet set;
+  for (int i = 0; i < kMaxCones; ++i) kt::add(set, kt::cone(kt::randomUnit(rng), 0.1));
+  const ConeSet before = set;
+  const Status s = set.add(kt::cone(Vec3::UnitZ(), 0.2));
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error().code, ErrorCode::CapacityExceeded);
+  EXPECT_STREQ(s.error().message, "at most 16 keep-out cones are supported");
+  EXPECT_TRUE(sameSet(set, before));
+}
+
+TEST(ControlLayer, SensorsAreRefusedOutsideTheirDomainAndTheSetStaysAsItWas) {
+  ConeSet set;
+  kt::add(set, kt::cone(Vec3::UnitY(), 0.2));
+  for (int k = 1; k < kMaxSensors; ++k) EXPECT_EQ(kt::ok(set.addSensor(Vec3(0, 0, k))), k);
+  const ConeSet before = set;
+  const Result<int> ninth = set.addSensor(Vec3::UnitX());
+  ASSERT_FALSE(ninth);
+  EXPECT_EQ(ninth.error().code, ErrorCode::CapacityExceeded);
+  EXPECT_STREQ(ninth.error().message, "at most 8 sensors are supported");
+  for (const Vec3& g : {Vec3(Vec3::Zero()), Vec3(kNaN, 1, 0), Vec3(0, kInf, 0)}) {
+    const Status s = set.setSensor(0, g);
+    ASSERT_FALSE(s);
+    EXPECT_STREQ(s.error().message, "boresight must be finite and non-zero");
+    EXPECT_FALSE(ConeSet::withBoresight(g));
+  }
+  EXPECT_STREQ(set.setSensor(kMaxSensors, Vec3::UnitX()).error().message, "a sensor index must be one of the set's");
+  EXPECT_STREQ(set.setSensor(-1, Vec3::UnitX()).error().message, "a sensor index must be one of the set's");
+  EXPECT_STREQ(set.add(kt::cone(Vec3::UnitY(), 0.2), kMaxSensors).error().message,
+               "a cone's sensor must be one of the set's");
+  EXPECT_FALSE(set.add(kt::cone(Vec3::UnitY(), 0.2), -1));
+  EXPECT_TRUE(sameSet(set, before)) << "a refusal changes nothing";
+  // withBoresight normalises, as the set's sensor 0.
+  EXPECT_EQ(kt::conesOn(Vec3(0, 0, -2)).boresight(0), Vec3(0, 0, -1));
+}
+
+TEST(ControlLayer, TheFactoryBuildsEveryLawAndRefusesAnUnknownOne) {
+  const kt::Example ex = kt::example2();
+  for (LawKind law : kAllLaws)
+    for (ScalarKind scalar : {ScalarKind::Double, ScalarKind::Float}) {
+      ControllerSpec spec;
+      spec.law = law;
+      spec.scalar = scalar;
+      const Result<std::unique_ptr<AttitudeController>> c = makeController(spec, ex.cones_N);
+      ASSERT_TRUE(c) << toString(law);
+      EXPECT_STREQ((*c)->name(), toString(law));
+    }
+  ControllerSpec bad;
+  bad.law = static_cast<LawKind>(99);  // a cast from a bad integer
+  const Result<std::unique_ptr<AttitudeController>> c = makeController(bad, ex.cones_N);
+  ASSERT_FALSE(c);
+  EXPECT_STREQ(c.error().message, "makeController: unknown LawKind (not one of kAllLaws)");
+}
+
+// resolveAutoLambda refuses a start outside the domain with the loader's
+// message and leaves the spec as it was; inside, lambda follows the
+// smallest value (autoLambda), and that value is the one at which
+// |S(0)| = rho(0): the constraint itself is the oracle.
+TEST(ControlLayer, AutoLambdaRefusesAStartOutsideTheDomainAndLeavesTheSpec) {
+  const kt::Example ex = kt::example1();
+  kt::Rng rng = kt::makeRng(3202);
+  ControllerSpec spec;
+  spec.ftsmc.inertia_B = ex.inertia;
+  const AttitudeReference ref{ex.R_d, Vec3::Zero(), Vec3::Zero()};
+
+  AttitudeState inside;
+  inside.R_NB = kt::placeAtMargin(kt::randomAdmissible(rng, ex.cones_D, 1e-2, 1e-2), ex.cones_D, 0, -0.01);
+  ControllerSpec s = spec;
+  Status st = resolveAutoLambda(s, ex.cones_N, inside, ref);
+  ASSERT_FALSE(st);
+  EXPECT_STREQ(st.error().message, "initial state outside the admissible set: inside_cone");
+  EXPECT_EQ(s.ftsmc.lambda, spec.ftsmc.lambda);
+  EXPECT_EQ(s.lambda_smallest, spec.lambda_smallest);
+
+  s.ftsmc.psi_max = 1e-12;
+  const AttitudeState far{kt::randomAdmissible(rng, ex.cones_D, 1e-2, 1e-2, 0.5), Vec3::Zero()};
+  st = resolveAutoLambda(s, ex.cones_N, far, ref);
+  ASSERT_FALSE(st);
+  EXPECT_STREQ(st.error().message, "Psi(R_e(0)) >= psi_max: raise controller.psi_max");
+
+  // Turning at 0.5 rad/s: |S(0)| exceeds the barrier-free rho, so lambda_smallest > 0.
+  const AttitudeState x{far.R_NB, 0.5 * kt::randomUnit(rng)};
+  s = spec;
+  kt::ok(resolveAutoLambda(s, ex.cones_N, x, ref), "resolveAutoLambda");
+  EXPECT_EQ(s.ftsmc.lambda, autoLambda(s.lambda_smallest));
+  ASSERT_GT(s.lambda_smallest, 0.0);
+  FtsmcConfig c = s.ftsmc;
+  c.lambda = s.lambda_smallest;
+  FtsmcLaw<double> law(c, ex.cones_N);
+  const ControlOutput o = law.update(x, ref, 0.0);
+  EXPECT_NEAR(o.diag.S.norm(), o.diag.rho, 1e-12 * o.diag.rho) << "at lambda_smallest the start sits on |S| = rho";
+}
+
+TEST(ControlLayer, TheFilterRefusesEachConditionOfItsDomainByName) {
+  const kt::Example ex = kt::example2();
+  SafetyConfig cfg;
+  cfg.enabled = true;
+  BrakingEnvelope env;
+  env.max_torque_B = Vec3::Ones();
+  env.disturbance_bound = 0.1;
+  ASSERT_TRUE(SafetyFilter::make(cfg, ex.cones_N, ex.inertia, env, 0.01));
+  const auto refusal = [&](SafetyConfig c, BrakingEnvelope e, double period, const Mat3& J) {
+    const Result<SafetyFilter> f = SafetyFilter::make(c, ex.cones_N, J, e, period);
+    return f ? "" : f.error().message;
+  };
+  BrakingEnvelope e = env;
+  e.max_torque_B.z() = kInf;
+  EXPECT_STREQ(refusal(cfg, e, 0.01, ex.inertia),
+               "the safety filter needs a finite torque box with every component > 0: set [actuator] max_torque");
+  e = env;
+  e.disturbance_bound = 1.0;
+  EXPECT_STREQ(refusal(cfg, e, 0.01, ex.inertia),
+               "the safety filter needs min_k max_torque_k > disturbance.bound (the braking left after the worst "
+               "disturbance): raise [actuator] max_torque or lower [disturbance] bound");
+  EXPECT_STREQ(refusal(cfg, env, 0.0, ex.inertia), "the safety filter needs control_period > 0");
+  SafetyConfig c = cfg;
+  c.alpha = 101.0;
+  EXPECT_STREQ(refusal(c, env, 0.01, ex.inertia), "safety.alpha must be in (0, 1/control_period]");
+  c = cfg;
+  c.buffer_rad = -1e-3;
+  EXPECT_STREQ(refusal(c, env, 0.01, ex.inertia), "safety.buffer_deg must be >= 0");
+  EXPECT_STREQ(refusal(cfg, env, 0.01, Mat3(Vec3(1, -1, 1).asDiagonal())),
+               "the safety filter needs a symmetric positive-definite inertia");
+  ConeSet turning = ex.cones_N;
+  Cone moving = turning[0];
+  moving.axis_rate = Vec3(0, 0, 1e-3);
+  kt::add(turning, moving);
+  const Result<SafetyFilter> f = SafetyFilter::make(cfg, turning, ex.inertia, env, 0.01);
+  ASSERT_FALSE(f);
+  EXPECT_STREQ(f.error().message,
+               "the safety filter's braking barrier holds for fixed cone axes only: no axis_rate");
+}
