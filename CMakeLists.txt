@@ -48,6 +48,9 @@ keepout_layer(control BELOW core
           src/control/decimal.cpp)
 # keepout_version() of the C interface (keepout.h).
 set_source_files_properties(src/control/c_api_common.cpp PROPERTIES COMPILE_DEFINITIONS KEEPOUT_VERSION="${PROJECT_VERSION}")
+# The C interface in double and in float: one body (c_api_body.hpp) included
+# once per scalar, so never two of them in one unity batch.
+set_source_files_properties(src/control/c_api.cpp src/control/c_api_float.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 keepout_layer(sim BELOW control
   HEADERS dynamics simulation
   SOURCES src/sim/problem.cpp src/sim/reference.cpp src/sim/simulator.cpp src/sim/reaction_wheels.cpp src/sim/sensors.cpp src/sim/sensing.cpp

@@ -9,7 +9,7 @@ JOBS    ?= $(shell nproc)
 KEEPOUT := $(BUILD)/keepout
 DEMO_SCENARIOS := example1 example1_unconstrained example2 example2_unconstrained
 
-.PHONY: all deps configure build python-link demo test bench install clean sanitize fuzz lint
+.PHONY: all deps configure build python-link demo test bench install clean sanitize fuzz lint flight
 
 all: build
 
@@ -50,6 +50,15 @@ sanitize:
 FUZZ_SECONDS ?= 60
 fuzz:
 	@bash scripts/fuzz.sh build-fuzz $(FUZZ_SECONDS) $(JOBS)
+
+# flight: the control layer and the C interface on the flight processors (docs/c_api.md, "Flight builds"):
+# a Cortex-M7 bare-metal image in float, checked for heap and exception symbols, with its sizes and stack
+# depths; the C interface's test on aarch64 under qemu against this build's x86 torques. Installs the cross
+# toolchains (scripts/install-deps.sh --flight). Builds only the reference writer here, not the Python link.
+flight: configure
+	@bash scripts/install-deps.sh --flight
+	@cmake --build $(BUILD) -j$(JOBS) --target keepout_capi_reference
+	@JOBS=$(JOBS) bash scripts/flight.sh all $(abspath $(BUILD))
 
 # lint: cppcheck over every C++ source, zero findings (scripts/lint.sh).
 lint:

@@ -109,12 +109,16 @@ aarch64() {
     qemu-aarch64
   [ -f "$reference/index.txt" ] || { echo "flight aarch64: no reference in $reference (keepout_capi_reference)" >&2; exit 1; }
   rm -rf "$out" && mkdir -p "$out/obj"
-  # As the host's Release build (-O3 -DNDEBUG), and without contracting a * b
-  # + c into one fused operation, which the x86 build does not do either: the
-  # difference left is the two C libraries' last bits.
+  # As the host's Release build (-O3 -DNDEBUG), with the arithmetic in the
+  # x86 build's order: no a * b + c contracted into one fused operation
+  # (-ffp-contract=off; the x86 build has no FMA), and no Eigen SIMD
+  # (EIGEN_DONT_VECTORIZE): with Eigen's NEON code the float torques part
+  # from the x86 (SSE) ones in their last bits, to 1.1e-5 relative; without
+  # it they are x86's bit for bit (docs/c_api.md). The difference left is
+  # the two C libraries' (glibc's asinf and acosf, in the filter).
   local common=(-O3 -DNDEBUG -ffp-contract=off)
   compile "$ccache" aarch64-linux-gnu-g++ "${common[@]}" -std=c++20 -fno-exceptions -fno-rtti $warnings -Wno-psabi \
-    -DKEEPOUT_VERSION="\"$version\"" -I"$src/include" -I/usr/include/eigen3 -- "$out/obj"
+    -DEIGEN_DONT_VECTORIZE -DKEEPOUT_VERSION="\"$version\"" -I"$src/include" -I/usr/include/eigen3 -- "$out/obj"
   aarch64-linux-gnu-ar rcs "$out/libkeepout_control.a" "$out"/obj/*.cpp.o
   local rc=0
   for scalar in double float; do

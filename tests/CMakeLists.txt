@@ -60,9 +60,12 @@ target_include_directories(keepout_control_noexcept PUBLIC ${PROJECT_BINARY_DIR}
 target_link_libraries(keepout_control_noexcept PUBLIC Eigen3::Eigen)
 target_compile_options(keepout_control_noexcept PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti>)
 keepout_warnings(keepout_control_noexcept)
-# Source properties belong to a directory: keepout_version()'s, again here.
+# Source properties belong to a directory: keepout_version()'s, and the
+# scalars' translation units kept out of unity batches (CMakeLists.txt), again here.
 set_source_files_properties(${PROJECT_SOURCE_DIR}/src/control/c_api_common.cpp PROPERTIES
   COMPILE_DEFINITIONS KEEPOUT_VERSION="${PROJECT_VERSION}")
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/control/c_api.cpp ${PROJECT_SOURCE_DIR}/src/control/c_api_float.cpp
+  test_capi.cpp test_capi_float.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # The tests of the control layer and below, built the same way (GoogleTest
 # compiles without exceptions: its EXPECT_THROW is unused here).
 add_executable(keepout_control_tests ${KEEPOUT_CONTROL_TEST_SOURCES})

@@ -10,7 +10,8 @@
  *    C law, given the C++ law's inputs of the first 1000 control steps,
  *    returns the C++ torque, in this scalar, to REL_TOL relative (|tau_C -
  *    tau_C++|_inf <= REL_TOL |tau_C++|_inf at every step) with the same
- *    status, and the C filter the C++ filter's torque, h_min and flags. All
+ *    status, and the C filter the C++ filter's torque, h_min (relative to
+ *    max(|h_min|, 1 rad)) and flags. All
  *    the cases' instances are initialised first and stepped in lockstep, so
  *    any state shared between instances would show as a difference.
  * 2. The interface's contract: version, status names, NULL pointers,
@@ -125,6 +126,7 @@ typedef struct case_data {
   int has_filter;
   keepout_safety_filter filter;
   int has_lambda;
+  double epsilon; /* ftsmc's epsilon [-], the scale of the smallest lambda's rounding */
   keepout_real lambda_smallest; /* [1/s] */
   int steps;
   step_record* rec;
@@ -173,6 +175,7 @@ static void init_law(case_data* c) {
     f.p = field("p");
     f.q = field("q");
     f.epsilon = field("epsilon");
+    c->epsilon = (double)f.epsilon;
     f.beta3 = field("beta3");
     f.beta4 = field("beta4");
     f.p1 = field("p1");
@@ -313,9 +316,11 @@ static double rel_diff(const keepout_real a[3], const keepout_real b[3]) {
   return d == 0.0 ? 0.0 : d / n;
 }
 
-static double rel_diff1(keepout_real a, keepout_real b) {
-  const double e = fabs((double)a - (double)b);
-  return e == 0.0 ? 0.0 : e / fabs((double)b);
+/* h_min [rad] is a difference of angles of order 1 rad, so its rounding is
+ * absolute near its zero crossing: relative to max(|h_min|, 1 rad). */
+static double angle_diff(keepout_real a, keepout_real b) {
+  const double e = fabs((double)a - (double)b), n = fabs((double)b);
+  return e == 0.0 ? 0.0 : e / (n > 1.0 ? n : 1.0);
 }
 
 static void worst(double* m, double e) {
@@ -341,12 +346,25 @@ static void step_case(case_data* c, int k) {
     /* The C++ filter filtered the C++ torque: give the C filter that one. */
     if (keepout_safety_filter_apply(&c->filter, &r->x, want->tau, 0, &f) != KEEPOUT_OK) ++c->api_errors;
     worst(&c->filter_err, rel_diff(f.tau_B, want->filtered.tau_B));
-    worst(&c->filter_err, rel_diff1(f.h_min, want->filtered.h_min));
+    worst(&c->filter_err, angle_diff(f.h_min, want->filtered.h_min));
     if (f.cone != want->filtered.cone || f.active != want->filtered.active ||
         f.infeasible != want->filtered.infeasible || f.clipped != want->filtered.clipped)
       ++c->flag_mismatch;
     c->filter_active += f.active;
   }
+}
+
+/* The smallest lambda is the difference (|S| - rho_free) sqrt(|e_r|^2 + eps^2) / h,
+ * so its rounding scales with the larger of the two terms: it is compared
+ * relative to max(lambda, |S| sqrt(|e_r|^2 + eps^2) / h) at the first step. */
+static double lambda_scale(case_data* c) {
+  keepout_output out;
+  double s2 = 0.0, r2 = 0.0, scale;
+  int i;
+  (void)keepout_law_update(&c->law, &c->rec[0].x, &c->rec[0].ref, c->rec[0].t, &out);
+  for (i = 0; i < 3; ++i) s2 += (double)out.diag.S[i] * out.diag.S[i], r2 += (double)out.diag.e_r[i] * out.diag.e_r[i];
+  scale = sqrt(s2) * sqrt(r2 + c->epsilon * c->epsilon) / (double)out.diag.h;
+  return fabs((double)c->lambda_smallest) > scale ? fabs((double)c->lambda_smallest) : scale;
 }
 
 static void reproduce(const char* dir) {
@@ -389,7 +407,7 @@ static void reproduce(const char* dir) {
     if (c->has_lambda) {
       keepout_real lambda = -1;
       const keepout_status s = keepout_ftsmc_smallest_lambda(&c->law, &c->rec[0].x, &c->rec[0].ref, &lambda);
-      const double e = rel_diff1(lambda, c->lambda_smallest);
+      const double d = fabs((double)lambda - (double)c->lambda_smallest), e = d == 0.0 ? 0.0 : d / lambda_scale(c);
       snprintf(what, sizeof what, "%s, %s: smallest lambda %.17g 1/s within %g relative of C++ %.17g (%.3g)", SCALAR, name,
                (double)lambda, REL_TOL, (double)c->lambda_smallest, e);
       check(s == KEEPOUT_OK && e <= REL_TOL, what);
