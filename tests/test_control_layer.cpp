@@ -150,6 +150,30 @@ TEST(ControlLayer, AutoLambdaRefusesAStartOutsideTheDomainAndLeavesTheSpec) {
   EXPECT_NEAR(o.diag.S.norm(), o.diag.rho, 1e-12 * o.diag.rho) << "at lambda_smallest the start sits on |S| = rho";
 }
 
+// A finite start whose lambda overflows is NonFinite, not an infinite lambda
+// (the C interface's fuzz harness found it: a huge rate, and h at the edge
+// of the subnormals), and the output is left as it was.
+TEST(ControlLayer, TheSmallestLambdaNeverOverflowsToInfinity) {
+  const kt::Example ex = kt::example1();
+  FtsmcConfig c;
+  c.inertia_B = ex.inertia;
+  FtsmcLaw<double> law(c, ex.cones_N);
+  const AttitudeReference ref{ex.R_d, Vec3::Zero(), Vec3::Zero()};
+  const AttitudeState fast{ex.R_d, Vec3(1e200, -1e200, 1e200)};
+  double lambda = -7.0;
+  EXPECT_EQ(law.smallestLambda(fast, ref, lambda), DomainStatus::NonFinite);
+  EXPECT_EQ(lambda, -7.0);
+  FtsmcLaw<float> single(c.cast<float>(), ex.cones_N.cast<float>());
+  float lambda_f = -7.0f;
+  EXPECT_EQ(single.smallestLambda(AttitudeStateT<float>{ex.R_d.cast<float>(), Vec3T<float>(1e30f, 0, 1e30f)},
+                                  ref.cast<float>(), lambda_f),
+            DomainStatus::NonFinite);
+  EXPECT_EQ(lambda_f, -7.0f);
+  // An ordinary start: Ok and finite.
+  EXPECT_EQ(law.smallestLambda({ex.R_d, Vec3(0.1, 0, 0)}, ref, lambda), DomainStatus::Ok);
+  EXPECT_TRUE(std::isfinite(lambda) && lambda >= 0.0);
+}
+
 TEST(ControlLayer, TheFilterRefusesEachConditionOfItsDomainByName) {
   const kt::Example ex = kt::example2();
   SafetyConfig cfg;

@@ -270,8 +270,9 @@ keepout_status keepout_law_internal_state_rate(const keepout_law* law, const kee
 
 /** ftsmc only: the smallest lambda [1/s] with |S(0)| <= rho(0) at (x, ref),
  *  or 0 when every lambda >= 0 gives it (the C++ smallestLambda; `lambda =
- *  "auto"` takes 1.05 times it). Domain: x admissible, Psi(R_e) < psi_max;
- *  outside it, that status. */
+ *  "auto"` takes 1.05 times it), finite. Domain: x admissible, Psi(R_e) <
+ *  psi_max; outside it, that status, and KEEPOUT_NON_FINITE for a non-finite
+ *  input or a lambda that overflows; *lambda_smallest is then not written. */
 keepout_status keepout_ftsmc_smallest_lambda(keepout_law* law, const keepout_state* x, const keepout_reference* ref,
                                              keepout_real* lambda_smallest) KEEPOUT_NOEXCEPT;
 

@@ -218,7 +218,11 @@ DomainStatus FtsmcLaw<T>::smallestLambda(const AttitudeStateT<T>& x, const Attit
   const T S = S_vec.norm();
   const T r2e = st.r2 + k.epsilon * k.epsilon;
   const T rho_free = k.beta1 * std::pow(r2e, T(0.5) * k.p) + k.beta2 * st.r_pow_q;
-  lambda_smallest = std::max(T(0), (S - rho_free) * std::sqrt(r2e) / h);
+  const T lambda = std::max(T(0), (S - rho_free) * std::sqrt(r2e) / h);
+  // A finite state can still overflow it (a huge rate, or h at the edge of
+  // the subnormals): reported as such, never an infinite lambda (fuzz_capi found it).
+  if (!std::isfinite(lambda)) return DomainStatus::NonFinite;
+  lambda_smallest = lambda;
   return DomainStatus::Ok;
 }
 

@@ -127,7 +127,8 @@ class FtsmcLaw {
   ControlOutputT<T> update(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, T t);
   /// The smallest lambda [1/s] with |S(0)| <= rho(0) at (x, ref), or 0 when
   /// every lambda >= 0 gives it: written to lambda_smallest with Ok, or the
-  /// status of a state outside the domain (lambda_smallest untouched).
+  /// status of a state outside the domain (lambda_smallest untouched);
+  /// NonFinite for a non-finite input or a lambda that overflows.
   DomainStatus smallestLambda(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, T& lambda_smallest);
   const FtsmcConfigT<T>& config() const { return config_; }
   const char* name() const {
