@@ -130,30 +130,31 @@ struct Pool {
   Instance<keepout_safety_filter> filters[1];
 };
 
-void checkMessage(int s, const char* error, std::size_t size, const char* type) {
-  expect(isStatus(s), "an init's status is a keepout_status");
-  if (s != KEEPOUT_INVALID_ARGUMENT) return;
-  expect(std::memchr(error, '\0', size) != nullptr, "the message is NUL-terminated within its buffer");
-  expect(std::strchr(error, '\n') == nullptr, "the message is one line");
-  if (size > std::strlen(type)) expect(std::strncmp(error, "keepout_", 8) == 0, "the message names the struct");
-}
-
-// The error buffer: a random size (0 included), filled with garbage first.
+// The error buffer: a random size (0: no buffer, NULL), filled with garbage first.
 struct ErrorBuffer {
   char text[300];
   std::size_t size;
   explicit ErrorBuffer(FuzzedDataProvider& in) : size(in.ConsumeIntegralInRange<std::size_t>(0, sizeof text)) {
     std::memset(text, 'x', sizeof text);
   }
+  char* pointer() { return size > 0 ? text : nullptr; }
+  // Nothing written past size; a refusal's message one line, NUL-terminated, naming the struct.
+  void check(int s) const {
+    expect(isStatus(s), "an init's status is a keepout_status");
+    for (std::size_t i = size; i < sizeof text; ++i) expect(text[i] == 'x', "nothing written past the buffer's size");
+    if (s != KEEPOUT_INVALID_ARGUMENT || size == 0) return;
+    expect(std::memchr(text, '\0', size) != nullptr, "the message is NUL-terminated within its buffer");
+    expect(std::strchr(text, '\n') == nullptr, "the message is one line");
+    expect(std::strncmp(text, "keepout_", std::min<std::size_t>(8, size - 1)) == 0, "the message names the struct");
+  }
 };
 
 template <typename Config, typename Init>
-void initLaw(Instance<keepout_law>& l, int kind, const Config& cfg, Init init, const char* type,
-             FuzzedDataProvider& in) {
+void initLaw(Instance<keepout_law>& l, int kind, const Config& cfg, Init init, FuzzedDataProvider& in) {
   ErrorBuffer e(in);
   l.open();
-  const int s = init(&l.storage, &cfg, e.size > 0 ? e.text : nullptr, e.size);
-  checkMessage(s, e.text, e.size > 0 ? e.size : sizeof e.text, type);
+  const int s = init(&l.storage, &cfg, e.pointer(), e.size);
+  e.check(s);
   expect(s == KEEPOUT_OK || s == KEEPOUT_INVALID_ARGUMENT, "an init with every pointer set: ok or invalid_argument");
   l.live = s == KEEPOUT_OK;
   l.kind = l.live ? kind : -1;
@@ -172,7 +173,7 @@ void initFtsmc(Instance<keepout_law>& l, FuzzedDataProvider& in) {
   const keepout_cone_set k = cones(in);
   initLaw(l, 0, c, [&](keepout_law* law, const keepout_ftsmc_config* cfg, char* e, std::size_t n) {
     return keepout_law_init_ftsmc(law, cfg, &k, e, n);
-  }, "keepout_ftsmc_config", in);
+  }, in);
 }
 
 void initKulumaniLee(Instance<keepout_law>& l, FuzzedDataProvider& in) {
@@ -185,7 +186,7 @@ void initKulumaniLee(Instance<keepout_law>& l, FuzzedDataProvider& in) {
   const keepout_cone_set k = cones(in);
   initLaw(l, 1, c, [&](keepout_law* law, const keepout_kulumani_lee_config* cfg, char* e, std::size_t n) {
     return keepout_law_init_kulumani_lee(law, cfg, &k, e, n);
-  }, "keepout_kulumani_lee_config", in);
+  }, in);
 }
 
 void initGeometricPd(Instance<keepout_law>& l, FuzzedDataProvider& in) {
@@ -195,7 +196,7 @@ void initGeometricPd(Instance<keepout_law>& l, FuzzedDataProvider& in) {
     c.kR = number(in, 0.0, 10.0), c.kW = number(in, 0.0, 100.0);
   initLaw(l, 2, c, [](keepout_law* law, const keepout_geometric_pd_config* cfg, char* e, std::size_t n) {
     return keepout_law_init_geometric_pd(law, cfg, e, n);
-  }, "keepout_geometric_pd_config", in);
+  }, in);
 }
 
 void initFilter(Instance<keepout_safety_filter>& f, FuzzedDataProvider& in) {
@@ -212,8 +213,8 @@ void initFilter(Instance<keepout_safety_filter>& f, FuzzedDataProvider& in) {
     for (keepout_cone& z : k.cones) z.axis_rate_N[0] = z.axis_rate_N[1] = z.axis_rate_N[2] = R(0);
   ErrorBuffer e(in);
   f.open();
-  const int s = keepout_safety_filter_init(&f.storage, &c, &k, e.size > 0 ? e.text : nullptr, e.size);
-  checkMessage(s, e.text, e.size > 0 ? e.size : sizeof e.text, "keepout_safety_config");
+  const int s = keepout_safety_filter_init(&f.storage, &c, &k, e.pointer(), e.size);
+  e.check(s);
   expect(s == KEEPOUT_OK || s == KEEPOUT_INVALID_ARGUMENT, "the filter's init: ok or invalid_argument");
   f.live = s == KEEPOUT_OK;
   for (int i = 0; i < 3; ++i) f.box[i] = c.max_torque_B[i];
