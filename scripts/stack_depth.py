@@ -170,8 +170,9 @@ def main():
     for root in roots:
         entry, callee = root.split("/", 1) if "/" in root else (root, None)
         r = resolve(entry)
-        if r is None:
-            sys.exit(f"stack_depth: {entry} is in neither the call graph nor the image")
+        for name in (entry, callee):
+            if name is not None and resolve(name) is None:
+                sys.exit(f"stack_depth: {name} is in neither the call graph nor the image")
         if callee is None:
             d, chain = depth(r)
         else:
@@ -189,7 +190,7 @@ def main():
                 if dc > best:
                     best, chain = dc, ch
             d, chain = own + best, [(key, own, kind)] + chain
-        label = names.get(resolve(callee)[1], callee) if callee and resolve(callee) else None
+        label = names.get(resolve(callee)[1], callee) if callee else None
         print(f"{entry}{' through ' + label.split('(')[0] if label else ''}: {d} bytes")
         for key, own, kind in chain:
             name = names.get(key, key) if kind == "ci" else key + " (library, from the image)"
