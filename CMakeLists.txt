@@ -49,9 +49,14 @@ keepout_layer(core
 keepout_layer(control BELOW core
   HEADERS control estimation keepout.h
   SOURCES src/control/ftsmc.cpp src/control/bounds.cpp src/control/kulumani_lee.cpp src/control/geometric_pd.cpp
-          src/control/law.cpp src/control/safety_filter.cpp src/control/c_api.cpp src/estimation/mekf.cpp)
+          src/control/law.cpp src/control/safety_filter.cpp src/estimation/mekf.cpp
+          src/control/c_api.cpp src/control/c_api_float.cpp src/control/c_api_common.cpp src/control/c_api_check.cpp
+          src/control/decimal.cpp)
 # keepout_version() of the C interface (keepout.h).
-set_source_files_properties(src/control/c_api.cpp PROPERTIES COMPILE_DEFINITIONS KEEPOUT_VERSION="${PROJECT_VERSION}")
+set_source_files_properties(src/control/c_api_common.cpp PROPERTIES COMPILE_DEFINITIONS KEEPOUT_VERSION="${PROJECT_VERSION}")
+# The C interface in double and in float: one body (c_api_body.hpp) included
+# once per scalar, so never two of them in one unity batch.
+set_source_files_properties(src/control/c_api.cpp src/control/c_api_float.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 keepout_layer(sky BELOW control
   HEADERS sky
   SOURCES src/sky/epoch.cpp src/sky/kepler.cpp src/sky/orbit.cpp src/sky/ephemeris.cpp src/sky/sky_model.cpp

@@ -15,6 +15,7 @@
 #include "keepout/simulation/rk4.hpp"
 #include "keepout/simulation/simulator.hpp"
 #include "test_scenarios.hpp"
+#include "test_support.hpp"
 
 using namespace keepout;
 
@@ -90,8 +91,8 @@ TEST(Check, ViabilityHeadingStraightAtACone) {
   Scenario sc = shortScenario("example1.toml");
   sc.inertia_B = Vec3(250.0, 400.0, 300.0).asDiagonal();
   const double half = 20.0 * kDeg, margin = 15.0 * kDeg;
-  sc.cones = ConeSet(Vec3::UnitX());
-  sc.cones.add(Cone::fromAxisAngle(Vec3(std::cos(half + margin), std::sin(half + margin), 0.0), half));
+  sc.cones = kt::conesOn(Vec3::UnitX());
+  kt::add(sc.cones, kt::cone(Vec3(std::cos(half + margin), std::sin(half + margin), 0.0), half));
   sc.initial.R_NB = Mat3::Identity();
   sc.actuator.enabled = true;
   sc.actuator.max_torque = Vec3(1.0, 2.0, 1.5);

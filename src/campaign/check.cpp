@@ -8,6 +8,7 @@
 #include "keepout/control/safety_filter.hpp"
 #include "keepout/dynamics/reaction_wheels.hpp"
 #include "keepout/dynamics/rigid_body.hpp"
+#include "keepout/simulation/checked.hpp"
 #include "keepout/simulation/simulator.hpp"
 
 namespace keepout {
@@ -50,7 +51,7 @@ ViabilityCheck viability(const Problem& p) {
 TorqueLimitCheck torqueLimit(const Problem& p) {
   TorqueLimitCheck c;
   c.max_torque_B = p.actuator.max_torque;
-  c.initial_torque_B = makeController(p.controller, p.cones)->update(p.initial, p.referenceAt(0.0), 0.0).tau_B;
+  c.initial_torque_B = checked(makeController(p.controller, p.cones))->update(p.initial, p.referenceAt(0.0), 0.0).tau_B;
   Problem free = p;
   free.actuator.enabled = false;
   free.safety.enabled = false;

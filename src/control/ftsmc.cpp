@@ -2,7 +2,6 @@
 #include "keepout/control/ftsmc.hpp"
 
 #include <algorithm>
-#include <stdexcept>
 
 namespace keepout {
 
@@ -219,17 +218,39 @@ DomainStatus FtsmcLaw<T>::smallestLambda(const AttitudeStateT<T>& x, const Attit
   const T S = S_vec.norm();
   const T r2e = st.r2 + k.epsilon * k.epsilon;
   const T rho_free = k.beta1 * std::pow(r2e, T(0.5) * k.p) + k.beta2 * st.r_pow_q;
-  lambda_smallest = std::max(T(0), (S - rho_free) * std::sqrt(r2e) / h);
+  const T lambda = std::max(T(0), (S - rho_free) * std::sqrt(r2e) / h);
+  // A finite state can still overflow it (a huge rate, or h at the edge of
+  // the subnormals): reported as such, never an infinite lambda (fuzz_capi found it).
+  if (!std::isfinite(lambda)) return DomainStatus::NonFinite;
+  lambda_smallest = lambda;
   return DomainStatus::Ok;
 }
 
-double FtsmcController::smallestLambda(const AttitudeState& x, const AttitudeReference& ref) {
+namespace {
+
+// The refusal of smallestLambda for each status outside the domain, as the
+// scenario loader reports it (a static string per status: nothing allocates).
+Error startRefusal(DomainStatus s) {
+  switch (s) {
+    case DomainStatus::PsiMaxReached:
+      return {ErrorCode::InvalidArgument, "Psi(R_e(0)) >= psi_max: raise controller.psi_max"};
+    case DomainStatus::Antipodal:
+      return {ErrorCode::InvalidArgument, "initial state outside the admissible set: antipodal"};
+    case DomainStatus::InsideCone:
+      return {ErrorCode::InvalidArgument, "initial state outside the admissible set: inside_cone"};
+    case DomainStatus::NonFinite:
+      return {ErrorCode::InvalidArgument, "initial state outside the admissible set: non_finite"};
+    case DomainStatus::Ok: break;
+  }
+  return {ErrorCode::InvalidArgument, "initial state outside the admissible set: unknown"};
+}
+
+}  // namespace
+
+Result<double> FtsmcController::smallestLambda(const AttitudeState& x, const AttitudeReference& ref) {
   double lambda = 0.0;
   const DomainStatus s = law_.smallestLambda(x, ref, lambda);
-  if (s == DomainStatus::PsiMaxReached)
-    throw std::invalid_argument("Psi(R_e(0)) >= psi_max: raise controller.psi_max");
-  if (s != DomainStatus::Ok)
-    throw std::invalid_argument(std::string("initial state outside the admissible set: ") + toString(s));
+  if (s != DomainStatus::Ok) return startRefusal(s);
   return lambda;
 }
 

@@ -1,5 +1,7 @@
 #include "law_stage.hpp"
 
+#include "keepout/simulation/checked.hpp"
+
 namespace keepout::sim {
 
 namespace {
@@ -7,7 +9,7 @@ namespace {
 // The one place the simulator builds a safety filter, for either scalar.
 template <class T>
 std::optional<SafetyFilterT<T>> makeFilter(const Problem& p) {
-  return SafetyFilterT<T>::make(p.safety, p.cones, p.inertia_B, brakingEnvelope(p), p.sim.control_period);
+  return checked(SafetyFilterT<T>::make(p.safety, p.cones, p.inertia_B, brakingEnvelope(p), p.sim.control_period));
 }
 
 }  // namespace
@@ -29,7 +31,7 @@ LawStage::LawStage(const Problem& p, const StateEstimator& est, const ReferenceS
     : p_(p),
       est_(est),
       reference_(reference),
-      ctrl_(makeController(p.controller, p.cones)),
+      ctrl_(checked(makeController(p.controller, p.cones))),
       filter_(p),
       brake_(brakingEnvelope(p).guaranteedBrake()),
       has_z_(ctrl_->hasInternalState()) {
