@@ -43,7 +43,7 @@ keepout_layer(core
 keepout_layer(control BELOW core
   HEADERS control estimation keepout.h
   SOURCES src/control/ftsmc.cpp src/control/bounds.cpp src/control/kulumani_lee.cpp src/control/geometric_pd.cpp
-          src/control/law.cpp src/control/safety_filter.cpp src/control/c_api.cpp src/estimation/mekf.cpp)
+          src/control/law.cpp src/control/safety_barrier.cpp src/control/safety_filter.cpp src/control/c_api.cpp src/estimation/mekf.cpp)
 # keepout_version() of the C interface (keepout.h).
 set_source_files_properties(src/control/c_api.cpp PROPERTIES COMPILE_DEFINITIONS KEEPOUT_VERSION="${PROJECT_VERSION}")
 keepout_layer(sim BELOW control

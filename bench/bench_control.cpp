@@ -10,6 +10,7 @@
 
 #include "keepout/campaign/montecarlo.hpp"
 #include "keepout/control/box_rows_qp.hpp"
+#include "keepout/simulation/checked.hpp"
 #include "keepout/simulation/rk4.hpp"
 #include "keepout/simulation/simulator.hpp"
 
@@ -130,7 +131,8 @@ std::vector<Override> filteredExample2(const char* law = "\"ftsmc\"") {
 // every cone keeps its rows.
 void BM_SafetyFilter_Example2(benchmark::State& st) {
   const Scenario sc = load("example2.toml", filteredExample2());
-  const SafetyFilter f = SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period);
+  const SafetyFilter f =
+      checked(SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period));
   AttitudeState x = midState(sc);
   if (st.range(0) == 0) x.omega_BN_B *= 0.2;  // slow: far from every braking limit
   if (st.range(0) >= 1) {
@@ -159,7 +161,8 @@ BENCHMARK(BM_SafetyFilter_Example2)->DenseRange(0, 3);
 // where a row bound (active) and where none could be met (infeasible).
 void BM_SafetyFilter_Example2_Run(benchmark::State& st) {
   const Scenario sc = load("example2.toml", filteredExample2(st.range(0) == 0 ? "\"ftsmc\"" : "\"geometric-pd\""));
-  const SafetyFilter f = SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period);
+  const SafetyFilter f =
+      checked(SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period));
   const std::vector<TrajectorySample> run = simulate(sc).samples;
   std::vector<AttitudeState> x(run.size());
   for (std::size_t k = 0; k < run.size(); ++k) x[k] = {so3::fromQuaternion(run[k].q_NB), run[k].omega_B};

@@ -15,6 +15,7 @@
 #include "keepout/control/law.hpp"
 #include "keepout/control/safety_filter.hpp"
 #include "keepout/io/loader.hpp"
+#include "keepout/simulation/checked.hpp"
 #include "keepout/simulation/simulator.hpp"
 #include "test_scenarios.hpp"
 #include "test_support.hpp"
@@ -259,8 +260,8 @@ TEST(Precision, FloatFilterMatchesTheDoubleFilter) {
   BrakingEnvelope env;
   env.max_torque_B = Vec3(1.0, 1.0, 1.0);
   env.disturbance_bound = 0.1;
-  const SafetyFilter fd = SafetyFilter::make(cfg, ex.cones_N, ex.inertia, env, 0.01);
-  const SafetyFilterT<float> ff = SafetyFilterT<float>::make(cfg, ex.cones_N, ex.inertia, env, 0.01);
+  const SafetyFilter fd = checked(SafetyFilter::make(cfg, ex.cones_N, ex.inertia, env, 0.01));
+  const SafetyFilterT<float> ff = checked(SafetyFilterT<float>::make(cfg, ex.cones_N, ex.inertia, env, 0.01));
   kt::Rng rng = kt::makeRng(1403);
   int same = 0, differ = 0, active = 0;
   double worst_tau = 0.0, worst_h = 0.0;

@@ -18,6 +18,7 @@
 #include "keepout/control/safety_filter.hpp"
 #include "keepout/dynamics/reaction_wheels.hpp"
 #include "keepout/io/loader.hpp"
+#include "keepout/simulation/checked.hpp"
 #include "keepout/simulation/rk4.hpp"
 #include "keepout/simulation/simulator.hpp"
 #include "keepout/tolerances.hpp"
@@ -44,7 +45,8 @@ struct FilterCase {
   BrakingEnvelope env;
   SafetyConfig cfg;
   double T = 0.01;
-  SafetyFilter filter() const { return SafetyFilter::make(cfg, cones, J, env, T); }
+  Result<SafetyFilter> make() const { return SafetyFilter::make(cfg, cones, J, env, T); }
+  SafetyFilter filter() const { return checked(make()); }
 };
 
 FilterCase exampleCase(double torque, double d_bar) {
@@ -387,15 +389,40 @@ TEST(SafetyFilter, ViableStartFollowsTheStoppingAngle) {
   EXPECT_NEAR(brakingBarrier(cones, c.J, BrakingEnvelope{}, 0.0, x), cones.minAngularMargin(R), 1e-12);
 }
 
+// Each refusal is an Error (no exception below the boundary) whose message
+// says what is allowed; checked() turns it into the boundary's exception.
 TEST(SafetyFilter, RejectsAnEnvelopeItCannotBrakeWith) {
+  const auto refusal = [](const FilterCase& c) {
+    const Result<SafetyFilter> r = c.make();
+    return r.ok() ? std::string("accepted") : std::string(r.error().message);
+  };
+  const auto says = [](const std::string& message, const char* allowed) {
+    return message.find(allowed) != std::string::npos;
+  };
   FilterCase c = exampleCase(1.0, 1.0);  // the disturbance bound eats the whole box
+  EXPECT_PRED2(says, refusal(c), "min_k max_torque_k > disturbance.bound");
   EXPECT_THROW(c.filter(), std::invalid_argument);
   c = exampleCase(1.0, 0.1);
   c.env.max_torque_B = Vec3::Constant(INFINITY);
-  EXPECT_THROW(c.filter(), std::invalid_argument);
+  EXPECT_PRED2(says, refusal(c), "a finite torque box with every component > 0");
   c = exampleCase(1.0, 0.1);
   c.cfg.alpha = 200.0;  // alpha T = 2 > 1
-  EXPECT_THROW(c.filter(), std::invalid_argument);
+  EXPECT_PRED2(says, refusal(c), "safety.alpha must be in (0, 1/control_period]");
+  c = exampleCase(1.0, 0.1);
+  c.cfg.buffer_rad = -0.01;
+  EXPECT_PRED2(says, refusal(c), "safety.buffer_deg must be >= 0");
+  c = exampleCase(1.0, 0.1);
+  c.T = 0.0;
+  EXPECT_PRED2(says, refusal(c), "control_period > 0");
+  c = exampleCase(1.0, 0.1);
+  c.J(0, 0) = -1.0;
+  EXPECT_PRED2(says, refusal(c), "symmetric positive-definite inertia");
+  c = exampleCase(1.0, 0.1);
+  Cone turning = Cone::fromAxisAngle(Vec3::UnitX(), 0.3);
+  turning.axis_rate = Vec3(0.0, 0.0, 0.01);  // [rad/s]
+  c.cones.add(turning);
+  EXPECT_PRED2(says, refusal(c), "every axis_rate must be zero");
+  EXPECT_EQ(refusal(exampleCase(1.0, 0.1)), "accepted");
 }
 
 namespace {
@@ -566,7 +593,7 @@ TEST(SafetyFilter, ReportsTheExactBarrierWithFarConesSkipped) {
     SafetyConfig cfg;
     cfg.enabled = true;
     cfg.buffer_rad = trial % 3 == 0 ? 0.01 : 0.0;
-    const SafetyFilter f = SafetyFilter::make(cfg, cones, J, env, 0.01);
+    const SafetyFilter f = keepout::checked(SafetyFilter::make(cfg, cones, J, env, 0.01));
     const AttitudeState x{kt::randomRotation(rng), kt::randomInBall(rng, 0.05)};
     int cone = -1;
     const double h = directionalBarrier(cones, J, env, BrakeDrift::make(J, env), cfg.buffer_rad, x, &cone);

@@ -2,8 +2,9 @@
 // The sizes keepout refuses at load, each with its reason (docs/scenario.md,
 // "Limits"). They bound the work and the memory of one command, so that a
 // mistyped value is refused in milliseconds (exit 2) rather than hanging or
-// dying in the middle of a run. tolerances.hpp holds the numerical
-// thresholds; these are sizes.
+// dying in the middle of a run. The last section holds the bounds of the
+// control path's loops (docs/safety.md, "The bounds of the filter's loops").
+// tolerances.hpp holds the numerical thresholds; these are sizes and counts.
 
 #include <cstddef>
 
@@ -74,5 +75,64 @@ inline constexpr double kMaxBoundSamples = 4e6;
 // allocation in the step loop), and 64 periods is 0.64 s at 100 Hz, past
 // any flight computer's latency.
 inline constexpr int kMaxDelaySteps = 64;
+
+// --- The bounds of the control path's loops -----------------------------------
+// Every loop of the control layer runs at most a number of times fixed at
+// compile time: over the three body axes, over a cone set (at most kMaxCones,
+// constraints/cone.hpp, by the capacity of its array), or up to one of the
+// counts below. A loop that reaches its count without its answer reports
+// that, and the filter then brakes (docs/safety.md, S7); none loops on.
+// tests/test_safety_worst_case.cpp drives the filter through the worst
+// states a search finds and checks each count.
+
+// S5's hold bound w_up starts at |omega_k| + 2 T wdot(|omega_k|) and is
+// iterated, w_up <- |omega_k| + 2 T wdot(w_up), until w_up >= |omega_k| +
+// T wdot(w_up) proves it. An iteration goes on only while T wdot(w_up) >
+// w_up - |omega_k|, and the next excess w_up - |omega_k| is 2 T wdot(w_up):
+// every further iteration more than doubles the excess. Where the update
+// has a fixed point w*, the excess never passes w* - |omega_k|, so 8
+// iterations prove the bound unless wdot grows more than 2^9-fold between
+// |omega_k| and w*. Where no iterate proves it, S5 bounds no rate over the
+// period, and the filter brakes (S7). For Example 2's body at T = 0.01 s
+// the bound holds with no iteration below |omega| = 69 rad/s, with one up
+// to 83 rad/s, and not beyond (the worst-case search finds no more): 8 is
+// the loop's cap, far above its need.
+inline constexpr int kSafetyHoldIterations = 8;
+
+// S5's torque bounds N for the rows (docs/safety.md, S9 "The hold margin"):
+// |clamp(tau_nom)|, then the answer's norm with tol::kSafetyBoundHeadroom,
+// then |U|, the box's largest torque. |U| bounds every torque in the box, so
+// the third answer is always kept: at most three builds of the rows and
+// three solves of the box-and-rows problem per step.
+inline constexpr int kSafetyHoldPasses = 3;
+
+// Rows of one cone (S9, "The hold margin"): delta's, H_0's and H_c's on S9's
+// pieces, or S3's alone. The filter's problem has at most
+// kSafetyRowsPerCone * kMaxCones rows.
+inline constexpr int kSafetyRowsPerCone = 3;
+
+// The box |u_k| <= U_k has two faces per axis: the box-and-rows problem's
+// first six constraints, and the six kinks of its one-row closed form.
+inline constexpr int kBoxFaces = 6;
+
+// The exact minimiser over the box (S7) tries each component free, at -U_k
+// or at +U_k: 3^3 patterns.
+inline constexpr int kBoxPatterns = 27;
+
+// The box-and-rows projection (box_rows_qp.hpp, Goldfarb and Idnani's dual
+// active-set method) adds one violated constraint per outer step. The method
+// ends in finitely many: each full step raises the objective, so no active
+// set recurs; but that count, all active sets of at most three of the
+// 6 + 48 constraints, is 26 290. The solver stops after this many additions
+// per constraint instead (216 with 48 rows, 28 with one): far above the
+// worst case the search finds (tests/test_safety_worst_case.cpp), and when
+// reached the problem is reported infeasible, which the filter answers with
+// S7's braking.
+inline constexpr int kBoxRowsQpAdditionsPerConstraint = 4;
+
+// Between two additions the projection drops at most three constraints: at
+// most three are active in R^3, each partial step drops one, and with none
+// active the step is full. So one addition takes at most 3 + 1 steps.
+inline constexpr int kBoxRowsQpStepsPerAddition = 4;
 
 }  // namespace keepout::limits

@@ -125,6 +125,21 @@ inline constexpr double kBoxStationarity = 1e-12;
 // changes its barrier's rate by 1e-12 |a| [rad/s], far below its margin nu.
 inline constexpr double kSafetyProjection = 1e-12;
 
+// S5's second torque bound N is the first answer's norm times this (S9, "The
+// hold margin"). The rows built for the larger N are tighter and move the
+// answer a little further out; with 5 % headroom it stays within the bound
+// and the second pass holds, so the third (at the box's largest torque |U|,
+// valid for any torque but the most conservative) is rare: 0.3 % of the
+// active steps of Example 2's filtered run at 1 N*m (docs/safety.md).
+inline constexpr double kSafetyBoundHeadroom = 1.05;
+
+// The box-and-rows projection (box_rows_qp.hpp) takes a constraint's normal
+// as dependent on the active ones when the part of it orthogonal to them has
+// squared norm below this many machine epsilons: the normals are unit, so
+// an independent one leaves at least sin^2 of its angle to their span, and
+// what rounding leaves of a dependent one is a few eps^2, far below 64 eps.
+inline constexpr double kBoxRowsQpDependence = 64.0;
+
 // --- Reaction wheels -----------------------------------------------------------
 // The working wheels' axes must span R^3: the smallest eigenvalue of G G^T
 // (axes unit) must exceed this. At 1e-6 the weakest body direction needs

@@ -534,15 +534,15 @@ keepout_status keepout_safety_filter_init(keepout_safety_filter* filter, const k
   env.stored_momentum = c.stored_momentum == 1;
   clearMagic(filter->opaque_.bytes);
   // Every condition of SafetyFilter::make was checked above, in its own
-  // arithmetic. The handler is the guarantee that no exception reaches C,
-  // should the two ever part (an eigenvalue at rounding distance from 0).
-  try {
-    const SafetyFilter made = SafetyFilter::make(cfg, toConeSet(*cones), toMat3(c.inertia_B), env, c.control_period);
-    new (filter->opaque_.bytes) FilterSlot{kFilterMagic, made};
-  } catch (const std::invalid_argument& e) {
-    if (error && error_size > 0) std::snprintf(error, error_size, "keepout_safety_config: %s", e.what());
+  // arithmetic; its refusal is still reported, should the two ever part (an
+  // eigenvalue at rounding distance from 0).
+  const Result<SafetyFilter> made =
+      SafetyFilter::make(cfg, toConeSet(*cones), toMat3(c.inertia_B), env, c.control_period);
+  if (!made) {
+    if (error && error_size > 0) std::snprintf(error, error_size, "keepout_safety_config: %s", made.error().message);
     return invalid(filter->opaque_.bytes);
   }
+  new (filter->opaque_.bytes) FilterSlot{kFilterMagic, *made};
   return KEEPOUT_OK;
 }
 

@@ -11,6 +11,7 @@
 #include "keepout/dynamics/reaction_wheels.hpp"
 #include "keepout/limits.hpp"
 #include "keepout/platform.hpp"
+#include "keepout/simulation/checked.hpp"
 #include "keepout/simulation/rk4.hpp"
 
 namespace keepout {
@@ -204,11 +205,14 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
   // the two are what a single-precision flight build runs (docs/precision.md).
   std::optional<SafetyFilter> filter;
   std::optional<SafetyFilterT<float>> filter_float;
+  constexpr const char* kFilterKey = "safety.filter = \"cbf\"";
   if (sc.safety.enabled && sc.controller.scalar == ScalarKind::Float)
-    filter_float =
-        SafetyFilterT<float>::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period);
+    filter_float = checked(
+        SafetyFilterT<float>::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period),
+        kFilterKey);
   else if (sc.safety.enabled)
-    filter = SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period);
+    filter = checked(SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, brakingEnvelope(sc), sc.sim.control_period),
+                     kFilterKey);
   const auto applyFilter = [&](const AttitudeState& s, const Vec3& tau_nom_B, double h_w) {
     if (filter) return filter->apply(s, tau_nom_B, h_w);
     return filter_float->apply(s.cast<float>(), tau_nom_B.cast<float>(), static_cast<float>(h_w)).cast<double>();

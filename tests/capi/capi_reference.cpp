@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "keepout/io/loader.hpp"
+#include "keepout/simulation/checked.hpp"
 #include "keepout/simulation/simulator.hpp"
 
 using namespace keepout;
@@ -182,7 +183,7 @@ void writeCase(const Case& c, const std::string& source_dir, const std::string& 
   w.integer(sc.safety.enabled ? 1 : 0);
   if (sc.safety.enabled) {
     const BrakingEnvelope env = brakingEnvelope(sc);
-    filter = SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, env, sc.sim.control_period);
+    filter = checked(SafetyFilter::make(sc.safety, sc.cones, sc.inertia_B, env, sc.sim.control_period), c.name);
     w.key("inertia_B");
     w.mat(sc.inertia_B);
     w.key("max_torque_B");

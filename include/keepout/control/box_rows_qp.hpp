@@ -18,6 +18,8 @@
 #include <limits>
 
 #include "keepout/geometry/so3.hpp"
+#include "keepout/limits.hpp"
+#include "keepout/tolerances.hpp"
 
 namespace keepout {
 
@@ -25,7 +27,8 @@ template <typename T>
 struct BoxRowsQpResult {
   Vec3T<T> u = Vec3T<T>::Zero();  // the minimiser; when infeasible, the last iterate
   bool feasible = false;          // false: no point meets every constraint (to tol)
-  int iterations = 0;             // constraints added or dropped
+  int iterations = 0;             // steps of the active set: constraints added or dropped
+  int additions = 0;              // the outer steps that added a constraint (< the cap of limits.hpp)
 };
 
 namespace detail {
@@ -57,7 +60,7 @@ BoxRowsQpResult<T> projectOntoBoxAndRow(const Vec3T<T>& u0, const Vec3T<T>& U, c
     return out;
   }
   // The kinks l > 0, in increasing order (insertion sort of at most six).
-  std::array<T, 6> kink;
+  std::array<T, limits::kBoxFaces> kink;
   int n_k = 0;
   for (int k = 0; k < 3; ++k) {
     if (n[k] == T(0)) continue;
@@ -92,53 +95,77 @@ BoxRowsQpResult<T> projectOntoBoxAndRow(const Vec3T<T>& u0, const Vec3T<T>& U, c
   return out;
 }
 
-}  // namespace detail
 
-/// Domain: U_k > 0 finite, m <= MaxRows, finite a_j and b_j, tol > 0 (the
-/// violation a constraint may keep, as a distance [units of u]).
-template <typename T, int MaxRows>
-BoxRowsQpResult<T> solveBoxRowsQp(const Vec3T<T>& u0, const Vec3T<T>& U, const std::array<Vec3T<T>, MaxRows>& a,
-                                  const std::array<T, MaxRows>& b, int m, T tol) {
-  using Vec = Vec3T<T>;
-  constexpr int kMax = 6 + MaxRows;
-  // Constraint c: 0..5 the box (+e_k . u <= U_k, then -e_k . u <= U_k), 6..
-  // the rows, each scaled to a unit normal so that violations are distances.
-  std::array<Vec, kMax> nrm;
-  std::array<T, kMax> bnd;
-  BoxRowsQpResult<T> out;
-  int n_c = 6;
-  const Vec U_tol = U.array() + tol;
-  for (int j = 0; j < m; ++j) {
+// The constraints c . u <= bnd of the projection: 0..5 the box (+e_k . u <=
+// U_k, then -e_k . u <= U_k), then the rows, each scaled to a unit normal so
+// that violations are distances.
+template <typename T, int MaxC>
+struct QpConstraints {
+  std::array<Vec3T<T>, MaxC> nrm;
+  std::array<T, MaxC> bnd;
+  int n = limits::kBoxFaces;  // how many are set
+};
+
+// The rows after the box's faces, as unit normals. False when a row is met
+// by no point of the box: the problem is infeasible before it starts.
+template <typename T, int MaxRows, int MaxC>
+bool unitRows(const Vec3T<T>& U, const std::array<Vec3T<T>, MaxRows>& a, const std::array<T, MaxRows>& b, int m, T tol,
+              QpConstraints<T, MaxC>& c) {
+  const Vec3T<T> U_tol = U.array() + tol;
+  for (int j = 0; j < m; ++j) {  // m <= MaxRows
     const T len = a[static_cast<std::size_t>(j)].norm();
     if (!(len > T(0))) {
-      if (b[static_cast<std::size_t>(j)] < T(0)) return out;  // 0 <= b_j fails for every u
+      if (b[static_cast<std::size_t>(j)] < T(0)) return false;  // 0 <= b_j fails for every u
       continue;
     }
     const T inv_len = T(1) / len;
-    const Vec n = inv_len * a[static_cast<std::size_t>(j)];
+    const Vec3T<T> n = inv_len * a[static_cast<std::size_t>(j)];
     const T bn = inv_len * b[static_cast<std::size_t>(j)];
     // A row that no point of the box meets, even with the tolerance on both:
     // min over |u_k| <= U_k + tol of n . u is -|n| . U - tol |n|_1. The
     // iteration would end infeasible too; this ends it before it starts.
-    if (n.cwiseAbs().dot(U_tol) + bn + tol < T(0)) return out;
-    nrm[static_cast<std::size_t>(n_c)] = n;
-    bnd[static_cast<std::size_t>(n_c)] = bn;
-    ++n_c;
+    if (n.cwiseAbs().dot(U_tol) + bn + tol < T(0)) return false;
+    c.nrm[static_cast<std::size_t>(c.n)] = n;
+    c.bnd[static_cast<std::size_t>(c.n)] = bn;
+    ++c.n;
   }
-  if (n_c == 7) return detail::projectOntoBoxAndRow<T>(u0, U, nrm[6], bnd[6], tol);
-  for (int c = 0; c < 6; ++c) {
-    nrm[static_cast<std::size_t>(c)] = (c < 3 ? T(1) : T(-1)) * Vec::Unit(c % 3);
-    bnd[static_cast<std::size_t>(c)] = U[c % 3];
+  for (int k = 0; k < limits::kBoxFaces; ++k) {
+    c.nrm[static_cast<std::size_t>(k)] = (k < 3 ? T(1) : T(-1)) * Vec3T<T>::Unit(k % 3);
+    c.bnd[static_cast<std::size_t>(k)] = U[k % 3];
   }
-  Vec u = u0;
-  std::array<int, 3> act{};  // active constraints
-  std::array<T, 3> lam{};    // their multipliers (>= 0)
+  return true;
+}
+
+// The most violated constraint not active, by more than tol; -1 if none.
+template <typename T, int MaxC>
+int mostViolated(const QpConstraints<T, MaxC>& c, const bool* active, const Vec3T<T>& u, T tol) {
+  int p = -1;
+  T worst = tol;
+  for (int k = 0; k < c.n; ++k) {  // c.n <= MaxC
+    if (active[k]) continue;
+    const T viol = c.nrm[static_cast<std::size_t>(k)].dot(u) - c.bnd[static_cast<std::size_t>(k)];
+    if (viol > worst) {
+      worst = viol;
+      p = k;
+    }
+  }
+  return p;
+}
+
+// The active constraints (at most three in R^3), their multipliers (>= 0)
+// and their normals N = Q R: Q orthonormal columns, R upper triangular.
+template <typename T>
+struct ActiveSet {
+  std::array<int, 3> act{};
+  std::array<T, 3> lam{};
   int q = 0;
-  // The active normals N = Q R: Q orthonormal columns, R upper triangular.
   Eigen::Matrix<T, 3, 3> Q, R;
-  const auto factor = [&]() {
+
+  // Q and R anew from the normals of act (after a drop).
+  template <std::size_t N>
+  void refactor(const std::array<Vec3T<T>, N>& nrm) {
     for (int i = 0; i < q; ++i) {
-      Vec v = nrm[static_cast<std::size_t>(act[static_cast<std::size_t>(i)])];
+      Vec3T<T> v = nrm[static_cast<std::size_t>(act[static_cast<std::size_t>(i)])];
       for (int j = 0; j < i; ++j) {
         R(j, i) = Q.col(j).dot(v);
         v -= R(j, i) * Q.col(j);
@@ -146,85 +173,112 @@ BoxRowsQpResult<T> solveBoxRowsQp(const Vec3T<T>& u0, const Vec3T<T>& U, const s
       R(i, i) = v.norm();
       Q.col(i) = v / R(i, i);
     }
-  };
-  bool active[kMax] = {};
-  for (int guard = 0; guard < 4 * kMax; ++guard) {
-    int p = -1;
-    T worst = tol;
-    for (int c = 0; c < n_c; ++c) {
-      if (active[c]) continue;
-      const T viol = nrm[static_cast<std::size_t>(c)].dot(u) - bnd[static_cast<std::size_t>(c)];
-      if (viol > worst) {
-        worst = viol;
-        p = c;
+  }
+  // Appends constraint p with multiplier lam_p; qt = Q^T n_p, z = n_p - Q qt.
+  void add(int p, T lam_p, const Vec3T<T>& qt, const Vec3T<T>& z, T z2) {
+    act[static_cast<std::size_t>(q)] = p;
+    lam[static_cast<std::size_t>(q)] = lam_p;
+    for (int j = 0; j < q; ++j) R(j, q) = qt[j];
+    R(q, q) = std::sqrt(z2);
+    Q.col(q) = z / R(q, q);
+    ++q;
+  }
+  // Removes the k-th active constraint.
+  template <std::size_t N>
+  void drop(int k, const std::array<Vec3T<T>, N>& nrm) {
+    for (int i = k; i + 1 < q; ++i) {
+      act[static_cast<std::size_t>(i)] = act[static_cast<std::size_t>(i + 1)];
+      lam[static_cast<std::size_t>(i)] = lam[static_cast<std::size_t>(i + 1)];
+    }
+    --q;
+    refactor(nrm);
+  }
+};
+
+// Makes constraint p active (Goldfarb and Idnani's step): moves u along the
+// part z of p's normal orthogonal to the active normals, dropping an active
+// constraint whenever its multiplier reaches zero first, and at most three
+// times (limits::kBoxRowsQpStepsPerAddition). False when p cannot be met
+// together with the active constraints: the problem is infeasible.
+template <typename T, int MaxC>
+bool addConstraint(const QpConstraints<T, MaxC>& c, int p, ActiveSet<T>& s, bool* active, Vec3T<T>& u,
+                   int& iterations) {
+  using Vec = Vec3T<T>;
+  const Vec& np = c.nrm[static_cast<std::size_t>(p)];
+  const T dependence = T(tol::kBoxRowsQpDependence) * std::numeric_limits<T>::epsilon();
+  T lam_p = T(0);
+  for (int step = 0; step < limits::kBoxRowsQpStepsPerAddition; ++step) {
+    ++iterations;
+    // z: np's part orthogonal to the active normals; r = (N^T N)^-1 N^T np.
+    Vec qt = Vec::Zero();
+    Vec z = np;
+    for (int i = 0; i < s.q; ++i) {
+      qt[i] = s.Q.col(i).dot(np);
+      z -= qt[i] * s.Q.col(i);
+    }
+    std::array<T, 3> r{};
+    for (int i = s.q - 1; i >= 0; --i) {
+      T acc = qt[i];
+      for (int j = i + 1; j < s.q; ++j) acc -= s.R(i, j) * r[static_cast<std::size_t>(j)];
+      r[static_cast<std::size_t>(i)] = acc / s.R(i, i);
+    }
+    const T z2 = z.squaredNorm();
+    const bool dependent = z2 <= dependence || s.q == 3;  // three active normals span R^3
+    // The dual step: the first active multiplier that would reach zero.
+    int k = -1;
+    T t_dual = std::numeric_limits<T>::infinity();
+    for (int i = 0; i < s.q; ++i) {
+      const T ri = r[static_cast<std::size_t>(i)];
+      if (ri > T(0) && s.lam[static_cast<std::size_t>(i)] / ri < t_dual) {
+        t_dual = s.lam[static_cast<std::size_t>(i)] / ri;
+        k = i;
       }
     }
+    if (dependent && k < 0) return false;  // p cannot be met together with the active constraints
+    const T t_primal = dependent ? std::numeric_limits<T>::infinity() : (np.dot(u) - c.bnd[static_cast<std::size_t>(p)]) / z2;
+    const T t = std::min(t_dual, t_primal);
+    if (!dependent) u -= t * z;
+    for (int i = 0; i < s.q; ++i) s.lam[static_cast<std::size_t>(i)] -= t * r[static_cast<std::size_t>(i)];
+    lam_p += t;
+    if (t_primal <= t_dual || k < 0) {  // the full step: p becomes active
+      s.add(p, lam_p, qt, z, z2);
+      active[p] = true;
+      return true;
+    }
+    // The partial step: drop constraint k, refactor, and try p again.
+    active[s.act[static_cast<std::size_t>(k)]] = false;
+    s.drop(k, c.nrm);
+  }
+  return false;  // not reached: with no constraint active the step is full
+}
+
+}  // namespace detail
+
+/// Domain: U_k > 0 finite, m <= MaxRows, finite a_j and b_j, tol > 0 (the
+/// violation a constraint may keep, as a distance [units of u]).
+template <typename T, int MaxRows>
+BoxRowsQpResult<T> solveBoxRowsQp(const Vec3T<T>& u0, const Vec3T<T>& U, const std::array<Vec3T<T>, MaxRows>& a,
+                                  const std::array<T, MaxRows>& b, int m, T tol) {
+  constexpr int kMax = limits::kBoxFaces + MaxRows;
+  BoxRowsQpResult<T> out;
+  detail::QpConstraints<T, kMax> c;
+  if (!detail::unitRows<T, MaxRows, kMax>(U, a, b, m, tol, c)) return out;
+  if (c.n == limits::kBoxFaces + 1)
+    return detail::projectOntoBoxAndRow<T>(u0, U, c.nrm[limits::kBoxFaces], c.bnd[limits::kBoxFaces], tol);
+  Vec3T<T> u = u0;
+  detail::ActiveSet<T> s;
+  bool active[kMax] = {};
+  for (; out.additions < limits::kBoxRowsQpAdditionsPerConstraint * kMax; ++out.additions) {
+    const int p = detail::mostViolated<T, kMax>(c, active, u, tol);
     if (p < 0) {
       out.u = u;
       out.feasible = true;
       return out;
     }
-    const Vec& np = nrm[static_cast<std::size_t>(p)];
-    T lam_p = T(0);
-    for (;;) {
-      ++out.iterations;
-      // z: np's part orthogonal to the active normals; r = (N^T N)^-1 N^T np.
-      Vec qt = Vec::Zero();
-      Vec z = np;
-      for (int i = 0; i < q; ++i) {
-        qt[i] = Q.col(i).dot(np);
-        z -= qt[i] * Q.col(i);
-      }
-      std::array<T, 3> r{};
-      for (int i = q - 1; i >= 0; --i) {
-        T acc = qt[i];
-        for (int j = i + 1; j < q; ++j) acc -= R(i, j) * r[static_cast<std::size_t>(j)];
-        r[static_cast<std::size_t>(i)] = acc / R(i, i);
-      }
-      const T z2 = z.squaredNorm();
-      const bool dependent = z2 <= T(64) * std::numeric_limits<T>::epsilon();
-      // The dual step: the first active multiplier that would reach zero.
-      int k = -1;
-      T t_dual = std::numeric_limits<T>::infinity();
-      for (int i = 0; i < q; ++i) {
-        const T ri = r[static_cast<std::size_t>(i)];
-        if (ri > T(0) && lam[static_cast<std::size_t>(i)] / ri < t_dual) {
-          t_dual = lam[static_cast<std::size_t>(i)] / ri;
-          k = i;
-        }
-      }
-      if (dependent && k < 0) {
-        out.u = u;
-        return out;  // p cannot be met together with the active constraints: infeasible
-      }
-      const T t_primal =
-          dependent ? std::numeric_limits<T>::infinity() : (np.dot(u) - bnd[static_cast<std::size_t>(p)]) / z2;
-      const T t = std::min(t_dual, t_primal);
-      if (!dependent) u -= t * z;
-      for (int i = 0; i < q; ++i) lam[static_cast<std::size_t>(i)] -= t * r[static_cast<std::size_t>(i)];
-      lam_p += t;
-      if (t_primal <= t_dual) {  // the full step: p becomes active
-        act[static_cast<std::size_t>(q)] = p;
-        lam[static_cast<std::size_t>(q)] = lam_p;
-        active[p] = true;
-        for (int j = 0; j < q; ++j) R(j, q) = qt[j];
-        R(q, q) = std::sqrt(z2);
-        Q.col(q) = z / R(q, q);
-        ++q;
-        break;
-      }
-      // The partial step: drop constraint k, refactor, and try p again.
-      active[act[static_cast<std::size_t>(k)]] = false;
-      for (int i = k; i + 1 < q; ++i) {
-        act[static_cast<std::size_t>(i)] = act[static_cast<std::size_t>(i + 1)];
-        lam[static_cast<std::size_t>(i)] = lam[static_cast<std::size_t>(i + 1)];
-      }
-      --q;
-      factor();
-    }
+    if (!detail::addConstraint<T, kMax>(c, p, s, active, u, out.iterations)) break;
   }
   out.u = u;
-  return out;  // not reached for a well-posed problem: reported as infeasible
+  return out;  // infeasible, or the additions' cap reached (not for a well-posed problem): reported as infeasible
 }
 
 }  // namespace keepout

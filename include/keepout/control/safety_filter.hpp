@@ -17,6 +17,7 @@
 
 #include "keepout/constraints/cone.hpp"
 #include "keepout/control/controller.hpp"
+#include "keepout/result.hpp"
 
 namespace keepout {
 
@@ -167,18 +168,60 @@ struct SafetyStepT {
 };
 using SafetyStep = SafetyStepT<double>;
 
+/// The work of one step of the filter (SafetyFilterT::applyCounted), each
+/// count against its bound in limits.hpp: what the worst-case test
+/// (tests/test_safety_worst_case.cpp) checks and the instruction-count driver
+/// (bench/worst_case_driver.cpp) searches over. apply() counts nothing.
+struct SafetyWork {
+  int cones_formed = 0;        // cones whose S9 terms were formed (the others' cheap bounds cleared them) [-]
+  int cones_kept = 0;          // cones near enough to need rows [-]
+  int hold_bounds = 0;         // S5 hold bounds formed: |U|'s, then one per build of the rows [-]
+  int hold_iterations = 0;     // the most w_up iterations of one, <= limits::kSafetyHoldIterations [-]
+  bool hold_unproven = false;  // one was not proven within them: the filter braked (S7)
+  int rows_builds = 0;         // torque bounds N the rows were built for, <= limits::kSafetyHoldPasses [-]
+  int rows = 0;                // the most rows of one build, <= limits::kSafetyRowsPerCone * kMaxCones [-]
+  int qp_solves = 0;           // box-and-rows solves, <= limits::kSafetyHoldPasses [-]
+  int qp_iterations = 0;       // their active-set steps (added or dropped), summed [-]
+  int qp_additions = 0;        // the most additions of one solve [-]
+  int braking_patterns = 0;    // S7's box patterns tried, <= limits::kBoxPatterns [-]
+};
+
+namespace detail {
+/// The constants of one filter, checked and formed once by
+/// SafetyFilterT::make (in double, then rounded to T). The filter's stages
+/// (src/control/safety_filter.cpp) read them.
+template <typename T>
+struct SafetyParamsT {
+  T buffer_rad = T(0);                            // beta [rad]
+  T alpha = T(1);                                 // class-K rate [1/s]
+  ConeSetT<T> cones_N;
+  Mat3T<T> J_B = Mat3T<T>::Identity();            // [kg*m^2]
+  Mat3T<T> J_inv_B = Mat3T<T>::Identity();        // [1/(kg*m^2)]
+  BrakingEnvelopeT<T> env;
+  T period = T(0.01);                             // control period T [s]
+  T brake = T(0);                                 // U_bar - d_bar [N*m]
+  T u_norm = T(0);                                // |U|_2, the largest torque in the box [N*m]
+  T inv_lambda_min = T(1);                        // 1 / lambda_min [1/(kg*m^2)]
+  T inv_brake = T(0);                             // 1 / (U_bar - d_bar) [1/(N*m)]
+  T kappa_L = T(0);                               // lambda_max / (2 (U_bar - d_bar)) >= L / |omega|^2 [s^2]
+  T half_spread = T(0);                           // (lambda_max - lambda_min) / 2 [kg*m^2]: |w x Jw| <= this |w|^2
+  BrakeDriftT<T> drift;                           // S9's constants
+};
+}  // namespace detail
+
 template <typename T>
 class SafetyFilterT {
  public:
   /// Domain: a finite box with every U_k > 0, env.guaranteedBrake() > 0,
   /// inertia_B symmetric positive-definite, control_period > 0,
   /// 0 < alpha <= 1 / control_period, buffer_rad >= 0, no turning cone axis
-  /// (ConeSet::moving). Throws
-  /// std::invalid_argument outside it, naming what to change. The inputs are
-  /// double for every T: they are checked, and the filter's inverse inertia
-  /// and principal moments formed, in double; a float filter rounds them.
-  static SafetyFilterT make(const SafetyConfig& cfg, const ConeSet& cones_N, const Mat3& inertia_B,
-                            const BrakingEnvelope& env, double control_period);
+  /// (ConeSet::moving). Outside it, an Error whose message names what is
+  /// allowed (the boundary adds its context: keepout::checked). The inputs
+  /// are double for every T: they are checked, and the filter's inverse
+  /// inertia and principal moments formed, in double; a float filter rounds
+  /// them.
+  static Result<SafetyFilterT> make(const SafetyConfig& cfg, const ConeSet& cones_N, const Mat3& inertia_B,
+                                    const BrakingEnvelope& env, double control_period);
 
   /// The filtered torque for the law's torque tau_nom_B at state x, held
   /// over the next control period: the closest torque (Euclidean) in the box
@@ -189,37 +232,26 @@ class SafetyFilterT {
   /// (R_NB in SO(3)), tau_nom_B and h_w >= 0.
   SafetyStepT<T> apply(const AttitudeStateT<T>& x, const Vec3T<T>& tau_nom_B, T h_w = T(0)) const;
 
+  /// apply(), bit for bit, and the work it did (for the worst-case test and
+  /// the instruction counts; apply() itself counts nothing).
+  SafetyStepT<T> applyCounted(const AttitudeStateT<T>& x, const Vec3T<T>& tau_nom_B, T h_w, SafetyWork& work) const;
+
   /// directionalBarrier (S9, the filter's barrier) with this filter's
   /// cones, inertia, envelope and buffer.
   T barrier(const AttitudeStateT<T>& x, int* cone = nullptr) const;
 
-  const BrakingEnvelopeT<T>& envelope() const { return env_; }
+  const BrakingEnvelopeT<T>& envelope() const { return p_.env; }
 
   /// Replaces beta, the angle kept from every cone edge [rad]: the
   /// simulator adds the estimator's margin to the configured buffer each
   /// step (docs/sensing.md, E9). Domain: buffer_rad >= 0, finite.
   void setBuffer(T buffer_rad) {
     assert(buffer_rad >= T(0) && std::isfinite(buffer_rad));
-    buffer_rad_ = buffer_rad;
+    p_.buffer_rad = buffer_rad;
   }
 
  private:
-  using Vec = Vec3T<T>;
-  using Mat = Mat3T<T>;
-  T buffer_rad_ = T(0);           // beta [rad]
-  T alpha_ = T(1);                // class-K rate [1/s]
-  ConeSetT<T> cones_N_;
-  Mat J_B_ = Mat::Identity();     // [kg*m^2]
-  Mat J_inv_B_ = Mat::Identity(); // [1/(kg*m^2)]
-  BrakingEnvelopeT<T> env_;
-  T T_ = T(0.01);                 // control period [s]
-  T brake_ = T(0);                // U_bar - d_bar [N*m]
-  T u_norm_ = T(0);               // |U|_2, the largest torque in the box [N*m]
-  T inv_lambda_min_ = T(1);       // 1 / lambda_min [1/(kg*m^2)]
-  T inv_brake_ = T(0);            // 1 / (U_bar - d_bar) [1/(N*m)]
-  T kappa_L_ = T(0);              // lambda_max / (2 (U_bar - d_bar)) >= L / |omega|^2 [s^2]
-  T half_spread_ = T(0);          // (lambda_max - lambda_min) / 2 [kg*m^2]: |w x Jw| <= this |w|^2
-  BrakeDriftT<T> drift_;          // S9's constants
+  detail::SafetyParamsT<T> p_;
 };
 extern template class SafetyFilterT<double>;
 extern template class SafetyFilterT<float>;

@@ -31,6 +31,7 @@
 
 #include "keepout/constraints/cone.hpp"
 #include "keepout/geometry/so3.hpp"
+#include "keepout/platform.hpp"
 #include "keepout/tolerances.hpp"
 
 namespace keepout {
@@ -114,6 +115,121 @@ struct PotentialEvalT {
 };
 using PotentialEval = PotentialEvalT<double>;
 
+namespace detail {
+
+// The per-cone sums of evaluatePotential. hat(g) hat(w) = w g^T - (g.w) I,
+// so the sum of the J_b,i needs only WG, gw and C, with no 3x3 product per
+// cone: sum_i J_b,i = WG - gw I + C.
+template <typename T>
+struct BarrierSums {
+  Vec3T<T> B = Vec3T<T>::Zero();   // sum_i b_i = sum_i c_i / (alpha m_i)
+  Mat3T<T> WG = Mat3T<T>::Zero();  // sum_i w_i g_i^T / (alpha m_i), with several sensors
+  Vec3T<T> W = Vec3T<T>::Zero();   // sum_i w_i / (alpha m_i), with one: WG = W g^T, formed once
+  T gw = T(0);                     // sum_i (g_i . w_i) / (alpha m_i)
+  Mat3T<T> C = Mat3T<T>::Zero();   // sum_i c_i c_i^T / (alpha m_i^2)
+  // Psi_y = (ln prod_i m_i - sum_i ln(1 + cos theta_i)) / alpha: one
+  // logarithm for the whole set. The product is folded into log_m whenever
+  // it falls below P::kLogProductFloor, so that it never leaves the normal
+  // range (docs/performance.md).
+  T prod = T(1), log_m = T(0), log_norm = T(0);
+};
+
+// Psi_x and its gradient a into out; false (with out.status) at the
+// antipode. s^2 and d = 3 - tr R_e from |v|^2, accurate at both ends.
+template <typename T>
+KEEPOUT_ALWAYS_INLINE bool attractivePart(const Mat3T<T>& R_DB, PotentialEvalT<T>& out) {
+  const Vec3T<T> v = veeAntisym(R_DB);
+  const T v2 = v.squaredNorm();
+  const T tr = R_DB.trace();
+  if (tr >= T(0)) {
+    out.s2 = T(1) + tr;
+    out.d = v2 / out.s2;
+  } else {
+    out.d = T(3) - tr;
+    out.s2 = v2 / out.d;
+  }
+  if (!(out.s2 > tol::Precision<T>::kMinS2)) {
+    out.status = std::isfinite(tr) ? DomainStatus::Antipodal : DomainStatus::NonFinite;
+    return false;
+  }
+  const T s = std::sqrt(out.s2);
+  out.s = s;
+  out.v = v;
+  out.psi_x = out.d / (T(2) + s);
+  out.a = v / (T(2) * s);  // grad Psi_x, = sin(phi/2) u
+  return true;
+}
+
+// What a turning axis (axis_rate) adds to the sums of out (docs/constraints.md, C7).
+template <typename T>
+KEEPOUT_ALWAYS_INLINE void turningAxisSums(const Vec3T<T>& rho, const Vec3T<T>& g, const Vec3T<T>& w,
+                                           const Vec3T<T>& cg, T g_w, T inv_am, const Vec3T<T>& cs,
+                                           PotentialEvalT<T>& out) {
+  // J_b,i rho = (w (g.rho) - (g.w) rho) / (alpha m) + c (c.rho) / (alpha m^2), and its transpose
+  const T g_rho = g.dot(rho), w_rho = w.dot(rho), c_rho = cg.dot(rho);
+  const Vec3T<T> b = inv_am * cg;
+  out.B_rho += b.dot(rho);
+  out.K_rho += inv_am * (g_rho * w - g_w * rho) + c_rho * cs;
+  out.KT_rho += inv_am * (w_rho * g - g_w * rho) + c_rho * cs;
+  out.rho_J_rho += inv_am * (w_rho * g_rho - g_w * rho.squaredNorm()) + c_rho * cs.dot(rho);
+  out.b_x_rho += b.cross(rho);
+}
+
+// The loop over the cones (at most kMaxCones) in one of four forms, chosen
+// once per call: one sensor or several, turning axes or none (the common
+// case pays for neither). False (with out.status) outside the admissible set.
+template <bool kOneSensor, bool kTurning, typename T>
+KEEPOUT_ALWAYS_INLINE bool barrierSums(const Mat3T<T>& R_DB, const ConeSetT<T>& cones_D, T alpha, bool with_jacobian,
+                                       BarrierSums<T>& sums, PotentialEvalT<T>& out) {
+  using Vec = Vec3T<T>;
+  using P = tol::Precision<T>;
+  T worst = std::numeric_limits<T>::infinity();
+  for (int i = 0; i < cones_D.size(); ++i) {
+    const ConeT<T>& c = cones_D[i];
+    const Vec& g = kOneSensor ? cones_D.boresight() : c.g;
+    const Vec w = R_DB.transpose() * c.axis;  // y_i in the body frame
+    const T g_w = g.dot(w);
+    const T m = c.cos_half - g_w;
+    if (m < worst) {
+      worst = m;
+      out.worst_cone = i;
+    }
+    if (!(m > P::kMinMargin)) {
+      out.status = std::isfinite(m) ? DomainStatus::InsideCone : DomainStatus::NonFinite;
+      return false;
+    }
+    if (sums.prod < P::kLogProductFloor) {
+      sums.log_m += std::log(sums.prod);
+      sums.prod = T(1);
+    }
+    sums.prod *= m;
+    sums.log_norm += c.log_norm;
+    const Vec cg = g.cross(w);
+    const T inv_am = T(1) / (alpha * m);
+    sums.B += inv_am * cg;
+    if (with_jacobian) {
+      const Vec ws = inv_am * w;
+      sums.gw += inv_am * g_w;
+      // Column by column: Eigen's temporary for the outer product is
+      // stored in halves and read back whole, a store-forwarding stall
+      // that cost more than the rest of the loop.
+      const Vec cs = (inv_am / m) * cg;
+      if constexpr (kOneSensor) sums.W += ws;
+      for (int j = 0; j < 3; ++j) {
+        if constexpr (!kOneSensor) sums.WG.col(j) += g(j) * ws;
+        sums.C.col(j) += cg(j) * cs;
+      }
+      if constexpr (kTurning) {
+        if (c.axis_rate != Vec::Zero()) turningAxisSums<T>(R_DB.transpose() * c.axis_rate, g, w, cg, g_w, inv_am, cs, out);
+      }
+    }
+  }
+  sums.log_m += std::log(sums.prod);
+  return true;
+}
+
+}  // namespace detail
+
 /// Evaluates Psi, e_r and (if with_jacobian) J at R_e, in scalar T (double
 /// unless named: evaluatePotential<float>(...)).
 /// cones_D: the keep-out cones with axes in the desired frame; an empty set
@@ -126,132 +242,39 @@ PotentialEvalT<T> evaluatePotential(const std::type_identity_t<Mat3T<T>>& R_DB,
                                     const std::type_identity_t<ConeSetT<T>>& cones_D, std::type_identity_t<T> alpha,
                                     bool barrier, bool with_jacobian) {
   using Vec = Vec3T<T>;
-  using Mat = Mat3T<T>;
-  using P = tol::Precision<T>;
   PotentialEvalT<T> out;
-  const Vec v = veeAntisym(R_DB);
-  const T v2 = v.squaredNorm();
-  const T tr = R_DB.trace();
-  if (tr >= T(0)) {
-    out.s2 = T(1) + tr;
-    out.d = v2 / out.s2;
-  } else {
-    out.d = T(3) - tr;
-    out.s2 = v2 / out.d;
-  }
-  if (!(out.s2 > P::kMinS2)) {
-    out.status = std::isfinite(tr) ? DomainStatus::Antipodal : DomainStatus::NonFinite;
-    return out;
-  }
-  const T s = std::sqrt(out.s2);
-  out.s = s;
-  out.v = v;
-  out.psi_x = out.d / (T(2) + s);
-  const Vec a = v / (T(2) * s);  // grad Psi_x, = sin(phi/2) u
-  out.a = a;
-
-  // The per-cone sums. hat(g) hat(w) = w g^T - (g.w) I, so the sum of the
-  // J_b,i needs only WG, gw and C, with no 3x3 product per cone:
-  //   sum_i J_b,i = WG - gw I + C.
-  Vec B = Vec::Zero();   // sum_i b_i = sum_i c_i / (alpha m_i)
-  Mat WG = Mat::Zero();  // sum_i w_i g_i^T / (alpha m_i), with several sensors
-  Vec W = Vec::Zero();   // sum_i w_i / (alpha m_i), with one: WG = W g^T, formed once
-  const bool one_sensor = cones_D.oneSensor();
-  T gw = T(0);           // sum_i (g_i . w_i) / (alpha m_i)
-  Mat C = Mat::Zero();   // sum_i c_i c_i^T / (alpha m_i^2)
-  // Psi_y = (ln prod_i m_i - sum_i ln(1 + cos theta_i)) / alpha: one
-  // logarithm for the whole set. The product is folded into log_m whenever
-  // it falls below P::kLogProductFloor, so that it never leaves the normal
-  // range (docs/performance.md).
-  T prod = T(1), log_m = T(0), log_norm = T(0);
+  if (!detail::attractivePart<T>(R_DB, out)) return out;
+  detail::BarrierSums<T> sums;
   // 1/alpha, taken before the loop: Psi_y multiplies by it, so that no
   // division waits on the barrier's logarithm (the law's critical path).
   const T inv_alpha = T(1) / alpha;
-  // The loop in one of four forms, chosen once per call: one sensor or
-  // several, turning axes or none (the common case pays for neither).
-  const auto sums = [&](auto one_tag, auto turning_tag) {
-    constexpr bool kOneSensor = decltype(one_tag)::value;
-    constexpr bool kTurning = decltype(turning_tag)::value;
-    T worst = std::numeric_limits<T>::infinity();
-    for (int i = 0; i < cones_D.size(); ++i) {
-      const ConeT<T>& c = cones_D[i];
-      const Vec& g = kOneSensor ? cones_D.boresight() : c.g;
-      const Vec w = R_DB.transpose() * c.axis;  // y_i in the body frame
-      const T g_w = g.dot(w);
-      const T m = c.cos_half - g_w;
-      if (m < worst) {
-        worst = m;
-        out.worst_cone = i;
-      }
-      if (!(m > P::kMinMargin)) {
-        out.status = std::isfinite(m) ? DomainStatus::InsideCone : DomainStatus::NonFinite;
-        return false;
-      }
-      if (prod < P::kLogProductFloor) {
-        log_m += std::log(prod);
-        prod = T(1);
-      }
-      prod *= m;
-      log_norm += c.log_norm;
-      const Vec cg = g.cross(w);
-      const T inv_am = T(1) / (alpha * m);
-      B += inv_am * cg;
-      if (with_jacobian) {
-        const Vec ws = inv_am * w;
-        gw += inv_am * g_w;
-        // Column by column: Eigen's temporary for the outer product is
-        // stored in halves and read back whole, a store-forwarding stall
-        // that cost more than the rest of the loop.
-        const Vec cs = (inv_am / m) * cg;
-        if constexpr (kOneSensor) W += ws;
-        for (int j = 0; j < 3; ++j) {
-          if constexpr (!kOneSensor) WG.col(j) += g(j) * ws;
-          C.col(j) += cg(j) * cs;
-        }
-        if constexpr (kTurning) {
-          if (c.axis_rate != Vec::Zero()) {
-            // J_b,i rho = (w (g.rho) - (g.w) rho) / (alpha m) + c (c.rho) / (alpha m^2), and its transpose
-            const Vec rho = R_DB.transpose() * c.axis_rate;
-            const T g_rho = g.dot(rho), w_rho = w.dot(rho), c_rho = cg.dot(rho);
-            const Vec b = inv_am * cg;
-            out.B_rho += b.dot(rho);
-            out.K_rho += inv_am * (g_rho * w - g_w * rho) + c_rho * cs;
-            out.KT_rho += inv_am * (w_rho * g - g_w * rho) + c_rho * cs;
-            out.rho_J_rho += inv_am * (w_rho * g_rho - g_w * rho.squaredNorm()) + c_rho * cs.dot(rho);
-            out.b_x_rho += b.cross(rho);
-          }
-        }
-      }
-    }
-    log_m += std::log(prod);
-    return true;
-  };
+  const bool one_sensor = cones_D.oneSensor();
   if (barrier) {
-    using Yes = std::true_type;
-    using No = std::false_type;
     const bool turning = with_jacobian && cones_D.moving();
-    const bool ok = one_sensor ? (turning ? sums(Yes{}, Yes{}) : sums(Yes{}, No{}))
-                               : (turning ? sums(No{}, Yes{}) : sums(No{}, No{}));
+    const bool ok = one_sensor ? (turning ? detail::barrierSums<true, true, T>(R_DB, cones_D, alpha, with_jacobian, sums, out)
+                                          : detail::barrierSums<true, false, T>(R_DB, cones_D, alpha, with_jacobian, sums, out))
+                               : (turning ? detail::barrierSums<false, true, T>(R_DB, cones_D, alpha, with_jacobian, sums, out)
+                                          : detail::barrierSums<false, false, T>(R_DB, cones_D, alpha, with_jacobian, sums, out));
     if (!ok) return out;
   }
-  const T psi_y = (log_m - log_norm) * inv_alpha;
+  const T psi_y = (sums.log_m - sums.log_norm) * inv_alpha;
   out.psi_y = psi_y;
   const T one_m_psiy = T(1) - psi_y;
   out.psi = out.psi_x * one_m_psiy;
-  out.e_b = out.psi_x * B;
-  out.e_r = one_m_psiy * a + out.e_b;
-  out.B = B;
+  out.e_b = out.psi_x * sums.B;
+  out.e_r = one_m_psiy * out.a + out.e_b;
+  out.B = sums.B;
   if (with_jacobian) {
     // Column by column into out.JB, as the loop's sums: a temporary W g^T
     // was stored in halves and read back whole (a store-forwarding stall,
     // 13 % of the function).
     if (one_sensor) {
       const Vec& g = cones_D.boresight();
-      for (int j = 0; j < 3; ++j) out.JB.col(j) = g(j) * W + C.col(j);
+      for (int j = 0; j < 3; ++j) out.JB.col(j) = g(j) * sums.W + sums.C.col(j);
     } else {
-      out.JB = WG + C;
+      out.JB = sums.WG + sums.C;
     }
-    out.JB.diagonal().array() -= gw;
+    out.JB.diagonal().array() -= sums.gw;
   }
   if (!out.e_r.allFinite()) out.status = DomainStatus::NonFinite;
   return out;
