@@ -8,8 +8,13 @@
 // Used only where a measured call on the control path's chain cost time
 // (docs/performance.md names each one); the meaning without the hint is the
 // same, only slower.
+// KEEPOUT_NOINLINE: a function kept out of its callers, where it is a rare
+// branch whose inlined copy costs the common path registers (measured:
+// box_rows_qp.hpp's refactorisation after a drop).
 #if defined(__GNUC__) || defined(__clang__)
 #define KEEPOUT_ALWAYS_INLINE [[gnu::always_inline]] inline
+#define KEEPOUT_NOINLINE [[gnu::noinline]] inline
 #else
 #define KEEPOUT_ALWAYS_INLINE inline
+#define KEEPOUT_NOINLINE inline
 #endif

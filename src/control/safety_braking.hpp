@@ -10,9 +10,13 @@
 
 #include "keepout/geometry/so3.hpp"
 #include "keepout/limits.hpp"
+#include "keepout/platform.hpp"
 #include "keepout/tolerances.hpp"
 
 namespace keepout::detail {
+// Internal linkage, as for the file-local helpers they are: each source
+// that includes this header inlines them as its own.
+namespace {
 
 // One of the box's patterns: each component free (0), at -U_k (1) or at
 // +U_k (2), coded in base 3.
@@ -30,7 +34,7 @@ struct BoxPattern {
 // The KKT conditions at u: the gradient H u + c points out of the box at
 // every bound, and is zero (to tol::kBoxStationarity) at every free component.
 template <typename T>
-bool kktHolds(const Mat3T<T>& H, const Vec3T<T>& c, const Vec3T<T>& U, const Vec3T<T>& u) {
+KEEPOUT_ALWAYS_INLINE bool kktHolds(const Mat3T<T>& H, const Vec3T<T>& c, const Vec3T<T>& U, const Vec3T<T>& u) {
   const Vec3T<T> Hu = H * u;
   const Vec3T<T> grad = Hu + c;
   for (int a = 0; a < 3; ++a) {
@@ -46,7 +50,8 @@ bool kktHolds(const Mat3T<T>& H, const Vec3T<T>& c, const Vec3T<T>& U, const Vec
 // The pattern's point: its bounds set, its free part solving H u = -c.
 // False when the free part leaves the box.
 template <typename T>
-bool patternPoint(const Mat3T<T>& H, const Vec3T<T>& c, const Vec3T<T>& U, const BoxPattern& p, Vec3T<T>& u) {
+KEEPOUT_ALWAYS_INLINE bool patternPoint(const Mat3T<T>& H, const Vec3T<T>& c, const Vec3T<T>& U, const BoxPattern& p,
+                                        Vec3T<T>& u) {
   u = Vec3T<T>::Zero();
   for (int a = 0; a < 3; ++a)
     if (p.state[a] != 0) u[a] = p.state[a] == 1 ? -U[a] : U[a];
@@ -76,8 +81,8 @@ bool patternPoint(const Mat3T<T>& H, const Vec3T<T>& c, const Vec3T<T>& U, const
 // The patterns are tried in a fixed order, so ties resolve deterministically;
 // patterns gets how many were tried (<= limits::kBoxPatterns).
 template <typename T>
-Vec3T<T> minimiseOverBox(const Mat3T<T>& H, const Mat3T<T>& H_inv, const Vec3T<T>& c, const Vec3T<T>& U,
-                         int& patterns) {
+KEEPOUT_ALWAYS_INLINE Vec3T<T> minimiseOverBox(const Mat3T<T>& H, const Mat3T<T>& H_inv, const Vec3T<T>& c,
+                                               const Vec3T<T>& U, int& patterns) {
   using Vec = Vec3T<T>;
   patterns = 0;
   // The clipped unconstrained minimiser is exact when H is diagonal (the
@@ -98,4 +103,5 @@ Vec3T<T> minimiseOverBox(const Mat3T<T>& H, const Mat3T<T>& H_inv, const Vec3T<T
   return clipped;  // rounding left no pattern exactly optimal: the clipped unconstrained minimiser
 }
 
+}  // namespace
 }  // namespace keepout::detail

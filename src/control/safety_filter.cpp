@@ -9,6 +9,9 @@
 //   6. brakingTorque: S7's best braking when no torque keeps the rows.
 // The terms are safety_terms.hpp's, the rows safety_hold.hpp's and the
 // braking safety_braking.hpp's. Every loop has a bound of limits.hpp.
+// The stages called once are always inlined, and buildRows (three callers)
+// is left to the compiler: the step compiles to the one function it was
+// written as before, so that the stages cost nothing (docs/performance.md).
 
 #include "keepout/control/safety_filter.hpp"
 
@@ -21,6 +24,7 @@
 
 #include "keepout/control/box_rows_qp.hpp"
 #include "keepout/limits.hpp"
+#include "keepout/platform.hpp"
 #include "keepout/tolerances.hpp"
 #include "safety_braking.hpp"
 #include "safety_hold.hpp"
@@ -136,7 +140,7 @@ struct ConeScreen {
 // kSafetySlack): stage 3 skips a cone whose bound clears its decisions, and
 // never forms its angle phi.
 template <typename T>
-void screenCones(const SafetyParamsT<T>& p, const StepState<T>& st, ConeScreen<T>& sc) {
+KEEPOUT_ALWAYS_INLINE void screenCones(const SafetyParamsT<T>& p, const StepState<T>& st, ConeScreen<T>& sc) {
   using P_ = tol::Precision<T>;
   sc.first = 0;
   for (int i = 0; i < p.cones_N.size(); ++i) {  // at most kMaxCones
@@ -164,8 +168,8 @@ struct KeptCones {
 // Cone i's KeptCone from its terms t, with the rates of H_0 and (where
 // cot(hi) can turn negative within reach_max) H_c.
 template <typename T>
-void keepCone(const SafetyParamsT<T>& p, const StepState<T>& st, int i, const DirectionalTerms<T>& t, T reach_max,
-              KeptCone<T>& kc) {
+KEEPOUT_ALWAYS_INLINE void keepCone(const SafetyParamsT<T>& p, const StepState<T>& st, int i,
+                                    const DirectionalTerms<T>& t, T reach_max, KeptCone<T>& kc) {
   using D = DirectionalTerms<T>;
   kc.delta = t.k.delta;
   kc.sin_phi = t.k.sin_phi;
@@ -196,8 +200,8 @@ void keepCone(const SafetyParamsT<T>& p, const StepState<T>& st, int i, const Di
 // box's largest torque (reach_max), max(H', 0) is neither the minimum nor
 // in need of a row.
 template <typename T, typename Work>
-void keepCones(const SafetyParamsT<T>& p, const StepState<T>& st, const ConeScreen<T>& sc, T reach_max,
-               SafetyStepT<T>& out, KeptCones<T>& kept, Work& work) {
+KEEPOUT_ALWAYS_INLINE void keepCones(const SafetyParamsT<T>& p, const StepState<T>& st, const ConeScreen<T>& sc,
+                                     T reach_max, SafetyStepT<T>& out, KeptCones<T>& kept, Work& work) {
   const AngleSinCos<T> sin_cos_L(st.L);
   out.h_min = std::numeric_limits<T>::infinity();
   for (int j = 0; j < p.cones_N.size(); ++j) {  // at most kMaxCones
@@ -242,7 +246,8 @@ void buildRows(const SafetyParamsT<T>& p, const StepState<T>& st, const KeptCone
 // second's bound from it: true, with that bound, to start there and solve
 // once, not twice.
 template <typename T>
-bool oneRowSecondBound(const SafetyParamsT<T>& p, const Vec3T<T>& u0, const FilterRows<T>& rows, T& bound) {
+KEEPOUT_ALWAYS_INLINE bool oneRowSecondBound(const SafetyParamsT<T>& p, const Vec3T<T>& u0, const FilterRows<T>& rows,
+                                             T& bound) {
   const Vec3T<T>& a1 = rows.a[0];
   const T a2 = a1.squaredNorm(), viol = a1.dot(u0) - rows.b[0], tol = tol::Precision<T>::kSafetyProjection;
   if (!(a2 > T(0) && viol * viol > tol * tol * a2)) return false;  // the first pass keeps u0
@@ -259,8 +264,9 @@ bool oneRowSecondBound(const SafetyParamsT<T>& p, const Vec3T<T>& u0, const Filt
 // built with. A larger bound only tightens every row, so an empty
 // polyhedron stays empty. True with out.tau_B set when a pass's answer holds.
 template <typename T, typename Work>
-bool solvePasses(const SafetyParamsT<T>& p, const StepState<T>& st, const KeptCones<T>& kept, const Vec3T<T>& tau_nom_B,
-                 const Vec3T<T>& u0, T bound, SafetyStepT<T>& out, FilterRows<T>& rows, Work& work) {
+KEEPOUT_ALWAYS_INLINE bool solvePasses(const SafetyParamsT<T>& p, const StepState<T>& st, const KeptCones<T>& kept,
+                                       const Vec3T<T>& tau_nom_B, const Vec3T<T>& u0, T bound, SafetyStepT<T>& out,
+                                       FilterRows<T>& rows, Work& work) {
   const Vec3T<T>& U = p.env.max_torque_B;
   int pass = 0;
   if (rows.m == 1 && !out.clipped && oneRowSecondBound(p, u0, rows, bound)) {
@@ -288,7 +294,8 @@ bool solvePasses(const SafetyParamsT<T>& p, const StepState<T>& st, const KeptCo
 // in the box that maximises the critical cone's barrier at the end of the
 // period, predicted to second order in T.
 template <typename T, typename Work>
-Vec3T<T> brakingTorque(const SafetyParamsT<T>& p, const StepState<T>& st, const Vec3T<T>& n_min, Work& work) {
+KEEPOUT_ALWAYS_INLINE Vec3T<T> brakingTorque(const SafetyParamsT<T>& p, const StepState<T>& st, const Vec3T<T>& n_min,
+                                             Work& work) {
   const Vec3T<T> c = st.x.omega_BN_B / p.period + T(0.5) * p.brake * (p.J_inv_B * n_min);
   int patterns = 0;
   const Vec3T<T> u = minimiseOverBox<T>(p.J_inv_B, p.J_B, c, p.env.max_torque_B, patterns);

@@ -11,8 +11,12 @@
 
 #include "keepout/control/safety_filter.hpp"
 #include "keepout/limits.hpp"
+#include "keepout/platform.hpp"
 
 namespace keepout::detail {
+// Internal linkage, as for the file-local helpers they are: each source
+// that includes this header inlines them as its own.
+namespace {
 
 // S5's bounds over one period for held torques of norm <= N: |omega| <= Om,
 // |d omega/dt| <= Dw. With wheels, |G h| grows by at most T (N + d_bar) (S8).
@@ -24,7 +28,7 @@ struct HoldBound {
 };
 
 template <typename T>
-HoldBound<T> holdBound(const SafetyParamsT<T>& p, T wn, T h_w, T N) {
+KEEPOUT_ALWAYS_INLINE HoldBound<T> holdBound(const SafetyParamsT<T>& p, T wn, T h_w, T N) {
   HoldBound<T> hb{N + p.env.disturbance_bound, T(0), T(0), T(0), 0, false};
   const T h_up = p.env.stored_momentum ? h_w + p.period * hb.P : T(0);
   const auto accel = [&](T rate) { return (hb.P + p.half_spread * rate * rate + rate * h_up) * p.inv_lambda_min; };
@@ -51,7 +55,7 @@ struct PeriodBounds {
 };
 
 template <typename T>
-PeriodBounds<T> periodBounds(const SafetyParamsT<T>& p, const HoldBound<T>& hb, T L, T wn) {
+KEEPOUT_ALWAYS_INLINE PeriodBounds<T> periodBounds(const SafetyParamsT<T>& p, const HoldBound<T>& hb, T L, T wn) {
   PeriodBounds<T> b;
   b.Om = hb.Om;
   b.Dw = hb.Dw;
@@ -109,7 +113,8 @@ struct PhiWindow {
 };
 
 template <typename T>
-PhiWindow<T> phiWindow(const SafetyParamsT<T>& p, const PeriodBounds<T>& pb, const KeptCone<T>& t) {
+KEEPOUT_ALWAYS_INLINE PhiWindow<T> phiWindow(const SafetyParamsT<T>& p, const PeriodBounds<T>& pb,
+                                             const KeptCone<T>& t) {
   PhiWindow<T> f;
   const T r_ang = p.period * pb.Om;
   f.sin_lo = t.sin_phi - r_ang;
@@ -121,7 +126,7 @@ PhiWindow<T> phiWindow(const SafetyParamsT<T>& p, const PeriodBounds<T>& pb, con
 
 // H_0's K >= (N + d_bar) |d a_u/dt| + |db/dt| over the period; its margin is T K / 2.
 template <typename T>
-T h0Rate(const SafetyParamsT<T>& p, const PeriodBounds<T>& pb, const PhiWindow<T>& f) {
+KEEPOUT_ALWAYS_INLINE T h0Rate(const SafetyParamsT<T>& p, const PeriodBounds<T>& pb, const PhiWindow<T>& f) {
   const T Om = pb.Om, Dw = pb.Dw, isp = f.isp, cot_up = f.cot_up, L_up = pb.L_up, Ldot = pb.Ldot;
   const T c_g = p.drift.c_g, m_B = p.drift.m_B, a0 = c_g + T(0.5), kappa_L = p.kappa_L;
   const T G = std::min(isp, T(0.5) + cot_up);          // |w_g w_e - w_e^2 cot phi| <= G |omega|^2
@@ -140,7 +145,8 @@ T h0Rate(const SafetyParamsT<T>& p, const PeriodBounds<T>& pb, const PhiWindow<T
 // extra terms of L cot(hi), (L^2 / 2) csc^2(hi) and (L^2 / 2) csc^2(hi) v;
 // |cot hi| <= C1, csc^2 hi <= C2, |d hi/dt| <= hidot.
 template <typename T>
-T hcRate(const SafetyParamsT<T>& p, const PeriodBounds<T>& pb, const PhiWindow<T>& f, T K0, T C1, T C2, T hidot) {
+KEEPOUT_ALWAYS_INLINE T hcRate(const SafetyParamsT<T>& p, const PeriodBounds<T>& pb, const PhiWindow<T>& f, T K0, T C1,
+                               T C2, T hidot) {
   const T Om = pb.Om, L_up = pb.L_up, Ldot = pb.Ldot;
   const T A2 = (Om * (Ldot * C1 + L_up * C2 * hidot + L_up * Ldot * C2 + L_up * L_up * C1 * C2 * hidot) +
                 (L_up * C1 + T(0.5) * L_up * L_up * C2) * pb.Dw) * p.inv_brake;
@@ -151,8 +157,8 @@ T hcRate(const SafetyParamsT<T>& p, const PeriodBounds<T>& pb, const PhiWindow<T
 // Cone t's rows for the bound N (the table of S9, "The hold margin"); none
 // when S3's H_i cannot fall below h_floor = max(H', 0) in the period.
 template <typename T>
-void coneRows(const SafetyParamsT<T>& p, const PeriodBounds<T>& pb, const KeptCone<T>& t, T h_floor, T L,
-              const Vec3T<T>& w, FilterRows<T>& rows) {
+KEEPOUT_ALWAYS_INLINE void coneRows(const SafetyParamsT<T>& p, const PeriodBounds<T>& pb, const KeptCone<T>& t,
+                                    T h_floor, T L, const Vec3T<T>& w, FilterRows<T>& rows) {
   using Vec = Vec3T<T>;
   const T h_s3 = t.delta - L;
   if (h_s3 - pb.reach > h_floor) return;  // far: H'_i >= H_i stays above
@@ -180,4 +186,5 @@ void coneRows(const SafetyParamsT<T>& p, const PeriodBounds<T>& pb, const KeptCo
   if (t.cos_hi - pb.reach < T(0)) rows.add(p, t.ac, t.bc, t.hc, T(0.5) * p.period * hcRate(p, pb, f, K0, C1, C2, hidot));
 }
 
+}  // namespace
 }  // namespace keepout::detail

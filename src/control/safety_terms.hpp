@@ -25,6 +25,9 @@ T stoppingAngle(const std::type_identity_t<Mat3T<T>>& inertia_B, const std::type
 }
 
 namespace detail {
+// Internal linkage, as for the file-local helpers they are: each source
+// that includes this header inlines them as its own.
+namespace {
 
 // The part of cone i's approach (S1) that the filter's cheap bounds share
 // with it: the axis in the body frame, g x y_B (|.| = sin phi) and g . y_B.
@@ -202,5 +205,6 @@ Branch activeBranch(const DirectionalTerms<T>& t) {
   return t.cos_hi < T(0) && t.hc() < t.h0 ? Branch::Hc : Branch::H0;
 }
 
+}  // namespace
 }  // namespace detail
 }  // namespace keepout

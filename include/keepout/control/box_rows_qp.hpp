@@ -11,14 +11,19 @@
 // infeasible). Three unknowns: at most three constraints are active.
 // Two cases end before the iteration: a row that no point of the box meets
 // (infeasible), and a single row, solved in closed form.
-// Deterministic (ties go to the lower index), and it never allocates.
+// Deterministic (ties go to the lower index), and it never allocates. The
+// helpers of detail each have one caller; the refactorisation after a drop,
+// a rare branch, stays out of line (fewer instructions on the common path
+// than the one function the solver was before: docs/performance.md).
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 
 #include "keepout/geometry/so3.hpp"
 #include "keepout/limits.hpp"
+#include "keepout/platform.hpp"
 #include "keepout/tolerances.hpp"
 
 namespace keepout {
@@ -98,24 +103,27 @@ BoxRowsQpResult<T> projectOntoBoxAndRow(const Vec3T<T>& u0, const Vec3T<T>& U, c
 
 // The constraints c . u <= bnd of the projection: 0..5 the box (+e_k . u <=
 // U_k, then -e_k . u <= U_k), then the rows, each scaled to a unit normal so
-// that violations are distances.
+// that violations are distances. The counts (how many are set, how many
+// are active) stay in the callers' locals, which the compiler keeps in
+// registers.
 template <typename T, int MaxC>
 struct QpConstraints {
   std::array<Vec3T<T>, MaxC> nrm;
   std::array<T, MaxC> bnd;
-  int n = limits::kBoxFaces;  // how many are set
 };
 
-// The rows after the box's faces, as unit normals. False when a row is met
-// by no point of the box: the problem is infeasible before it starts.
+// The rows after the box's faces, as unit normals: how many constraints
+// there are then, or -1 when a row is met by no point of the box (the
+// problem is infeasible before it starts).
 template <typename T, int MaxRows, int MaxC>
-bool unitRows(const Vec3T<T>& U, const std::array<Vec3T<T>, MaxRows>& a, const std::array<T, MaxRows>& b, int m, T tol,
-              QpConstraints<T, MaxC>& c) {
+KEEPOUT_ALWAYS_INLINE int unitRows(const Vec3T<T>& U, const std::array<Vec3T<T>, MaxRows>& a,
+                                   const std::array<T, MaxRows>& b, int m, T tol, QpConstraints<T, MaxC>& c) {
   const Vec3T<T> U_tol = U.array() + tol;
+  int n_c = limits::kBoxFaces;
   for (int j = 0; j < m; ++j) {  // m <= MaxRows
     const T len = a[static_cast<std::size_t>(j)].norm();
     if (!(len > T(0))) {
-      if (b[static_cast<std::size_t>(j)] < T(0)) return false;  // 0 <= b_j fails for every u
+      if (b[static_cast<std::size_t>(j)] < T(0)) return -1;  // 0 <= b_j fails for every u
       continue;
     }
     const T inv_len = T(1) / len;
@@ -124,24 +132,26 @@ bool unitRows(const Vec3T<T>& U, const std::array<Vec3T<T>, MaxRows>& a, const s
     // A row that no point of the box meets, even with the tolerance on both:
     // min over |u_k| <= U_k + tol of n . u is -|n| . U - tol |n|_1. The
     // iteration would end infeasible too; this ends it before it starts.
-    if (n.cwiseAbs().dot(U_tol) + bn + tol < T(0)) return false;
-    c.nrm[static_cast<std::size_t>(c.n)] = n;
-    c.bnd[static_cast<std::size_t>(c.n)] = bn;
-    ++c.n;
+    if (n.cwiseAbs().dot(U_tol) + bn + tol < T(0)) return -1;
+    c.nrm[static_cast<std::size_t>(n_c)] = n;
+    c.bnd[static_cast<std::size_t>(n_c)] = bn;
+    ++n_c;
   }
   for (int k = 0; k < limits::kBoxFaces; ++k) {
     c.nrm[static_cast<std::size_t>(k)] = (k < 3 ? T(1) : T(-1)) * Vec3T<T>::Unit(k % 3);
     c.bnd[static_cast<std::size_t>(k)] = U[k % 3];
   }
-  return true;
+  return n_c;
 }
 
-// The most violated constraint not active, by more than tol; -1 if none.
+// The most violated of the n_c constraints not active, by more than tol; -1 if none.
 template <typename T, int MaxC>
-int mostViolated(const QpConstraints<T, MaxC>& c, const bool* active, const Vec3T<T>& u, T tol) {
+KEEPOUT_ALWAYS_INLINE int mostViolated(const QpConstraints<T, MaxC>& c, int n_c, const bool* active, const Vec3T<T>& u,
+                                       T tol) {
   int p = -1;
   T worst = tol;
-  for (int k = 0; k < c.n; ++k) {  // c.n <= MaxC
+  const int n = std::min(n_c, MaxC);  // = n_c; the bound the compiler reads, which unrolls a small scan
+  for (int k = 0; k < n; ++k) {
     if (active[k]) continue;
     const T viol = c.nrm[static_cast<std::size_t>(k)].dot(u) - c.bnd[static_cast<std::size_t>(k)];
     if (viol > worst) {
@@ -152,104 +162,39 @@ int mostViolated(const QpConstraints<T, MaxC>& c, const bool* active, const Vec3
   return p;
 }
 
-// The active constraints (at most three in R^3), their multipliers (>= 0)
-// and their normals N = Q R: Q orthonormal columns, R upper triangular.
+// The active normals N = Q R anew, Q orthonormal columns and R upper
+// triangular, from the q active constraints act (after a drop).
+template <typename T, std::size_t N>
+KEEPOUT_NOINLINE void factorActive(const std::array<Vec3T<T>, N>& nrm, const std::array<int, 3>& act, int q,
+                                   Eigen::Matrix<T, 3, 3>& Q, Eigen::Matrix<T, 3, 3>& R) {
+  for (int i = 0; i < q; ++i) {
+    Vec3T<T> v = nrm[static_cast<std::size_t>(act[static_cast<std::size_t>(i)])];
+    for (int j = 0; j < i; ++j) {
+      R(j, i) = Q.col(j).dot(v);
+      v -= R(j, i) * Q.col(j);
+    }
+    R(i, i) = v.norm();
+    Q.col(i) = v / R(i, i);
+  }
+}
+
+// The step direction for adding the normal np: qt = Q^T np, z = np - Q qt
+// (np's part orthogonal to the active normals) and r = (N^T N)^-1 N^T np.
 template <typename T>
-struct ActiveSet {
-  std::array<int, 3> act{};
-  std::array<T, 3> lam{};
-  int q = 0;
-  Eigen::Matrix<T, 3, 3> Q, R;
-
-  // Q and R anew from the normals of act (after a drop).
-  template <std::size_t N>
-  void refactor(const std::array<Vec3T<T>, N>& nrm) {
-    for (int i = 0; i < q; ++i) {
-      Vec3T<T> v = nrm[static_cast<std::size_t>(act[static_cast<std::size_t>(i)])];
-      for (int j = 0; j < i; ++j) {
-        R(j, i) = Q.col(j).dot(v);
-        v -= R(j, i) * Q.col(j);
-      }
-      R(i, i) = v.norm();
-      Q.col(i) = v / R(i, i);
-    }
+inline void stepDirection(const Vec3T<T>& np, int q, const Eigen::Matrix<T, 3, 3>& Q, const Eigen::Matrix<T, 3, 3>& R,
+                          Vec3T<T>& qt, Vec3T<T>& z, std::array<T, 3>& r) {
+  qt = Vec3T<T>::Zero();
+  z = np;
+  for (int i = 0; i < q; ++i) {
+    qt[i] = Q.col(i).dot(np);
+    z -= qt[i] * Q.col(i);
   }
-  // Appends constraint p with multiplier lam_p; qt = Q^T n_p, z = n_p - Q qt.
-  void add(int p, T lam_p, const Vec3T<T>& qt, const Vec3T<T>& z, T z2) {
-    act[static_cast<std::size_t>(q)] = p;
-    lam[static_cast<std::size_t>(q)] = lam_p;
-    for (int j = 0; j < q; ++j) R(j, q) = qt[j];
-    R(q, q) = std::sqrt(z2);
-    Q.col(q) = z / R(q, q);
-    ++q;
+  r = {};
+  for (int i = q - 1; i >= 0; --i) {
+    T acc = qt[i];
+    for (int j = i + 1; j < q; ++j) acc -= R(i, j) * r[static_cast<std::size_t>(j)];
+    r[static_cast<std::size_t>(i)] = acc / R(i, i);
   }
-  // Removes the k-th active constraint.
-  template <std::size_t N>
-  void drop(int k, const std::array<Vec3T<T>, N>& nrm) {
-    for (int i = k; i + 1 < q; ++i) {
-      act[static_cast<std::size_t>(i)] = act[static_cast<std::size_t>(i + 1)];
-      lam[static_cast<std::size_t>(i)] = lam[static_cast<std::size_t>(i + 1)];
-    }
-    --q;
-    refactor(nrm);
-  }
-};
-
-// Makes constraint p active (Goldfarb and Idnani's step): moves u along the
-// part z of p's normal orthogonal to the active normals, dropping an active
-// constraint whenever its multiplier reaches zero first, and at most three
-// times (limits::kBoxRowsQpStepsPerAddition). False when p cannot be met
-// together with the active constraints: the problem is infeasible.
-template <typename T, int MaxC>
-bool addConstraint(const QpConstraints<T, MaxC>& c, int p, ActiveSet<T>& s, bool* active, Vec3T<T>& u,
-                   int& iterations) {
-  using Vec = Vec3T<T>;
-  const Vec& np = c.nrm[static_cast<std::size_t>(p)];
-  const T dependence = T(tol::kBoxRowsQpDependence) * std::numeric_limits<T>::epsilon();
-  T lam_p = T(0);
-  for (int step = 0; step < limits::kBoxRowsQpStepsPerAddition; ++step) {
-    ++iterations;
-    // z: np's part orthogonal to the active normals; r = (N^T N)^-1 N^T np.
-    Vec qt = Vec::Zero();
-    Vec z = np;
-    for (int i = 0; i < s.q; ++i) {
-      qt[i] = s.Q.col(i).dot(np);
-      z -= qt[i] * s.Q.col(i);
-    }
-    std::array<T, 3> r{};
-    for (int i = s.q - 1; i >= 0; --i) {
-      T acc = qt[i];
-      for (int j = i + 1; j < s.q; ++j) acc -= s.R(i, j) * r[static_cast<std::size_t>(j)];
-      r[static_cast<std::size_t>(i)] = acc / s.R(i, i);
-    }
-    const T z2 = z.squaredNorm();
-    const bool dependent = z2 <= dependence || s.q == 3;  // three active normals span R^3
-    // The dual step: the first active multiplier that would reach zero.
-    int k = -1;
-    T t_dual = std::numeric_limits<T>::infinity();
-    for (int i = 0; i < s.q; ++i) {
-      const T ri = r[static_cast<std::size_t>(i)];
-      if (ri > T(0) && s.lam[static_cast<std::size_t>(i)] / ri < t_dual) {
-        t_dual = s.lam[static_cast<std::size_t>(i)] / ri;
-        k = i;
-      }
-    }
-    if (dependent && k < 0) return false;  // p cannot be met together with the active constraints
-    const T t_primal = dependent ? std::numeric_limits<T>::infinity() : (np.dot(u) - c.bnd[static_cast<std::size_t>(p)]) / z2;
-    const T t = std::min(t_dual, t_primal);
-    if (!dependent) u -= t * z;
-    for (int i = 0; i < s.q; ++i) s.lam[static_cast<std::size_t>(i)] -= t * r[static_cast<std::size_t>(i)];
-    lam_p += t;
-    if (t_primal <= t_dual || k < 0) {  // the full step: p becomes active
-      s.add(p, lam_p, qt, z, z2);
-      active[p] = true;
-      return true;
-    }
-    // The partial step: drop constraint k, refactor, and try p again.
-    active[s.act[static_cast<std::size_t>(k)]] = false;
-    s.drop(k, c.nrm);
-  }
-  return false;  // not reached: with no constraint active the step is full
 }
 
 }  // namespace detail
@@ -259,23 +204,76 @@ bool addConstraint(const QpConstraints<T, MaxC>& c, int p, ActiveSet<T>& s, bool
 template <typename T, int MaxRows>
 BoxRowsQpResult<T> solveBoxRowsQp(const Vec3T<T>& u0, const Vec3T<T>& U, const std::array<Vec3T<T>, MaxRows>& a,
                                   const std::array<T, MaxRows>& b, int m, T tol) {
+  using Vec = Vec3T<T>;
   constexpr int kMax = limits::kBoxFaces + MaxRows;
   BoxRowsQpResult<T> out;
   detail::QpConstraints<T, kMax> c;
-  if (!detail::unitRows<T, MaxRows, kMax>(U, a, b, m, tol, c)) return out;
-  if (c.n == limits::kBoxFaces + 1)
+  const int n_c = detail::unitRows<T, MaxRows, kMax>(U, a, b, m, tol, c);
+  if (n_c < 0) return out;
+  if (n_c == limits::kBoxFaces + 1)
     return detail::projectOntoBoxAndRow<T>(u0, U, c.nrm[limits::kBoxFaces], c.bnd[limits::kBoxFaces], tol);
-  Vec3T<T> u = u0;
-  detail::ActiveSet<T> s;
+  const T dependence = T(tol::kBoxRowsQpDependence) * std::numeric_limits<T>::epsilon();
+  Vec u = u0;
+  std::array<int, 3> act{};  // the q active constraints (at most three in R^3)
+  std::array<T, 3> lam{};    // their multipliers (>= 0)
+  int q = 0;
+  Eigen::Matrix<T, 3, 3> Q, R;  // the active normals N = Q R
   bool active[kMax] = {};
   for (; out.additions < limits::kBoxRowsQpAdditionsPerConstraint * kMax; ++out.additions) {
-    const int p = detail::mostViolated<T, kMax>(c, active, u, tol);
+    const int p = detail::mostViolated<T, kMax>(c, n_c, active, u, tol);
     if (p < 0) {
       out.u = u;
       out.feasible = true;
       return out;
     }
-    if (!detail::addConstraint<T, kMax>(c, p, s, active, u, out.iterations)) break;
+    const Vec& np = c.nrm[static_cast<std::size_t>(p)];
+    T lam_p = T(0);
+    // Each partial step drops a constraint, and with none active the step is
+    // full: at most q + 1 <= kBoxRowsQpStepsPerAddition steps.
+    for (int step = 0; step < limits::kBoxRowsQpStepsPerAddition; ++step) {
+      ++out.iterations;
+      Vec qt, z;
+      std::array<T, 3> r;
+      detail::stepDirection<T>(np, q, Q, R, qt, z, r);
+      const T z2 = z.squaredNorm();
+      const bool dependent = z2 <= dependence || q == 3;  // three active normals span R^3
+      // The dual step: the first active multiplier that would reach zero.
+      int k = -1;
+      T t_dual = std::numeric_limits<T>::infinity();
+      for (int i = 0; i < q; ++i) {
+        const T ri = r[static_cast<std::size_t>(i)];
+        if (ri > T(0) && lam[static_cast<std::size_t>(i)] / ri < t_dual) {
+          t_dual = lam[static_cast<std::size_t>(i)] / ri;
+          k = i;
+        }
+      }
+      if (dependent && k < 0) break;  // p cannot be met together with the active constraints
+      const T t_primal =
+          dependent ? std::numeric_limits<T>::infinity() : (np.dot(u) - c.bnd[static_cast<std::size_t>(p)]) / z2;
+      const T t = std::min(t_dual, t_primal);
+      if (!dependent) u -= t * z;
+      for (int i = 0; i < q; ++i) lam[static_cast<std::size_t>(i)] -= t * r[static_cast<std::size_t>(i)];
+      lam_p += t;
+      if (t_primal <= t_dual || k < 0) {  // the full step: p becomes active
+        act[static_cast<std::size_t>(q)] = p;
+        lam[static_cast<std::size_t>(q)] = lam_p;
+        active[p] = true;
+        for (int j = 0; j < q; ++j) R(j, q) = qt[j];
+        R(q, q) = std::sqrt(z2);
+        Q.col(q) = z / R(q, q);
+        ++q;
+        break;
+      }
+      // The partial step: drop constraint k, refactor, and try p again.
+      active[act[static_cast<std::size_t>(k)]] = false;
+      for (int i = k; i + 1 < q; ++i) {
+        act[static_cast<std::size_t>(i)] = act[static_cast<std::size_t>(i + 1)];
+        lam[static_cast<std::size_t>(i)] = lam[static_cast<std::size_t>(i + 1)];
+      }
+      --q;
+      detail::factorActive<T>(c.nrm, act, q, Q, R);
+    }
+    if (!active[p]) break;  // infeasible (or, not reached, the steps' bound)
   }
   out.u = u;
   return out;  // infeasible, or the additions' cap reached (not for a well-posed problem): reported as infeasible
