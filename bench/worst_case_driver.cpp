@@ -11,7 +11,9 @@
 //       callgrind's client requests (a zeroed count, collection toggled on
 //       and off, a dump named by the case), so that each dump holds one
 //       case's instructions and nothing of the setup. Natively the requests
-//       do nothing. Prints "steps LABEL N" for the cases that replay a run.
+//       do nothing. Prints "steps LABEL N" for the cases that replay a run,
+//       and for the filter's runs "passes LABEL ACTIVE S0 S1 S2 S3": its
+//       active steps, and how many steps took 0, 1, 2 and 3 solves.
 //
 // Case lines (the u are coordinates in [0, 1], as %a hexadecimal floats):
 //   filter LABEL N_CONES u...     one apply() at the point (safety_search.hpp's decode)
@@ -40,6 +42,7 @@
 
 #include "keepout/control/law.hpp"
 #include "keepout/io/loader.hpp"
+#include "keepout/limits.hpp"
 #include "keepout/simulation/checked.hpp"
 #include "keepout/simulation/simulator.hpp"
 #include "safety_search.hpp"
@@ -183,6 +186,17 @@ void runCase(const std::string& label, const Scenario& sc, bool law) {
       g_sink = law ? ctrl->update(x[k], ref[k], run[k].t).tau_B.x() : f.apply(x[k], run[k].tau_nom).tau_B.x();
   });
   std::printf("steps %s %zu\n", label.c_str(), run.size());
+  if (law) return;
+  // How the filter's steps spread over S5's passes (SafetyWork, unmeasured).
+  int active = 0, solves[limits::kSafetyHoldPasses + 1] = {};
+  for (std::size_t k = 0; k < run.size(); ++k) {
+    SafetyWork w;
+    active += f.applyCounted(x[k], run[k].tau_nom, 0.0, w).active ? 1 : 0;
+    ++solves[w.qp_solves];
+  }
+  std::printf("passes %s %d", label.c_str(), active);
+  for (const int c : solves) std::printf(" %d", c);
+  std::printf("\n");
 }
 
 int search(int n) {

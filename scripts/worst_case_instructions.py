@@ -8,7 +8,9 @@ Usage: scripts/worst_case_instructions.py [--build BUILD] [--rounds R] [--seed S
 
 The driver is BUILD/bench/keepout_worst_case_driver (bench/worst_case_driver.cpp).
 1. The filter's starts: the work-counter search of tests/safety_search.hpp,
-   run natively (`driver search N`), one point per score.
+   run natively (`driver search N`), one point per score, and the points
+   of the searches with fewer cones, the added cones far (a smaller
+   problem's worst state is one of the larger's).
    The laws' starts: 24 random states per law (seeded).
 2. R rounds of a seeded local search on the instruction count itself: each
    round perturbs the three most expensive points of each law and cone
@@ -63,6 +65,9 @@ def run_callgrind(driver, cases, workdir):
         m = re.match(r"steps (\S+) (\d+)", line)
         if m:
             steps[m.group(1)] = int(m.group(2))
+        m = re.match(r"passes (\S+) (.*)", line)
+        if m:
+            steps["passes " + m.group(1)] = [int(x) for x in m.group(2).split()]
     missing = [c.split()[1] for c in cases if c.split()[1] not in counts]
     if missing:
         sys.exit(f"worst_case_instructions: no count for {', '.join(missing[:5])}")
@@ -99,6 +104,16 @@ def main():
         for line in out.splitlines():
             f = line.split()
             points.setdefault(("filter", str(n)), []).append(([float.fromhex(x) for x in f[3:]], f[1].split("_", 1)[1]))
+    # A worst state with fewer cones is one with more, the others far: each
+    # added cone of the smallest half-angle (its coordinate 0) with its axis
+    # opposite the boresight (polar coordinate 1), so the search with n cones
+    # starts from the smaller searches' points too.
+    for n in CONES:
+        for m in (k for k in CONES if k < n):
+            for u, origin in list(points[("filter", str(m))]):
+                if origin.endswith("cones"):
+                    continue
+                points[("filter", str(n))].append((u + [1.0, 0.0, 0.0] * (n - m), f"{origin}, from {m} cones"))
     for law in LAWS:
         points[("law", law)] = [([rng.random() for _ in range(6)], "random") for _ in range(24)]
     best = {}  # (kind, key) -> list of (Ir, u, origin), most expensive first
@@ -134,6 +149,11 @@ def main():
         typ = counts[f"filter{n}"] / steps[f"filter{n}"]
         w, _, origin = best[("filter", str(n))][0]
         print(f"| filter, {n} cone{'s' if n > 1 else ''} | {typ:,.0f} | {w:,} | {w / typ:.2f} | {origin} |")
+    print()
+    for n in CONES:
+        active, *solves = steps[f"passes filter{n}"]
+        print(f"The filter's run with {n} cone{'s' if n > 1 else ''}: {steps[f'filter{n}']:,} steps, {active:,} active; "
+              f"steps with 0, 1, 2, 3 solves: {', '.join(f'{c:,}' for c in solves)}.")
     return 0
 
 

@@ -9,8 +9,8 @@
 // (docs/performance.md names each one); the meaning without the hint is the
 // same, only slower.
 // KEEPOUT_NOINLINE: a function kept out of its callers, where it is a rare
-// branch whose inlined copy costs the common path registers (measured:
-// box_rows_qp.hpp's refactorisation after a drop).
+// branch whose inlined copy would cost the common path registers
+// (box_rows_qp.hpp's refactorisation after a drop).
 #if defined(__GNUC__) || defined(__clang__)
 #define KEEPOUT_ALWAYS_INLINE [[gnu::always_inline]] inline
 #define KEEPOUT_NOINLINE [[gnu::noinline]] inline

@@ -129,8 +129,10 @@ inline constexpr double kSafetyProjection = 1e-12;
 // hold margin"). The rows built for the larger N are tighter and move the
 // answer a little further out; with 5 % headroom it stays within the bound
 // and the second pass holds, so the third (at the box's largest torque |U|,
-// valid for any torque but the most conservative) is rare: 0.3 % of the
-// active steps of Example 2's filtered run at 1 N*m (docs/safety.md).
+// valid for any torque but the most conservative) is rare: none of the
+// 19 728 active steps of the filtered Example 1 and Example 2 at 1 N*m took
+// it, and 479 took the second (docs/safety.md, "The bounds of the filter's
+// loops").
 inline constexpr double kSafetyBoundHeadroom = 1.05;
 
 // The box-and-rows projection (box_rows_qp.hpp) takes a constraint's normal

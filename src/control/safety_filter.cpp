@@ -10,8 +10,8 @@
 // The terms are safety_terms.hpp's, the rows safety_hold.hpp's and the
 // braking safety_braking.hpp's. Every loop has a bound of limits.hpp.
 // The stages called once are always inlined, and buildRows (three callers)
-// is left to the compiler: the step compiles to the one function it was
-// written as before, so that the stages cost nothing (docs/performance.md).
+// is left to the compiler: inlining it too measured more instructions
+// (docs/performance.md, "The worst case in instructions").
 
 #include "keepout/control/safety_filter.hpp"
 

@@ -13,8 +13,8 @@
 // (infeasible), and a single row, solved in closed form.
 // Deterministic (ties go to the lower index), and it never allocates. The
 // helpers of detail each have one caller; the refactorisation after a drop,
-// a rare branch, stays out of line (fewer instructions on the common path
-// than the one function the solver was before: docs/performance.md).
+// a rare branch, stays out of line, so that its inlined copy does not take
+// the common path's registers.
 
 #include <algorithm>
 #include <array>
