@@ -49,7 +49,7 @@ keepout_layer(core
 keepout_layer(control BELOW core
   HEADERS control estimation keepout.h
   SOURCES src/control/ftsmc.cpp src/control/bounds.cpp src/control/kulumani_lee.cpp src/control/geometric_pd.cpp
-          src/control/law.cpp src/control/safety_filter.cpp src/estimation/mekf.cpp
+          src/control/law.cpp src/control/safety_barrier.cpp src/control/safety_filter.cpp src/estimation/mekf.cpp
           src/control/c_api.cpp src/control/c_api_float.cpp src/control/c_api_common.cpp src/control/c_api_check.cpp
           src/control/decimal.cpp)
 # keepout_version() of the C interface (keepout.h).

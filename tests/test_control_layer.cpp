@@ -211,5 +211,5 @@ TEST(ControlLayer, TheFilterRefusesEachConditionOfItsDomainByName) {
   const Result<SafetyFilter> f = SafetyFilter::make(cfg, turning, ex.inertia, env, 0.01);
   ASSERT_FALSE(f);
   EXPECT_STREQ(f.error().message,
-               "the safety filter's braking barrier holds for fixed cone axes only: no axis_rate");
+               "the safety filter's braking barrier holds for fixed cone axes only: every axis_rate must be zero");
 }

@@ -9,7 +9,8 @@ namespace {
 // The one place the simulator builds a safety filter, for either scalar.
 template <class T>
 std::optional<SafetyFilterT<T>> makeFilter(const Problem& p) {
-  return checked(SafetyFilterT<T>::make(p.safety, p.cones, p.inertia_B, brakingEnvelope(p), p.sim.control_period));
+  return checked(SafetyFilterT<T>::make(p.safety, p.cones, p.inertia_B, brakingEnvelope(p), p.sim.control_period),
+                 "safety.filter = \"cbf\"");
 }
 
 }  // namespace
