@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <random>
 
 #include "keepout/control/law.hpp"
 #include "keepout/control/safety_filter.hpp"
@@ -65,6 +66,68 @@ TEST(ControlLayer, AFullSetRefusesTheNextConeAndStaysAsItWas) {
   ASSERT_FALSE(s);
   EXPECT_EQ(s.error().code, ErrorCode::CapacityExceeded);
   EXPECT_STREQ(s.error().message, "at most 16 keep-out cones are supported");
+  EXPECT_TRUE(sameSet(set, before));
+}
+
+// A moving sky sets each cone where it is (setMotion): the stored cone is
+// the one the factories build at that axis and half-angle, bit for bit in
+// its cosine and normaliser, for a keep-out cone and a keep-in zone (whose
+// keep-out mirror negates the half-angle's rates and keeps w).
+TEST(ControlLayer, SetMotionPlacesAConeAsTheFactoriesWouldAndRefusesOutsideItsDomain) {
+  kt::Rng rng = kt::makeRng(3207);
+  ConeSet set;
+  kt::add(set, kt::cone(Vec3::UnitX(), 0.3));
+  kt::add(set, kt::keepInZone(Vec3::UnitY(), 1.2));
+  EXPECT_FALSE(set.moving());
+  for (int trial = 0; trial < 50; ++trial) {
+    ConeMotion m;
+    m.axis = 3.0 * kt::randomUnit(rng);
+    m.axis_rate = 1e-3 * kt::randomUnit(rng).cross(m.axis);
+    m.axis_rate_dot = 1e-6 * kt::randomUnit(rng);
+    m.half_angle = 0.05 + 3.0 * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+    m.half_angle_rate = 1e-4;
+    m.half_angle_accel = -2e-7;
+    for (int i = 0; i < 2; ++i) {
+      ASSERT_TRUE(set.setMotion(i, m));
+      const Cone want = i == 0 ? kt::cone(m.axis, m.half_angle) : kt::keepInZone(m.axis, m.half_angle);
+      const Cone& c = set[i];
+      EXPECT_EQ(c.axis, want.axis);
+      EXPECT_EQ(c.half_angle, want.half_angle);
+      EXPECT_EQ(c.cos_half, want.cos_half);
+      EXPECT_EQ(c.log_norm, want.log_norm);
+      EXPECT_EQ(c.zoneHalfAngle(), m.half_angle);
+      EXPECT_EQ(c.kind, want.kind);
+      EXPECT_EQ(c.axis_rate, m.axis_rate);
+      EXPECT_EQ(c.axis_rate_dot, m.axis_rate_dot);
+      EXPECT_EQ(c.half_angle_rate, i == 0 ? 1e-4 : -1e-4);
+      EXPECT_EQ(c.half_angle_accel, i == 0 ? -2e-7 : 2e-7);
+    }
+    EXPECT_TRUE(set.moving());
+  }
+  // The float set carries the motion; a rotated set rotates w and its rate.
+  const ConeSetT<float> f = set.cast<float>();
+  EXPECT_EQ(f[1].half_angle_rate, static_cast<float>(set[1].half_angle_rate));
+  const Mat3 R = so3::exp(Vec3(0.3, -0.2, 0.9));
+  const ConeSet d = set.inFrame(R);
+  EXPECT_NEAR((d[0].axis_rate_dot - R.transpose() * set[0].axis_rate_dot).norm(), 0.0, 1e-22);
+  // A cone set back at rest is no longer moving.
+  ConeMotion rest;
+  rest.half_angle = 0.4;
+  ASSERT_TRUE(set.setMotion(0, rest));
+  ASSERT_TRUE(set.setMotion(1, rest));
+  EXPECT_FALSE(set.moving());
+  // Outside the domain: refused by name, the set as it was.
+  const ConeSet before = set;
+  ConeMotion bad = rest;
+  bad.half_angle = std::numbers::pi;
+  EXPECT_STREQ(set.setMotion(0, bad).error().message, "cone half-angle must be in (0, pi) rad");
+  bad = rest;
+  bad.axis = Vec3(kNaN, 0, 0);
+  EXPECT_STREQ(set.setMotion(0, bad).error().message, "cone axis must be finite and non-zero");
+  bad = rest;
+  bad.half_angle_rate = kInf;
+  EXPECT_STREQ(set.setMotion(1, bad).error().message, "a cone's rates must be finite");
+  EXPECT_STREQ(set.setMotion(2, rest).error().message, "a cone index must be one of the set's");
   EXPECT_TRUE(sameSet(set, before));
 }
 

@@ -45,6 +45,13 @@ struct ConeT {
   // The axis turns at this constant angular velocity: y'_i(t) = exp(t w^) y'_i(0),
   // in the axis's frame (inertial; the desired frame after inFrame) [rad/s].
   Vec3T<T> axis_rate = Vec3T<T>::Zero();
+  // The rest of the cone's motion at the instant its axis and half-angle
+  // hold (a sky cone: ConeSetT::setMotion each control period; zero for a
+  // fixed cone and for a constantly turning axis). In the keep-out form:
+  // a keep-in zone's half-angle rates are minus its own.
+  Vec3T<T> axis_rate_dot = Vec3T<T>::Zero();  // d(axis_rate)/dt [rad/s^2]
+  T half_angle_rate = T(0);                   // d theta_i / dt [rad/s]
+  T half_angle_accel = T(0);                  // d^2 theta_i / dt^2 [rad/s^2]
 
   /// A keep-out cone. Domain: axis finite and non-zero (normalised here),
   /// half_angle in (0, pi); an InvalidArgument Error outside it. (double
@@ -101,6 +108,9 @@ struct ConeT {
     c.sensor = sensor;
     c.kind = kind;
     c.axis_rate = axis_rate.template cast<U>();
+    c.axis_rate_dot = axis_rate_dot.template cast<U>();
+    c.half_angle_rate = static_cast<U>(half_angle_rate);
+    c.half_angle_accel = static_cast<U>(half_angle_accel);
     return c;
   }
 
@@ -125,6 +135,20 @@ struct ConeT {
   }
 };
 using Cone = ConeT<double>;
+
+/// A constraint where it is at one instant, as a moving sky gives it: the
+/// zone as the user states it (a keep-in zone's own axis and half-angle),
+/// with its rates (docs/sky.md, "Integration"; docs/constraints.md, C7).
+template <typename T>
+struct ConeMotionT {
+  Vec3T<T> axis = Vec3T<T>::UnitX();          // unit axis y'_i, inertial [-]
+  Vec3T<T> axis_rate = Vec3T<T>::Zero();      // w_i, d y'_i/dt = w_i x y'_i (y'_i x dy'_i/dt for a body) [rad/s]
+  Vec3T<T> axis_rate_dot = Vec3T<T>::Zero();  // d w_i / dt (y'_i x d^2 y'_i/dt^2 for a body) [rad/s^2]
+  T half_angle = T(0);                        // theta_i as stated [rad]
+  T half_angle_rate = T(0);                   // [rad/s]
+  T half_angle_accel = T(0);                  // [rad/s^2]
+};
+using ConeMotion = ConeMotionT<double>;
 
 /// A pair of cones on one sensor whose closures intersect, in their
 /// keep-out forms (Assumption 3 fails, ERRATA E9; docs/constraints.md, C4).
@@ -206,9 +230,48 @@ class ConeSetT {
       return Error{ErrorCode::InvalidArgument, "a cone's sensor must be one of the set's"};
     c.sensor = sensor;
     c.g = sensors_[static_cast<std::size_t>(sensor)];
-    moving_ = moving_ || c.axis_rate != Vec::Zero();
+    moving_ = moving_ || isMoving(c);
     one_sensor_ = one_sensor_ && sensor == 0;
     cones_[static_cast<std::size_t>(n_++)] = c;
+    return Status::success();
+  }
+
+  /// Sets cone i where it is at one instant, its kind and sensor kept: the
+  /// axis, half-angle and their rates of m (a keep-in zone's stored as its
+  /// keep-out mirror: axis -y', half-angle pi - theta, the same w, the
+  /// half-angle's rates negated). Domain: 0 <= i < size(), m.axis finite
+  /// and non-zero (normalised here), m.half_angle in (0, pi), every rate
+  /// finite; an InvalidArgument Error outside it, the set unchanged.
+  /// Allocation-free (one cosine and one logarithm).
+  Status setMotion(int i, const ConeMotionT<T>& m) {
+    if (i < 0 || i >= n_ || i >= kMaxCones) return Error{ErrorCode::InvalidArgument, "a cone index must be one of the set's"};
+    const T n = m.axis.norm();
+    if (!std::isfinite(n) || n == T(0)) return Error{ErrorCode::InvalidArgument, "cone axis must be finite and non-zero"};
+    if (!(m.half_angle > T(0) && m.half_angle < T(std::numbers::pi)))
+      return Error{ErrorCode::InvalidArgument, "cone half-angle must be in (0, pi) rad"};
+    if (!m.axis_rate.allFinite() || !m.axis_rate_dot.allFinite() || !std::isfinite(m.half_angle_rate) ||
+        !std::isfinite(m.half_angle_accel))
+      return Error{ErrorCode::InvalidArgument, "a cone's rates must be finite"};
+    ConeT<T>& c = cones_[static_cast<std::size_t>(i)];
+    const bool in = c.kind == ConstraintKind::KeepIn;
+    const T sign = in ? T(-1) : T(1);
+    c.axis = sign * m.axis / n;
+    c.axis_rate = m.axis_rate;
+    c.axis_rate_dot = m.axis_rate_dot;
+    c.zone_half_angle = m.half_angle;
+    c.half_angle = in ? T(std::numbers::pi) - m.half_angle : m.half_angle;
+    c.half_angle_rate = sign * m.half_angle_rate;
+    c.half_angle_accel = sign * m.half_angle_accel;
+    // As fromAxisAngle and keepIn form them: a narrow keep-in zone keeps its precision.
+    c.cos_half = sign * std::cos(m.half_angle);
+    if (in) {
+      const T sh = std::sin(T(0.5) * m.half_angle);
+      c.log_norm = std::log(T(2) * sh * sh);
+    } else {
+      c.log_norm = std::log1p(c.cos_half);
+    }
+    moving_ = false;
+    for (int j = 0; j < n_; ++j) moving_ = moving_ || isMoving((*this)[j]);
     return Status::success();
   }
 
@@ -218,7 +281,9 @@ class ConeSetT {
   int sensorCount() const { return n_sensors_; }
   /// Sensor k's boresight g, body frame, unit [-] (sensor 0 by default).
   const Vec& boresight(int k = 0) const { return sensors_[static_cast<std::size_t>(k)]; }
-  /// Whether some axis turns (a non-zero ConeT::axis_rate).
+  /// Whether some cone moves: an axis turns (a non-zero ConeT::axis_rate
+  /// or axis_rate_dot) or a half-angle changes (half_angle_rate or
+  /// half_angle_accel non-zero).
   bool moving() const { return moving_; }
   /// Whether every cone is on sensor 0 (the potential then forms sum_i w_i g^T once).
   bool oneSensor() const { return one_sensor_; }
@@ -247,6 +312,8 @@ class ConeSetT {
       const std::size_t ui = static_cast<std::size_t>(i);
       out.cones_[ui].axis = R_ND.transpose() * cones_[ui].axis;
       if (cones_[ui].axis_rate != Vec::Zero()) out.cones_[ui].axis_rate = R_ND.transpose() * cones_[ui].axis_rate;
+      if (cones_[ui].axis_rate_dot != Vec::Zero())
+        out.cones_[ui].axis_rate_dot = R_ND.transpose() * cones_[ui].axis_rate_dot;
     }
     return out;
   }
@@ -306,6 +373,11 @@ class ConeSetT {
   template <typename>
   friend class ConeSetT;  // cast() sets another scalar's boresights as they are
 
+  static bool isMoving(const ConeT<T>& c) {
+    return c.axis_rate != Vec::Zero() || c.axis_rate_dot != Vec::Zero() || c.half_angle_rate != T(0) ||
+           c.half_angle_accel != T(0);
+  }
+
   static Result<Vec> unit(const Vec& v) {
     const T n = v.norm();
     if (!std::isfinite(n) || n == T(0)) return Error{ErrorCode::InvalidArgument, "boresight must be finite and non-zero"};
@@ -316,7 +388,7 @@ class ConeSetT {
   int n_ = 0;
   std::array<Vec, kMaxSensors> sensors_;
   int n_sensors_ = 1;
-  bool moving_ = false;     // some cone's axis_rate is non-zero
+  bool moving_ = false;     // some cone moves (isMoving)
   bool one_sensor_ = true;  // every cone is on sensor 0
 };
 using ConeSet = ConeSetT<double>;
