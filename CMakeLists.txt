@@ -38,6 +38,10 @@ pkg_check_modules(ERFA REQUIRED IMPORTED_TARGET erfa)
 # sim:      dynamics, actuators, references, the integrator and the simulator
 # campaign: Monte Carlo, sweeps and certify, over problem values
 # io:       the scenario schema and loader, the CSV/JSON/table writers
+# The CLI, the test suite and the Python module compile in unity batches
+# (docs/testing.md, "CI's time"). make lint turns it off: clang-tidy reads
+# each file's own compile line.
+option(KEEPOUT_UNITY_TARGETS "Compile the CLI, the tests and the Python module in unity batches" ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)  # tests/layering replays the layers' real compile lines
 find_package(Threads REQUIRED)
 include(cmake/KeepoutWarnings.cmake)
@@ -99,7 +103,7 @@ if(KEEPOUT_BUILD_APPS)
   # A unity build (the sources in batches of 8): CLI11 is header-only, and its
   # inline functions are then compiled once per batch instead of once per
   # command's file (docs/testing.md, "CI's time").
-  set_target_properties(keepout_cli PROPERTIES UNITY_BUILD ON)
+  set_target_properties(keepout_cli PROPERTIES UNITY_BUILD ${KEEPOUT_UNITY_TARGETS})
   # `keepout plot` finds the figures tool next to itself (apps/figures_tool.hpp):
   # only the install layout's relative path is compiled in, no build-tree path.
   file(RELATIVE_PATH KEEPOUT_PYTHON_REL_INSTALL

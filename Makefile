@@ -71,7 +71,7 @@ install: build
 	@cmake --install $(BUILD) $(if $(PREFIX),--prefix $(PREFIX),)
 
 clean:
-	@rm -rf $(BUILD) build-sanitize build-fuzz out
+	@rm -rf $(BUILD) build-sanitize build-fuzz build-lint out
 
 # golden: refresh tests/golden/<scenario>.summary.json from the demo runs (test_golden.cpp; review the diff).
 .PHONY: golden

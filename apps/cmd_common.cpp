@@ -9,6 +9,7 @@ namespace keepout::cli {
 
 std::vector<Override> parseOverrides(const std::vector<std::string>& sets) {
   std::vector<Override> out;
+  out.reserve(sets.size());
   for (const std::string& s : sets) out.push_back(parseOverride(s));
   return out;
 }

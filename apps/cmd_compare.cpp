@@ -46,7 +46,7 @@ std::vector<std::string> splitLaws(const std::string& text) {
     std::string law = text.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
     law.erase(0, law.find_first_not_of(' '));
     law.erase(law.find_last_not_of(' ') + 1);
-    LawKind k;
+    LawKind k{};
     if (!lawFromString(law, k))
       throw ScenarioError(fmt::format("--laws {}: unknown law '{}': allowed are ftsmc, ftsmc-unconstrained, ftsmc-tracking, "
                                       "kulumani-lee, geometric-pd",
@@ -128,6 +128,7 @@ int runCompare(const CompareArgs& a) {
   // Every output is checked before the first run (prepare creates nothing).
   OutputFiles out = OutputFiles::prepare("--out", dir, {"comparison.csv", "comparison.md"});
   std::vector<OutputFiles> run_out;
+  run_out.reserve(rows.size());
   for (const CompareRow& r : rows) run_out.push_back(prepareRun("--out", r.run_dir));
   std::set<std::string> warned;
   ProgressBar bar("runs");

@@ -28,7 +28,7 @@ struct McArgs {
 int runMonteCarloCmd(const McArgs& a) {
   const Scenario sc = loadScenario(a.scenario, parseOverrides(a.sets));
   if (a.runs < 1) throw ScenarioError(fmt::format("--runs = {}: must be an integer >= 1", a.runs));
-  const int threads = a.threads > 0 ? a.threads : std::max(1U, std::thread::hardware_concurrency());
+  const int threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   const std::string dir = a.out_dir.empty()
                               ? (std::filesystem::path("out") / (std::filesystem::path(a.scenario).stem().string() + "_mc")).string()
                               : a.out_dir;

@@ -18,6 +18,7 @@ int runPlot(const std::vector<std::string>& args) {
   std::vector<std::string> argv = {tool.python, "-m", "keepout.plot"};
   argv.insert(argv.end(), args.begin(), args.end());
   std::vector<char*> cargv;
+  cargv.reserve(argv.size() + 1);
   for (std::string& a : argv) cargv.push_back(a.data());
   cargv.push_back(nullptr);
   setenv("KEEPOUT_PLOT_PROG", "keepout plot", 1);  // the tool's --help and usage name this command

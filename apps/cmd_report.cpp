@@ -52,6 +52,7 @@ Row reportRow(const std::string& d) {
 int runReport(const std::vector<std::string>& dirs) {
   const Row header = {"run", "scenario", "law", "min margin [deg]", "settle [s]", "peak torque [N*m]", "violated"};
   std::vector<Row> rows;
+  rows.reserve(dirs.size());
   for (const std::string& d : dirs) rows.push_back(reportRow(d));  // every file read before anything is printed
   std::vector<std::size_t> width(header.size());
   for (std::size_t c = 0; c < header.size(); ++c) {

@@ -46,7 +46,7 @@ int runSweepCmd(const SweepArgs& a) {
   }
   if (axes.empty()) throw ScenarioError("--set: give at least one key with several values, e.g. --set controller.alpha=5,10,20");
   if (a.runs < 0) throw ScenarioError(fmt::format("--runs = {}: must be >= 0", a.runs));
-  const int threads = a.threads > 0 ? a.threads : std::max(1U, std::thread::hardware_concurrency());
+  const int threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   const std::vector<SweepCase> grid = loadSweepGrid(a.scenario, base, axes);
   const std::string dir = a.out_dir.empty()
                               ? (std::filesystem::path("out") / (std::filesystem::path(a.scenario).stem().string() + "_sweep")).string()
@@ -58,6 +58,7 @@ int runSweepCmd(const SweepArgs& a) {
   });
 
   std::vector<std::string> keys;
+  keys.reserve(axes.size());
   for (const SweepAxis& ax : axes) keys.push_back(ax.key);
   const std::string md = sweepMarkdown(keys, pts);
   out.write("sweep.csv", sweepCsv(keys, pts));

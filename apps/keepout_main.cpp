@@ -6,11 +6,15 @@
 
 #include <fmt/format.h>
 
+#include <cstdio>
+
 #include "commands.hpp"
 
 using namespace keepout;
 
-int main(int argc, char** argv) {
+namespace {
+
+int runCli(int argc, char** argv) {
   CLI::App app{"keepout: constrained fixed-time sliding-mode attitude control on SO(3) -- simulator and tools"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "keepout " KEEPOUT_VERSION);
@@ -50,6 +54,20 @@ int main(int argc, char** argv) {
     return cli::kExitBadInput;
   } catch (const std::exception& e) {
     fmt::print(stderr, "keepout: error: {}\n", oneLine(e.what()));
+    return 1;
+  }
+}
+
+}  // namespace
+
+// Whatever escapes the command's own handlers (a failure to build the
+// command line, or to print an error) is still exit code 1, never
+// std::terminate.
+int main(int argc, char** argv) {
+  try {
+    return runCli(argc, argv);
+  } catch (...) {
+    std::fputs("keepout: error: unexpected failure\n", stderr);
     return 1;
   }
 }

@@ -34,7 +34,7 @@ pybind11_add_module(_core MODULE NO_EXTRAS keepout/_core.cpp keepout/_bind_scena
   keepout/_bind_montecarlo.cpp keepout/_bind_evaluate.cpp keepout/_bind_so3.cpp keepout/_bind_check.cpp)
 target_link_libraries(_core PRIVATE keepout nlohmann_json::nlohmann_json fmt::fmt)
 keepout_warnings(_core)
-set_target_properties(_core PROPERTIES UNITY_BUILD ON)  # pybind11 parsed once per batch (docs/testing.md)
+set_target_properties(_core PROPERTIES UNITY_BUILD ${KEEPOUT_UNITY_TARGETS})  # pybind11 parsed once per batch (docs/testing.md)
 target_compile_definitions(_core PRIVATE KEEPOUT_VERSION="${PROJECT_VERSION}")
 set_target_properties(_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${KEEPOUT_PY_OUT}

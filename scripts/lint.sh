@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
-# make lint: cppcheck (Debian's) over every C and C++ source of the project, with
-# zero findings (docs/testing.md, "Static analysis"). The checks: warning,
+# make lint: two checks, each with zero findings (docs/testing.md, "make
+# lint"):
+#   1. the sizes: no function over 100 lines, no file over 600, in src/,
+#      include/ and apps/ (scripts/check_sizes.py says how it counts);
+#   2. cppcheck (Debian's) over every C and C++ source. Its checks: warning,
 # performance, portability and style, less the two below, each for its reason.
 #   useStlAlgorithm         the loops of the math read as their equations; an
 #                           algorithm call would hide the index the paper uses
@@ -10,12 +13,17 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh --tools
+jobs=${JOBS:-$(nproc)}
+
+/usr/bin/python3 scripts/check_sizes.py src include apps
+echo "sizes: no function over 100 lines, no file over 600"
+
 # The language follows the extension: the C99 tests of the C interface
 # (tests/capi/*.c, the package's consumer) are checked as C.
 cppcheck --quiet --std=c++20 --std=c99 --library=googletest --inline-suppr --error-exitcode=1 \
   --enable=warning,performance,portability,style \
   --suppress=useStlAlgorithm --suppress=constParameterCallback:bench/* \
   -I include -I src/io -I python/keepout -I tests \
-  -j "$(nproc)" \
+  -j "$jobs" \
   src apps python/keepout fuzz tests bench
 echo "cppcheck: no findings"

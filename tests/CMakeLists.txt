@@ -18,7 +18,7 @@ target_compile_definitions(keepout_tests PRIVATE
 # headers once per batch. test_law_contract.cpp compiles alone: its fixture,
 # in an anonymous namespace, makes g++ warn (-Wsubobject-linkage) when the
 # file is included in a batch.
-set_target_properties(keepout_tests PROPERTIES UNITY_BUILD ON)
+set_target_properties(keepout_tests PROPERTIES UNITY_BUILD ${KEEPOUT_UNITY_TARGETS})
 set_source_files_properties(test_law_contract.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # PRE_TEST: the test list is read when ctest starts, so a build never runs
 # the test executable (after each link, under the sanitizers, that run is

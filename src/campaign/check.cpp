@@ -17,6 +17,7 @@ namespace {
 
 std::vector<ConstraintCheck> constraintChecks(const Problem& p) {
   std::vector<ConstraintCheck> out;
+  out.reserve(static_cast<std::size_t>(p.cones.size()));
   for (int i = 0; i < p.cones.size(); ++i)
     out.push_back({p.cones[i].zoneHalfAngle(), p.cones.angularMargin(i, p.initial.R_NB),
                    p.cones.angularMargin(i, p.R_ND0), p.cones.margin(i, p.initial.R_NB), p.cones.margin(i, p.R_ND0)});

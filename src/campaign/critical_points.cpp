@@ -75,7 +75,7 @@ CriticalPoint classify(const Mat3& R, const PotentialEval& p, const ConeSet& con
 // units), from the cone. Barrier-made critical points live next to the
 // boundaries (ERRATA E6), where uniform starts rarely land for large alpha.
 Mat3 boundaryStart(RunRng& rng, const ConeSet& cones_D, int i) {
-  const Mat3 R = rng.uniformRotation().toRotationMatrix();
+  Mat3 R = rng.uniformRotation().toRotationMatrix();
   const Vec3 y = cones_D[i].axis;
   const Vec3 b = R * cones_D[i].g;
   const Vec3 n = (b - b.dot(y) * y).normalized();

@@ -131,7 +131,7 @@ std::vector<McRow> runMonteCarlo(const Problem& nominal, const DispersionSpec& d
   std::vector<McRow> rows(static_cast<std::size_t>(n));
   std::atomic<long> next{0}, done{0}, violated{0};
   const auto work = [&] {
-    for (long i; (i = next.fetch_add(1)) < n;) {
+    for (long i = next.fetch_add(1); i < n; i = next.fetch_add(1)) {
       McRow& row = rows[static_cast<std::size_t>(i)];
       row = monteCarloRun(nominal, d, seed, first + i, sim);
       if (row.status == McOutcome::Violated) violated.fetch_add(1);

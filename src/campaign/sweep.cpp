@@ -67,7 +67,7 @@ std::vector<SweepPoint> runSweep(const std::vector<SweepCase>& cases, long runs,
   const std::thread::id caller = std::this_thread::get_id();
   const auto work = [&] {
     const bool report = progress && std::this_thread::get_id() == caller;  // the caller's thread reports as it goes
-    for (std::size_t i; (i = next.fetch_add(1)) < cases.size();) {
+    for (std::size_t i = next.fetch_add(1); i < cases.size(); i = next.fetch_add(1)) {
       out[i] = aggregate(cases[i].values, {nominalRow(cases[i].problem, sim)});
       violated.fetch_add(out[i].violations);
       done.fetch_add(1);

@@ -80,19 +80,22 @@ constexpr std::uint64_t kFilterMagic = kFloat ? 0x6b656570'6f757446ULL : 0x6b656
 enum class Kind : std::uint32_t { Ftsmc = 1, KulumaniLee = 2, GeometricPd = 3 };
 
 struct LawSlot {
-  std::uint64_t magic;
-  Kind kind;
+  std::uint64_t magic = 0;
+  Kind kind = Kind::Ftsmc;
   union Object {
     Object() {}
     // The laws hold no resource; an instance is dropped without a destructor.
     ~Object() {}
+    // A slot lives where the caller's storage is: never copied or moved.
+    Object(const Object&) = delete;
+    Object& operator=(const Object&) = delete;
     FtsmcLaw<R> ftsmc;
     KulumaniLeeLaw<R> kulumani_lee;
     GeometricPdLaw<R> geometric_pd;
   } object;
 };
 struct FilterSlot {
-  std::uint64_t magic;
+  std::uint64_t magic = 0;
   SafetyFilterT<R> filter;
 };
 static_assert(sizeof(LawSlot) <= KEEPOUT_LAW_STORAGE_BYTES && alignof(LawSlot) <= alignof(keepout_law),
