@@ -31,8 +31,11 @@ namespace {
 
 // The part of cone i's approach (S1) that the filter's cheap bounds share
 // with it: the axis in the body frame, g x y_B (|.| = sin phi) and g . y_B.
+// Left uninitialised on purpose: coneGeometry writes every field before
+// any read, and zeroing the step's array of them would add kMaxCones
+// records of stores to the filter's first loop.
 template <typename T>
-struct ConeGeometry {
+struct ConeGeometry {  // NOLINT(cppcoreguidelines-pro-type-member-init): see above
   Vec3T<T> c;   // g x y_B [-]
   T sin_phi;    // |c| [-]
   T cos_phi;    // g . y_B [-]
