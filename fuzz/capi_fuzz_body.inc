@@ -291,6 +291,26 @@ void smallestLambda(Instance<keepout_law>& l, FuzzedDataProvider& in) {
   else expect(!isMisuse(s) && lambda == R(-7), "outside the domain: lambda untouched");
 }
 
+// The sky's cones for a law: any count (the law's or not), any fields, any t.
+void setCones(Instance<keepout_law>& l, FuzzedDataProvider& in) {
+  keepout_cone_motion m[KEEPOUT_MAX_CONES];
+  const std::int32_t count = in.ConsumeIntegralInRange<std::int32_t>(-1, KEEPOUT_MAX_CONES + 1);
+  for (keepout_cone_motion& z : m) {
+    vector(in, z.axis_N, -1.0, 1.0);
+    vector(in, z.axis_rate_N, -0.1, 0.1);
+    vector(in, z.axis_rate_dot_N, -0.01, 0.01);
+    z.half_angle_rad = number(in, 0.0, 3.2);
+    z.half_angle_rate = number(in, -0.01, 0.01);
+    z.half_angle_accel = number(in, -0.001, 0.001);
+  }
+  const R t = number(in, 0.0, 1000.0);
+  ErrorBuffer e(in);
+  const int s = keepout_law_set_cones(&l.storage, m, count, t, e.pointer(), e.size);
+  e.check(s);
+  if (!l.live) return expect(s == KEEPOUT_NOT_INITIALISED, "set_cones of no law");
+  expect(s == KEEPOUT_OK || s == KEEPOUT_INVALID_ARGUMENT, "set_cones: ok or invalid_argument");
+}
+
 void apply(Instance<keepout_safety_filter>& f, FuzzedDataProvider& in) {
   keepout_state x;
   keepout_reference ref;
@@ -324,6 +344,8 @@ void nulls(Instance<keepout_law>& l, Instance<keepout_safety_filter>& f) {
              keepout_law_update(&l.storage, &x, &ref, 0, nullptr) == KEEPOUT_NULL_POINTER &&
              keepout_law_update(nullptr, &x, &ref, 0, &out) == KEEPOUT_NULL_POINTER &&
              keepout_law_reset(nullptr) == KEEPOUT_NULL_POINTER &&
+             keepout_law_set_cones(nullptr, nullptr, 0, 0, nullptr, 0) == KEEPOUT_NULL_POINTER &&
+             keepout_law_set_cones(&l.storage, nullptr, 1, 0, nullptr, 0) == KEEPOUT_NULL_POINTER &&
              keepout_law_internal_state(&l.storage, nullptr) == KEEPOUT_NULL_POINTER &&
              keepout_law_set_internal_state(nullptr, z) == KEEPOUT_NULL_POINTER &&
              keepout_law_internal_state_rate(&l.storage, &x, z, &ref, 0, nullptr) == KEEPOUT_NULL_POINTER &&
@@ -367,7 +389,7 @@ int KEEPOUT_FUZZ_RUN(FuzzedDataProvider& in) {
   for (int step = 0; step < 64 && in.remaining_bytes() > 0; ++step) {
     Instance<keepout_law>& l = pool.laws[in.ConsumeIntegralInRange<int>(0, 1)];
     Instance<keepout_safety_filter>& f = pool.filters[0];
-    switch (in.ConsumeIntegralInRange<int>(0, 11)) {
+    switch (in.ConsumeIntegralInRange<int>(0, 12)) {
       case 0: initFtsmc(l, in); break;
       case 1: initKulumaniLee(l, in); break;
       case 2: initGeometricPd(l, in); break;
@@ -386,6 +408,7 @@ int KEEPOUT_FUZZ_RUN(FuzzedDataProvider& in) {
       case 11:
         if (in.ConsumeBool()) scribble(l, in); else scribble(f, in);
         break;
+      case 12: setCones(l, in); break;
     }
   }
   const char* name = keepout_status_string(in.ConsumeIntegral<std::int32_t>());

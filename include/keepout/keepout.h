@@ -48,6 +48,7 @@ typedef float keepout_real;
 #define keepout_reference keepout_reference_f32
 #define keepout_cone keepout_cone_f32
 #define keepout_cone_set keepout_cone_set_f32
+#define keepout_cone_motion keepout_cone_motion_f32
 #define keepout_ftsmc_config keepout_ftsmc_config_f32
 #define keepout_kulumani_lee_config keepout_kulumani_lee_config_f32
 #define keepout_geometric_pd_config keepout_geometric_pd_config_f32
@@ -65,6 +66,7 @@ typedef float keepout_real;
 #define keepout_law_init_geometric_pd keepout_law_init_geometric_pd_f32
 #define keepout_law_reset keepout_law_reset_f32
 #define keepout_law_update keepout_law_update_f32
+#define keepout_law_set_cones keepout_law_set_cones_f32
 #define keepout_law_internal_state keepout_law_internal_state_f32
 #define keepout_law_set_internal_state keepout_law_set_internal_state_f32
 #define keepout_law_internal_state_rate keepout_law_internal_state_rate_f32
@@ -254,6 +256,29 @@ typedef struct keepout_output {
  *  uninitialised law. */
 keepout_status keepout_law_update(keepout_law* law, const keepout_state* x, const keepout_reference* ref, keepout_real t,
                                   keepout_output* out) KEEPOUT_NOEXCEPT;
+
+/** A constraint where a moving sky puts it at one instant (the C++
+ *  ConeMotion): the zone as stated (a keep-in zone's own axis and
+ *  half-angle), with its rates, inertial frame. */
+typedef struct keepout_cone_motion {
+  keepout_real axis_N[3];           /* the axis y'_i, finite and non-zero (normalised) [-] */
+  keepout_real axis_rate_N[3];      /* w_i, dy'_i/dt = w_i x y'_i (y'_i x dy'_i/dt for a body), finite [rad/s] */
+  keepout_real axis_rate_dot_N[3];  /* dw_i/dt (y'_i x d^2y'_i/dt^2 for a body), finite [rad/s^2] */
+  keepout_real half_angle_rad;      /* theta_i, in [1e-3 deg, pi) [rad] */
+  keepout_real half_angle_rate;     /* d theta_i/dt, finite [rad/s] */
+  keepout_real half_angle_accel;    /* d^2 theta_i/dt^2, finite [rad/s^2] */
+} keepout_cone_motion;
+
+/** The law's constraints where the sky puts them at time t [s] (the C++
+ *  setCones; docs/theory.md, T35): motions[i] for constraint i of the set
+ *  the law was built with, whose kinds and sensors are kept; used from the
+ *  next update on, each axis turning at its rate from t. count must be the
+ *  law's constraint count (any 0 .. KEEPOUT_MAX_CONES for geometric-pd,
+ *  which ignores the cones); motions may be NULL when count is 0.
+ *  KEEPOUT_INVALID_ARGUMENT with the one-line message (as init's) for a
+ *  field outside its domain or a non-finite t, the law unchanged. */
+keepout_status keepout_law_set_cones(keepout_law* law, const keepout_cone_motion* motions, int32_t count,
+                                     keepout_real t, char* error, size_t error_size) KEEPOUT_NOEXCEPT;
 
 /** The law's continuous internal state z, e.g. kulumani-lee's disturbance
  *  estimate delta_hat [N*m], which the caller integrates with

@@ -163,6 +163,54 @@ Result<ConeSet> toConeSet(const keepout_cone_set& c) {
   return set;
 }
 
+// Every field of count motions, and t, as FieldCheck::cones checks a cone.
+void checkMotions(FieldCheck& check, const keepout_cone_motion* motions, std::int32_t count, std::int32_t law_count,
+                  R t) {
+  check.within({"count"}, count, law_count < 0 ? 0 : law_count, law_count < 0 ? kMaxCones : law_count,
+               law_count < 0 ? "in 0 .. KEEPOUT_MAX_CONES (16)" : "the law's constraint count");
+  check.holds({"t"}, static_cast<double>(t), true, "finite");
+  for (int i = 0; check.ok() && i < count; ++i) {
+    const keepout_cone_motion& m = motions[i];
+    check.vector({"motions", i, ".axis_N"}, toVec3(m.axis_N), "finite and non-zero", false);
+    check.finiteVector({"motions", i, ".axis_rate_N"}, toVec3(m.axis_rate_N));
+    check.finiteVector({"motions", i, ".axis_rate_dot_N"}, toVec3(m.axis_rate_dot_N));
+    check.number({"motions", i, ".half_angle_rad"}, static_cast<double>(m.half_angle_rad),
+                 limits::kMinHalfAngleDeg * std::numbers::pi / 180.0, std::numbers::pi, false, true,
+                 "in [1e-3 deg, pi) (limits.hpp, kMinHalfAngleDeg)");
+    check.holds({"motions", i, ".half_angle_rate"}, static_cast<double>(m.half_angle_rate), true, "finite");
+    check.holds({"motions", i, ".half_angle_accel"}, static_cast<double>(m.half_angle_accel), true, "finite");
+  }
+}
+
+// The law's set with each constraint where motions put it, formed in double
+// and rounded once, as a FloatController's setCones rounds a double set.
+// The motions were checked: a refusal that still came is reported.
+template <typename Law>
+keepout_status setLawCones(Law& law, const keepout_cone_motion* motions, R t, char* error, std::size_t size) {
+  ConeSet set = law.cones().template cast<double>();
+  for (int i = 0; i < set.size(); ++i) {
+    const keepout_cone_motion& m = motions[i];
+    ConeMotion cm;
+    cm.axis = toVec3(m.axis_N);
+    cm.axis_rate = toVec3(m.axis_rate_N);
+    cm.axis_rate_dot = toVec3(m.axis_rate_dot_N);
+    cm.half_angle = static_cast<double>(m.half_angle_rad);
+    cm.half_angle_rate = static_cast<double>(m.half_angle_rate);
+    cm.half_angle_accel = static_cast<double>(m.half_angle_accel);
+    const Status s = set.setMotion(i, cm);
+    if (!s) {
+      MessageBuffer(error, size).text("keepout_cone_motion: ").text(s.error().message);
+      return KEEPOUT_INVALID_ARGUMENT;
+    }
+  }
+  const Status s = law.setCones(set.cast<R>(), t);
+  if (!s) {
+    MessageBuffer(error, size).text("keepout_cone_motion: ").text(s.error().message);
+    return KEEPOUT_INVALID_ARGUMENT;
+  }
+  return KEEPOUT_OK;
+}
+
 void putDiagnostics(const ControlOutputT<R>& o, keepout_output& out) {
   put(o.tau_B, out.tau_B);
   const ControlDiagnosticsT<R>& d = o.diag;
@@ -368,6 +416,25 @@ keepout_status keepout_law_update(keepout_law* law, const keepout_state* x, cons
   }
   putDiagnostics(o, *out);
   return static_cast<keepout_status>(o.diag.status);
+}
+
+keepout_status keepout_law_set_cones(keepout_law* law, const keepout_cone_motion* motions, std::int32_t count, R t,
+                                     char* error, std::size_t error_size) noexcept {
+  if (!law || (!motions && count != 0)) return KEEPOUT_NULL_POINTER;
+  LawSlot* s = slot(law);
+  if (!s) return KEEPOUT_NOT_INITIALISED;
+  const int law_count = s->kind == Kind::Ftsmc         ? s->object.ftsmc.cones().size()
+                        : s->kind == Kind::KulumaniLee ? s->object.kulumani_lee.cones().size()
+                                                       : -1;  // geometric-pd: any count
+  FieldCheck check("keepout_cone_motion", error, error_size);
+  checkMotions(check, motions, count, law_count, t);
+  if (!check.ok()) return KEEPOUT_INVALID_ARGUMENT;
+  switch (s->kind) {
+    case Kind::Ftsmc: return setLawCones(s->object.ftsmc, motions, t, error, error_size);
+    case Kind::KulumaniLee: return setLawCones(s->object.kulumani_lee, motions, t, error, error_size);
+    case Kind::GeometricPd: break;
+  }
+  return KEEPOUT_OK;
 }
 
 keepout_status keepout_law_internal_state(const keepout_law* law, R z[3]) noexcept {

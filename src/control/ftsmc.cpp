@@ -51,13 +51,17 @@ TrackingShiftT<T> trackingShift(const std::type_identity_t<PotentialEvalT<T>>& p
                                 const std::type_identity_t<Vec3T<T>>& nu_dot,
                                 const std::type_identity_t<Vec3T<T>>& e_r_dot, std::type_identity_t<T> epsilon) {
   TrackingShiftT<T> k;
-  // sigma = sum_i e_b,i . (nu - rho_i) and its rate, with the turning axes'
-  // sums (zero when no axis turns; docs/constraints.md C7).
+  // sigma = sum_i e_b,i . (nu - rho_i) - Psi_x Z and its rate, with the
+  // turning axes' sums (zero when no axis turns; docs/constraints.md C7)
+  // and the resizing cones' and accelerating axes' (zero without them;
+  // docs/theory.md T33, T34).
   k.sigma = nu.dot(p.e_b) + p.psiRateOwnAxes();
-  const Vec3T<T> e_b_dot = p.ebRate(e_w, nu) - p.psi_x * p.K_rho;
+  const Vec3T<T> e_b_dot = p.ebRate(e_w, nu) - p.psi_x * (p.K_rho - p.D);
   const Vec3T<T> omega = e_w + nu;  // the body's rate [rad/s]
-  const T sigma_dot = k.sigma_dot = nu_dot.dot(p.e_b) + nu.dot(e_b_dot) - p.a.dot(e_w) * p.B_rho -
-                      p.psi_x * (p.KT_rho.dot(omega) - p.rho_J_rho + omega.dot(p.b_x_rho));
+  // d/dt of sum_i b_i . rho_i beyond the turning axes' terms, and Z_dot (T34)
+  const T moving_rest = T(2) * p.D_rho + p.B_rho_dot + p.Z_dot_own - p.D.dot(omega);
+  const T sigma_dot = k.sigma_dot = nu_dot.dot(p.e_b) + nu.dot(e_b_dot) - p.a.dot(e_w) * (p.B_rho + p.Z) -
+                      p.psi_x * (p.KT_rho.dot(omega) - p.rho_J_rho + omega.dot(p.b_x_rho) + moving_rest);
   const T n = p.e_r.squaredNorm() + epsilon * epsilon;
   const T n_dot = T(2) * p.e_r.dot(e_r_dot);
   k.kappa = (k.sigma / n) * p.e_r;
@@ -76,6 +80,16 @@ FtsmcLaw<T>::FtsmcLaw(const FtsmcConfigT<T>& config, const ConeSetT<T>& cones_N)
       cached_R_ND_(Mat3T<T>::Identity()) {}
 
 template <typename T>
+Status FtsmcLaw<T>::setCones(const ConeSetT<T>& cones_N, T t) {
+  const Status shape = sameConeShape<T>(cones_N_, cones_N, t);
+  if (!shape) return shape;
+  cones_N_ = cones_N;
+  cones_t_ = t;
+  cache_valid_ = false;  // cones_D_ is formed again at the next update
+  return Status::success();
+}
+
+template <typename T>
 KEEPOUT_ALWAYS_INLINE const ConeSetT<T>& FtsmcLaw<T>::conesInDesired(const Mat3T<T>& R_ND, T t) {
   // One comparison of R_ND per update decides both the cones' frame and
   // whether R_d = I.
@@ -85,7 +99,8 @@ KEEPOUT_ALWAYS_INLINE const ConeSetT<T>& FtsmcLaw<T>::conesInDesired(const Mat3T
     if (!cones_N_.moving()) cones_D_ = cones_N_.inFrame(R_ND);
     cache_valid_ = true;
   }
-  if (cones_N_.moving()) cones_D_ = cones_N_.atTime(t).inFrame(R_ND);  // the axes turn: a new set at every instant
+  // The axes turn: a new set at every instant, from the instant the cones hold at (T35).
+  if (cones_N_.moving()) cones_D_ = cones_N_.atTime(t - cones_t_).inFrame(R_ND);
   return cones_D_;
 }
 
@@ -204,7 +219,7 @@ DomainStatus FtsmcLaw<T>::smallestLambda(const AttitudeStateT<T>& x, const Attit
   const Mat3T<T> R_DB = ref.R_ND.transpose() * x.R_NB;
   const Vec3T<T> e_w = x.omega_BN_B - R_DB.transpose() * ref.omega_DN_D;
   const PotentialEvalT<T> pot =
-      evaluatePotential<T>(R_DB, conesInDesired(ref.R_ND, T(0)), config_.alpha, config_.constrained, config_.tracking);
+      evaluatePotential<T>(R_DB, conesInDesired(ref.R_ND, cones_t_), config_.alpha, config_.constrained, config_.tracking);
   if (pot.status != DomainStatus::Ok) return pot.status;
   const T h = config_.psi_max - pot.psi;
   if (!(h > T(0))) return DomainStatus::PsiMaxReached;

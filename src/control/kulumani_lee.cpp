@@ -62,7 +62,7 @@ ControlOutputT<T> KulumaniLeeLaw<T>::update(const AttitudeStateT<T>& x, const At
   const Vec& w = x.omega_BN_B;
   const Vec e_W = w - wd_B;
   d.e_w = e_W;
-  const KulumaniLeeEvalT<T> ev = evaluateKulumaniLee<T>(x.R_NB, ref.R_ND, cones_N_.moving() ? cones_N_.atTime(t) : cones_N_, c.G, c.alpha);
+  const KulumaniLeeEvalT<T> ev = evaluateKulumaniLee<T>(x.R_NB, ref.R_ND, conesAt(t), c.G, c.alpha);
   d.tr_Re = ev.tr_Re;
   d.cone = ev.worst_cone;
   d.psi_x = ev.A;
@@ -89,7 +89,7 @@ template <typename T>
 Vec3T<T> KulumaniLeeLaw<T>::internalStateRate(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref,
                                               T t) const {
   if (!finiteInputs(x, ref, t)) return Vec3T<T>::Zero();
-  const KulumaniLeeEvalT<T> ev = evaluateKulumaniLee<T>(x.R_NB, ref.R_ND, cones_N_.moving() ? cones_N_.atTime(t) : cones_N_, config_.G, config_.alpha);
+  const KulumaniLeeEvalT<T> ev = evaluateKulumaniLee<T>(x.R_NB, ref.R_ND, conesAt(t), config_.G, config_.alpha);
   if (ev.status != DomainStatus::Ok) return Vec3T<T>::Zero();
   const Mat3T<T> R_DB = ref.R_ND.transpose() * x.R_NB;
   const Vec3T<T> e_W = x.omega_BN_B - R_DB.transpose() * ref.omega_DN_D;

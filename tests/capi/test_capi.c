@@ -508,6 +508,42 @@ static void contract(void) {
           "the boresight on a cone's axis: inside_cone, the cone named, zero torque");
   }
 
+  /* The sky's cones (keepout_law_set_cones): the cone grown to 0.5 rad about inertial x, the body's x,
+     with rates: the boresight now inside it; refusals leave the law unchanged. */
+  {
+    keepout_cone_motion m = {{1.0, 0.0, 0.0}, {0.0, 0.0, 0.01}, {0.0, 0.0, 0.25}, 0.5, 0.01, 0.0};
+    keepout_output before, after;
+    check(keepout_law_set_cones(NULL, &m, 1, 0.0, NULL, 0) == KEEPOUT_NULL_POINTER &&
+              keepout_law_set_cones(&law, NULL, 1, 0.0, NULL, 0) == KEEPOUT_NULL_POINTER,
+          "set_cones refuses NULL pointers");
+    keepout_law_update(&law, &x, &ref, 0.0, &before);
+    s = keepout_law_set_cones(&law, &m, 2, 0.0, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "keepout_cone_motion.count = 2: must be the law's constraint count"),
+          error);
+    m.half_angle_rad = 4.0;
+    s = keepout_law_set_cones(&law, &m, 1, 0.0, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "keepout_cone_motion.motions[0].half_angle_rad = 4: must be in"),
+          error);
+    m.half_angle_rad = 0.5;
+    m.axis_rate_dot_N[1] = NAN;
+    s = keepout_law_set_cones(&law, &m, 1, 0.0, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "keepout_cone_motion.motions[0].axis_rate_dot_N = [0, nan, 0.25]"),
+          error);
+    m.axis_rate_dot_N[1] = 0.0;
+    s = keepout_law_set_cones(&law, &m, 1, NAN, error, sizeof error);
+    check(s == KEEPOUT_INVALID_ARGUMENT && contains(error, "keepout_cone_motion.t = nan: must be finite"), error);
+    keepout_law_update(&law, &x, &ref, 0.0, &after);
+    check(memcmp(before.tau_B, after.tau_B, sizeof before.tau_B) == 0, "a refused set leaves the law unchanged");
+    check(keepout_law_set_cones(&law, &m, 1, 2.0, error, sizeof error) == KEEPOUT_OK, "the sky's cone is taken");
+    s = keepout_law_update(&law, &x, &ref, 2.0, &out);
+    check(s == KEEPOUT_INSIDE_CONE && out.diag.cone == 0, "the law sees the cone where the sky put it");
+    m.axis_N[0] = 0.0, m.axis_N[1] = 1.0, m.half_angle_rad = 0.3;
+    m.axis_rate_N[2] = 0.0, m.axis_rate_dot_N[2] = 0.0, m.half_angle_rate = 0.0;
+    check(keepout_law_set_cones(&law, &m, 1, 0.0, error, sizeof error) == KEEPOUT_OK, "and the cone put back");
+    keepout_law_update(&law, &x, &ref, 0.0, &after);
+    check(memcmp(before.tau_B, after.tau_B, sizeof before.tau_B) == 0, "the cone put back: the torque as built");
+  }
+
   {
     keepout_real z[3] = {0, 0, 0};
     check(keepout_law_internal_state(&law, z) == KEEPOUT_WRONG_LAW &&

@@ -52,6 +52,32 @@ bool finiteInputs(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, 
   return allCoeffsFinite(x.R_NB, ref.R_ND, x.omega_BN_B, ref.omega_DN_D, ref.omega_dot_DN_D) && std::isfinite(t);
 }
 
+/// Whether a law built with the cones `built` may take `given` from a moving
+/// sky (setCones): the same count, each cone's kind and sensor, the same
+/// boresights bit for bit, every axis unit-length and finite, every rate
+/// finite, and t finite. An InvalidArgument Error naming what differs
+/// otherwise. Allocation-free; what every law's setCones checks first.
+template <typename T>
+Status sameConeShape(const ConeSetT<T>& built, const ConeSetT<T>& given, std::type_identity_t<T> t) {
+  if (!std::isfinite(t)) return Error{ErrorCode::InvalidArgument, "setCones: the time must be finite"};
+  if (given.size() != built.size())
+    return Error{ErrorCode::InvalidArgument, "setCones: the set must hold as many cones as the law was built with"};
+  if (given.sensorCount() != built.sensorCount())
+    return Error{ErrorCode::InvalidArgument, "setCones: the set must hold the sensors the law was built with"};
+  for (int k = 0; k < built.sensorCount(); ++k)
+    if (given.boresight(k) != built.boresight(k))
+      return Error{ErrorCode::InvalidArgument, "setCones: a sensor's boresight differs from the law's"};
+  for (int i = 0; i < built.size(); ++i) {
+    const ConeT<T>& g = given[i];
+    if (g.kind != built[i].kind || g.sensor != built[i].sensor)
+      return Error{ErrorCode::InvalidArgument, "setCones: a cone's kind or sensor differs from the law's"};
+    if (!allCoeffsFinite(g.axis, g.axis_rate, g.axis_rate_dot) ||
+        !std::isfinite(g.half_angle + g.cos_half + g.log_norm + g.half_angle_rate + g.half_angle_accel))
+      return Error{ErrorCode::InvalidArgument, "setCones: a cone's axis, half-angle or rates are not finite"};
+  }
+  return Status::success();
+}
+
 template <typename T>
 struct ControlDiagnosticsT {
   DomainStatus status = DomainStatus::Ok;
@@ -100,6 +126,14 @@ class AttitudeController {
   /// or t gives DomainStatus::NonFinite.
   virtual ControlOutput update(const AttitudeState& x, const AttitudeReference& ref, double t) = 0;
   virtual const char* name() const = 0;
+  /// The cones where a moving sky puts them at time t [s] (inertial frame,
+  /// ConeSetT::setMotion on a copy of the law's set), used from the next
+  /// update on and extrapolated for a later t as docs/theory.md (T35) says.
+  /// Refused with the law unchanged (sameConeShape) for a set of another
+  /// count, kind, sensor or boresight than the law was built with, or a
+  /// non-finite t. geometric-pd, which ignores the cones, accepts any set
+  /// and t. Allocation-free, never throws.
+  virtual Status setCones(const ConeSet& cones_N, double t) = 0;
 
   // Optional continuous internal state z (a 3-vector, e.g. an adaptive
   // disturbance estimate) that is part of the simulated state: the simulator
@@ -134,6 +168,10 @@ class FloatController final : public AttitudeController {
     return law_.update(x.cast<float>(), ref.cast<float>(), static_cast<float>(t)).template cast<double>();
   }
   const char* name() const override { return law_.name(); }
+  /// The cones rounded to float (cast<float>()), as the law's were at construction.
+  Status setCones(const ConeSet& cones_N, double t) override {
+    return law_.setCones(cones_N.cast<float>(), static_cast<float>(t));
+  }
 
   static constexpr bool kHasState = requires(const Law& l) { l.internalState(); };
   bool hasInternalState() const override { return kHasState; }

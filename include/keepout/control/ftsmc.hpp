@@ -123,6 +123,14 @@ class FtsmcLaw {
   FtsmcLaw(const FtsmcConfigT<T>& config, const ConeSetT<T>& cones_N);
 
   void reset() { cache_valid_ = false; }
+  /// The cones where a moving sky puts them at time t [s], from the next
+  /// update on (AttitudeController::setCones; T35): each axis then turns at
+  /// its axis_rate from t, the half-angles and the other rates held.
+  /// Refused (sameConeShape), the law unchanged, for another shape.
+  Status setCones(const ConeSetT<T>& cones_N, T t);
+  /// The cones the law holds, inertial frame, and the instant they hold at [s].
+  const ConeSetT<T>& cones() const { return cones_N_; }
+  T conesTime() const { return cones_t_; }
   /// The torque at (x, ref); t [s] is only checked for finiteness. Never NaN.
   ControlOutputT<T> update(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, T t);
   /// The smallest lambda [1/s] with |S(0)| <= rho(0) at (x, ref), or 0 when
@@ -145,6 +153,7 @@ class FtsmcLaw {
   bool inertia_diagonal_;        // config_.inertia_B is diagonal (principal axes)
   Vec3T<T> inertia_diag_;        // its diagonal [kg*m^2]
   ConeSetT<T> cones_N_;
+  T cones_t_ = T(0);             // the instant cones_N_ holds at (setCones; 0 as built) [s]
   ConeSetT<T> cones_D_;          // cache: cones_N_ expressed in the last R_ND
   Mat3T<T> cached_R_ND_;
   bool R_ND_identity_ = true;    // cached_R_ND_ is the identity (R_d = I)
@@ -163,6 +172,7 @@ class FtsmcController final : public AttitudeController {
     return law_.update(x, ref, t);
   }
   const char* name() const override { return law_.name(); }
+  Status setCones(const ConeSet& cones_N, double t) override { return law_.setCones(cones_N, t); }
   const FtsmcConfig& config() const { return law_.config(); }
 
   /// The smallest lambda [1/s] for which |S(0)| <= rho(0) at (x, ref), or 0

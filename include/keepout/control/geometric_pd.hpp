@@ -38,6 +38,8 @@ class GeometricPdLaw {
   explicit GeometricPdLaw(const GeometricPdConfigT<T>& config) : config_(config) {}
 
   void reset() {}
+  /// It ignores the cones: any set and time are accepted, and nothing changes.
+  Status setCones(const ConeSetT<T>& /*cones_N*/, T /*t*/) { return Status::success(); }
   ControlOutputT<T> update(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, T t) const;
   const char* name() const { return "geometric-pd"; }
   const GeometricPdConfigT<T>& config() const { return config_; }
@@ -57,6 +59,7 @@ class GeometricPdController final : public AttitudeController {
     return law_.update(x, ref, t);
   }
   const char* name() const override { return law_.name(); }
+  Status setCones(const ConeSet& cones_N, double t) override { return law_.setCones(cones_N, t); }
   const GeometricPdConfig& config() const { return law_.config(); }
 
  private:

@@ -92,11 +92,22 @@ class KulumaniLeeLaw {
       : config_(config), cones_N_(cones_N) {}
 
   void reset() { delta_hat_.setZero(); }
+  /// The cones at time t [s], as FtsmcLaw::setCones (T35); refused, the law
+  /// unchanged, for another shape (sameConeShape).
+  Status setCones(const ConeSetT<T>& cones_N, T t) {
+    const Status shape = sameConeShape<T>(cones_N_, cones_N, t);
+    if (!shape) return shape;
+    cones_N_ = cones_N;
+    cones_t_ = t;
+    return Status::success();
+  }
   /// diag: psi = Psi, psi_x = A, psi_y = -sum B_i (so psi = psi_x (1 - psi_y), as for
   /// ftsmc), e_r = e_R, e_w = e_W, S = e_W + c e_R (the update law's error).
   ControlOutputT<T> update(const AttitudeStateT<T>& x, const AttitudeReferenceT<T>& ref, T t) const;
   const char* name() const { return "kulumani-lee"; }
   const KulumaniLeeConfigT<T>& config() const { return config_; }
+  /// The cones the law holds, inertial frame.
+  const ConeSetT<T>& cones() const { return cones_N_; }
 
   const Vec3T<T>& internalState() const { return delta_hat_; }
   void setInternalState(const Vec3T<T>& z) { delta_hat_ = z; }
@@ -106,6 +117,9 @@ class KulumaniLeeLaw {
  private:
   KulumaniLeeConfigT<T> config_;
   ConeSetT<T> cones_N_;
+  T cones_t_ = T(0);  // the instant cones_N_ holds at [s]
+  /// The cones at time t [s]: turned from cones_t_ when an axis turns.
+  ConeSetT<T> conesAt(T t) const { return cones_N_.moving() ? cones_N_.atTime(t - cones_t_) : cones_N_; }
   Vec3T<T> delta_hat_ = Vec3T<T>::Zero();  // [N*m]
 };
 extern template class KulumaniLeeLaw<double>;
@@ -121,6 +135,7 @@ class KulumaniLeeController final : public AttitudeController {
     return law_.update(x, ref, t);
   }
   const char* name() const override { return law_.name(); }
+  Status setCones(const ConeSet& cones_N, double t) override { return law_.setCones(cones_N, t); }
   const KulumaniLeeConfig& config() const { return law_.config(); }
 
   bool hasInternalState() const override { return true; }

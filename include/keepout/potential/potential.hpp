@@ -20,6 +20,9 @@
 //   turning axes (axis_rate, rho_i = R_DB^T w_i in the body frame): dw_i = w_i x (nu - rho_i) dt,
 //           de_r/dt|_own = -(a sum_i b_i.rho_i + Psi_x sum_i J_b,i rho_i),
 //           dPsi/dt|_own = -Psi_x sum_i b_i.rho_i                   docs/constraints.md (C7)
+//   resizing cones (half_angle_rate theta_dot_i, s_i = sin(theta_i) theta_dot_i):
+//           Z = sum_i (s_i/alpha)(1/(1+cos theta_i) - 1/m_i),  D = sum_i s_i c_i/(alpha m_i^2),
+//           de_r/dt|_theta = -Z a + Psi_x D,  dPsi/dt|_theta = -Psi_x Z  docs/theory.md (T30-T33)
 //
 // The cone axes y_i are in the desired frame (ConeSet::inFrame(R_ND)).
 // Numerics (ERRATA "numerical traps"): s^2 and d = 3 - tr R_e are formed from
@@ -82,6 +85,14 @@ struct PotentialEvalT {
   Vec KT_rho = Vec::Zero();  // sum_i J_b,i^T rho_i [1/s]
   T rho_J_rho = T(0);        // sum_i rho_i^T J_b,i rho_i [rad/s^2]
   Vec b_x_rho = Vec::Zero(); // sum_i b_i x rho_i [rad/s]
+  // Resizing cones' and accelerating axes' sums (the same condition; zero
+  // for fixed cones and constantly turning axes), docs/theory.md T30-T34,
+  // with s_i = sin(theta_i) theta_dot_i [rad/s], n_i = 1 + cos theta_i:
+  T Z = T(0);                // sum_i (s_i/alpha)(1/n_i - 1/m_i) = dPsi_y/dt at a fixed state [1/s]
+  Vec D = Vec::Zero();       // sum_i s_i c_i / (alpha m_i^2) = sum_i (s_i/m_i) b_i [1/s]
+  T D_rho = T(0);            // sum_i s_i c_i . rho_i / (alpha m_i^2) [1/s^2]
+  T Z_dot_own = T(0);        // sum_i (1/alpha)(s_dot_i (1/n_i - 1/m_i) + s_i^2 (1/n_i^2 - 1/m_i^2)) [1/s^2]
+  T B_rho_dot = T(0);        // sum_i b_i . R_e^T (d axis_rate_i/dt) [rad/s^2]
 
   /// J_a = (s^2 I + v^) / (4 s): d a = J_a d [1/rad].
   Mat J_a() const { return (s2 * Mat::Identity() + hat(v)) / (T(4) * s); }
@@ -109,9 +120,9 @@ struct PotentialEvalT {
   /// de_b/dt = J_eb_wrt_dR e_w + J_eb_wrt_dy nu [1/s].
   Vec ebRate(const Vec& e_w, const Vec& nu) const { return B * a.dot(e_w) + psi_x * (JB * Vec(e_w + nu)); }
   /// What the axes' own turning adds to de_r/dt [1/s] and dPsi/dt [1/s]
-  /// (zero when no axis turns).
-  Vec erRateOwnAxes() const { return -(a * B_rho + psi_x * K_rho); }
-  T psiRateOwnAxes() const { return -psi_x * B_rho; }
+  /// (zero when no axis turns), with the half-angles' rates (T31, T32).
+  Vec erRateOwnAxes() const { return -(a * (B_rho + Z) + psi_x * (K_rho - D)); }
+  T psiRateOwnAxes() const { return -psi_x * (B_rho + Z); }
 };
 using PotentialEval = PotentialEvalT<double>;
 
@@ -175,6 +186,25 @@ KEEPOUT_ALWAYS_INLINE void turningAxisSums(const Vec3T<T>& rho, const Vec3T<T>& 
   out.b_x_rho += b.cross(rho);
 }
 
+// What a resizing cone (half_angle_rate, half_angle_accel) and an
+// accelerating axis (axis_rate_dot) add to the sums of out, docs/theory.md
+// T30-T34. rho: the axis's rate in the body frame (zero for a fixed axis).
+template <typename T>
+KEEPOUT_NOINLINE void resizingSums(const ConeT<T>& c, const Mat3T<T>& R_DB, const Vec3T<T>& rho, const Vec3T<T>& cg,
+                                   T m, T inv_am, T alpha, PotentialEvalT<T>& out) {
+  if (c.axis_rate_dot != Vec3T<T>::Zero()) out.B_rho_dot += inv_am * cg.dot(R_DB.transpose() * c.axis_rate_dot);
+  if (c.half_angle_rate == T(0) && c.half_angle_accel == T(0)) return;
+  const T sn = std::sin(c.half_angle);
+  const T s = sn * c.half_angle_rate;  // -d cos(theta)/dt [rad/s]
+  const T s_dot = c.cos_half * c.half_angle_rate * c.half_angle_rate + sn * c.half_angle_accel;
+  const T inv_n = T(1) / (T(1) + c.cos_half), inv_m = T(1) / m, inv_alpha = T(1) / alpha;
+  const T s_am2 = s * inv_am * inv_m;  // s_i / (alpha m_i^2)
+  out.Z += s * inv_alpha * (inv_n - inv_m);
+  out.D += s_am2 * cg;
+  out.D_rho += s_am2 * cg.dot(rho);
+  out.Z_dot_own += inv_alpha * (s_dot * (inv_n - inv_m) + s * s * (inv_n * inv_n - inv_m * inv_m));
+}
+
 // The loop over the cones (at most kMaxCones) in one of four forms, chosen
 // once per call: one sensor or several, turning axes or none (the common
 // case pays for neither). False (with out.status) outside the admissible set.
@@ -221,6 +251,10 @@ KEEPOUT_ALWAYS_INLINE bool barrierSums(const Mat3T<T>& R_DB, const ConeSetT<T>& 
       }
       if constexpr (kTurning) {
         if (c.axis_rate != Vec::Zero()) turningAxisSums<T>(R_DB.transpose() * c.axis_rate, g, w, cg, g_w, inv_am, cs, out);
+        if (c.axis_rate_dot != Vec::Zero() || c.half_angle_rate != T(0) || c.half_angle_accel != T(0)) {
+          const Vec rho = c.axis_rate != Vec::Zero() ? Vec(R_DB.transpose() * c.axis_rate) : Vec(Vec::Zero());
+          resizingSums<T>(c, R_DB, rho, cg, m, inv_am, alpha, out);
+        }
       }
     }
   }
