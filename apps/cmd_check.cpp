@@ -183,6 +183,29 @@ void printBaselineGains(const Scenario& sc) {
     fmt::print("(lambda and the bounds below are those of the ftsmc gains)\n");
 }
 
+/// With [epoch]: each body's direction and each constraint's margin at the
+/// start (the initial attitude) and the end (the reference's), from the sky
+/// evaluated directly (docs/sky.md).
+void printSky(const Scenario& sc, const std::optional<SkyCheck>& sky) {
+  if (!sky) return;
+  const auto deg = [](double r) { return r * 180.0 / std::numbers::pi; };
+  fmt::print("sky: epoch {}, {} (N is the GCRF)\n", sc.sky->epoch().formatUtc(0.0, 3)->view(),
+             sc.sky->orbit() ? "with an orbit" : "no orbit: the spacecraft at the geocentre");
+  for (const auto& [what, at] : {std::pair{"start", &sky->start}, std::pair{"end", &sky->end}}) {
+    fmt::print("  {} t = {:.6g} s ({}):", what, at->t_s, sc.sky->epoch().formatUtc(at->t_s, 3)->view());
+    for (int b = 0; b < sky::kBodyCount; ++b) {
+      if (b == static_cast<int>(sky::Body::Earth) && !sc.sky->orbit()) continue;
+      const Vec3& u = at->body_N[static_cast<std::size_t>(b)];
+      fmt::print(" {} [{:.6f}, {:.6f}, {:.6f}]", toString(static_cast<sky::Body>(b)), u.x(), u.y(), u.z());
+    }
+    if (sc.sky->orbit()) fmt::print(", limb radius {:.4f} deg", deg(at->limb_rad));
+    fmt::print("\n    margins ({} attitude) [deg]:", what == std::string("start") ? "initial" : "reference");
+    for (std::size_t i = 0; i < at->margin_rad.size(); ++i)
+      fmt::print(" {} {:.6g}", constraintName(sc, static_cast<int>(i)), deg(at->margin_rad[i]));
+    fmt::print("\n");
+  }
+}
+
 int runCheck(const CheckArgs& a) {
   const Scenario sc = loadScenario(a.scenario, parseOverrides(a.sets));
   requireTrajectoryFits(sc, a.scenario);  // what simulate refuses, check refuses
@@ -194,6 +217,7 @@ int runCheck(const CheckArgs& a) {
   printViability(sc, rep.viability);
   printTorqueLimit(sc, rep.torque_limit);
   printWheels(sc, rep.wheels);
+  printSky(sc, rep.sky);
   printSensing(sc);
   if (!sc.reference.isStatic()) {
     // A profile has a segment per interval, then the spin after its last row.

@@ -536,6 +536,9 @@ const LoopCase kLoopCases[] = {
     {"multi_sensor.toml", {{"actuator.max_torque", "[1, 1, 1]"}, {"safety.filter", "\"cbf\""}}},
     {"multi_sensor_orbit.toml", {}},
     {"profile_scan.toml", {}},
+    // the sky (docs/sky.md): the Sun alone; an orbit with the Sun, the Moon and the Earth, on wheels
+    {"example1_dated.toml", {}},
+    {"leo_star_tracker.toml", {}},
     // what the flight computer sees (docs/sensing.md): the estimator with the filter, a delay and a
     // quantum; with wheels (each motor's torque quantised); with a law's internal state, blind
     {"example2.toml", {{"actuator.max_torque", "[1, 1, 1]"}, {"safety.filter", "\"cbf\""}, {"estimator.type", "\"mekf\""},

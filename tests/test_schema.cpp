@@ -265,6 +265,17 @@ TEST(SchemaLoader, EveryKeyIsReadThroughTheSchema) {
       parseScenario(kFull, "full.toml", {parseOverride("desired={model = \"table\", file = \"" + profile + "\"}")})
           .settings,
       "", read);
+  // The sky (docs/sky.md): an epoch, the three forms of [orbit], body constraints.
+  std::string sky = kFull;
+  const std::string cone = "[[keep_out]]\naxis = [0.9276, 0.3736, 0.0]\n";
+  sky.replace(sky.find(cone), cone.size(),
+              "[epoch]\nutc = \"2027-04-10T09:00:00Z\"\n[[keep_in]]\nbody = \"earth\"\nhalf_angle_deg = 100.0\n"
+              "[[keep_out]]\nbody = \"sun\"\n");
+  for (const char* orbit : {"orbit={model = \"j2\", a_km = 6878, e = 0.001, i_deg = 90, raan_deg = 90, argp_deg = 0, "
+                            "nu_deg = 0}",
+                            "orbit={altitude_km = 500, i_deg = 90, raan_deg = 90}",
+                            "orbit={r_km = [0, 6878, 0], v_km_s = [0, 0, 7.61]}"})
+    collectPatterns(parseScenario(sky, "full.toml", {parseOverride(orbit)}).settings, "", read);
   for (const std::string& leaf : schemaLeaves()) {
     // An attitude table is read when any one of its forms is.
     const std::string table = leaf.substr(0, leaf.rfind('.'));
@@ -348,6 +359,10 @@ TEST(SchemaLoader, EveryRangeIsCheckedWithItsGeneratedMessage) {
     else if (path.starts_with("actuator.wheels.")) base = {pyramidWheels()};
     else if (path.starts_with("disturbance.gravity_gradient.")) base = {gravityGradient()};
     else if (path.starts_with("sensors.") || path.starts_with("estimator.")) base = {parseOverride("estimator.type=mekf")};
+    else if (path.starts_with("orbit.")) {
+      base = {parseOverride("epoch={utc = \"2027-06-01T00:00:00Z\"}")};
+      if (path != "orbit.a_km" && path != "orbit.altitude_km") base.push_back(parseOverride("orbit={a_km = 7000.0}"));
+    }
     std::replace(path.begin(), path.end(), '#', '0');
     for (const double bad : {k.range.lo_closed ? k.range.lo - 1 : k.range.lo, k.range.hi_closed ? k.range.hi + 1 : k.range.hi}) {
       if (!std::isfinite(bad)) continue;

@@ -1,5 +1,7 @@
 #include "keepout/campaign/check.hpp"
 
+#include "keepout/simulation/environment.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -136,12 +138,31 @@ const char* toString(BrakingBound b) {
   return "unbounded";
 }
 
+namespace {
+
+/// The sky at t, the constraints where it puts them, and each margin at R_NB.
+SkyInstant skyAt(const Problem& p, double t, const Mat3& R_NB) {
+  const sky::SkyState s = checked(p.sky->exact(t), "the sky");
+  SkyInstant out;
+  out.t_s = t;
+  for (int b = 0; b < sky::kBodyCount; ++b) out.body_N[static_cast<std::size_t>(b)] = s.body(static_cast<sky::Body>(b)).u_N;
+  out.limb_rad = s.earthLimb().rho_rad;
+  ConeSet cones = p.cones.atTime(t);  // a turning axis at t; a body cone is then set where the sky puts it
+  checked(placeBodyCones(p, s, cones), "the sky's cones");
+  for (int i = 0; i < cones.size(); ++i) out.margin_rad.push_back(cones.angularMargin(i, R_NB));
+  return out;
+}
+
+}  // namespace
+
 CheckReport checkProblem(const Problem& p) {
   CheckReport r;
   r.constraints = constraintChecks(p);
   if (!p.cones.empty()) r.viability = viability(p);
   if (p.actuator.enabled) r.torque_limit = torqueLimit(p);
   if (p.wheels) r.wheels = wheelCheck(p);
+  if (p.sky)
+    r.sky = SkyCheck{skyAt(p, 0.0, p.initial.R_NB), skyAt(p, p.sim.duration, p.referenceAt(p.sim.duration).R_ND)};
   return r;
 }
 

@@ -6,6 +6,10 @@
 #include <algorithm>
 #include <array>
 #include <iterator>
+#include <limits>
+#include <memory>
+
+#include "keepout/simulation/environment.hpp"
 
 namespace keepout {
 
@@ -96,6 +100,42 @@ void appendCell(std::string& out, const Column<Row>& c, const Row& r) {
   }
 }
 
+/// The sky at a row's time, one update per row for all its columns.
+struct SkyAtRow {
+  sky::SkyModel model;
+  double t = std::numeric_limits<double>::quiet_NaN();  // [s] of the state held
+  const sky::SkyState& at(double row_t) {
+    // Within the run's duration, the sky's domain, it cannot fail.
+    if (row_t != t && model.update(row_t)) t = row_t;
+    return model.state();
+  }
+};
+
+/// r_N with an orbit; each moving constraint's axis; the Earth cones' half-angles.
+void skyColumns(Table<TrajectorySample>& t, const TrajectoryLayout& layout) {
+  using S = TrajectorySample;
+  std::shared_ptr<SkyAtRow> sky = layout.sky ? std::make_shared<SkyAtRow>(SkyAtRow{*layout.sky}) : nullptr;
+  if (sky && sky->model.orbit())
+    t.vec3("r_N", "km", "the spacecraft's position, N (the GCRF)",
+           [sky](const S& s) { return Vec3(sky->at(s.t).spacecraft().r_N_km); });
+  for (int i = 0; i < layout.cones.size(); ++i) {
+    const std::size_t ui = static_cast<std::size_t>(i);
+    const BodyBinding b = layout.bodies[ui];
+    const Cone c = layout.cones[i];
+    const std::string& name = layout.constraints[ui];
+    if (b.bound)
+      t.vec3("axis_" + name, "-", fmt::format("axis of {}: the {}'s direction, N", layout.labels[ui], toString(b.body)),
+             [sky, b](const S& s) { return Vec3(bodyConeMotion(b, sky->at(s.t)).axis); });
+    else if (c.axis_rate != Vec3::Zero())
+      t.vec3("axis_" + name, "-", fmt::format("axis of {}, turning at axis_rate, N", layout.labels[ui]),
+             [c](const S& s) { return Vec3(c.kind == ConstraintKind::KeepIn ? Vec3(-c.axisAt(s.t)) : c.axisAt(s.t)); });
+    if (b.bound && b.body == sky::Body::Earth)
+      t.real("half_angle_" + name + "_deg", "deg",
+             fmt::format("half-angle of {}: half_angle_deg plus the Earth limb's radius", layout.labels[ui]),
+             [sky, b](const S& s) { return bodyConeMotion(b, sky->at(s.t)).half_angle * 180.0 / std::numbers::pi; });
+  }
+}
+
 }  // namespace
 
 TrajectoryLayout TrajectoryLayout::of(const Problem& p) {
@@ -109,6 +149,9 @@ TrajectoryLayout TrajectoryLayout::of(const Problem& p) {
   l.filter = p.safety.enabled;
   l.n_wheels = p.wheels ? p.wheels->size() : 0;
   l.estimator = p.sensing.estimated();
+  l.sky = p.sky;
+  l.cones = p.cones;
+  l.bodies = p.cone_bodies;
   return l;
 }
 
@@ -156,6 +199,7 @@ std::vector<TrajectoryColumn> trajectoryColumns(const TrajectoryLayout& layout) 
     t.vec3(fmt::format("b_{}", layout.sensors[k]), "-",
            fmt::format("boresight of sensor {}, inertial frame", layout.sensors[k]),
            [k](const S& s) { return s.sensor_b_N[k]; });
+  skyColumns(t, layout);
   t.real("margin_deg", "deg", "smallest angular margin over the constraints",
          [n_cones](const S& s) { return n_cones > 0 ? std::optional(s.min_margin_deg) : std::nullopt; },
          "the scenario has no constraints");

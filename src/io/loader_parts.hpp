@@ -44,6 +44,18 @@ void checkOverlaps(const Section& constraints, Scenario& s);
 /// the identity when absent and the key has a default.
 Mat3 readAttitude(const Section& parent, std::vector<std::string>& warnings, std::string_view key = "attitude");
 
+// ---- read_sky.cpp: [epoch], [orbit], body constraints (docs/sky.md) ------------
+/// [epoch] and [orbit] into s.sky; before the constraints.
+void readSky(const Section& top, Scenario& s);
+/// Constraint `index`'s `body` (table c, stated half-angle half_rad [rad])
+/// into s.cone_bodies: refused with axis or axis_rate, without [epoch], and
+/// for the Earth without [orbit] or with theta + the perigee's limb radius >= pi.
+void readBody(const Section& c, Scenario& s, int index, double half_rad);
+/// Every body cone where the sky is at t = 0 (after the constraints).
+void placeBodies(Scenario& s);
+/// The run's end inside the sky's range (after [simulation]).
+void checkSkyDuration(const Section& simulation, const Scenario& s);
+
 // ---- read_reference.cpp: [initial], [desired] -----------------------------------
 void readStates(const Section& top, Scenario& s);
 

@@ -1,5 +1,7 @@
 #include "keepout/io/output.hpp"
 
+#include "keepout/simulation/checked.hpp"
+
 #include <numbers>
 #include <fmt/format.h>
 
@@ -113,8 +115,17 @@ nlohmann::ordered_json summaryJson(const Problem& p, const RunSummary& s) {
                      {"axis_rate", vec(c.axis_rate)},
                      {"min_margin_deg", margins ? nlohmann::ordered_json(s.cone_min_margin_deg[ui]) : nullptr},
                      {"min_margin_t_s", margins ? nlohmann::ordered_json(s.cone_min_margin_t_s[ui]) : nullptr}});
+    // A body cone's axis, half-angle and rate above are the sky's at t = 0.
+    if (p.cone_bodies[ui].bound) cones.back()["body"] = toString(p.cone_bodies[ui].body);
   }
   j["cones"] = cones;
+  if (p.sky) {
+    // The UTC of t = 0 and of the run's last instant (docs/sky.md).
+    const double t_end = s.terminated_t_s ? *s.terminated_t_s : p.sim.duration;
+    j["epoch_utc"] = std::string(checked(p.sky->epoch().formatUtc(0.0, 3)).view());
+    j["end_utc"] = std::string(checked(p.sky->epoch().formatUtc(t_end, 3)).view());
+    j["orbit"] = p.sky->orbit().has_value();
+  }
   nlohmann::ordered_json wheels = nlohmann::ordered_json::array();
   for (int i = 0; p.wheels && i < p.wheels->size(); ++i) {
     const WheelSpec& w = p.wheels->wheel(i);

@@ -101,14 +101,20 @@ void readConstraints(const Section& top, Scenario& s) {
       const Section c = top.subAt(key, i);
       readName(c, key, i, s.cone_names, "constraint (keep_out or keep_in)");
       const int sensor = readSensorRef(c, s.sensor_names);
-      const Vec3 axis_N = readDirection(c, "axis", s.warnings);
       const double half_rad = c.number("half_angle_deg") * kRadPerDeg;
+      const bool body = c.has("body");
+      if (body) readBody(c, s, s.cones.size(), half_rad);
+      else if (!c.has("axis"))
+        c.fail("axis", "required: give axis = [x, y, z] (inertial frame), or body = \"sun\", \"moon\" or \"earth\"");
+      // A body cone's axis is the sky's (placeBodies, once every cone is read).
+      const Vec3 axis_N = body ? Vec3::UnitX() : readDirection(c, "axis", s.warnings);
       Cone cone =
           checked(kind == ConstraintKind::KeepIn ? Cone::keepIn(axis_N, half_rad) : Cone::fromAxisAngle(axis_N, half_rad));
-      cone.axis_rate = c.vec3("axis_rate");
+      if (!body) cone.axis_rate = c.vec3("axis_rate");
       checked(s.cones.add(cone, sensor));
     }
   }
+  placeBodies(s);
 }
 
 void checkOverlaps(const Section& constraints, Scenario& s) {

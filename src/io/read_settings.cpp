@@ -4,9 +4,44 @@
 #include <numbers>
 #include "loader_parts.hpp"
 #include "keepout/limits.hpp"
+#include "keepout/sky/constants.hpp"
 #include "keepout/tolerances.hpp"
 
 namespace keepout::detail {
+
+namespace {
+
+/// [disturbance.gravity_gradient] of a circular orbit given by its keys (G1).
+GravityGradient circularGravityGradient(const Section& gg, Scenario& s) {
+  GravityGradient g;
+  g.mean_motion = gg.number("mean_motion");
+  g.nadir0_N = readDirection(gg, "nadir", s.warnings);
+  const Vec3 normal = readDirection(gg, "orbit_normal", s.warnings);
+  if (std::abs(normal.dot(g.nadir0_N)) > tol::kOrbitNormal)
+    gg.fail("orbit_normal", fmt::format("must be perpendicular to nadir (cosine {:.3g}, allowed {:g})",
+                                        normal.dot(g.nadir0_N), tol::kOrbitNormal));
+  g.orbit_normal_N = (normal - normal.dot(g.nadir0_N) * g.nadir0_N).normalized();
+  return g;
+}
+
+/// The gravity gradient of [orbit]: the simulator takes the nadir and
+/// n^2 = mu / |r|^3 from the orbit at each RK4 stage (docs/sky.md); the
+/// fields here are the orbit at t = 0, and the mean motion the perigee's,
+/// the largest, so that bound() bounds the torque over the orbit.
+GravityGradient orbitGravityGradient(const Section& gg, const sky::Orbit& orbit) {
+  for (const char* k : {"mean_motion", "nadir", "orbit_normal"})
+    if (gg.has(k))
+      gg.fail(k, "not used with an [orbit] table, which gives the nadir and the mean motion: remove one of them");
+  const sky::OrbitState x = orbit.at(0.0);
+  GravityGradient g;
+  const double r_p = orbit.semiMajorAxis_km() * (1.0 - orbit.eccentricity());  // [km]
+  g.mean_motion = std::sqrt(sky::kMuEarth / (r_p * r_p * r_p));
+  g.nadir0_N = -x.r_N_km.normalized();
+  g.orbit_normal_N = x.r_N_km.cross(x.v_N_km_s).normalized();
+  return g;
+}
+
+}  // namespace
 
 void readDisturbance(const Section& d, Scenario& s) {
   const std::string model = d.choice("model");
@@ -18,14 +53,7 @@ void readDisturbance(const Section& d, Scenario& s) {
   const Section gg = d.sub("gravity_gradient");
   if (gg.present() || model == "gravity_gradient") {
     if (!gg.present()) d.fail("model", "\"gravity_gradient\" needs a [disturbance.gravity_gradient] table");
-    GravityGradient g;
-    g.mean_motion = gg.number("mean_motion");
-    g.nadir0_N = readDirection(gg, "nadir", s.warnings);
-    const Vec3 normal = readDirection(gg, "orbit_normal", s.warnings);
-    if (std::abs(normal.dot(g.nadir0_N)) > tol::kOrbitNormal)
-      gg.fail("orbit_normal", fmt::format("must be perpendicular to nadir (cosine {:.3g}, allowed {:g})",
-                                          normal.dot(g.nadir0_N), tol::kOrbitNormal));
-    g.orbit_normal_N = (normal - normal.dot(g.nadir0_N) * g.nadir0_N).normalized();
+    GravityGradient g = s.sky && s.sky->orbit() ? orbitGravityGradient(gg, *s.sky->orbit()) : circularGravityGradient(gg, s);
     // The mass distribution's inertia: the wheels locked (the simulator refreshes it per run).
     g.inertia_B = s.inertia_B + (s.wheels ? s.wheels->spinInertiaB() : Mat3::Zero());
     s.disturbance.gravity_gradient = g;

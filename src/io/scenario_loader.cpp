@@ -205,6 +205,7 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   const Section sc = top.sub("spacecraft");
   s.inertia_B = readInertia(sc);
   readActuator(top.sub("actuator"), s);
+  readSky(top, s);
   readConstraints(top, s);
   const Section constraints = top.sub("constraints");
   s.strict_assumption3 = constraints.boolean("strict_assumption3");
@@ -213,6 +214,7 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   readDisturbance(top.sub("disturbance"), s);
   readController(top.sub("controller"), s);
   s.sim = readSimulation(top.sub("simulation"));
+  checkSkyDuration(top.sub("simulation"), s);
   s.safety = readSafety(top.sub("safety"), s);
   s.sensing = readSensing(top, s);
   s.montecarlo = readMonteCarlo(top.sub("montecarlo"));

@@ -66,7 +66,13 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "keep_out.#.sensor", .type = T::String, .def = computed("the first sensor"),
      .also = "a `[[sensor]]` name (`boresight` without `[[sensor]]` tables)",
      .description = "the sensor whose boresight must stay outside the cone"},
-    {.path = "keep_out.#.axis", .type = T::Vector3, .def = required(), .also = "non-zero",
+    {.path = "keep_out.#.body", .type = T::Enum, .choices = "sun moon earth",
+     .also = "not with `axis` or `axis_rate`; needs `[epoch]`, and `earth` needs `[orbit]`",
+     .description = "the axis is this body's direction from the spacecraft at t, as the sky gives it "
+                    "([sky.md](sky.md)): the Sun and the Moon at their stated half-angle, the Earth's half-angle "
+                    "`half_angle_deg` plus the limb's apparent radius `asin(R_E / |r|)`"},
+    {.path = "keep_out.#.axis", .type = T::Vector3,
+     .def = computed("**required** without `body`; not allowed with it"), .also = "non-zero",
      .description = "the cone axis y', inertial frame; normalised, with a warning when its norm is not 1 to within "
                     "1e-9"},
     {.path = "keep_out.#.axis_rate", .type = T::Vector3, .def = value(0), .unit = "rad/s",
@@ -84,7 +90,13 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "keep_in.#.sensor", .type = T::String, .def = computed("the first sensor"),
      .also = "a `[[sensor]]` name (`boresight` without `[[sensor]]` tables)",
      .description = "the sensor whose boresight must stay inside the zone"},
-    {.path = "keep_in.#.axis", .type = T::Vector3, .def = required(), .also = "non-zero",
+    {.path = "keep_in.#.body", .type = T::Enum, .choices = "sun moon earth",
+     .also = "not with `axis` or `axis_rate`; needs `[epoch]`, and `earth` needs `[orbit]`",
+     .description = "the axis is this body's direction from the spacecraft at t, as the sky gives it "
+                    "([sky.md](sky.md)): the Sun and the Moon at their stated half-angle, the Earth's half-angle "
+                    "`half_angle_deg` plus the limb's apparent radius `asin(R_E / |r|)`"},
+    {.path = "keep_in.#.axis", .type = T::Vector3,
+     .def = computed("**required** without `body`; not allowed with it"), .also = "non-zero",
      .description = "the zone's axis y, inertial frame; normalised, with a warning when its norm is not 1 to within "
                     "1e-9"},
     {.path = "keep_in.#.axis_rate", .type = T::Vector3, .def = value(0), .unit = "rad/s",
@@ -94,6 +106,34 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
      .range = closedOpen(limits::kMinHalfAngleDeg, 180), .unit = "deg",
      .also = "the lower end is `limits::kMinHalfAngleDeg`, 3.6 arcsec",
      .description = "the half-angle theta: the boresight must stay within this angle of the axis"},
+    {.path = "epoch.utc", .type = T::String, .def = required("**required** with the table"),
+     .also = "ISO 8601 UTC, `YYYY-MM-DDTHH:MM:SS[.f]Z` (1 to 9 decimals), years 1900 to 2099",
+     .description = "the UTC instant of t = 0 ([sky.md](sky.md), \"Time\"); `t` stays seconds from it. "
+                    "Without `[epoch]` the run has no date and no body constraint"},
+    {.path = "orbit.model", .type = T::Enum, .choices = "kepler j2", .def = text("kepler"),
+     .description = "the two-body ellipse, or with the secular first-order J2 rates of the node, the argument "
+                    "of perigee and the mean anomaly ([sky.md](sky.md), \"Orbit\"). N is then the GCRF"},
+    {.path = "orbit.a_km", .type = T::Number, .range = gt(0), .unit = "km",
+     .also = "exactly one of `a_km`, `altitude_km`, or `r_km` with `v_km_s`; perigee `a (1 - e)` above "
+             "R_E = 6378.137 km",
+     .description = "the semi-major axis"},
+    {.path = "orbit.altitude_km", .type = T::Number, .range = gt(0), .unit = "km", .also = "not with `e`",
+     .description = "a circular orbit this far above R_E = 6378.137 km; its argument of latitude at t = 0 is "
+                    "`argp_deg + nu_deg`"},
+    {.path = "orbit.e", .type = T::Number, .def = value(0), .range = closedOpen(0, 1),
+     .description = "the eccentricity (closed orbits only)"},
+    {.path = "orbit.i_deg", .type = T::Number, .def = value(0), .range = closed(0, 180), .unit = "deg",
+     .description = "the inclination to N's equator (the ICRS one)"},
+    {.path = "orbit.raan_deg", .type = T::Number, .def = value(0), .unit = "deg",
+     .description = "the right ascension of the ascending node, from N's x axis"},
+    {.path = "orbit.argp_deg", .type = T::Number, .def = value(0), .unit = "deg",
+     .description = "the argument of perigee"},
+    {.path = "orbit.nu_deg", .type = T::Number, .def = value(0), .unit = "deg",
+     .description = "the true anomaly at t = 0"},
+    {.path = "orbit.r_km", .type = T::Vector3, .unit = "km", .also = "with `v_km_s`; not with the elements",
+     .description = "the position at t = 0 in N (the GCRF); under `j2` the mean state"},
+    {.path = "orbit.v_km_s", .type = T::Vector3, .unit = "km/s", .also = "with `r_km`; an elliptic orbit",
+     .description = "the velocity at t = 0 in N"},
     {.path = "initial.attitude", .type = T::Attitude, .def = required(),
      .description = "`R_NB(0)`, body to inertial; see \"Attitudes\" below"},
     {.path = "initial.omega", .type = T::Vector3, .def = value(0), .unit = "rad/s",
@@ -143,14 +183,18 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "disturbance.phase", .type = T::Vector3, .def = value(0), .unit = "rad", .used_with = "sinusoid",
      .description = "`phi` in `tau_k = a_k sin(w_k t + phi_k)`"},
     {.path = "disturbance.gravity_gradient.mean_motion", .type = T::Number,
-     .def = required("**required** with the table (and for model `gravity_gradient`)"), .range = gt(0),
+     .def = computed("**required** with the table (and for model `gravity_gradient`) without `[orbit]`; not "
+                     "allowed with `[orbit]`, whose `mu / |r|^3` it is then"),
+     .range = gt(0),
      .unit = "rad/s",
      .description = "the circular orbit's mean motion `n`: `tau = 3 n^2 r_B x (I r_B)`, added to the model's torque "
                     "([theory.md](theory.md), (G1))"},
-    {.path = "disturbance.gravity_gradient.nadir", .type = T::Vector3, .def = required(), .also = "non-zero",
+    {.path = "disturbance.gravity_gradient.nadir", .type = T::Vector3,
+     .def = computed("**required** without `[orbit]`; not allowed with it"), .also = "non-zero",
      .description = "the nadir `r_N(0)`, inertial frame, at t = 0; normalised, with a warning when its norm is not "
                     "1 to within 1e-9"},
-    {.path = "disturbance.gravity_gradient.orbit_normal", .type = T::Vector3, .def = required(),
+    {.path = "disturbance.gravity_gradient.orbit_normal", .type = T::Vector3,
+     .def = computed("**required** without `[orbit]`; not allowed with it"),
      .also = "non-zero and perpendicular to `nadir` (to 1e-6 in cosine)",
      .description = "the orbit normal `o_N`, inertial frame: the nadir turns about it, "
                     "`r_N(t) = cos(n t) r_N(0) + sin(n t) o_N x r_N(0)`"},
@@ -402,44 +446,6 @@ constexpr bool defaultsAllowed() {
 static_assert(pathsUnique(), "two schema entries share a path");
 static_assert(defaultsAllowed(), "a schema default is outside its own range or choices");
 
-std::string num(double x) { return fmt::format("{}", x); }
-
-std::string rangeText(const Range& r) {
-  const bool lo = r.lo != -kInf, hi = r.hi != kInf;
-  if (lo && hi)
-    return fmt::format("in {}{}, {}{}", r.lo_closed ? '[' : '(', num(r.lo), num(r.hi), r.hi_closed ? ']' : ')');
-  if (lo) return fmt::format("{} {}", r.lo_closed ? ">=" : ">", num(r.lo));
-  return fmt::format("{} {}", r.hi_closed ? "<=" : "<", num(r.hi));
-}
-
-/// A table count: "at most 16", "one or more", "at least 2", "2 to 5".
-std::string countText(const Range& r) {
-  const double least = r.lo_closed ? r.lo : r.lo + 1;
-  if (r.hi == kInf) return least == 1 ? std::string("one or more") : fmt::format("at least {}", num(least));
-  if (r.lo <= 0) return fmt::format("at most {}", num(r.hi_closed ? r.hi : r.hi - 1));
-  return fmt::format("{} to {}", num(r.lo), num(r.hi));
-}
-
-/// The words, each in quotes, joined by sep: listed({"a", "b"}, "`", ", ") = "`a`, `b`".
-std::string listed(const std::vector<std::string_view>& ws, std::string_view quote, std::string_view sep) {
-  std::string s;
-  for (std::string_view w : ws) s += fmt::format("{}{}{}{}", s.empty() ? "" : sep, quote, w, quote);
-  return s;
-}
-
-std::vector<std::string_view> formNames() {
-  std::vector<std::string_view> out;
-  for (const SchemaKey& f : kAttitudeForms) out.push_back(f.path);
-  return out;
-}
-
-/// "model = \"slew\"" or "model = \"constant\" or \"spin\"".
-std::string modelsText(const SchemaKey& k) {
-  return fmt::format("{} = {}", k.selector, listed(schemaWords(k.used_with), "\"", " or "));
-}
-
-std::string unitSuffix(const SchemaKey& k) { return k.unit.empty() ? "" : fmt::format(" [{}]", k.unit); }
-
 bool isForm(const SchemaKey& k) { return &k >= kAttitudeForms.data() && &k < kAttitudeForms.data() + kAttitudeForms.size(); }
 
 }  // namespace
@@ -487,75 +493,6 @@ const std::vector<std::string>& schemaLeaves() {
     return out;
   }();
   return leaves;
-}
-
-std::vector<std::string_view> schemaWords(std::string_view list) {
-  std::vector<std::string_view> out;
-  for (std::size_t from = 0; from < list.size();) {
-    const std::size_t end = std::min(list.find(' ', from), list.size());
-    out.push_back(list.substr(from, end - from));
-    from = end + 1;
-  }
-  return out;
-}
-
-std::string allowedText(const SchemaKey& k) {
-  switch (k.type) {
-    case T::Enum: return listed(schemaWords(k.choices), "`", ", ");
-    case T::NumberOrAuto: return fmt::format("`\"auto\"`, or a number {}", rangeText(k.range));
-    case T::TableArray: return k.range.any() ? "" : countText(k.range) + " tables";
-    case T::Boolean: return "`true` or `false`";
-    case T::Attitude: return "exactly one of " + listed(formNames(), "`", ", ");
-    case T::Integer: return "integer " + rangeText(k.range);
-    case T::IntegerList: return "integers, each " + rangeText(k.range);
-    case T::Vector3:
-    case T::Quaternion: return k.range.any() ? "" : "each component " + rangeText(k.range);
-    default: return k.range.any() ? "" : rangeText(k.range);
-  }
-}
-
-std::string mustText(const SchemaKey& k) {
-  switch (k.type) {
-    case T::Enum: return "must be one of: " + listed(schemaWords(k.choices), "", ", ");
-    case T::NumberOrAuto: return fmt::format("must be \"auto\" or a number {}{}", rangeText(k.range), unitSuffix(k));
-    case T::TableArray: return fmt::format("must be {} [[{}]] tables", countText(k.range), k.path);
-    case T::Integer: return fmt::format("must be an integer {}{}", rangeText(k.range), unitSuffix(k));
-    case T::IntegerList: return fmt::format("must be an array of integers, each {}", rangeText(k.range));
-    case T::Vector3:
-    case T::Quaternion: return fmt::format("each component must be {}{}", rangeText(k.range), unitSuffix(k));
-    default: return fmt::format("must be {}{}", rangeText(k.range), unitSuffix(k));
-  }
-}
-
-std::string requiredText(const SchemaKey& k) {
-  std::string s = "required";
-  if (!k.used_with.empty()) s += " for " + modelsText(k);
-  if (k.type == T::Attitude) return s + ": give exactly one of " + listed(formNames(), "", ", ");
-  if (k.type == T::Enum || !k.range.any()) return s + ": " + mustText(k);
-  return s + unitSuffix(k);
-}
-
-bool isChoice(const SchemaKey& k, std::string_view value) { return contains(k.choices, value); }
-
-bool usedWith(const SchemaKey& k, std::string_view model) { return k.used_with.empty() || contains(k.used_with, model); }
-
-std::string unusedText(const SchemaKey& k, std::string_view model) {
-  return fmt::format("not used with {} = \"{}\" (only with {})", k.selector, model, modelsText(k));
-}
-
-nlohmann::ordered_json settingsJson(const Scenario& sc, std::string_view table) {
-  const nlohmann::ordered_json* at = &sc.settings;
-  for (std::size_t from = 0; !table.empty() && from <= table.size();) {
-    const std::size_t end = std::min(table.find('.', from), table.size());
-    const std::string seg(table.substr(from, end - from));
-    if (!at->is_object() || !at->contains(seg)) {
-      const SchemaKey* k = findSchemaKey(table);
-      return k && k->type == T::TableArray ? nlohmann::ordered_json::array() : nlohmann::ordered_json::object();
-    }
-    at = &(*at)[seg];
-    from = end + 1;
-  }
-  return *at;
 }
 
 }  // namespace keepout

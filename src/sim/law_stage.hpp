@@ -78,8 +78,10 @@ class LawStage {
 
   /// At control instant t: the law at the state it reads and the
   /// reference, then the filter; stored is the actuator's momentum inside
-  /// the body at t (Actuator::stored()).
-  LawStep step(const AttitudeState& seen, const AttitudeReference& ref, double t, const StoredMomentum& stored);
+  /// the body at t (Actuator::stored()). cones_N are the constraints at t
+  /// (Environment::cones()), held over the period.
+  LawStep step(const AttitudeState& seen, const AttitudeReference& ref, const ConeSet& cones_N, double t,
+               const StoredMomentum& stored);
 
   /// The internal state the plant integrates over the period, from the
   /// last step's z; null when the law has none.
@@ -110,9 +112,15 @@ class LawStage {
 // member instead, it went through a copy on the chain from the state to the
 // torque, and Example 1's run took 5 % longer (docs/performance.md, "The
 // simulator as components").
-inline LawStep LawStage::step(const AttitudeState& seen, const AttitudeReference& ref, double t,
-                              const StoredMomentum& stored) {
+inline LawStep LawStage::step(const AttitudeState& seen, const AttitudeReference& ref,
+                              [[maybe_unused]] const ConeSet& cones_N, double t, const StoredMomentum& stored) {
   t_ctrl_ = t;
+  // THE place where the law is to be fed the moving cones (a sky's, each
+  // control period): the laws read their cones at construction, and
+  // extrapolate a moving one from there at its t = 0 rate (ConeSet::atTime;
+  // docs/sky.md, "What the simulator does"). When the laws take
+  // setCones(cones_N, t), it is called here, when cones_N.moving(). The
+  // filter refuses moving cones at load, so its cones are the problem's.
   double est_margin_rad = 0.0;
   if (const SensingLoop* s = est_.sensing(); s && filter_.on()) {
     est_margin_rad = s->estimationMargin(p_.inertia_B, brake_);

@@ -46,7 +46,7 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     const double t = static_cast<double>(k) * T;
     const AttitudeReference ref = reference(t);
     env.step(t);
-    const LawStep u = law.step(est.step(k, plant.state()), ref, t, stored);
+    const LawStep u = law.step(est.step(k, plant.state()), ref, env.cones(), t, stored);
     const ActuatorOutput a = act.step({delay.step(k, u.f.tau_B), plant.state(), delay.quantiser()});
     if (metrics.step({k, t, plant.state(), ref, u, a})) break;
     stored = a.stored;

@@ -178,6 +178,19 @@ profile_case profile_not_a_number "line 2: column q_x = 'abc'" $'t, q_w, q_x, q_
 edited '[disturbance]' $'[desired]\nmodel = "table"\nfile = "no_such.csv"\n[disturbance]' >"$tmp/profile_no_file.toml"
 check_run profile_no_file "$tmp/no_such.csv" "cannot open file" "$tmp/profile_no_file.toml" simulate
 check_run profile_no_file "$tmp/no_such.csv" "cannot open file" "$tmp/profile_no_file.toml" check
+# The sky (docs/sky.md): [epoch], [orbit], body constraints.
+EPOCH=$'[epoch]\nutc = "2027-06-01T00:00:00Z"'
+AXIS='axis = [0.9276, 0.3736, 0.0]'
+bad epoch_malformed "epoch.utc" edited '[initial]' $'[epoch]\nutc = "2027-06-01 00:00:00"\n[initial]'
+bad epoch_before_1900 "epoch.utc" edited '[initial]' $'[epoch]\nutc = "1899-12-31T00:00:00Z"\n[initial]'
+bad orbit_e_one "orbit.e" edited '[initial]' "$EPOCH"$'\n[orbit]\na_km = 7000.0\ne = 1.0\n[initial]'
+bad orbit_perigee_below_surface "orbit.a_km" edited '[initial]' "$EPOCH"$'\n[orbit]\na_km = 7000.0\ne = 0.1\n[initial]'
+bad body_with_axis "keep_out.0.body" edited "$AXIS" $'body = "sun"\n'"$AXIS"
+bad body_without_epoch "keep_out.0.body" edited "$AXIS" 'body = "sun"'
+earth_without_orbit() { edited '[initial]' "$EPOCH"$'\n[initial]' | sed 's/^axis = .*/body = "earth"/'; }
+bad earth_without_orbit "keep_out.0.body" earth_without_orbit
+bad gravity_keys_with_orbit "disturbance.gravity_gradient.mean_motion" edited 'bound = 0.9' \
+  $'bound = 0.9\n[disturbance.gravity_gradient]\nmean_motion = 0.0011\nnadir = [0, 0, -1]\norbit_normal = [0, 1, 0]\n'"$EPOCH"$'\n[orbit]\naltitude_km = 500.0'
 # Overrides: a bad value (reported against the file) and an unknown key.
 valid="$tmp/valid.toml"
 check_run set_bad_value "$valid" "controller.p" "$valid" simulate --set controller.p=2

@@ -7,6 +7,7 @@
 // CheckReport (apps/cmd_check.cpp), Python turns it into a dict
 // (keepout.check). Angles are in radians, as in the rest of the library.
 
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -88,11 +89,27 @@ struct WheelCheck {
   std::optional<SlewCheck> slew;     // none when the start is the target (theta = 0)
 };
 
+/// The sky at one instant of the run, evaluated directly (SkyModel::exact,
+/// no interpolation), with the constraints where it puts them (docs/sky.md).
+struct SkyInstant {
+  double t_s = 0.0;                                    // [s] from the epoch
+  std::array<Vec3, sky::kBodyCount> body_N{};          // each body's unit direction from the spacecraft, by sky::Body (the Earth's zero without an orbit) [-]
+  double limb_rad = 0.0;                               // the Earth limb's radius (0 without an orbit) [rad]
+  std::vector<double> margin_rad;                      // each constraint's angular margin, > 0 where it holds [rad]
+};
+
+/// With [epoch]: the start (t = 0, the initial attitude) and the end
+/// (t = duration, the reference's attitude there).
+struct SkyCheck {
+  SkyInstant start, end;
+};
+
 struct CheckReport {
   std::vector<ConstraintCheck> constraints;  // one per cone, in cone order
   std::optional<ViabilityCheck> viability;   // none without cones
   std::optional<TorqueLimitCheck> torque_limit;  // none without a torque box (actuator.enabled)
   std::optional<WheelCheck> wheels;          // none without wheels
+  std::optional<SkyCheck> sky;               // none without [epoch]
 };
 
 /// The analyses of a validated problem. The torque-limit and wheel analyses

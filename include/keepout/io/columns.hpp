@@ -51,6 +51,13 @@ struct TrajectoryLayout {
   bool filter = false;                   // `[safety] filter = "cbf"`: h_min is filled
   int n_wheels = 0;                      // reaction wheels: their speeds, torques and H_N
   bool estimator = false;                // [estimator] type = "mekf": est_err_deg, bias_est_x/y/z, est_3sigma_deg, tracker_valid
+  // The moving sky (docs/sky.md): r_N_x/y/z with an orbit, axis_<name>_x/y/z
+  // per constraint whose axis moves (a body's, or turning at axis_rate) and
+  // half_angle_<name>_deg per one whose size changes (the Earth's). The cells
+  // are the sky at the row's t, a pure function of t: what the run used.
+  std::optional<sky::SkyModel> sky;      // the problem's sky; none without [epoch]
+  ConeSet cones;                         // the problem's cones at t = 0
+  std::array<BodyBinding, kMaxCones> bodies{};  // the problem's cone_bodies
 
   /// The layout of problem p's run.
   static TrajectoryLayout of(const Problem& p);
@@ -60,7 +67,8 @@ struct TrajectoryLayout {
 
 /// trajectory.csv's columns, in order: margin_<name>_deg per constraint;
 /// b_<name>_x/y/z per sensor after b_x/y/z (sensor 0) when there are two or
-/// more; h_min empty unless the filter ran; the estimator's four after it
+/// more; after them r_N_x/y/z with an orbit, then axis_<name>_x/y/z and
+/// half_angle_<name>_deg of the moving constraints; h_min empty unless the filter ran; the estimator's four after it
 /// with an estimator; with n_wheels reaction wheels,
 /// wheel_speed_rpm_<i>, wheel_torque_Nm_<i> (i = 1 .. n_wheels) and H_N_x/y/z.
 std::vector<TrajectoryColumn> trajectoryColumns(const TrajectoryLayout& layout);

@@ -2,12 +2,15 @@
 // The run's environment (docs/architecture.md, "The simulator's
 // components"): the constraint geometry at the current time. Every other
 // part of the simulator reads the cones from here, never from the
-// Problem, so that what moves the sky is in one place. Today that is the
-// problem's cones with each turning axis (ConeT::axis_rate) where it is at
-// t. The sky (the Sun, the Moon and the Earth from an ephemeris and an
-// orbit, whose cones move and resize) replaces this component's insides,
-// and gives the orbit to the gravity gradient, with the loop of simulate()
-// unchanged.
+// Problem, so that what moves the sky is in one place:
+//   a fixed cone stays where the problem put it;
+//   a turning axis (ConeT::axis_rate) is at exp(t w^) y'(0) (ConeSet::atTime);
+//   a body cone (`body = "sun" | "moon" | "earth"`, Problem::cone_bodies) is
+//     where the sky puts it at t (docs/sky.md, "What the simulator does"):
+//     axis u_N, axis_rate u x du, axis_rate_dot u x ddu, and for the Earth the
+//     half-angle theta + rho_L with rho_L's two rates.
+// The sky is the problem's SkyModel, copied: this component's times
+// increase, so the copy refits once a knot segment at most.
 //
 // Lifecycle: construction from the Problem leaves it at t = 0; reset()
 // returns there; step(t) advances it. Allocation-free.
@@ -16,28 +19,53 @@
 
 namespace keepout {
 
+/// Where the sky state s puts a body cone bound by b, as the zone is stated
+/// (ConeSetT::setMotion mirrors a keep-in zone): the axis u_N of b.body,
+/// axis_rate w = u x du (so du = w x u, du being perpendicular to u),
+/// axis_rate_dot = u x ddu (= dw/dt), and the half-angle b.half_angle_rad,
+/// to which the Earth's adds the limb radius rho_L with its two rates.
+/// Domain: b.bound; s from a sky with an orbit when b.body is the Earth.
+ConeMotion bodyConeMotion(const BodyBinding& b, const sky::SkyState& s);
+
+/// Sets every body cone of `cones` (the cones of p, or a copy of them) where
+/// s puts it (bodyConeMotion). Domain: as bodyConeMotion, for a validated p
+/// (the loader checks that every Earth cone's theta + rho_L stays below pi);
+/// a refusal of ConeSet::setMotion is returned, the cones then partly set.
+Status placeBodyCones(const Problem& p, const sky::SkyState& s, ConeSet& cones);
+
+/// Whether some cone of p is bound to a body.
+bool hasBodyCones(const Problem& p);
+
 class Environment {
  public:
   /// At t = 0. The problem must outlive it. Domain: a validated problem.
-  explicit Environment(const Problem& p) : cones_0_(p.cones), now_(p.cones), moving_(p.cones.moving()) { reset(); }
+  explicit Environment(const Problem& p);
 
   void reset() { step(0.0); }
 
   /// Advances to time t [s]: cones() become the constraints at t (a
-  /// ConeSet::atTime copy when some axis turns, nothing otherwise).
-  /// Domain: finite t.
+  /// ConeSet::atTime copy when some axis turns at axis_rate, each body cone
+  /// where the sky is at t; nothing when every cone is fixed). Domain:
+  /// finite t in [0, the run's duration] (the sky's domain).
   void step(double t) {
-    if (moving_) now_ = cones_0_.atTime(t);
+    if (moving_) stepMoving(t);  // inline: a fixed sky costs the loop nothing
   }
 
   /// The constraints at the last step's time: each cone's axis y_i in the
-  /// inertial frame, its half-angle, and the sensors' body boresights.
+  /// inertial frame, its half-angle (and the rates of both), and the
+  /// sensors' body boresights.
   const ConeSet& cones() const { return moving_ ? now_ : cones_0_; }
 
  private:
-  const ConeSet& cones_0_;  // the problem's cones, at t = 0
-  ConeSet now_;             // ... at the last step's time, when an axis turns
-  bool moving_;
+  void stepMoving(double t);
+
+  const Problem& p_;
+  const ConeSet& cones_0_;            // the problem's cones, at t = 0
+  ConeSet now_;                       // ... at the last step's time, when some cone moves
+  bool moving_;                       // some cone moves
+  bool turning_;                      // some cone turns at a constant axis_rate (not a body cone)
+  bool bodies_;                       // some cone is bound to a body
+  std::optional<sky::SkyModel> sky_;  // the problem's sky, this component's own copy
 };
 
 }  // namespace keepout

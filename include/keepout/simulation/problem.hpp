@@ -4,6 +4,7 @@
 // layer builds one from a scenario file (io/loader.hpp); code can build one
 // directly. Nothing here knows where it came from.
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "keepout/dynamics/reaction_wheels.hpp"
 #include "keepout/simulation/reference.hpp"
 #include "keepout/simulation/sensing.hpp"
+#include "keepout/sky/sky_model.hpp"
 
 namespace keepout {
 
@@ -32,6 +34,14 @@ struct SimulationSettings {
   /// step and the last one (the trajectory's reserve, its size estimate and
   /// its limit all count these).
   long trajectoryRows() const { return steps() / output_every + 2; }
+};
+
+/// A constraint whose axis is a body of the sky (`body = "sun"` ...,
+/// docs/sky.md "What the simulator does"): where the sky puts it at t.
+struct BodyBinding {
+  bool bound = false;              // false: the axis is the file's (fixed, or turning at axis_rate)
+  sky::Body body = sky::Body::Sun;
+  double half_angle_rad = 0.0;     // theta as stated; an Earth cone's is this plus the limb radius [rad]
 };
 
 struct Problem {
@@ -57,6 +67,10 @@ struct Problem {
   std::optional<WheelArray> wheels;   // [actuator] type = "wheels" (docs/actuators.md); the box is then off
   SafetyConfig safety;                // [safety]: the braking-aware filter around the law (docs/safety.md)
   SensingSpec sensing;                // [sensors], [estimator], [timing]: what the law reads (docs/sensing.md)
+
+  /// [epoch] (and [orbit]): the Sun, the Moon and the Earth at t (docs/sky.md); none without [epoch].
+  std::optional<sky::SkyModel> sky;
+  std::array<BodyBinding, kMaxCones> cone_bodies{};  // per cone (cones.size() used): its body, if bound
 
   bool assumption3_holds = true;      // cones pairwise disjoint (Assumption 3)
   std::vector<std::string> warnings;  // raised while validating; copied into the run summary
