@@ -1,5 +1,7 @@
 #include "law_stage.hpp"
 
+#include <algorithm>
+
 #include "keepout/simulation/checked.hpp"
 
 namespace keepout::sim {
@@ -35,7 +37,9 @@ LawStage::LawStage(const Problem& p, const StateEstimator& est, const ReferenceS
       ctrl_(checked(makeController(p.controller, p.cones))),
       filter_(p),
       brake_(brakingEnvelope(p).guaranteedBrake()),
-      has_z_(ctrl_->hasInternalState()) {
+      has_z_(ctrl_->hasInternalState()),
+      sky_cones_(std::any_of(p.cone_bodies.begin(), p.cone_bodies.begin() + p.cones.size(),
+                             [](const BodyBinding& b) { return b.bound; })) {
   reset();
 }
 

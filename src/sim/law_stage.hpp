@@ -103,6 +103,7 @@ class LawStage {
   FilterStage filter_;
   double brake_;      // the envelope's guaranteed brake U_bar - d_bar, for the estimation margin [N*m]
   bool has_z_;
+  bool sky_cones_;                   // some cone is bound to a body: the law is fed the cones at t
   double t_ctrl_ = 0.0;              // [s]
   Vec3 z_next_ = Vec3::Zero();       // the internal state as the plant integrates it
 };
@@ -113,14 +114,15 @@ class LawStage {
 // torque, and Example 1's run took 5 % longer (docs/performance.md, "The
 // simulator as components").
 inline LawStep LawStage::step(const AttitudeState& seen, const AttitudeReference& ref,
-                              [[maybe_unused]] const ConeSet& cones_N, double t, const StoredMomentum& stored) {
+                              const ConeSet& cones_N, double t, const StoredMomentum& stored) {
   t_ctrl_ = t;
-  // THE place where the law is to be fed the moving cones (a sky's, each
-  // control period): the laws read their cones at construction, and
-  // extrapolate a moving one from there at its t = 0 rate (ConeSet::atTime;
-  // docs/sky.md, "What the simulator does"). When the laws take
-  // setCones(cones_N, t), it is called here, when cones_N.moving(). The
-  // filter refuses moving cones at load, so its cones are the problem's.
+  // The law reads the sky's cones where they are at t, with their rates
+  // (setCones; docs/theory.md, T35). Cones that only turn at a constant
+  // axis_rate need no feeding: the law turns them itself from t = 0, as
+  // before the sky (bit for bit). A validated problem's cones keep the
+  // law's shape, so the call cannot be refused. The filter refuses moving
+  // cones at load, so its cones are the problem's.
+  if (sky_cones_) (void)ctrl_->setCones(cones_N, t);
   double est_margin_rad = 0.0;
   if (const SensingLoop* s = est_.sensing(); s && filter_.on()) {
     est_margin_rad = s->estimationMargin(p_.inertia_B, brake_);
