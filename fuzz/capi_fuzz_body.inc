@@ -27,6 +27,7 @@ namespace {
 using R = keepout_real;
 
 [[noreturn]] void violated(const char* what) {
+  // cppcheck-suppress duplicateExpression ; R is float or double by the build: the line serves both
   std::fprintf(stderr, "fuzz_capi (%s): contract violated: %s\n", sizeof(R) == sizeof(float) ? "float" : "double",
                what);
   std::abort();

@@ -116,7 +116,7 @@ TEST(Actuator, TheLibrarysActuatorThroughTheHookIsTheSameRun) {
 TEST(Actuator, MakeActuatorBuildsTheProblemsActuator) {
   const Scenario box = kt::scenario("example2.toml", {{"actuator.max_torque", "[1, 2, 3]"}});
   const std::unique_ptr<Actuator> b = makeActuator(box);
-  const TorqueQuantiser none;
+  const TorqueQuantiser none{};
   const RigidState x{box.initial.R_NB, box.initial.omega_BN_B};
   const ActuatorOutput out = b->step({Vec3(5.0, -0.5, -7.0), x, none});
   EXPECT_EQ(out.tau_B, Vec3(1.0, -0.5, -3.0));

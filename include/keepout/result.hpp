@@ -31,6 +31,7 @@ struct Error {
 class [[nodiscard]] Status {
  public:
   constexpr Status() = default;
+  // cppcheck-suppress noExplicitConstructor ; `return Error{...};` converts
   constexpr Status(Error e) : failed_(true), error_(e) {}  // NOLINT(google-explicit-constructor): return Error{...}
   static constexpr Status success() { return Status(); }
 
@@ -53,8 +54,11 @@ class [[nodiscard]] Result {
   static_assert(!std::is_reference_v<T>, "Result holds values");
 
  public:
+  // cppcheck-suppress noExplicitConstructor ; `return value;` converts, as std::expected's does
   Result(const T& v) : value_(v) {}           // NOLINT(google-explicit-constructor): return value;
+  // cppcheck-suppress noExplicitConstructor ; as above
   Result(T&& v) : value_(std::move(v)) {}     // NOLINT(google-explicit-constructor)
+  // cppcheck-suppress noExplicitConstructor ; `return Error{...};` converts
   Result(Error e) : error_(e) {}              // NOLINT(google-explicit-constructor): return Error{...};
 
   bool ok() const { return value_.has_value(); }

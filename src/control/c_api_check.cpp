@@ -37,18 +37,18 @@ MessageBuffer FieldCheck::begin(Field f) {
   return m.text(f.tail);
 }
 
-void FieldCheck::number(Field f, double v, double lo, double hi, bool lo_open, bool hi_open, const char* allowed) {
+void FieldCheck::number(const Field& f, double v, double lo, double hi, bool lo_open, bool hi_open, const char* allowed) {
   if (!ok_) return;
   const bool above = lo_open ? v > lo : v >= lo;
   const bool below = hi_open ? v < hi : v <= hi;
   if (!(std::isfinite(v) && above && below)) begin(f).text(" = ").number(v).text(": must be ").text(allowed);
 }
 
-void FieldCheck::holds(Field f, double v, bool good, const char* allowed) {
+void FieldCheck::holds(const Field& f, double v, bool good, const char* allowed) {
   if (ok_ && !(std::isfinite(v) && good)) begin(f).text(" = ").number(v).text(": must be ").text(allowed);
 }
 
-void FieldCheck::gain(Field f, double v, GainDomain d) {
+void FieldCheck::gain(const Field& f, double v, GainDomain d) {
   switch (d) {
     case GainDomain::Positive: return positive(f, v);
     case GainDomain::NonNegative: return nonNegative(f, v);
@@ -57,20 +57,20 @@ void FieldCheck::gain(Field f, double v, GainDomain d) {
   }
 }
 
-void FieldCheck::flag(Field f, std::int32_t v) {
+void FieldCheck::flag(const Field& f, std::int32_t v) {
   if (ok_ && v != 0 && v != 1) begin(f).text(" = ").integer(v).text(": must be 0 or 1");
 }
 
-void FieldCheck::within(Field f, std::int32_t v, std::int32_t lo, std::int32_t hi, const char* allowed) {
+void FieldCheck::within(const Field& f, std::int32_t v, std::int32_t lo, std::int32_t hi, const char* allowed) {
   if (ok_ && (v < lo || v > hi)) begin(f).text(" = ").integer(v).text(": must be ").text(allowed);
 }
 
-void FieldCheck::finiteVector(Field f, const Vec3& v) {
+void FieldCheck::finiteVector(const Field& f, const Vec3& v) {
   const double a[3] = {v[0], v[1], v[2]};
   if (ok_ && !v.allFinite()) begin(f).text(" = ").vector(a).text(": must be finite");
 }
 
-void FieldCheck::vector(Field f, const Vec3& v, const char* allowed, bool positive_components) {
+void FieldCheck::vector(const Field& f, const Vec3& v, const char* allowed, bool positive_components) {
   if (!ok_) return;
   // The norm must be finite too: the C++ side normalises these vectors.
   const bool good =
@@ -81,7 +81,7 @@ void FieldCheck::vector(Field f, const Vec3& v, const char* allowed, bool positi
 
 // Symmetric to tol::kInertiaSymmetry (as the scenario loader asks) and
 // positive-definite. The eigen-solver is fixed-size: it allocates nothing.
-void FieldCheck::inertia(Field f, const Mat3& J) {
+void FieldCheck::inertia(const Field& f, const Mat3& J) {
   if (!ok_) return;
   if (!J.allFinite()) return static_cast<void>(begin(f).text(": must be finite"));
   const double scale = J.cwiseAbs().maxCoeff();

@@ -67,16 +67,16 @@ class FieldCheck {
   FieldCheck(const char* type, char* error, std::size_t size) : type_(type), error_(error), size_(size) {}
   bool ok() const { return ok_; }
 
-  void number(Field f, double v, double lo, double hi, bool lo_open, bool hi_open, const char* allowed);
-  void holds(Field f, double v, bool good, const char* allowed);
-  void positive(Field f, double v) { number(f, v, 0.0, INFINITY, true, true, "finite and > 0"); }
-  void nonNegative(Field f, double v) { number(f, v, 0.0, INFINITY, false, true, "finite and >= 0"); }
-  void gain(Field f, double v, GainDomain d);
-  void flag(Field f, std::int32_t v);
-  void within(Field f, std::int32_t v, std::int32_t lo, std::int32_t hi, const char* allowed);
-  void finiteVector(Field f, const Vec3& v);
-  void vector(Field f, const Vec3& v, const char* allowed, bool positive_components);
-  void inertia(Field f, const Mat3& J);
+  void number(const Field& f, double v, double lo, double hi, bool lo_open, bool hi_open, const char* allowed);
+  void holds(const Field& f, double v, bool good, const char* allowed);
+  void positive(const Field& f, double v) { number(f, v, 0.0, INFINITY, true, true, "finite and > 0"); }
+  void nonNegative(const Field& f, double v) { number(f, v, 0.0, INFINITY, false, true, "finite and >= 0"); }
+  void gain(const Field& f, double v, GainDomain d);
+  void flag(const Field& f, std::int32_t v);
+  void within(const Field& f, std::int32_t v, std::int32_t lo, std::int32_t hi, const char* allowed);
+  void finiteVector(const Field& f, const Vec3& v);
+  void vector(const Field& f, const Vec3& v, const char* allowed, bool positive_components);
+  void inertia(const Field& f, const Mat3& J);
 
   /// Every sensor and constraint of a C cone set (keepout_cone_set in R).
   template <typename ConeSetC>

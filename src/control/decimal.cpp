@@ -153,7 +153,7 @@ DecimalText formatGeneral(double v, int precision) {
   const int e = (biased ? biased : 1) - 1075;
   int X = 0;
   const std::uint64_t q = leadingDigits(m, e, precision, std::fabs(v), X);
-  char digits[17];
+  char digits[17] = {};
   std::uint64_t r = q;
   for (int i = precision - 1; i >= 0; --i, r /= 10) digits[i] = static_cast<char>('0' + r % 10);
   int n = precision;  // %g drops trailing zeros (no '#' flag)

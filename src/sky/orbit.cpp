@@ -99,8 +99,8 @@ Result<Orbit> Orbit::fromElements(OrbitModel model, const OrbitElements& el) {
     if (!std::isfinite(x)) return kNotFinite;
   if (!(el.i_deg >= 0.0 && el.i_deg <= 180.0)) return kBadI;
   if (!(el.e >= 0.0 && el.e < 1.0)) return kBadE;
-  const Mat3 R_NP = rotZ(el.raan_deg * kDeg) * rotX(el.i_deg * kDeg) * rotZ(el.argp_deg * kDeg);
-  return build(model, R_NP, el.a_km, el.e, meanFromTrue(el.nu_deg * kDeg, el.e));
+  const Mat3 R_NP_el = rotZ(el.raan_deg * kDeg) * rotX(el.i_deg * kDeg) * rotZ(el.argp_deg * kDeg);
+  return build(model, R_NP_el, el.a_km, el.e, meanFromTrue(el.nu_deg * kDeg, el.e));
 }
 
 Result<Orbit> Orbit::circular(OrbitModel model, double altitude_km, double i_deg, double raan_deg,
@@ -143,10 +143,10 @@ Result<Orbit> Orbit::osculating(OrbitModel model, const Vec3& r, const Vec3& v) 
   const Vec3 W = h.normalized();
   const Vec3 P = e > 0.0 ? Vec3(e_vec / e) : Vec3(r / r_norm);
   const Vec3 Q = W.cross(P);
-  Mat3 R_NP;
-  R_NP << P, Q, W;
+  Mat3 R_NP_rv;  // the perifocal axes from the state
+  R_NP_rv << P, Q, W;
   const double nu = std::atan2(Q.dot(r), P.dot(r));
-  return build(model, R_NP, a, e, meanFromTrue(nu, e));
+  return build(model, R_NP_rv, a, e, meanFromTrue(nu, e));
 }
 
 OrbitState Orbit::at(double t_s) const {

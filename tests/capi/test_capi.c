@@ -273,7 +273,9 @@ static void read_case(const char* dir, const char* name, case_data* c) {
       const double d = num();
       expect("lambda_smallest_f32");
       c->has_lambda = 1;
+      /* cppcheck-suppress duplicateExpression ; keepout_real is float or double by the build */
       c->lambda_smallest = sizeof(keepout_real) == sizeof(float) ? (keepout_real)num() : (keepout_real)d;
+      /* cppcheck-suppress duplicateExpression ; as above */
       if (sizeof(keepout_real) != sizeof(float)) (void)num();
       expect("steps");
     } else if (strcmp(token, "steps") != 0) {
@@ -297,6 +299,7 @@ static void read_case(const char* dir, const char* name, case_data* c) {
       step_outputs in_double, in_float;
       read_outputs(&in_double, c->has_filter);
       read_outputs(&in_float, c->has_filter);
+      /* cppcheck-suppress duplicateExpression ; keepout_real is float or double by the build: the line serves both */
       r->want = sizeof(keepout_real) == sizeof(float) ? in_float : in_double;
     }
   }
