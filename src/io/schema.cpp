@@ -15,6 +15,7 @@
 #include "keepout/control/gain_table.hpp"
 #include "keepout/dynamics/reaction_wheels.hpp"
 #include "keepout/limits.hpp"
+#include "schema_words.hpp"
 
 namespace keepout {
 
@@ -418,14 +419,7 @@ constexpr auto kAttitudeForms = std::to_array<SchemaKey>({
                     "error."},
 });
 
-constexpr bool contains(std::string_view list, std::string_view word) {
-  for (std::size_t from = 0; from <= list.size();) {
-    const std::size_t end = std::min(list.find(' ', from), list.size());
-    if (list.substr(from, end - from) == word) return true;
-    from = end + 1;
-  }
-  return false;
-}
+using schema_detail::contains;
 
 // The table's own consistency, proven at compile time.
 constexpr bool pathsUnique() {

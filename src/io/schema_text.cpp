@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "keepout/io/schema.hpp"
+#include "schema_words.hpp"
 
 namespace keepout {
 
@@ -17,14 +18,7 @@ namespace {
 using T = ValueType;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-constexpr bool contains(std::string_view list, std::string_view word) {
-  for (std::size_t from = 0; from <= list.size();) {
-    const std::size_t end = std::min(list.find(' ', from), list.size());
-    if (list.substr(from, end - from) == word) return true;
-    from = end + 1;
-  }
-  return false;
-}
+using schema_detail::contains;
 
 std::string num(double x) { return fmt::format("{}", x); }
 

@@ -1,0 +1,21 @@
+#pragma once
+// The schema's word lists (a key's choices, the models it is used with):
+// space-separated words, matched whole. One definition for the table's
+// compile-time checks (schema.cpp) and the loader's lookups (schema_text.cpp).
+
+#include <algorithm>
+#include <string_view>
+
+namespace keepout::schema_detail {
+
+/// Whether word is one of list's space-separated words.
+constexpr bool contains(std::string_view list, std::string_view word) {
+  for (std::size_t from = 0; from <= list.size();) {
+    const std::size_t end = std::min(list.find(' ', from), list.size());
+    if (list.substr(from, end - from) == word) return true;
+    from = end + 1;
+  }
+  return false;
+}
+
+}  // namespace keepout::schema_detail
