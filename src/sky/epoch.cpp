@@ -24,7 +24,7 @@ constexpr Error kBadMinute{ErrorCode::InvalidArgument, "the minute must be 0 to 
 constexpr Error kBadSecond{ErrorCode::InvalidArgument,
                            "the second must be finite, in [0, 60), or in [60, 61) at 23:59 of a day "
                            "that ends with a leap second in ERFA's table (2016-12-31 is one)"};
-constexpr Error kBadTime{ErrorCode::InvalidArgument,
+constexpr Error kBadUtcTime{ErrorCode::InvalidArgument,
                          "the time from the epoch must be finite and stay within 1900-01-01 to 2100-12-31"};
 constexpr Error kBadDecimals{ErrorCode::InvalidArgument, "a UTC string has 0 to 9 decimals of the second"};
 
@@ -131,14 +131,14 @@ static bool utcFields(const JulianDate& tai, int decimals, int& y, int& m, int& 
 
 Result<UtcTime> Epoch::utc(double t_s) const {
   int y = 0, m = 0, d = 0, hmsf[4] = {0, 0, 0, 0};
-  if (!std::isfinite(t_s) || !utcFields(tai(t_s), 9, y, m, d, hmsf)) return kBadTime;
+  if (!std::isfinite(t_s) || !utcFields(tai(t_s), 9, y, m, d, hmsf)) return kBadUtcTime;
   return UtcTime{y, m, d, hmsf[0], hmsf[1], hmsf[2] + hmsf[3] * 1e-9};
 }
 
 Result<UtcString> Epoch::formatUtc(double t_s, int decimals) const {
   if (decimals < 0 || decimals > 9) return kBadDecimals;
   int y = 0, m = 0, d = 0, hmsf[4] = {0, 0, 0, 0};
-  if (!std::isfinite(t_s) || !utcFields(tai(t_s), decimals, y, m, d, hmsf)) return kBadTime;
+  if (!std::isfinite(t_s) || !utcFields(tai(t_s), decimals, y, m, d, hmsf)) return kBadUtcTime;
   UtcString out;
   char* p = out.text.data();
   const std::size_t size = out.text.size();

@@ -10,7 +10,7 @@ namespace {
 constexpr Error kBadEphemerisKnot{ErrorCode::InvalidArgument,
                                   "ephemeris_knot_s must be in [1, 3600] s and a whole multiple of knot_s"};
 constexpr Error kBadKnot{ErrorCode::InvalidArgument, "knot_s must be in [1, 60] s"};
-constexpr Error kBadTime{ErrorCode::InvalidArgument,
+constexpr Error kBadSkyTime{ErrorCode::InvalidArgument,
                          "t must be finite and at most 3.2e9 s (100 years) from the epoch"};
 
 bool timeInDomain(double t) { return std::isfinite(t) && std::fabs(t) <= kMaxSkyTime_s; }
@@ -119,7 +119,7 @@ void SkyModel::fitSky(std::int64_t k) {
 }
 
 Status SkyModel::update(double t_s) {
-  if (!timeInDomain(t_s)) return kBadTime;
+  if (!timeInDomain(t_s)) return kBadSkyTime;
   if (!(t_s >= sky_t0_ && t_s < sky_t1_)) fitSky(segmentOf(t_s));
   sky_.eval(t_s, state_.jet);
   state_.t_s = t_s;
@@ -132,7 +132,7 @@ Status SkyModel::update(double t_s) {
 }
 
 Result<SkyState> SkyModel::exact(double t_s) const {
-  if (!timeInDomain(t_s)) return kBadTime;
+  if (!timeInDomain(t_s)) return kBadSkyTime;
   const double dt = kBodyAccelerationStep_s;
   auto jet = [&](auto&& at) {
     const BodyPositionVelocity mid = at(t_s), before = at(t_s - dt), after = at(t_s + dt);
