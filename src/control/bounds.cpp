@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace keepout {
 
@@ -31,7 +32,7 @@ PaperBounds computeBounds(const FtsmcConfig& c, const ConeSet& cones_N, const Ma
 
   b.has_cones = !cones_N.empty();
   if (!b.has_cones) return b;
-  double delta = INFINITY, m = 0.0;
+  double delta = std::numeric_limits<double>::infinity(), m = 0.0;
   for (int i = 0; i < cones_N.size(); ++i) {
     const double mi = std::min(cones_N.margin(i, R_NB0), cones_N.margin(i, R_ND));
     delta = std::min(delta, mi);

@@ -69,8 +69,8 @@ class FieldCheck {
 
   void number(const Field& f, double v, double lo, double hi, bool lo_open, bool hi_open, const char* allowed);
   void holds(const Field& f, double v, bool good, const char* allowed);
-  void positive(const Field& f, double v) { number(f, v, 0.0, INFINITY, true, true, "finite and > 0"); }
-  void nonNegative(const Field& f, double v) { number(f, v, 0.0, INFINITY, false, true, "finite and >= 0"); }
+  void positive(const Field& f, double v) { number(f, v, 0.0, std::numeric_limits<double>::infinity(), true, true, "finite and > 0"); }
+  void nonNegative(const Field& f, double v) { number(f, v, 0.0, std::numeric_limits<double>::infinity(), false, true, "finite and >= 0"); }
   void gain(const Field& f, double v, GainDomain d);
   void flag(const Field& f, std::int32_t v);
   void within(const Field& f, std::int32_t v, std::int32_t lo, std::int32_t hi, const char* allowed);

@@ -21,8 +21,8 @@ namespace {
 // One of the box's patterns: each component free (0), at -U_k (1) or at
 // +U_k (2), coded in base 3.
 struct BoxPattern {
-  int state[3];
-  int free_idx[3];
+  int state[3]{};
+  int free_idx[3]{};
   int n_free = 0;
   explicit BoxPattern(int code) {
     for (int a = 0, r = code; a < 3; ++a, r /= 3) state[a] = r % 3;
@@ -87,7 +87,7 @@ KEEPOUT_ALWAYS_INLINE Vec3T<T> minimiseOverBox(const Mat3T<T>& H, const Mat3T<T>
   patterns = 0;
   // The clipped unconstrained minimiser is exact when H is diagonal (the
   // usual principal-axes inertia): try it before the patterns.
-  const Vec clipped = (-(H_inv * c)).cwiseMax(-U).cwiseMin(U);
+  Vec clipped = (-(H_inv * c)).cwiseMax(-U).cwiseMin(U);
   if (kktHolds<T>(H, c, U, clipped)) return clipped;
   for (int code = 0; code < limits::kBoxPatterns; ++code) {
     ++patterns;

@@ -129,8 +129,10 @@ struct StepState {
 // Stage 2's bounds: cone i's lower bound lb of S3's H_i <= H'_i, its
 // geometry (kept for the cones whose terms are formed), and the cone of the
 // smallest bound.
+// lb is left uninitialised, as ConeGeometry is (safety_terms.hpp): stage 2
+// writes cone i's bound before any read, for every cone of the set.
 template <typename T>
-struct ConeScreen {
+struct ConeScreen {  // NOLINT(cppcoreguidelines-pro-type-member-init): see above
   std::array<T, kMaxCones> lb;
   std::array<ConeGeometry<T>, kMaxCones> geo;
   int first = 0;
@@ -298,7 +300,7 @@ KEEPOUT_ALWAYS_INLINE Vec3T<T> brakingTorque(const SafetyParamsT<T>& p, const St
                                              Work& work) {
   const Vec3T<T> c = st.x.omega_BN_B / p.period + T(0.5) * p.brake * (p.J_inv_B * n_min);
   int patterns = 0;
-  const Vec3T<T> u = minimiseOverBox<T>(p.J_inv_B, p.J_B, c, p.env.max_torque_B, patterns);
+  Vec3T<T> u = minimiseOverBox<T>(p.J_inv_B, p.J_B, c, p.env.max_torque_B, patterns);
   work.braking(patterns);
   return u;
 }

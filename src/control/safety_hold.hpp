@@ -56,7 +56,7 @@ struct PeriodBounds {
 
 template <typename T>
 KEEPOUT_ALWAYS_INLINE PeriodBounds<T> periodBounds(const SafetyParamsT<T>& p, const HoldBound<T>& hb, T L, T wn) {
-  PeriodBounds<T> b;
+  PeriodBounds<T> b{};
   b.Om = hb.Om;
   b.Dw = hb.Dw;
   b.P = hb.P;
@@ -74,7 +74,7 @@ KEEPOUT_ALWAYS_INLINE PeriodBounds<T> periodBounds(const SafetyParamsT<T>& p, co
 // not depend on the torque bound N. No default initialisers: a step
 // declares kMaxCones of them and fills each one it reads.
 template <typename T>
-struct KeptCone {
+struct KeptCone {  // NOLINT(cppcoreguidelines-pro-type-member-init): see above
   T delta, sin_phi, cos_phi, v;  // S1 [rad], [-], [-], [rad/s]
   T s, h0, hc, sin_hi, cos_hi;   // S9's s [-], H_0 and H_c [rad], of hi = phi + L [-]
   bool general;                  // S9's rows (defined, not on the S3 piece); else S3's row
@@ -83,9 +83,11 @@ struct KeptCone {
   T b0, bc;                      // b of H_0 and H_c [rad/s]
 };
 
-// The rows of one step, a . u <= b, for one torque bound N.
+// The rows of one step, a . u <= b, for one torque bound N. Only the first
+// m entries are ever read, and add() writes each before m counts it, so the
+// arrays are left uninitialised: zeroing kMax of them would cost every step.
 template <typename T>
-struct FilterRows {
+struct FilterRows {  // NOLINT(cppcoreguidelines-pro-type-member-init): see above
   static constexpr int kMax = limits::kSafetyRowsPerCone * kMaxCones;
   std::array<Vec3T<T>, kMax> a;
   std::array<T, kMax> b;
@@ -115,7 +117,7 @@ struct PhiWindow {
 template <typename T>
 KEEPOUT_ALWAYS_INLINE PhiWindow<T> phiWindow(const SafetyParamsT<T>& p, const PeriodBounds<T>& pb,
                                              const KeptCone<T>& t) {
-  PhiWindow<T> f;
+  PhiWindow<T> f{};
   const T r_ang = p.period * pb.Om;
   f.sin_lo = t.sin_phi - r_ang;
   f.isp = T(1) / f.sin_lo;

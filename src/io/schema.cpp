@@ -22,7 +22,7 @@ namespace keepout {
 namespace {
 
 using T = ValueType;
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using schema_detail::kInf;
 
 constexpr Range gt(double lo) { return {lo, kInf, false, false}; }
 constexpr Range ge(double lo) { return {lo, kInf, true, false}; }

@@ -19,7 +19,7 @@ std::string_view typeName(ValueType t) {
     case ValueType::Number: return "number";
     case ValueType::Integer: return "integer";
     case ValueType::Boolean: return "boolean";
-    case ValueType::String: return "string";
+    case ValueType::String:
     case ValueType::Enum: return "string";
     case ValueType::NumberOrAuto: return "`\"auto\"` or number";
     case ValueType::Vector3: return "3-vector";

@@ -16,7 +16,7 @@ namespace keepout {
 namespace {
 
 using T = ValueType;
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using schema_detail::kInf;
 
 using schema_detail::contains;
 

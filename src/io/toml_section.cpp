@@ -273,7 +273,9 @@ Eigen::Matrix<double, N, 1> Section::vector(std::string_view k, const SchemaKey&
   return v;
 }
 
-Vec3 Section::vec3(std::string_view k, std::optional<Vec3> computed) const { return vector<3>(k, entry(k), computed); }
+Vec3 Section::vec3(std::string_view k, std::optional<Vec3> computed) const {
+  return vector<3>(k, entry(k), std::move(computed));
+}
 
 Eigen::Vector4d Section::quaternion(std::string_view k) const { return vector<4>(k, entry(k), std::nullopt); }
 

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "keepout/constraints/cone.hpp"
@@ -23,7 +24,7 @@ class MarginTracker {
   MarginTracker() { reset(); }
 
   void reset() {
-    c_max_.fill(-INFINITY);
+    c_max_.fill(-std::numeric_limits<double>::infinity());
     t_c_max_.fill(0.0);
   }
 
@@ -52,10 +53,10 @@ class MarginTracker {
   }
 
  private:
-  std::array<double, kMaxCones> c_max_;    // each cone's largest c_i so far [-]
-  std::array<double, kMaxCones> t_c_max_;  // ... and its time [s]
-  std::array<Vec3, kMaxCones> b_c_max_;    // ... and its boresight b_i [-]
-  std::array<Vec3, kMaxCones> y_c_max_;    // ... and its axis y_i [-]
+  std::array<double, kMaxCones> c_max_{};    // each cone's largest c_i so far [-]
+  std::array<double, kMaxCones> t_c_max_{};  // ... and its time [s]
+  std::array<Vec3, kMaxCones> b_c_max_{};    // ... and its boresight b_i [-]
+  std::array<Vec3, kMaxCones> y_c_max_{};    // ... and its axis y_i [-]
 };
 
 }  // namespace keepout::sim

@@ -132,7 +132,7 @@ void WheelArray::motorInterval(int i, double Omega_i, double f_i, double T, doub
   // The speed at the end of the hold, Omega + (u + f) T / J_s, kept within
   // +-max_speed. A wheel the body's rotation has carried past the limit is
   // braked back (u_hi < 0), within the torque limit.
-  double u_lo, u_hi;
+  double u_lo = 0.0, u_hi = 0.0;  // set by speedBounds
   speedBounds(i, Omega_i, f_i, T, u_lo, u_hi);
   hi = std::clamp(u_hi, -m, m);
   lo = std::clamp(u_lo, -m, m);
@@ -162,7 +162,7 @@ WheelVec WheelArray::limit(const WheelVec& u_cmd, const WheelVec& Omega, const W
       fl.torque = true;
     }
     // 4. the speed cut (motorInterval's speed bounds), within the torque limit
-    double u_lo, u_hi;
+    double u_lo = 0.0, u_hi = 0.0;  // set by speedBounds
     speedBounds(i, Omega[i], f[i], T, u_lo, u_hi);
     if (x > u_hi) {
       x = std::max(u_hi, -s.max_torque);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "keepout/limits.hpp"
@@ -81,7 +82,7 @@ void RunMetrics::record(const ControlInstant& c, double est_err_deg) {
   s.status = u.diag.status;
   s.b_N = x.R_NB * cones.boresight();
   for (int k = 0; k < cones.sensorCount(); ++k) s.sensor_b_N[static_cast<std::size_t>(k)] = x.R_NB * cones.boresight(k);
-  s.min_margin_deg = INFINITY;
+  s.min_margin_deg = std::numeric_limits<double>::infinity();
   for (int i = 0; i < cones.size(); ++i) {
     s.margin_deg[static_cast<std::size_t>(i)] = cones.angularMargin(i, x.R_NB) * kRadToDeg;
     s.min_margin_deg = std::min(s.min_margin_deg, s.margin_deg[static_cast<std::size_t>(i)]);
@@ -150,7 +151,7 @@ void RunMetrics::finishMargins() {
   const ConeSet& cones = env_.cones();
   if (cones.empty()) return;
   // The run's smallest margin is its cones' smallest; a tie goes to the first cone.
-  double least = INFINITY, t_least = 0.0;  // [rad], [s]
+  double least = std::numeric_limits<double>::infinity(), t_least = 0.0;  // [rad], [s]
   for (int i = 0; i < cones.size(); ++i) {
     const auto [m, t_m] = margins_.coneMin(i, cones[i].half_angle);
     sum_.cone_min_margin_deg[static_cast<std::size_t>(i)] = m * kRadToDeg;

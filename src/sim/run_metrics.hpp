@@ -12,6 +12,7 @@
 // where the run stops.
 
 #include <algorithm>
+#include <limits>
 
 #include "keepout/simulation/actuator.hpp"
 #include "keepout/simulation/environment.hpp"
@@ -80,7 +81,7 @@ class RunMetrics {
   long last_unsettled_ = -1;      // the last control step with error angle > settle_tol
   double err_deg_ = 0.0;          // the error angle at the last control instant [deg]
   Vec3 final_e_w_ = Vec3::Zero(); // the rate error there [rad/s]
-  double min_barrier_ = INFINITY; // [rad]
+  double min_barrier_ = std::numeric_limits<double>::infinity(); // [rad]
   double max_est_margin_ = 0.0;   // [rad]
   double est_err_sq_ = 0.0, est_err_max_ = 0.0;  // [deg^2], [deg]
   long n_est_ = 0;                // control instants with an estimate

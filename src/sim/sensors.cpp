@@ -16,7 +16,7 @@ Vec3 GyroSim::sample(const Vec3& mean_omega_BN_B, RunRng& rng) {
   const Vec3 white(rng.normal(), rng.normal(), rng.normal());
   const Vec3 step(rng.normal(), rng.normal(), rng.normal());
   const Vec3 next = bias_B_ + (su * std::sqrt(dt_)) * step;
-  const Vec3 out = mean_omega_BN_B + 0.5 * (bias_B_ + next) + std::sqrt(sv * sv / dt_ + su * su * dt_ / 12.0) * white;
+  Vec3 out = mean_omega_BN_B + 0.5 * (bias_B_ + next) + std::sqrt(sv * sv / dt_ + su * su * dt_ / 12.0) * white;
   bias_B_ = next;
   return out;
 }

@@ -12,6 +12,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "keepout/dynamics/reaction_wheels.hpp"
 
@@ -25,7 +26,7 @@ struct Interval {
   void add(double a, double b) {
     if (a > 0.0) hi = std::min(hi, b / a);
     else if (a < 0.0) lo = std::max(lo, b / a);
-    else if (b < 0.0) hi = -INFINITY;  // 0 <= b fails for every s
+    else if (b < 0.0) hi = -std::numeric_limits<double>::infinity();  // 0 <= b fails for every s
   }
   bool empty() const { return !(lo <= hi); }
 };
@@ -69,7 +70,7 @@ bool largestScale(const WheelArray& w, const WheelVec& c, const WheelVec& g, con
   s_out = s.hi;
   z_out = 0.0;
   if (m > 0) {
-    double zl = -INFINITY, zu = INFINITY;
+    double zl = -std::numeric_limits<double>::infinity(), zu = std::numeric_limits<double>::infinity();
     for (int i = 0; i < m; ++i) {
       zl = std::max(zl, lower[i].at(s.hi));
       zu = std::min(zu, upper[i].at(s.hi));
@@ -133,7 +134,7 @@ double wheelTorqueCube(const WheelArray& w) {
   WheelVec u(w.size());
   for (int i = 0; i < w.size(); ++i) u[i] = w.torqueBound(i, w.wheel(i).max_speed);  // the worst speed
   // The zonotope is symmetric: four of the eight vertices suffice.
-  double c = INFINITY;
+  double c = std::numeric_limits<double>::infinity();
   for (const Vec3& v : {Vec3(1, 1, 1), Vec3(1, 1, -1), Vec3(1, -1, 1), Vec3(-1, 1, 1)})
     c = std::min(c, capacityAlong(w, u, v) / std::sqrt(3.0));
   return c;
