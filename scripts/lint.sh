@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# make lint: two checks, each with zero findings (docs/testing.md, "make
+# make lint: three checks, each with zero findings (docs/testing.md, "make
 # lint"):
 #   1. the sizes: no function over 100 lines, no file over 600, in src/,
 #      include/ and apps/ (scripts/check_sizes.py says how it counts);
@@ -10,6 +10,8 @@
 #   constParameterCallback  Google Benchmark fixes its callbacks' signature
 # A finding that is wrong is suppressed at its line with
 # "// cppcheck-suppress <id> ; <why>", never file-wide.
+#   3. clang-tidy (Debian's clang-tidy 14) over the library and the CLI,
+#      with the checks of .clang-tidy (scripts/tidy.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh --tools
@@ -27,3 +29,5 @@ cppcheck --quiet --std=c++20 --std=c99 --library=googletest --inline-suppr --err
   -j "$jobs" \
   src apps python/keepout fuzz tests bench
 echo "cppcheck: no findings"
+
+bash scripts/tidy.sh "$jobs"

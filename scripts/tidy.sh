@@ -2,8 +2,8 @@
 # clang-tidy over the library and the CLI: every .cpp of src/ and apps/, and
 # the headers they include from include/keepout, src/ and apps/ (.clang-tidy's
 # HeaderFilterRegex), with the checks .clang-tidy lists and why. Zero findings
-# (WarningsAsErrors). Part of make lint once the tree is clean of them
-# (docs/testing.md, "make lint").
+# (WarningsAsErrors). make lint's third check (scripts/lint.sh;
+# docs/testing.md, "make lint").
 #   scripts/tidy.sh [JOBS]
 set -euo pipefail
 cd "$(dirname "$0")/.."

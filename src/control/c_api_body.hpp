@@ -89,6 +89,8 @@ struct LawSlot {
     // A slot lives where the caller's storage is: never copied or moved.
     Object(const Object&) = delete;
     Object& operator=(const Object&) = delete;
+    Object(Object&&) = delete;
+    Object& operator=(Object&&) = delete;
     FtsmcLaw<R> ftsmc;
     KulumaniLeeLaw<R> kulumani_lee;
     GeometricPdLaw<R> geometric_pd;

@@ -42,7 +42,7 @@ class MessageBuffer {
 /// A field's name: head, then "[index]" when index >= 0, then tail
 /// ("cones", 3, ".axis_N" is cones[3].axis_N).
 struct Field {
-  const char* head;
+  const char* head = "";
   int index = -1;
   const char* tail = "";
 };

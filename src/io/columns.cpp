@@ -22,6 +22,9 @@ class Table {
   using Real = std::function<std::optional<double>(const Row&)>;
   using Defined = std::function<bool(const Row&)>;
 
+  // clang-tidy 14 takes a move into a member of the dependent Column<Row>
+  // for a use by const reference; each string parameter here is moved.
+  // NOLINTNEXTLINE(performance-unnecessary-value-param)
   void real(std::string name, std::string unit, std::string description, Real get, std::string empty_when = {}) {
     Column<Row>& c = add(std::move(name), std::move(unit), std::move(description), CellKind::Real);
     c.empty_when = std::move(empty_when);
@@ -72,6 +75,8 @@ class Table {
   std::vector<Column<Row>> take() { return std::move(cols_); }
 
  private:
+  // Moved into the column (the false positive of real() above).
+  // NOLINTNEXTLINE(performance-unnecessary-value-param)
   Column<Row>& add(std::string name, std::string unit, std::string description, CellKind kind) {
     Column<Row>& c = cols_.emplace_back();
     c.name = std::move(name);

@@ -17,7 +17,7 @@ Mat3 readInertia(const Section& sc) {
   if (asym > tol::kInertiaSymmetry * scale)
     sc.fail("inertia", fmt::format("must be symmetric (max |I - I^T| = {:.3g} > {:.0e} max |I|)", asym,
                                    tol::kInertiaSymmetry));
-  const Mat3 sym = 0.5 * (I + I.transpose());
+  Mat3 sym = 0.5 * (I + I.transpose());  // not const: returned by move
   const Vec3 moments = Eigen::SelfAdjointEigenSolver<Mat3>(sym, Eigen::EigenvaluesOnly).eigenvalues();
   if (!(moments.minCoeff() > 0.0))
     sc.fail("inertia", fmt::format("must be positive-definite (eigenvalues {:.6g}, {:.6g}, {:.6g})", moments[0],
@@ -47,7 +47,7 @@ namespace {
 /// A name of a sensor or a constraint: it becomes part of column names.
 std::string readName(const Section& t, std::string_view kind, std::size_t i, std::vector<std::string>& taken,
                      std::string_view among) {
-  const std::string name = t.string("name", fmt::format("{}_{}", kind, i + 1));
+  std::string name = t.string("name", fmt::format("{}_{}", kind, i + 1));  // not const: returned by move
   if (name.empty() || name.size() > 32 ||
       name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") != std::string::npos)
     t.fail("name", "must be 1 to 32 letters, digits, '_' or '-' (it becomes part of column names)");
