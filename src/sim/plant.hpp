@@ -40,9 +40,9 @@ class Plant {
   void step(double ts, const Vec3& tau_hold_B, const StoredMomentum& stored, DisturbanceSource& d, Law& law) {
     const StageTorques td = d.step(ts);
     if (Vec3* z = law.integrated())
-      x_ = rk4StepAugmented(body_, x_, tau_hold_B, d.model(), td, ts, h_, *z, law.rate(), stored);
+      x_ = rk4StepAugmented(body_, x_, tau_hold_B, d.model(), td, ts, h_, *z, law.rate(), stored, d.gravityStages());
     else
-      x_ = rk4Step(body_, x_, tau_hold_B, d.model(), td, ts, h_, stored);
+      x_ = rk4Step(body_, x_, tau_hold_B, d.model(), td, ts, h_, stored, d.gravityStages());
   }
 
   /// Whether the state is finite (a step too long for the dynamics diverges).

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -37,11 +38,27 @@ struct GravityGradient {
     const Vec3 r_B = R_NB.transpose() * nadirN(t);
     return 3.0 * mean_motion * mean_motion * r_B.cross(inertia_B * r_B);
   }
+  /// (G1) at a given nadir and n^2 instead of the circular model's: the
+  /// orbit's own, r_N = -r/|r| and n^2 = mu/|r|^3 at the stage time
+  /// (GravityStages) [N*m]. Domain: nadir_N unit, n2 >= 0, R_NB a rotation.
+  Vec3 torqueB(const Vec3& nadir_N, double n2, const Mat3& R_NB) const {
+    const Vec3 r_B = R_NB.transpose() * nadir_N;
+    return 3.0 * n2 * r_B.cross(inertia_B * r_B);
+  }
   /// max over unit r of ||3 n^2 r x I r|| = 3 n^2 (I_max - I_min) / 2 [N*m].
   double bound() const {
     const Vec3 e = Eigen::SelfAdjointEigenSolver<Mat3>(inertia_B, Eigen::EigenvaluesOnly).eigenvalues();
     return 1.5 * mean_motion * mean_motion * (e(2) - e(0));
   }
+};
+
+/// The gravity gradient's geometry at the three stage times of one RK4
+/// step, t, t + h/2 and t + h, from an orbit (the simulator's, when the
+/// scenario has [orbit]; docs/theory.md, G1): the nadir -r/|r| and
+/// n^2 = mu/|r|^3 at r(t) of each stage, in place of the circular model's.
+struct GravityStages {
+  std::array<Vec3, 3> nadir_N{};  // unit, by stage [-]
+  std::array<double, 3> n2{};     // mu/|r|^3, by stage [rad^2/s^2]
 };
 
 /// The time model's torque tau_d at the three stage times of one RK4 step,

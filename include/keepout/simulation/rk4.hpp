@@ -19,7 +19,8 @@
 // since the net wheel torques a are held. Its stage values are therefore
 // exact, and the wheels' own state advances outside the step by h a.
 // An attitude-dependent disturbance (gravity gradient) is evaluated at the
-// stage attitudes R exp(u_i^).
+// stage attitudes R exp(u_i^), and, from an orbit, at the stage times' own
+// nadir and n^2 (GravityStages).
 
 #include <type_traits>
 
@@ -48,7 +49,8 @@ namespace detail {
 struct NoInternalState {};
 
 /// domega/dt at stage time t + c h (the model's torque there is tau_c),
-/// rate w and attitude exp(u^) from R. Always inlined: out of line, g++
+/// rate w and attitude exp(u^) from R; stage is 0, 1 or 2 for c = 0, 1/2, 1
+/// (the index of an orbit's GravityStages, which replace the circular model). Always inlined: out of line, g++
 /// passed each stage's rate and result through memory, on the chain from
 /// the torque to the next state (docs/performance.md).
 struct StageAcceleration {
@@ -56,13 +58,19 @@ struct StageAcceleration {
   const RigidState& x;
   const Vec3& tau_B;           // the held control torque [N*m]
   const GravityGradient* gg;   // the attitude-dependent part, or null
+  const GravityStages* gs;     // gg's nadir and n^2 by stage from an orbit, or null (gg's circular model)
   const StoredMomentum& stored;
   double t, h;                 // the step's start and length [s]
 
-  KEEPOUT_ALWAYS_INLINE Vec3 operator()(double c, const Vec3& tau_c, const Vec3& w, const Vec3& u) const {
-    const Vec3 tau = gg ? Vec3(tau_B + (tau_c + gg->torqueB(t + c * h, x.R_NB * so3::exp(u)))) : Vec3(tau_B + tau_c);
+  KEEPOUT_ALWAYS_INLINE Vec3 operator()(int stage, double c, const Vec3& tau_c, const Vec3& w, const Vec3& u) const {
+    const Vec3 tau = gg ? Vec3(tau_B + (tau_c + gravity(stage, c, x.R_NB * so3::exp(u)))) : Vec3(tau_B + tau_c);
     if (!stored.active) return body.angularAcceleration(w, tau);
     return body.angularAcceleration(w, tau, Vec3(stored.h_B + (c * h) * stored.rate_B));
+  }
+
+  KEEPOUT_ALWAYS_INLINE Vec3 gravity(int stage, double c, const Mat3& R_NB) const {
+    const auto i = static_cast<std::size_t>(stage);
+    return gs ? gg->torqueB(gs->nadir_N[i], gs->n2[i], R_NB) : gg->torqueB(t + c * h, R_NB);
   }
 };
 
@@ -71,15 +79,15 @@ struct StageAcceleration {
 template <class Rate>
 RigidState rk4StepImpl(const RigidBody& body, const RigidState& x, const Vec3& tau_B, const Disturbance& dist,
                        const StageTorques& td, double t, double h, Vec3* z, const Rate& rate,
-                       const StoredMomentum& stored) {
+                       const StoredMomentum& stored, const GravityStages* gs) {
   constexpr bool kAugmented = !std::is_same_v<Rate, NoInternalState>;
   [[maybe_unused]] Vec3 z0, m1, m2, m3, m4;
   const GravityGradient* gg = dist.gravity_gradient ? &*dist.gravity_gradient : nullptr;
-  const StageAcceleration accel{body, x, tau_B, gg, stored, t, h};
+  const StageAcceleration accel{body, x, tau_B, gg, gg ? gs : nullptr, stored, t, h};
   const Vec3& w0 = x.omega_BN_B;
   // stage 1
   const Vec3 k1 = w0;
-  const Vec3 l1 = accel(0.0, td.start, w0, Vec3::Zero());
+  const Vec3 l1 = accel(0, 0.0, td.start, w0, Vec3::Zero());
   if constexpr (kAugmented) {
     z0 = *z;
     m1 = rate(x.R_NB, w0, z0, t);
@@ -88,19 +96,19 @@ RigidState rk4StepImpl(const RigidBody& body, const RigidState& x, const Vec3& t
   const Vec3 u2 = 0.5 * h * k1;
   const Vec3 w2 = w0 + 0.5 * h * l1;
   const Vec3 k2 = so3::dexpInvRight(u2, w2);
-  const Vec3 l2 = accel(0.5, td.mid, w2, u2);
+  const Vec3 l2 = accel(1, 0.5, td.mid, w2, u2);
   if constexpr (kAugmented) m2 = rate(x.R_NB * so3::exp(u2), w2, Vec3(z0 + 0.5 * h * m1), t + 0.5 * h);
   // stage 3 at t + h/2, u = h/2 k2
   const Vec3 u3 = 0.5 * h * k2;
   const Vec3 w3 = w0 + 0.5 * h * l2;
   const Vec3 k3 = so3::dexpInvRight(u3, w3);
-  const Vec3 l3 = accel(0.5, td.mid, w3, u3);
+  const Vec3 l3 = accel(1, 0.5, td.mid, w3, u3);
   if constexpr (kAugmented) m3 = rate(x.R_NB * so3::exp(u3), w3, Vec3(z0 + 0.5 * h * m2), t + 0.5 * h);
   // stage 4 at t + h, u = h k3
   const Vec3 u4 = h * k3;
   const Vec3 w4 = w0 + h * l3;
   const Vec3 k4 = so3::dexpInvRight(u4, w4);
-  const Vec3 l4 = accel(1.0, td.end, w4, u4);
+  const Vec3 l4 = accel(2, 1.0, td.end, w4, u4);
   if constexpr (kAugmented) {
     m4 = rate(x.R_NB * so3::exp(u4), w4, Vec3(z0 + h * m3), t + h);
     *z = z0 + (h / 6.0) * (m1 + 2.0 * m2 + 2.0 * m3 + m4);
@@ -120,15 +128,18 @@ RigidState rk4StepImpl(const RigidBody& body, const RigidState& x, const Vec3& t
 inline RigidState rk4Step(const RigidBody& body, const RigidState& x, const Vec3& tau_B,
                           const Disturbance& dist, double t, double h, const StoredMomentum& stored = {}) {
   return detail::rk4StepImpl(body, x, tau_B, dist, dist.stages(t, h), t, h, nullptr, detail::NoInternalState{},
-                             stored);
+                             stored, nullptr);
 }
 
 /// The same with the time model's stage torques given (a simulation takes
-/// them from a DisturbanceSampler); dist supplies only the gravity gradient.
-/// Domain: as rk4Step; td = dist's model at t, t + h/2, t + h.
+/// them from a DisturbanceSampler); dist supplies only the gravity gradient,
+/// whose nadir and n^2 are gravity's by stage when it is given (an orbit's).
+/// Domain: as rk4Step; td = dist's model at t, t + h/2, t + h; gravity, if
+/// set, the orbit's at the same times.
 inline RigidState rk4Step(const RigidBody& body, const RigidState& x, const Vec3& tau_B, const Disturbance& dist,
-                          const StageTorques& td, double t, double h, const StoredMomentum& stored = {}) {
-  return detail::rk4StepImpl(body, x, tau_B, dist, td, t, h, nullptr, detail::NoInternalState{}, stored);
+                          const StageTorques& td, double t, double h, const StoredMomentum& stored = {},
+                          const GravityStages* gravity = nullptr) {
+  return detail::rk4StepImpl(body, x, tau_B, dist, td, t, h, nullptr, detail::NoInternalState{}, stored, gravity);
 }
 
 /// rk4Step plus an internal state z integrated by the same stages:
@@ -137,15 +148,16 @@ inline RigidState rk4Step(const RigidBody& body, const RigidState& x, const Vec3
 template <class Rate>
 RigidState rk4StepAugmented(const RigidBody& body, const RigidState& x, const Vec3& tau_B, const Disturbance& dist,
                             double t, double h, Vec3& z, const Rate& rate, const StoredMomentum& stored = {}) {
-  return detail::rk4StepImpl(body, x, tau_B, dist, dist.stages(t, h), t, h, &z, rate, stored);
+  return detail::rk4StepImpl(body, x, tau_B, dist, dist.stages(t, h), t, h, &z, rate, stored, nullptr);
 }
 
-/// rk4StepAugmented with the time model's stage torques given, as rk4Step's.
+/// rk4StepAugmented with the time model's stage torques (and an orbit's
+/// gravity stages) given, as rk4Step's.
 template <class Rate>
 RigidState rk4StepAugmented(const RigidBody& body, const RigidState& x, const Vec3& tau_B, const Disturbance& dist,
                             const StageTorques& td, double t, double h, Vec3& z, const Rate& rate,
-                            const StoredMomentum& stored = {}) {
-  return detail::rk4StepImpl(body, x, tau_B, dist, td, t, h, &z, rate, stored);
+                            const StoredMomentum& stored = {}, const GravityStages* gravity = nullptr) {
+  return detail::rk4StepImpl(body, x, tau_B, dist, td, t, h, &z, rate, stored, gravity);
 }
 
 }  // namespace keepout
