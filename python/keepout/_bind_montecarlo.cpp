@@ -61,7 +61,7 @@ CoreMcRows runMonteCarloSlice(const CoreScenario& c, long first, long last, std:
 //                        as surrogate escapes, so that any string round-trips).
 // Bump the format's digit when a field changes meaning: dicts of an older
 // build then fail loudly.
-constexpr const char* kMcFormat = "keepout.McRows/4";
+constexpr const char* kMcFormat = "keepout.McRows/5";
 
 template <class T>
 inline constexpr bool kIsBlockArray = false;

@@ -83,7 +83,7 @@ class McRows:
     def to_dict(self) -> dict:
         """The exact transport form that pickling stores (docs/python.md, "Pickling").
 
-        ``{"format": "keepout.McRows/4", "seed": int, "columns": {field: numpy array}}`` with one
+        ``{"format": "keepout.McRows/5", "seed": int, "columns": {field: numpy array}}`` with one
         column per field of ``keepout::McRow`` (generated from ``keepout::forEachMcRowField``), each
         with the rows along its first axis: ``float64`` by the doubles' bits, ``int64``, ``bool``,
         (n, 3) vectors, (n, 4) quaternions [w, x, y, z], (n, 3, 3) matrices, (n, 16) per-constraint

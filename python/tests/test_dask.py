@@ -131,7 +131,7 @@ def test_pickle_round_trip_is_exact(example1, full):
 
 def test_the_transport_is_a_dict_of_numpy_columns(full):
     d = full.to_dict()
-    assert d["format"] == "keepout.McRows/4" and d["seed"] == SEED
+    assert d["format"] == "keepout.McRows/5" and d["seed"] == SEED
     cols = d["columns"]
     assert all(isinstance(a, np.ndarray) and a.shape[0] == RUNS for a in cols.values())
     assert cols["run"].dtype == np.int64 and list(cols["run"]) == list(range(RUNS))

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "keepout/potential/potential.hpp"
+#include "keepout/simulation/environment.hpp"
 
 namespace keepout {
 
@@ -21,7 +22,7 @@ constexpr int kMaxDraws = 100000;
 
 // Independent streams of one run, one per dispersed quantity, so that turning
 // one dispersion on or off does not change the draws of the others.
-enum Stream : std::uint64_t { kDesired = 1, kInitial, kRate, kInertia, kDisturbance, kDesiredRate };
+enum Stream : std::uint64_t { kDesired = 1, kInitial, kRate, kInertia, kDisturbance, kDesiredRate, kEpoch };
 
 Vec3 gaussianVec(RunRng& rng, double sigma) { return sigma * Vec3(rng.normal(), rng.normal(), rng.normal()); }
 
@@ -60,7 +61,10 @@ ReferenceTrajectory drawReference(const Problem& s, const DispersionSpec& d, Run
       while (w.squaredNorm() > 1.0);
       ref = ReferenceTrajectory::constant(R0, d.desired_rate_max * w);
     }
-    if ((!ref.isStatic() || s.cones.moving()) && firstConeContact(ref, s.cones, s.sim.duration)) continue;
+    if ((!ref.isStatic() || s.cones.moving()) && firstConeContact(ref, s.cones, s.sim.duration)) {
+      if (!drawn_att && d.desired_rate_max == 0.0) break;  // the nominal reference: a redraw cannot help
+      continue;
+    }
     return ref;
   }
   throw DispersionError(
@@ -82,6 +86,30 @@ Mat3 drawInitial(const Problem& s, const DispersionSpec& d, const Mat3& R_ND, Ru
   throw DispersionError(
       "no admissible initial attitude found: the start must keep montecarlo.min_initial_margin_deg from every "
       "cone, tr R_e(0) >= -1 + montecarlo.tr_margin and Psi(R_e(0)) < controller.psi_max");
+}
+
+// The nominal problem at the epoch dt later: the sky rebuilt at the new
+// epoch with the orbit's phase moved with it, and every body cone placed
+// where that sky is at t = 0, so that the draws of the start and the
+// target see the cones of this run.
+Problem atEpochOffset(const Problem& nominal, double dt) {
+  Problem s = nominal;
+  const sky::SkyModel& sky = *nominal.sky;
+  const Result<sky::Epoch> epoch = sky.epoch().shifted(dt);
+  if (!epoch)
+    throw DispersionError(fmt::format("the dispersed epoch (+{:.9g} s) is refused: {}: reduce montecarlo.epoch_spread_s",
+                                      dt, epoch.error().message));
+  std::optional<sky::Orbit> orbit;
+  if (sky.orbit()) orbit = sky.orbit()->shifted(dt);
+  Result<sky::SkyModel> moved = sky::SkyModel::create(*epoch, orbit, sky.options());
+  Status placed = moved ? moved->update(0.0) : Status(moved.error());
+  if (placed) placed = placeBodyCones(s, moved->state(), s.cones);
+  if (!placed)
+    throw DispersionError(fmt::format("the sky at the dispersed epoch (+{:.9g} s) is refused: {}: reduce "
+                                      "montecarlo.epoch_spread_s",
+                                      dt, placed.error().message));
+  s.sky = *moved;
+  return s;
 }
 
 // Principal moments scaled, principal axes rotated; redrawn until the
@@ -150,7 +178,17 @@ const char* toString(AttitudeDispersion d) {
   return "nominal";
 }
 
-Problem disperse(const Problem& nominal, const DispersionSpec& d, std::uint64_t seed, long k) {
+double epochOffset(const DispersionSpec& d, std::uint64_t seed, long k) {
+  if (d.epoch_spread_s == 0.0) return 0.0;
+  RunRng epoch(seed, static_cast<std::uint64_t>(k), kEpoch);
+  return std::round(epoch.uniform(0.0, d.epoch_spread_s) * 1e9) / 1e9;
+}
+
+Problem disperse(const Problem& nominal_at_epoch, const DispersionSpec& d, std::uint64_t seed, long k) {
+  // Everything below is drawn against the run's own sky.
+  std::optional<Problem> moved;
+  if (d.epoch_spread_s > 0.0 && nominal_at_epoch.sky) moved = atEpochOffset(nominal_at_epoch, epochOffset(d, seed, k));
+  const Problem& nominal = moved ? *moved : nominal_at_epoch;
   Problem s = nominal;
   const auto run = static_cast<std::uint64_t>(k);
   RunRng desired(seed, run, kDesired), initial(seed, run, kInitial), rate(seed, run, kRate),

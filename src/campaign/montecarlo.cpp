@@ -25,6 +25,17 @@ void fillInputs(McRow& row, const Problem& s) {
   row.lambda = s.controller.ftsmc.lambda;
 }
 
+// The run's epoch, known before its draws, so that an error row keeps it.
+// The nominal epoch's UTC at the offset is the dispersed epoch's own
+// (Epoch::shifted is that instant).
+void fillEpoch(McRow& row, const Problem& nominal, const DispersionSpec& d, std::uint64_t seed, long k) {
+  if (!nominal.sky) return;
+  const double offset = epochOffset(d, seed, k);
+  row.epoch_offset_s = offset;
+  const Result<sky::UtcString> utc = nominal.sky->epoch().formatUtc(offset, 9);
+  if (utc) row.epoch_utc = utc->text.data();
+}
+
 // The message of the exception being handled.
 std::string currentMessage() {
   try {
@@ -97,6 +108,7 @@ McRow monteCarloRun(const Problem& nominal, const DispersionSpec& d, std::uint64
   McRow row;
   row.run = k;
   row.status = McOutcome::Error;
+  fillEpoch(row, nominal, d, seed, k);
   Problem s;
   try {
     s = disperse(nominal, d, seed, k);

@@ -256,6 +256,10 @@ const std::vector<McColumn>& monteCarloColumns() {
     t.vec3("taud_amp", "N*m", "disturbance amplitude per axis (the constant model's vector)", &R::dist_amplitude);
     t.vec3("taud_phase", "rad", "disturbance phase per axis (sinusoid models)", &R::dist_phase);
     t.number("lambda", "1/s", "the law's lambda", &R::lambda);
+    t.optional("epoch_offset_s", "s", "the run's epoch after [epoch] utc (montecarlo.epoch_spread_s)",
+               &R::epoch_offset_s, "the scenario has no [epoch]");
+    t.text("epoch_utc", "the run's epoch, ISO 8601 UTC to the nanosecond; empty without [epoch]",
+           [](const R& r) { return r.epoch_utc; });
     t.optional("min_margin_deg", "deg", "smallest angular margin over every RK4 step", &R::min_margin_deg,
                "there are no cones, or the run could not be set up");
     t.optional("min_margin_t_s", "s", "time of the smallest margin", &R::min_margin_t_s,

@@ -55,6 +55,9 @@ void readBody(const Section& c, Scenario& s, int index, double half_rad);
 void placeBodies(Scenario& s);
 /// The run's end inside the sky's range (after [simulation]).
 void checkSkyDuration(const Section& simulation, const Scenario& s);
+/// montecarlo.epoch_spread_s needs [epoch], and the latest dispersed run
+/// (the epoch plus the spread plus the duration) must end within the sky's range.
+void checkEpochSpread(const Section& montecarlo, const Scenario& s);
 
 // ---- read_reference.cpp: [initial], [desired] -----------------------------------
 void readStates(const Section& top, Scenario& s);

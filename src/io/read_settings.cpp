@@ -140,6 +140,7 @@ DispersionSpec readMonteCarlo(const Section& m) {
   d.disturbance_scale = m.number("disturbance_scale");
   d.disturbance_phase_deg = m.number("disturbance_phase_deg");
   d.desired_rate_max = m.number("desired_rate_max");
+  d.epoch_spread_s = m.number("epoch_spread_s");
   return d;
 }
 

@@ -99,4 +99,16 @@ void checkSkyDuration(const Section& simulation, const Scenario& s) {
                                   sky::kMaxSkyTime_s));
 }
 
+void checkEpochSpread(const Section& m, const Scenario& s) {
+  if (!m.has("epoch_spread_s")) return;
+  if (!s.sky)
+    m.fail("epoch_spread_s",
+           "disperses the run's date, which needs [epoch]: add [epoch] utc = \"YYYY-MM-DDTHH:MM:SSZ\" (docs/montecarlo.md)");
+  const double last = s.montecarlo.epoch_spread_s + s.sim.duration;  // the latest instant of a dispersed run [s]
+  if (!(last <= sky::kMaxSkyTime_s) || !s.sky->epoch().formatUtc(last, 3))
+    m.fail("epoch_spread_s", fmt::format("plus simulation.duration ({:.6g} s) must end within the sky's range (by "
+                                         "2100-12-31 and within {:.3g} s of the epoch): reduce the spread or move [epoch]",
+                                         s.sim.duration, sky::kMaxSkyTime_s));
+}
+
 }  // namespace keepout::detail

@@ -218,6 +218,7 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   s.safety = readSafety(top.sub("safety"), s);
   s.sensing = readSensing(top, s);
   s.montecarlo = readMonteCarlo(top.sub("montecarlo"));
+  checkEpochSpread(top.sub("montecarlo"), s);
   checkStart(top, s);
   checkReferenceRates(top, s);
   checkReference(top.sub("desired"), s);

@@ -405,6 +405,10 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
      .description = "> 0: the reference becomes a spin from the (drawn) start, with a rate uniform in the ball of "
                     "this radius; redrawn until `R_d(t)` stays outside every cone for the whole run "
                     "([tracking.md](tracking.md))"},
+    {.path = "montecarlo.epoch_spread_s", .type = T::Number, .def = value(0), .range = ge(0), .unit = "s",
+     .description = "> 0: each run's epoch is `[epoch] utc` plus `U(0, spread)` (to the nanosecond), and the whole "
+                    "sky moves with it: the Sun, the Moon, the orbit's phase and the Earth; needs `[epoch]` (86400: "
+                    "a day)"},
 });
 
 constexpr auto kAttitudeForms = std::to_array<SchemaKey>({

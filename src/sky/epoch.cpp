@@ -148,4 +148,10 @@ Result<UtcString> Epoch::formatUtc(double t_s, int decimals) const {
   return out;
 }
 
+Result<Epoch> Epoch::shifted(double dt_s) const {
+  const Result<UtcTime> u = utc(dt_s);
+  if (!u) return u.error();
+  return fromUtc(*u);
+}
+
 }  // namespace keepout::sky

@@ -175,6 +175,16 @@ OrbitState Orbit::at(double t_s) const {
   return s;
 }
 
+Orbit Orbit::shifted(double dt_s) const {
+  // r(t + dt) = R_z(Od (t + dt)) R_NP R_z(wd (t + dt)) p(M0 + Md (t + dt)):
+  // the rotations by dt join R_NP on either side, and the rates, which
+  // depend on a, e and W . z alone, are unchanged.
+  Orbit o = *this;
+  o.R_NP_ = rotZ(raan_rate_ * dt_s) * R_NP_ * rotZ(argp_rate_ * dt_s);
+  o.M0_ = std::remainder(M0_ + M_rate_ * dt_s, 2.0 * std::numbers::pi);
+  return o;
+}
+
 double Orbit::inclination_rad() const { return std::acos(std::clamp(R_NP_(2, 2), -1.0, 1.0)); }
 
 double Orbit::period_s() const { return 2.0 * std::numbers::pi / M_rate_; }

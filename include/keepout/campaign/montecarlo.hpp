@@ -44,6 +44,8 @@ struct McRow {
   Vec3 dist_amplitude = Vec3::Zero();  // per-axis amplitude (or constant vector) [N*m]
   Vec3 dist_phase = Vec3::Zero();      // per-axis phase [rad] (sinusoid models)
   double lambda = 0.0;               // [1/s]
+  std::optional<double> epoch_offset_s;  // the run's epoch after [epoch] utc (epochOffset) [s]; none without [epoch]
+  std::string epoch_utc;             // the run's epoch, ISO 8601 UTC to the ns (replays it); empty without [epoch]
   // results
   std::optional<double> min_margin_deg, min_margin_t_s;  // none without cones
   int n_cones = 0;                                        // constraints measured (0 for an error row)
@@ -77,6 +79,8 @@ constexpr void forEachMcRowField(F&& f) {
   f("dist_amplitude", &McRow::dist_amplitude);
   f("dist_phase", &McRow::dist_phase);
   f("lambda", &McRow::lambda);
+  f("epoch_offset_s", &McRow::epoch_offset_s);
+  f("epoch_utc", &McRow::epoch_utc);
   f("min_margin_deg", &McRow::min_margin_deg);
   f("min_margin_t_s", &McRow::min_margin_t_s);
   f("n_cones", &McRow::n_cones);
@@ -105,10 +109,10 @@ namespace detail {
 // McRow's member count, held by the compiler: the structured binding below
 // must name every member, so a member added to McRow stops the build here,
 // and the static_assert then stops it until forEachMcRowField lists it.
-inline constexpr int kMcRowMembers = 31;
+inline constexpr int kMcRowMembers = 33;
 [[maybe_unused]] inline void mcRowMembersAreCounted(McRow& r) {
   [[maybe_unused]] auto& [m1, m2, m3, m4, m5, m6, m7, m8, m9, m10, m11, m12, m13, m14, m15, m16, m17, m18, m19, m20,
-                          m21, m22, m23, m24, m25, m26, m27, m28, m29, m30, m31] = r;
+                          m21, m22, m23, m24, m25, m26, m27, m28, m29, m30, m31, m32, m33] = r;
 }
 constexpr int mcRowFieldCount() {
   int n = 0;

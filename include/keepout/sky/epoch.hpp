@@ -87,6 +87,13 @@ class Epoch {
   /// the leap second and the day). Domain: as utc(), decimals in [0, 9].
   Result<UtcString> formatUtc(double t_s, int decimals = 3) const;
 
+  /// The epoch dt_s seconds (of the run's t) after this one: the UTC
+  /// instant utc(dt_s), to the nanosecond (the epoch's resolution), across
+  /// leap seconds. A campaign's dispersed epoch (docs/montecarlo.md).
+  /// Domain: dt_s finite, the instant a valid epoch (1900-2099); refused
+  /// otherwise.
+  Result<Epoch> shifted(double dt_s) const;
+
  private:
   Epoch() = default;  // through fromUtc or parse only
 

@@ -76,6 +76,13 @@ class Orbit {
   /// rounding of the ellipse's evaluation (no integration, no step size).
   OrbitState at(double t_s) const;
 
+  /// The same motion with its epoch dt_s seconds later:
+  /// shifted(dt).at(t) = at(t + dt), to rounding. The node and the perigee
+  /// are turned by their secular rates over dt, the mean anomaly advanced
+  /// (SK3-SK4). A campaign's dispersed epoch moves the orbit's phase with
+  /// it (docs/montecarlo.md). Domain: dt_s finite.
+  Orbit shifted(double dt_s) const;
+
   OrbitModel model() const { return model_; }
   double semiMajorAxis_km() const { return a_; }
   double eccentricity() const { return e_; }
