@@ -191,6 +191,14 @@ earth_without_orbit() { edited '[initial]' "$EPOCH"$'\n[initial]' | sed 's/^axis
 bad earth_without_orbit "keep_out.0.body" earth_without_orbit
 bad gravity_keys_with_orbit "disturbance.gravity_gradient.mean_motion" edited 'bound = 0.9' \
   $'bound = 0.9\n[disturbance.gravity_gradient]\nmean_motion = 0.0011\nnadir = [0, 0, -1]\norbit_normal = [0, 1, 0]\n'"$EPOCH"$'\n[orbit]\naltitude_km = 500.0'
+# A campaign's dispersed epoch (docs/montecarlo.md): a bad spread, the key
+# without [epoch], and a spread that carries a run past the sky's range.
+SPREAD=$'[montecarlo]\nepoch_spread_s'
+bad epoch_spread_negative "montecarlo.epoch_spread_s" edited '[simulation]' "$EPOCH"$'\n'"$SPREAD"$' = -1.0\n[simulation]'
+bad epoch_spread_nan "montecarlo.epoch_spread_s" edited '[simulation]' "$EPOCH"$'\n'"$SPREAD"$' = nan\n[simulation]'
+bad epoch_spread_without_epoch "montecarlo.epoch_spread_s" edited '[simulation]' "$SPREAD"$' = 86400.0\n[simulation]'
+bad epoch_spread_past_the_sky "montecarlo.epoch_spread_s" edited '[simulation]' \
+  $'[epoch]\nutc = "2099-06-01T00:00:00Z"\n'"$SPREAD"$' = 1.0e8\n[simulation]'
 # Overrides: a bad value (reported against the file) and an unknown key.
 valid="$tmp/valid.toml"
 check_run set_bad_value "$valid" "controller.p" "$valid" simulate --set controller.p=2
