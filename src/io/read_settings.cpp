@@ -25,9 +25,10 @@ GravityGradient circularGravityGradient(const Section& gg, Scenario& s) {
 }
 
 /// The gravity gradient of [orbit]: the simulator takes the nadir and
-/// n^2 = mu / |r|^3 from the orbit at each RK4 stage (docs/sky.md); the
-/// fields here are the orbit at t = 0, and the mean motion the perigee's,
-/// the largest, so that bound() bounds the torque over the orbit.
+/// n^2 = mu / |r|^3 from the orbit at each RK4 stage (DisturbanceSource,
+/// docs/sky.md), so the nadir and normal here (the orbit's at t = 0) only
+/// describe it; the mean motion is the perigee's, the largest, so that
+/// bound() bounds the torque over the orbit.
 GravityGradient orbitGravityGradient(const Section& gg, const sky::Orbit& orbit) {
   for (const char* k : {"mean_motion", "nadir", "orbit_normal"})
     if (gg.has(k))
