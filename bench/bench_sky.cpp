@@ -2,9 +2,13 @@
 // The budget: the sky adds at most 40 ns per control step for three
 // bodies. BM_SkyStep_100Hz is that step: SkyModel::update at t advancing by
 // 10 ms, its knot refits amortised over the run (an ephemeris knot every
-// 600 s of t, a sky knot every 30 s).
+// 600 s of t, a sky knot every 30 s). BM_SkyControlStep_ThreeBodies is all
+// the sky adds to one control step of the simulator, the cones included.
 #include <benchmark/benchmark.h>
 
+#include "keepout/control/law.hpp"
+#include "keepout/io/loader.hpp"
+#include "keepout/simulation/environment.hpp"
 #include "keepout/sky/ephemeris.hpp"
 #include "keepout/sky/sky_model.hpp"
 
@@ -58,6 +62,50 @@ void BM_SkyStep_NoRefit(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_SkyStep_NoRefit);
+
+// The scenario with the Sun, the Moon and the Earth as cones
+// (scenarios/leo_star_tracker.toml; its period is 0.1 s).
+Problem leoStarTrackerProblem() {
+  return loadScenario(std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/leo_star_tracker.toml", {});
+}
+
+// What the sky adds to one control step of the simulator (src/sim/
+// simulator.cpp) with three body cones and one RK4 step per period: the
+// Environment at t (the sky's update and the three cones set from it,
+// placeBodyCones), the law fed those cones (setCones, LawStage), and the
+// Environment again at the RK4 step's end t + T, where the margins are
+// measured (the next t_k, when it is the same double, is not evaluated
+// again). range(0) is the control rate [Hz].
+void BM_SkyControlStep_ThreeBodies(benchmark::State& st) {
+  const Problem p = leoStarTrackerProblem();
+  Environment env(p);
+  const std::unique_ptr<AttitudeController> law = makeController(p.controller, p.cones).value();
+  const double T = 1.0 / static_cast<double>(st.range(0));
+  long k = 0;
+  for (auto _ : st) {
+    const double t = static_cast<double>(k) * T;  // as the simulator forms t_k
+    env.step(t);
+    benchmark::DoNotOptimize(law->setCones(env.cones(), t));
+    env.step(t + T);
+    benchmark::DoNotOptimize(env.cones());
+    ++k;
+  }
+}
+BENCHMARK(BM_SkyControlStep_ThreeBodies)->Arg(10)->Arg(100);
+
+// One Environment step alone: the sky's update and the three cones.
+void BM_SkyEnvironmentStep_ThreeBodies(benchmark::State& st) {
+  const Problem p = leoStarTrackerProblem();
+  Environment env(p);
+  const double T = 1.0 / static_cast<double>(st.range(0));
+  double t = 0.0;
+  for (auto _ : st) {
+    env.step(t);
+    benchmark::DoNotOptimize(env.cones());
+    t += T;
+  }
+}
+BENCHMARK(BM_SkyEnvironmentStep_ThreeBodies)->Arg(10)->Arg(100);
 
 // What the interpolation saves: the direct sky (ERFA's series at t, with
 // the bodies' accelerations by differences, and the analytic orbit).

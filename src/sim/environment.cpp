@@ -58,6 +58,7 @@ Environment::Environment(const Problem& p)
 }
 
 void Environment::stepMoving(double t) {
+  t_ = t;
   if (turning_) now_ = cones_0_.atTime(t);
   if (!bodies_ || !sky_->update(t)) return;
   // Cannot fail for a validated problem within its duration (docs/sky.md,

@@ -15,6 +15,8 @@
 // Lifecycle: construction from the Problem leaves it at t = 0; reset()
 // returns there; step(t) advances it. Allocation-free.
 
+#include <limits>
+
 #include "keepout/simulation/problem.hpp"
 
 namespace keepout {
@@ -41,14 +43,19 @@ class Environment {
   /// At t = 0. The problem must outlive it. Domain: a validated problem.
   explicit Environment(const Problem& p);
 
-  void reset() { step(0.0); }
+  void reset() {
+    t_ = std::numeric_limits<double>::quiet_NaN();
+    step(0.0);
+  }
 
   /// Advances to time t [s]: cones() become the constraints at t (a
   /// ConeSet::atTime copy when some axis turns at axis_rate, each body cone
-  /// where the sky is at t; nothing when every cone is fixed). Domain:
+  /// where the sky is at t; nothing when every cone is fixed, or when t is
+  /// the last step's time, the same double: an RK4 step's end is often the
+  /// next control instant, and the cones are a function of t alone). Domain:
   /// finite t in [0, the run's duration] (the sky's domain).
   void step(double t) {
-    if (moving_) stepMoving(t);  // inline: a fixed sky costs the loop nothing
+    if (moving_ && t != t_) stepMoving(t);  // inline: a fixed sky costs the loop nothing
   }
 
   /// The constraints at the last step's time: each cone's axis y_i in the
@@ -66,6 +73,7 @@ class Environment {
   bool turning_;                      // some cone turns at a constant axis_rate (not a body cone)
   bool bodies_;                       // some cone is bound to a body
   std::optional<sky::SkyModel> sky_;  // the problem's sky, this component's own copy
+  double t_ = 0.0;                    // the last step's time [s]; NaN after reset() until its step
 };
 
 }  // namespace keepout
