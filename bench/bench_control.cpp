@@ -303,6 +303,14 @@ void timeCampaignRuns(benchmark::State& st, const Scenario& sc) {
 void BM_Example1Run_100Hz_NoTrajectory(benchmark::State& st) { timeCampaignRuns(st, load("example1.toml")); }
 BENCHMARK(BM_Example1Run_100Hz_NoTrajectory)->Unit(benchmark::kMillisecond);
 
+// The LEO star tracker (leo_star_tracker.toml: 1200 s at 10 Hz, the Sun, the
+// Moon and the Earth as cones, the gravity gradient from the orbit) on the
+// ideal actuator, as the law campaigns of docs/sky.md run it.
+void BM_LeoStarTrackerRun_10Hz_NoTrajectory(benchmark::State& st) {
+  timeCampaignRuns(st, load("leo_star_tracker.toml", {{"actuator", "{type = \"ideal\"}"}}));
+}
+BENCHMARK(BM_LeoStarTrackerRun_10Hz_NoTrajectory)->Unit(benchmark::kMillisecond);
+
 // The same on the four-wheel pyramid (example1_wheels, 400 s at 100 Hz with
 // the law; the run stops where it enters the cone, so it is set without the
 // cone to time whole runs).

@@ -73,9 +73,10 @@ Problem leoStarTrackerProblem() {
 // simulator.cpp) with three body cones and one RK4 step per period: the
 // Environment at t (the sky's update and the three cones set from it,
 // placeBodyCones), the law fed those cones (setCones, LawStage), and the
-// Environment again at the RK4 step's end t + T, where the margins are
-// measured (the next t_k, when it is the same double, is not evaluated
-// again). range(0) is the control rate [Hz].
+// Environment at the RK4 step's end, where the margins are measured: the
+// simulator evaluates it at t_(k+1) itself, so the next control instant
+// finds it there and does not evaluate it again. range(0) is the control
+// rate [Hz].
 void BM_SkyControlStep_ThreeBodies(benchmark::State& st) {
   const Problem p = leoStarTrackerProblem();
   Environment env(p);
@@ -86,7 +87,7 @@ void BM_SkyControlStep_ThreeBodies(benchmark::State& st) {
     const double t = static_cast<double>(k) * T;  // as the simulator forms t_k
     env.step(t);
     benchmark::DoNotOptimize(law->setCones(env.cones(), t));
-    env.step(t + T);
+    env.step(static_cast<double>(k + 1) * T);  // the period's end: t_(k+1)
     benchmark::DoNotOptimize(env.cones());
     ++k;
   }
@@ -106,6 +107,33 @@ void BM_SkyEnvironmentStep_ThreeBodies(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_SkyEnvironmentStep_ThreeBodies)->Arg(10)->Arg(100);
+
+// What the moving sky adds inside the law's update (ftsmc-tracking on the
+// scenario's three body cones at its start): range(0) = 0, the cones frozen
+// where they are at t = 0 (their rates zeroed: the law forms them in the
+// desired frame once, and caches them); 1, the sky's cones with their
+// rates, as setCones hands them over (the law forms them in the desired
+// frame at every update, and the rates' terms of T30-T34 are non-zero).
+void BM_ControlUpdate_LeoStarTracker(benchmark::State& st) {
+  const Problem p = leoStarTrackerProblem();
+  ConeSet cones = p.cones;
+  if (st.range(0) == 0)
+    for (int i = 0; i < cones.size(); ++i) {
+      ConeMotion still;
+      still.axis = cones[i].zoneAxis();
+      still.half_angle = cones[i].zoneHalfAngle();
+      benchmark::DoNotOptimize(cones.setMotion(i, still));
+    }
+  const std::unique_ptr<AttitudeController> law = makeController(p.controller, cones).value();
+  const AttitudeState x{p.initial.R_NB, Vec3(0.002, -0.001, 0.0015)};  // the start, turning
+  const AttitudeReference ref = p.referenceAt(0.0);
+  if (law->update(x, ref, 0.0).diag.status != DomainStatus::Ok) st.SkipWithError("the start is outside the law's domain");
+  for (auto _ : st) {
+    ControlOutput u = law->update(x, ref, 0.0);
+    benchmark::DoNotOptimize(u);
+  }
+}
+BENCHMARK(BM_ControlUpdate_LeoStarTracker)->Arg(0)->Arg(1);
 
 // What the interpolation saves: the direct sky (ERFA's series at t, with
 // the bodies' accelerations by differences, and the analytic orbit).

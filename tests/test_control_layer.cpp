@@ -276,3 +276,68 @@ TEST(ControlLayer, TheFilterRefusesEachConditionOfItsDomainByName) {
   EXPECT_STREQ(f.error().message,
                "the safety filter's braking barrier holds for fixed cone axes only: every axis_rate must be zero");
 }
+
+namespace {
+
+// Two sets hold the same cones and sensors, bit for bit in every field.
+bool identicalSet(const ConeSet& a, const ConeSet& b) {
+  if (!sameSet(a, b) || a.moving() != b.moving() || a.oneSensor() != b.oneSensor()) return false;
+  for (int i = 0; i < a.size(); ++i) {
+    const Cone &x = a[i], &y = b[i];
+    if (x.half_angle != y.half_angle || x.log_norm != y.log_norm || x.zone_half_angle != y.zone_half_angle ||
+        x.kind != y.kind || x.axis_rate != y.axis_rate || x.axis_rate_dot != y.axis_rate_dot ||
+        x.half_angle_rate != y.half_angle_rate || x.half_angle_accel != y.half_angle_accel)
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+// What a law does with a moving sky each control period, in place: take the
+// cones (setConesFrom) and form them at its time in the desired frame
+// (setAtTimeInFrame). Each is the whole-set operation it replaces, bit for
+// bit: the assignment, and atTime(dt).inFrame(R_ND). A setMotion that keeps
+// a cone's half-angle (a Sun or Moon cone's, each step) keeps its cosine and
+// normaliser, and they are still the factories'.
+TEST(ControlLayer, TheInPlaceConeUpdatesAreTheWholeSetOperationsBitForBit) {
+  kt::Rng rng = kt::makeRng(3215);
+  ConeSet built;
+  ASSERT_TRUE(built.addSensor(Vec3(0.0, 1.0, 1.0)));
+  kt::add(built, kt::cone(kt::randomUnit(rng), 0.4));
+  kt::add(built, kt::keepInZone(kt::randomUnit(rng), 1.1), 1);
+  kt::add(built, kt::cone(kt::randomUnit(rng), 0.2));
+  for (int trial = 0; trial < 30; ++trial) {
+    ConeSet given = built;
+    for (int i = 0; i < given.size(); ++i) {
+      ConeMotion m;
+      m.axis = kt::randomUnit(rng);
+      m.half_angle = given[i].zoneHalfAngle() + (i == 2 ? 0.0 : 0.01 * kt::uniform(rng, -1.0, 1.0));
+      if (i != 1 || trial % 2 == 0) {  // cone 1 at rest in every other trial
+        m.axis_rate = 1e-3 * kt::randomUnit(rng);
+        m.axis_rate_dot = 1e-6 * kt::randomUnit(rng);
+        m.half_angle_rate = 1e-4 * kt::uniform(rng, -1.0, 1.0);
+      }
+      ASSERT_TRUE(given.setMotion(i, m));
+      // The same half-angle again, the axis elsewhere: cos_half and log_norm kept, and the factories'.
+      m.axis = kt::randomUnit(rng);
+      ASSERT_TRUE(given.setMotion(i, m));
+      const Cone want = i == 1 ? kt::keepInZone(m.axis, m.half_angle) : kt::cone(m.axis, m.half_angle);
+      EXPECT_EQ(given[i].axis, want.axis);
+      EXPECT_EQ(given[i].cos_half, want.cos_half);
+      EXPECT_EQ(given[i].log_norm, want.log_norm);
+      EXPECT_EQ(given[i].half_angle, want.half_angle);
+    }
+    ConeSet held = built;
+    held.setConesFrom(given);
+    EXPECT_TRUE(identicalSet(held, given)) << "trial " << trial;
+    const double dt = trial % 3 == 0 ? 0.0 : kt::uniform(rng, -20.0, 20.0);
+    const Mat3 R_ND = so3::exp(kt::uniform(rng, 0.1, 3.0) * kt::randomUnit(rng));
+    ConeSet in_d = built;
+    in_d.setAtTimeInFrame(given, dt, R_ND);
+    EXPECT_TRUE(identicalSet(in_d, given.atTime(dt).inFrame(R_ND))) << "trial " << trial;
+    if (dt != 0.0) {
+      EXPECT_FALSE(identicalSet(in_d, given.inFrame(R_ND)));  // the axes did turn over dt
+    }
+  }
+}

@@ -83,7 +83,7 @@ template <typename T>
 Status FtsmcLaw<T>::setCones(const ConeSetT<T>& cones_N, T t) {
   const Status shape = sameConeShape<T>(cones_N_, cones_N, t);
   if (!shape) return shape;
-  cones_N_ = cones_N;
+  cones_N_.setConesFrom(cones_N);  // the same shape: the cones alone, not the set's capacity
   cones_t_ = t;
   cache_valid_ = false;  // cones_D_ is formed again at the next update
   return Status::success();
@@ -100,7 +100,7 @@ KEEPOUT_ALWAYS_INLINE const ConeSetT<T>& FtsmcLaw<T>::conesInDesired(const Mat3T
     cache_valid_ = true;
   }
   // The axes turn: a new set at every instant, from the instant the cones hold at (T35).
-  if (cones_N_.moving()) cones_D_ = cones_N_.atTime(t - cones_t_).inFrame(R_ND);
+  if (cones_N_.moving()) cones_D_.setAtTimeInFrame(cones_N_, t - cones_t_, R_ND);
   return cones_D_;
 }
 

@@ -2,22 +2,6 @@
 
 namespace keepout {
 
-ConeMotion bodyConeMotion(const BodyBinding& b, const sky::SkyState& s) {
-  const sky::Direction d = s.body(b.body);
-  ConeMotion m;
-  m.axis = d.u_N;
-  m.axis_rate = d.u_N.cross(d.du_N);
-  m.axis_rate_dot = d.u_N.cross(d.ddu_N);
-  m.half_angle = b.half_angle_rad;
-  if (b.body == sky::Body::Earth) {
-    const sky::LimbRadius& limb = s.earthLimb();
-    m.half_angle += limb.rho_rad;
-    m.half_angle_rate = limb.drho_rad_s;
-    m.half_angle_accel = limb.ddrho_rad_s2;
-  }
-  return m;
-}
-
 Status placeBodyCones(const Problem& p, const sky::SkyState& s, ConeSet& cones) {
   for (int i = 0; i < cones.size(); ++i) {
     const BodyBinding& b = p.cone_bodies[static_cast<std::size_t>(i)];

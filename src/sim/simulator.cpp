@@ -50,10 +50,15 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     const ActuatorOutput a = act.step({delay.step(k, u.f.tau_B), plant.state(), delay.quantiser()});
     if (metrics.step({k, t, plant.state(), ref, u, a})) break;
     stored = a.stored;
+    // The period's last RK4 step ends at the next control instant: the
+    // environment is evaluated there, at t_(k+1) as the next step forms it,
+    // so that instant does not evaluate it again (t + T is t_(k+1) to an
+    // ulp, a different double in about 30 % of the periods).
+    const double t_next = static_cast<double>(k + 1) * T;
     for (int j = 0; j < sc.sim.substeps; ++j) {
       const double ts = t + j * h;
       plant.step(ts, a.tau_hold_B, stored, dist, law);
-      env.step(ts + h);
+      env.step(j + 1 == sc.sim.substeps ? t_next : ts + h);
       metrics.observe(ts + h, plant.state());
       est.substep(j, plant.state());
       stored = act.advance(h, plant.state());

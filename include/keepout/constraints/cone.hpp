@@ -242,7 +242,9 @@ class ConeSetT {
   /// half-angle's rates negated). Domain: 0 <= i < size(), m.axis finite
   /// and non-zero (normalised here), m.half_angle in (0, pi), every rate
   /// finite; an InvalidArgument Error outside it, the set unchanged.
-  /// Allocation-free (one cosine and one logarithm).
+  /// Allocation-free: one cosine and one logarithm when the half-angle
+  /// changes (an Earth cone's each step), none when it is the one the cone
+  /// holds (a Sun or Moon cone's), whose cos_half and log_norm are then kept.
   Status setMotion(int i, const ConeMotionT<T>& m) {
     if (i < 0 || i >= n_ || i >= kMaxCones) return Error{ErrorCode::InvalidArgument, "a cone index must be one of the set's"};
     const T n = m.axis.norm();
@@ -258,21 +260,38 @@ class ConeSetT {
     c.axis = sign * m.axis / n;
     c.axis_rate = m.axis_rate;
     c.axis_rate_dot = m.axis_rate_dot;
-    c.zone_half_angle = m.half_angle;
-    c.half_angle = in ? T(std::numbers::pi) - m.half_angle : m.half_angle;
     c.half_angle_rate = sign * m.half_angle_rate;
     c.half_angle_accel = sign * m.half_angle_accel;
-    // As fromAxisAngle and keepIn form them: a narrow keep-in zone keeps its precision.
-    c.cos_half = sign * std::cos(m.half_angle);
-    if (in) {
-      const T sh = std::sin(T(0.5) * m.half_angle);
-      c.log_norm = std::log(T(2) * sh * sh);
-    } else {
-      c.log_norm = std::log1p(c.cos_half);
+    // The same half-angle, the same double: cos_half and log_norm are what
+    // the cone was given with it (by fromAxisAngle, keepIn, setMotion, or
+    // rounded by cast from a double cone), and are kept.
+    if (m.half_angle != c.zone_half_angle) {
+      c.zone_half_angle = m.half_angle;
+      c.half_angle = in ? T(std::numbers::pi) - m.half_angle : m.half_angle;
+      // As fromAxisAngle and keepIn form them: a narrow keep-in zone keeps its precision.
+      c.cos_half = sign * std::cos(m.half_angle);
+      if (in) {
+        const T sh = std::sin(T(0.5) * m.half_angle);
+        c.log_norm = std::log(T(2) * sh * sh);
+      } else {
+        c.log_norm = std::log1p(c.cos_half);
+      }
     }
-    moving_ = false;
-    for (int j = 0; j < n_; ++j) moving_ = moving_ || isMoving((*this)[j]);
+    // A moving cone makes the set moving; one that stopped asks the others.
+    moving_ = isMoving(c);
+    for (int j = 0; j < n_ && !moving_; ++j) moving_ = isMoving((*this)[j]);
     return Status::success();
+  }
+
+  /// Every cone's place and motion from `other`, a set of the same shape:
+  /// the same count, sensors and boresights, each cone's kind and sensor
+  /// (what sameConeShape checks). The set `*this = other` gives, without
+  /// copying the unused capacity beyond size() (a law's setCones, each
+  /// control period: the 3 cones of a sky scenario, not all 16 places).
+  void setConesFrom(const ConeSetT& other) {
+    for (int i = 0; i < n_ && i < kMaxCones; ++i)
+      cones_[static_cast<std::size_t>(i)] = other.cones_[static_cast<std::size_t>(i)];
+    moving_ = other.moving_;
   }
 
   int size() const { return n_; }
@@ -296,6 +315,22 @@ class ConeSetT {
       c.axis = (*this)[i].axisAt(t);
     }
     return out;
+  }
+  /// src.atTime(dt).inFrame(R_ND) written into this set, bit for bit, for a
+  /// set of src's shape (as setConesFrom): each cone of src with its axis at
+  /// dt, then the axis and its rates in frame D, without the two whole-set
+  /// temporaries (a law's update on moving cones, each control step).
+  /// Domain: dt finite, R_ND in SO(3).
+  void setAtTimeInFrame(const ConeSetT& src, T dt, const Mat& R_ND) {
+    for (int i = 0; i < n_ && i < kMaxCones; ++i) {
+      const ConeT<T>& from = src.cones_[static_cast<std::size_t>(i)];
+      ConeT<T>& c = cones_[static_cast<std::size_t>(i)];
+      c = from;
+      c.axis = R_ND.transpose() * from.axisAt(dt);
+      if (from.axis_rate != Vec::Zero()) c.axis_rate = R_ND.transpose() * from.axis_rate;
+      if (from.axis_rate_dot != Vec::Zero()) c.axis_rate_dot = R_ND.transpose() * from.axis_rate_dot;
+    }
+    moving_ = src.moving_;
   }
   /// The largest |axis_rate| [rad/s] (0 without turning axes).
   T maxAxisRate() const {

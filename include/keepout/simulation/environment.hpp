@@ -27,7 +27,22 @@ namespace keepout {
 /// axis_rate_dot = u x ddu (= dw/dt), and the half-angle b.half_angle_rad,
 /// to which the Earth's adds the limb radius rho_L with its two rates.
 /// Domain: b.bound; s from a sky with an orbit when b.body is the Earth.
-ConeMotion bodyConeMotion(const BodyBinding& b, const sky::SkyState& s);
+/// Inline: placeBodyCones runs it for each body cone at each step.
+inline ConeMotion bodyConeMotion(const BodyBinding& b, const sky::SkyState& s) {
+  const sky::Direction& d = s.body(b.body);
+  ConeMotion m;
+  m.axis = d.u_N;
+  m.axis_rate = d.u_N.cross(d.du_N);
+  m.axis_rate_dot = d.u_N.cross(d.ddu_N);
+  m.half_angle = b.half_angle_rad;
+  if (b.body == sky::Body::Earth) {
+    const sky::LimbRadius& limb = s.earthLimb();
+    m.half_angle += limb.rho_rad;
+    m.half_angle_rate = limb.drho_rad_s;
+    m.half_angle_accel = limb.ddrho_rad_s2;
+  }
+  return m;
+}
 
 /// Sets every body cone of `cones` (the cones of p, or a copy of them) where
 /// s puts it (bodyConeMotion). Domain: as bodyConeMotion, for a validated p
