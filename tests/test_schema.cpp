@@ -329,7 +329,8 @@ TEST(SchemaSettings, MonteCarloSummaryEchoesEveryDispersionKey) {
   EXPECT_EQ(d["desired_rate_max"], s.montecarlo.desired_rate_max);
   EXPECT_EQ(d["sigma_deg"], s.montecarlo.sigma_deg);
   EXPECT_EQ(d["omega_sigma"], s.montecarlo.omega_sigma);
-  EXPECT_EQ(d.size(), 11u);
+  EXPECT_EQ(d["epoch_spread_s"], s.montecarlo.epoch_spread_s);
+  EXPECT_EQ(d.size(), 12u);  // every key of [montecarlo] (docs/montecarlo.md's table), epoch_spread_s included
 }
 
 // ---- one range check, its message generated from the entry -----------------------

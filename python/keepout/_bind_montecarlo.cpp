@@ -335,7 +335,7 @@ std::uint64_t checkedSeed(const CoreMcRows& m, std::optional<std::uint64_t> seed
 
 /// (names in runs.csv order, {name: array}), from the one table that runs.csv
 /// is written from (keepout::monteCarloColumns): run int64, violated bool,
-/// status and detail lists of str (detail as stored, with any ','), the rest
+/// status, detail and epoch_utc lists of str (detail as stored, with any ','), the rest
 /// float64 with NaN for the cells the CSV leaves empty.
 py::tuple mcColumns(const CoreMcRows& m) { return columnArrays(monteCarloColumns(), m.rows); }
 

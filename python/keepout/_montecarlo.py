@@ -22,7 +22,7 @@ _SEED_MAX = 2**64 - 1
 
 #: The runs.csv columns that hold text (the others are numbers; ``run`` is
 #: int64, ``violated`` bool, the rest float64).
-_TEXT_COLUMNS = ("status", "detail")
+_TEXT_COLUMNS = ("status", "detail", "epoch_utc")
 
 
 def _check_seed(seed: object, what: str = "seed") -> int:
@@ -175,8 +175,8 @@ class McRows:
     def columns(self) -> Dict[str, np.ndarray]:
         """``{runs.csv column: read-only 1-D array}``, in the CSV's order.
 
-        ``run`` is int64, ``violated`` bool, ``status`` and ``detail`` arrays
-        of str (``detail`` as the C++ row holds it; the CSV turns ',' into
+        ``run`` is int64, ``violated`` bool, ``status``, ``detail`` and
+        ``epoch_utc`` arrays of str (``detail`` as the C++ row holds it; the CSV turns ',' into
         ';'), every other column float64 with the exact doubles of the row.
         Cells the CSV leaves empty are NaN: ``min_margin_deg`` and
         ``min_margin_t_s`` without cones, ``settle_time_s`` and
