@@ -225,8 +225,9 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   warnProfileEnd(top.sub("desired"), s);
   if (s.cones.moving() && (s.controller.law == LawKind::Ftsmc || s.controller.law == LawKind::KulumaniLee))
     s.warnings.push_back(fmt::format(
-        "some constraint axes turn (axis_rate) and controller.law = \"{}\" takes them as fixed: it drops their "
-        "terms of dPsi/dt and de_r/dt (docs/constraints.md, C7); law = \"ftsmc-tracking\" takes them in",
+        "some constraints move (axis_rate, or body = ...) and controller.law = \"{}\" takes them as fixed: it "
+        "drops their terms of dPsi/dt and de_r/dt and can enter a cone that moves onto the boresight "
+        "(docs/constraints.md, C7; docs/sky.md, Goals); law = \"ftsmc-tracking\" takes them in",
         toString(s.controller.law)));
   if (s.controller.law == LawKind::Ftsmc && !s.reference.isStatic() && !s.cones.empty())
     s.warnings.push_back(
