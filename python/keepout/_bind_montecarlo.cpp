@@ -61,7 +61,7 @@ CoreMcRows runMonteCarloSlice(const CoreScenario& c, long first, long last, std:
 //                        as surrogate escapes, so that any string round-trips).
 // Bump the format's digit when a field changes meaning: dicts of an older
 // build then fail loudly.
-constexpr const char* kMcFormat = "keepout.McRows/4";
+constexpr const char* kMcFormat = "keepout.McRows/5";
 
 template <class T>
 inline constexpr bool kIsBlockArray = false;
@@ -335,7 +335,7 @@ std::uint64_t checkedSeed(const CoreMcRows& m, std::optional<std::uint64_t> seed
 
 /// (names in runs.csv order, {name: array}), from the one table that runs.csv
 /// is written from (keepout::monteCarloColumns): run int64, violated bool,
-/// status and detail lists of str (detail as stored, with any ','), the rest
+/// status, detail and epoch_utc lists of str (detail as stored, with any ','), the rest
 /// float64 with NaN for the cells the CSV leaves empty.
 py::tuple mcColumns(const CoreMcRows& m) { return columnArrays(monteCarloColumns(), m.rows); }
 
