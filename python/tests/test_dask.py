@@ -77,6 +77,17 @@ def error_lines(proc):
     return [ln for ln in proc.stderr.splitlines() if not ln.startswith("keepout: warning: ")]
 
 
+def keepout_error_lines(proc):
+    # keepout's own error lines, for a run on a cluster. Dask's client may
+    # add asyncio's "Future exception was never retrieved" and a traceback
+    # when a comm times out while it closes on a loaded machine (seen under
+    # make sanitize): the library's noise, not keepout's output, whose exit
+    # code and files are checked besides. Bad input, which starts no
+    # cluster, is held to error_lines: one line and nothing else.
+    return [ln for ln in proc.stderr.splitlines()
+            if ln.startswith("keepout: ") and not ln.startswith("keepout: warning: ")]
+
+
 # ---- slices, merging, pickling (no cluster) ------------------------------------------------
 
 
@@ -361,7 +372,7 @@ def test_dask_cli_exits_5_on_error_runs_as_keepout_montecarlo(cluster, tmp_path,
     ref = run_cli("montecarlo", *args, "-o", tmp_path / "cli")
     proc = run_dask_mc(*args, "--scheduler", lc.scheduler_address, "-o", tmp_path / "dask", cwd=tmp_path)
     assert ref.returncode == 5 and proc.returncode == 5, proc.stderr
-    assert error_lines(proc) == error_lines(ref) == [
+    assert keepout_error_lines(proc) == error_lines(ref) == [
         "keepout: montecarlo: 3 of 3 runs have status error (runs.csv detail, summary.json errors)"]
     for f in ("runs.csv", "summary.json"):
         assert (tmp_path / "dask" / f).read_bytes() == (tmp_path / "cli" / f).read_bytes()

@@ -96,7 +96,7 @@ class DisturbanceSource {
   DisturbanceSampler sampler_;
   std::optional<sky::Orbit> orbit_;  // the problem's orbit, when the gravity gradient takes it
   GravityStages stages_;             // the last step's, from the orbit
-  double end_t_;                     // the last step's end time [s]; NaN before the first
+  double end_t_ = std::numeric_limits<double>::quiet_NaN();  // the last step's end time [s]; NaN before the first
 };
 
 }  // namespace keepout::sim
