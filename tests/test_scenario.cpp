@@ -258,6 +258,14 @@ std::string seventeenCones() {
   return t;
 }
 
+// A circular orbit's gravity gradient with one of its three keys left out.
+std::string gravityGradientWithout(const std::string& key) {
+  std::string t = kExample1 + "\n[disturbance.gravity_gradient]\n";
+  for (const char* line : {"mean_motion = 0.0011", "nadir = [0, 0, -1]", "orbit_normal = [0, 1, 0]"})
+    if (std::string(line).rfind(key, 0) != 0) t += std::string(line) + "\n";
+  return t;
+}
+
 const std::string kRotvec = "attitude = { rotvec = [0.0, 0.0, 1.0471975511965976] }";
 const std::string kInertia = "inertia = [[250.0, 0, 0], [0, 400.0, 0], [0, 0, 300.0]]";
 
@@ -331,6 +339,12 @@ std::vector<BadCase> badCases() {
       {"model_key_unused", withLine("model = \"paper\"", "model = \"paper\"\nvector = [1, 0, 0]"),
        "disturbance.vector"},
       {"constant_without_vector", withLine("model = \"paper\"", "model = \"constant\""), "disturbance.vector"},
+      // Their schema default is "computed" from an [orbit]; without one they are required (a fuzzer finding).
+      {"gravity_gradient_without_mean_motion", gravityGradientWithout("mean_motion"),
+       "disturbance.gravity_gradient.mean_motion"},
+      {"gravity_gradient_without_nadir", gravityGradientWithout("nadir"), "disturbance.gravity_gradient.nadir"},
+      {"gravity_gradient_without_orbit_normal", gravityGradientWithout("orbit_normal"),
+       "disturbance.gravity_gradient.orbit_normal"},
       {"max_torque_zero", withLine("max_torque = [10, 10, 10]", "max_torque = [10, 0, 10]"), "actuator.max_torque"},
       {"name_not_string", withLine("name = \"Paper Example 1: one keep-out cone\"", "name = 5"), "name"},
       {"keep_out_not_tables", "keep_out = 5\n" + kMinimal, "keep_out"},

@@ -13,6 +13,11 @@ namespace {
 
 /// [disturbance.gravity_gradient] of a circular orbit given by its keys (G1).
 GravityGradient circularGravityGradient(const Section& gg, Scenario& s) {
+  // Their schema default is "computed" (from [orbit]), which without an orbit is no default at all.
+  for (const char* k : {"mean_motion", "nadir", "orbit_normal"})
+    if (!gg.has(k))
+      gg.fail(k, "required without an [orbit] table: give the circular orbit's mean_motion, nadir and "
+                 "orbit_normal, or an [orbit]");
   GravityGradient g;
   g.mean_motion = gg.number("mean_motion");
   g.nadir0_N = readDirection(gg, "nadir", s.warnings);
