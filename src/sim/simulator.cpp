@@ -53,13 +53,15 @@ SimulationResult simulate(const Problem& sc, const SimulationOptions& opt) {
     // The period's last RK4 step ends at the next control instant: the
     // environment is evaluated there, at t_(k+1) as the next step forms it,
     // so that instant does not evaluate it again (t + T is t_(k+1) to an
-    // ulp, a different double in about 30 % of the periods).
+    // ulp, a different double in about 30 % of the periods). The margins
+    // are stamped with the same instant as the cones they were taken against.
     const double t_next = static_cast<double>(k + 1) * T;
     for (int j = 0; j < sc.sim.substeps; ++j) {
       const double ts = t + j * h;
+      const double t_end = j + 1 == sc.sim.substeps ? t_next : ts + h;
       plant.step(ts, a.tau_hold_B, stored, dist, law);
-      env.step(j + 1 == sc.sim.substeps ? t_next : ts + h);
-      metrics.observe(ts + h, plant.state());
+      env.step(t_end);
+      metrics.observe(t_end, plant.state());
       est.substep(j, plant.state());
       stored = act.advance(h, plant.state());
     }

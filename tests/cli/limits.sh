@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Inputs that used to hang, overflow or die mid-run (issue 14's list) are
-# refused at load: exit code 2 within 5 s, exactly one line on stderr
+# refused at load: exit code 2 before a 10 s guard, exactly one line on stderr
 # that names the key (or the option), and nothing written. The limits are in
 # include/keepout/limits.hpp and docs/scenario.md, "Limits".
 #   usage: bash tests/cli/limits.sh <keepout binary> <source dir>
@@ -17,22 +17,19 @@ trap 'rm -rf "$tmp"' EXIT
 
 # refused NAME KEY OUT CMD...: runs `keepout CMD...` (a 10 s guard against
 # a hang) and checks the contract; OUT is the path that must not appear.
-# A refusal takes milliseconds in the Release build; the 5 s allows the
-# sanitizers' build on a loaded machine (reading 16 MiB of /dev/zero took
-# 1.3 s there), not a speed claim (speed is measured in bench/).
+# The guard only tells a hang (the run these inputs used to start) from a
+# refusal; it is not a speed claim (speed is measured in bench/). A refusal
+# takes milliseconds in the Release build and 1.3 s at most in the
+# sanitizers' build on a loaded machine (reading 16 MiB of /dev/zero).
 refused() {
   local name=$1 key=$2 out=$3
   shift 3
-  local err="$tmp/stderr" rc lines t0 ms
-  t0=$(date +%s%N)
+  local err="$tmp/stderr" rc lines
   timeout 10 "$bin" "$@" >/dev/null 2>"$err"
   rc=$?
-  ms=$((($(date +%s%N) - t0) / 1000000))
   lines=$(awk 'END { print NR }' "$err")
   if [ "$rc" -ne 2 ]; then
     record "$name" fail "exit code $rc, expected 2 (124 is the 10 s guard: a hang); stderr: $(head -c 300 "$err")"
-  elif [ "$ms" -ge 5000 ]; then
-    record "$name" fail "took $ms ms, expected under 5 s"
   elif [ "$lines" -ne 1 ]; then
     record "$name" fail "stderr has $lines lines, expected 1: $(head -c 300 "$err")"
   elif ! grep -qF -- "$key" "$err"; then

@@ -326,9 +326,7 @@ class ConeSetT {
       const ConeT<T>& from = src.cones_[static_cast<std::size_t>(i)];
       ConeT<T>& c = cones_[static_cast<std::size_t>(i)];
       c = from;
-      c.axis = R_ND.transpose() * from.axisAt(dt);
-      if (from.axis_rate != Vec::Zero()) c.axis_rate = R_ND.transpose() * from.axis_rate;
-      if (from.axis_rate_dot != Vec::Zero()) c.axis_rate_dot = R_ND.transpose() * from.axis_rate_dot;
+      placeInFrame(c, from.axisAt(dt), R_ND);
     }
     moving_ = src.moving_;
   }
@@ -344,11 +342,8 @@ class ConeSetT {
   ConeSetT inFrame(const Mat& R_ND) const {
     ConeSetT out = *this;
     for (int i = 0; i < n_; ++i) {
-      const std::size_t ui = static_cast<std::size_t>(i);
-      out.cones_[ui].axis = R_ND.transpose() * cones_[ui].axis;
-      if (cones_[ui].axis_rate != Vec::Zero()) out.cones_[ui].axis_rate = R_ND.transpose() * cones_[ui].axis_rate;
-      if (cones_[ui].axis_rate_dot != Vec::Zero())
-        out.cones_[ui].axis_rate_dot = R_ND.transpose() * cones_[ui].axis_rate_dot;
+      ConeT<T>& c = out.cones_[static_cast<std::size_t>(i)];
+      placeInFrame(c, c.axis, R_ND);
     }
     return out;
   }
@@ -411,6 +406,17 @@ class ConeSetT {
   static bool isMoving(const ConeT<T>& c) {
     return c.axis_rate != Vec::Zero() || c.axis_rate_dot != Vec::Zero() || c.half_angle_rate != T(0) ||
            c.half_angle_accel != T(0);
+  }
+
+  /// Cone c placed at axis (in c's frame) and expressed with its rates in
+  /// frame D: y = R_ND^T axis, each rate turned only when non-zero (a zero
+  /// stays an exact zero). The one frame change of inFrame and
+  /// setAtTimeInFrame. The axis may be c's own: y is formed before it is written.
+  static void placeInFrame(ConeT<T>& c, const Vec& axis, const Mat& R_ND) {
+    const Vec y = R_ND.transpose() * axis;
+    c.axis = y;
+    if (c.axis_rate != Vec::Zero()) c.axis_rate = R_ND.transpose() * c.axis_rate;
+    if (c.axis_rate_dot != Vec::Zero()) c.axis_rate_dot = R_ND.transpose() * c.axis_rate_dot;
   }
 
   static Result<Vec> unit(const Vec& v) {
