@@ -51,7 +51,7 @@ keepout_layer(control BELOW core
   SOURCES src/control/ftsmc.cpp src/control/bounds.cpp src/control/kulumani_lee.cpp src/control/geometric_pd.cpp
           src/control/law.cpp src/control/safety_barrier.cpp src/control/safety_filter.cpp src/estimation/mekf.cpp
           src/control/c_api.cpp src/control/c_api_float.cpp src/control/c_api_common.cpp src/control/c_api_check.cpp
-          src/control/decimal.cpp)
+          src/control/decimal.cpp src/control/backup_filter.cpp src/control/backup_barrier.cpp)
 # keepout_version() of the C interface (keepout.h).
 set_source_files_properties(src/control/c_api_common.cpp PROPERTIES COMPILE_DEFINITIONS KEEPOUT_VERSION="${PROJECT_VERSION}")
 # The C interface in double and in float: one body (c_api_body.hpp) included

@@ -4,7 +4,7 @@ file(GLOB KEEPOUT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tes
 # The tests of the control layer and below run in keepout_control_tests,
 # built without exceptions (below).
 set(KEEPOUT_CONTROL_TEST_SOURCES test_capi.cpp test_capi_float.cpp test_control_layer.cpp test_errata.cpp
-  test_potential.cpp test_sliding.cpp test_so3.cpp test_so3_manifold.cpp)
+  test_potential.cpp test_sliding.cpp test_so3.cpp test_so3_manifold.cpp test_backup_filter.cpp)
 foreach(f ${KEEPOUT_CONTROL_TEST_SOURCES})
   list(REMOVE_ITEM KEEPOUT_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${f})
 endforeach()

@@ -141,4 +141,23 @@ inline constexpr int kBoxRowsQpAdditionsPerConstraint = 4;
 // active the step is full. So one addition takes at most 3 + 1 steps.
 inline constexpr int kBoxRowsQpStepsPerAddition = 4;
 
+// The backup filter on moving cones (docs/safety.md, S10).
+// Harbours of one filter: the sky offers +-n and a few more; two are the
+// design's choice, four leave room for a scenario's own.
+inline constexpr int kMaxHarbours = 4;
+// RK4 steps of one backup trajectory, horizon / step: 240 s at 4 s is 60;
+// 256 allows a 1 s step over four minutes, and bounds the step's work.
+inline constexpr int kBackupMaxSteps = 256;
+// Directions (w, s) = r (cos a, sin a), a in [0, pi/2], on which make()
+// checks that V decreases on the boundary of S (S10): 512 resolve the
+// bound's trigonometric polynomials, whose period is pi, far finer than
+// their features.
+inline constexpr int kBackupTerminalGrid = 512;
+// Candidate weights eps of V's cross term, fractions of its largest
+// admissible value: the best of 16 is within a few per cent of the optimum.
+inline constexpr int kBackupEpsCandidates = 16;
+// Samples of checkHarbour over a run: a day at 0.1 s, or a year at 30 s;
+// the caller chooses dt with the Lipschitz bound.
+inline constexpr int kMaxHarbourSamples = 1'000'000;
+
 }  // namespace keepout::limits

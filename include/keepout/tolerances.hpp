@@ -113,6 +113,10 @@ inline constexpr double kSafetyFloor = 1e-300;
 // L^15/15! and L^16/16!, are below 3e-21 of the values there, so the series
 // round like sincos itself (test: SafetyFilter.BrakingAngleSeriesRoundsLikeSinAndCos).
 inline constexpr double kSafetySeriesAngle = 0.25;
+// The backup filter (S10): below this sin(angle) between the boresight and
+// a cone's axis the angle's derivatives use it instead (the boresight on the
+// axis, deep inside the cone, where the rows' direction does not matter).
+inline constexpr double kBackupAxisSin = 1e-9;
 
 // The filter's exact box QP (S7) accepts a free component as stationary
 // when its gradient is below this times the magnitudes it is the
