@@ -1,8 +1,8 @@
 // The backup filter on moving cones (docs/safety.md, S10; docs/performance.md):
 // apply() for three moving cones, the prototype's LEO case (the Earth's limb
-// turning at the orbit rate, the Sun, the Moon; harbours +-n), at a state
-// mid-slew 100 deg from both harbours, so the backup's trajectory runs the
-// whole horizon (60 RK4 steps of 4 s) with no early stop.
+// turning at the orbit rate, the Sun, the Moon; harbours +-n), at a viable
+// state mid-slew, 37 deg from the harbour -n (counter rk4_steps: the backup's
+// RK4 steps per apply, at most 60 per harbour before the early stop).
 // Arg 0: the other harbour every 8 steps (the filter's default: the mean
 // cost of a step); 1: every step (the worst step); 2: evaluate() of one
 // harbour alone. Compare BM_SafetyFilter_Example2 (fixed cones).
@@ -42,11 +42,11 @@ BackupFilter leoFilter(int recheck) {
 
 void BM_BackupFilter_ThreeMovingCones(benchmark::State& st) {
   BackupFilter f = leoFilter(st.range(0) == 1 ? 1 : 8);
-  AttitudeState x;  // the boresight 100 deg from +n, turning
-  x.R_NB = Eigen::AngleAxisd(100.0 * std::numbers::pi / 180.0, Vec3(0.6, 0.8, 0.0)).toRotationMatrix();
-  x.omega_BN_B = Vec3(0.004, -0.002, 0.001);
+  AttitudeState x;  // the boresight at (0, 0.6, -0.8), 37 deg from -n, turning
+  x.R_NB = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), Vec3(0.0, 0.6, -0.8)).toRotationMatrix();
+  x.omega_BN_B = Vec3(0.002, -0.001, 0.001);
   const Vec3 tau(0.004, -0.003, 0.002);
-  const double t = 1234.5;
+  const double t = 0.0;
   const BackupStep probe = f.apply(x, tau, t);
   st.counters["h_deg"] = probe.h * 180.0 / std::numbers::pi;
   st.counters["rows"] = probe.rows;
