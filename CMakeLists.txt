@@ -69,7 +69,7 @@ keepout_layer(sim BELOW sky
   HEADERS dynamics simulation
   SOURCES src/sim/problem.cpp src/sim/reference.cpp src/sim/simulator.cpp src/sim/reaction_wheels.cpp src/sim/sensors.cpp src/sim/sensing.cpp
           src/sim/wheel_allocation.cpp src/sim/actuator.cpp src/sim/wheel_actuator.cpp src/sim/law_stage.cpp
-          src/sim/run_metrics.cpp src/sim/environment.cpp
+          src/sim/run_metrics.cpp src/sim/environment.cpp src/sim/backup.cpp
   PRIVATE_LIBS fmt::fmt)
 keepout_layer(campaign BELOW sim
   HEADERS campaign
@@ -82,7 +82,7 @@ keepout_layer(io BELOW campaign
   SOURCES src/io/scenario_loader.cpp src/io/output.cpp src/io/output_files.cpp src/io/montecarlo_output.cpp src/io/sweep_grid.cpp
           src/io/reports.cpp
           src/io/schema.cpp src/io/schema_text.cpp src/io/schema_docs.cpp src/io/toml_section.cpp src/io/key_check.cpp src/io/overrides.cpp
-          src/io/read_geometry.cpp src/io/read_actuator.cpp src/io/read_reference.cpp src/io/read_controller.cpp src/io/read_settings.cpp src/io/read_sensing.cpp src/io/read_sky.cpp
+          src/io/read_geometry.cpp src/io/read_actuator.cpp src/io/read_reference.cpp src/io/read_controller.cpp src/io/read_settings.cpp src/io/read_sensing.cpp src/io/read_sky.cpp src/io/read_backup.cpp
           src/io/columns.cpp src/io/export.cpp src/io/csv.cpp src/io/profile.cpp src/io/read_text.cpp
   PUBLIC_LIBS nlohmann_json::nlohmann_json
   PRIVATE_LIBS tomlplusplus::tomlplusplus fmt::fmt)

@@ -60,8 +60,21 @@ void printViability(const Scenario& sc, const std::optional<ViabilityCheck>& v) 
                  verdict, v->barrier_rad * kRadToDeg, constraintLabel(sc, v->constraint), v->closing_share,
                  v->kinetic_energy_J, v->guaranteed_brake_Nm, v->stopping_angle_rad * kRadToDeg);
       break;
+    case BrakingBound::Backup: {
+      const Vec3& d = v->harbour_N;
+      fmt::print("viable start: {} (backup barrier h = {:.6g} deg at {}: the backup from the start turns the "
+                 "boresight to harbour {} of {}, [{:.4f}, {:.4f}, {:.4f}] inertial, {}; terminal term {:.6g} deg)\n",
+                 verdict, v->barrier_rad * kRadToDeg,
+                 v->constraint >= 0 ? constraintLabel(sc, v->constraint) : std::string("the terminal set"),
+                 v->harbour + 1, v->harbours, d.x(), d.y(), d.z(),
+                 v->viable ? "clear of every cone on the way" : "and some cone closes on it first (or it gets there too late)",
+                 v->terminal_rad * kRadToDeg);
+      break;
+    }
   }
-  fmt::print("safety filter: {}\n", sc.safety.enabled ? "cbf" : "none");
+  fmt::print("safety filter: {}\n", !sc.safety.enabled ? "none"
+                                     : sc.backup       ? "cbf (the backup-set filter on moving cones, S10)"
+                                                       : "cbf");
 }
 
 /// What the law reads (docs/sensing.md): the estimator, its sensors and the timing.

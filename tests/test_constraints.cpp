@@ -641,8 +641,10 @@ TEST(Constraints, TurningAxesAreCheckedOverTheRun) {
   EXPECT_NEAR((s.cones.atTime(10.0)[1].zoneAxis() - Vec3(-std::sin(0.01), 0, -std::cos(0.01))).norm(), 0.0, 1e-15);
   EXPECT_NE(s.warnings.back().find("takes them as fixed"), std::string::npos) << "ftsmc drops the terms";
   EXPECT_NE(errorOf(slow + "[actuator]\nmax_torque = [1, 1, 1]\n[safety]\nfilter = \"cbf\"\n")
-                .find("safety.filter = \"cbf\": does not take turning constraint axes"),
-            std::string::npos);
+                .find("safety.filter = \"cbf\": with moving constraints is the backup filter (docs/safety.md, "
+                      "S10), which keeps the constraints of the first sensor only"),
+            std::string::npos)
+      << "two sensors: the backup filter on moving cones refuses them";
 }
 
 // A nadir-pointing campaign with the Earth's direction turning at the orbit

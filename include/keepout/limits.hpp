@@ -159,5 +159,8 @@ inline constexpr int kBackupEpsCandidates = 16;
 // Samples of checkHarbour over a run: a day at 0.1 s, or a year at 30 s;
 // the caller chooses dt with the Lipschitz bound.
 inline constexpr int kMaxHarbourSamples = 1'000'000;
+// The Fibonacci grid of harbour candidates the sim checks at load: 256
+// directions are 12.7 deg apart (4 pi / 256 sr each), finer than the cones.
+inline constexpr int kHarbourGrid = 256;
 
 }  // namespace keepout::limits

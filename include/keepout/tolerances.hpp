@@ -117,6 +117,18 @@ inline constexpr double kSafetySeriesAngle = 0.25;
 // a cone's axis the angle's derivatives use it instead (the boresight on the
 // axis, deep inside the cone, where the rows' direction does not matter).
 inline constexpr double kBackupAxisSin = 1e-9;
+// The harbour check at load (S10, "The harbour check"): the samples are dt
+// apart with L dt / 2 at most this [rad] (0.06 deg: dt = 1.8 s at the LEO
+// Earth's 1.1e-3 rad/s), and no closer than kHarbourMinStep [s] (a cone
+// turning fast is then charged more, never sampled more).
+inline constexpr double kHarbourSampleCharge = 1e-3;
+inline constexpr double kHarbourMinStep = 0.01;
+// The clearance a harbour keeps beyond Phi_T, the buffer and the
+// prediction's charge [rad] (0.5 deg): room for the backup's RK4 and its
+// Hermite minimum, which are not charged (S10, "Remaining assumptions").
+inline constexpr double kHarbourMargin = 0.5 * 3.14159265358979323846 / 180.0;
+// The sky's interpolation error the simulator's cones carry (docs/sky.md: below 1e-6 rad).
+inline constexpr double kSkyInterpolation = 1e-6;
 
 // The filter's exact box QP (S7) accepts a free component as stationary
 // when its gradient is below this times the magnitudes it is the

@@ -36,7 +36,7 @@ py::object viabilityDict(const Problem& p, const std::optional<ViabilityCheck>& 
   py::dict d;
   d["viable"] = v->viable;
   d["barrier_deg"] = v->barrier_rad * kRadToDeg;
-  d["constraint"] = constraintName(p, v->constraint);
+  d["constraint"] = v->constraint >= 0 ? constraintName(p, v->constraint) : std::string("terminal");
   d["braking"] = toString(v->bound);
   d["min_max_torque_Nm"] = v->min_max_torque_Nm;
   d["guaranteed_brake_Nm"] = v->guaranteed_brake_Nm;

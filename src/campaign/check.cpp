@@ -1,6 +1,7 @@
 #include "keepout/campaign/check.hpp"
 
 #include "keepout/simulation/environment.hpp"
+#include "keepout/simulation/backup.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -26,7 +27,26 @@ std::vector<ConstraintCheck> constraintChecks(const Problem& p) {
   return out;
 }
 
+// The backup barrier at the start (S10): h, its cone and harbour.
+ViabilityCheck backupViability(const Problem& p) {
+  const BrakingEnvelope env = brakingEnvelope(p);
+  const BackupStart b = backupStart(p);
+  ViabilityCheck v;
+  v.bound = BrakingBound::Backup;
+  v.viable = b.viable;
+  v.barrier_rad = b.h_rad;
+  v.constraint = b.cone;
+  v.min_max_torque_Nm = env.max_torque_B.minCoeff();
+  v.guaranteed_brake_Nm = env.guaranteedBrake();
+  v.harbour = b.harbour;
+  v.harbours = p.backup->n_harbours;
+  if (b.harbour >= 0) v.harbour_N = p.backup->harbours_N[static_cast<std::size_t>(b.harbour)];
+  v.terminal_rad = b.h_terminal_rad;
+  return v;
+}
+
 ViabilityCheck viability(const Problem& p) {
+  if (p.backup) return backupViability(p);
   const BrakingEnvelope env = brakingEnvelope(p);
   ViabilityCheck v;
   v.barrier_rad = directionalBarrier(p.cones, p.inertia_B, env, BrakeDrift::make(p.inertia_B, env),
@@ -135,6 +155,7 @@ const char* toString(BrakingBound b) {
     case BrakingBound::Unbounded: return "unbounded";
     case BrakingBound::None: return "none";
     case BrakingBound::Bounded: return "bounded";
+    case BrakingBound::Backup: return "backup";
   }
   return "unbounded";
 }

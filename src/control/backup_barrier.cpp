@@ -101,7 +101,7 @@ Vec3 hermiteGradient(const MarginSample& a, const Mat3& Sb_a, const Mat3& Sd_a, 
 BackupFilter::Evaluation BackupFilter::evaluate(int k, const AttitudeState& x, double t) const {
   const BackupFilterConfig& cfg = p_.cfg;
   const detail::BackupLaw law{p_.J_B, p_.J_inv_B, p_.cones_N.boresight(0), cfg.harbours_N[static_cast<std::size_t>(k)],
-                              cfg.k_p, cfg.k_d, p_.U_b, cfg.saturation_knee};
+                              cfg.k_p, cfg.k_d, p_.U_b, cfg.saturation_knee, p_.stored, H_N_};
   const Vec3& g = law.g_B;
   const int n_c = p_.cones_N.size();
   const double H = cfg.step;

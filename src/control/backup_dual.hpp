@@ -99,6 +99,11 @@ struct BackupLaw {
   Vec3 d_N;          // the harbour, inertial [-]
   double k_p, k_d;   // [1/s^2], [1/s]
   double U_b, knee;  // torque bound [N*m], identity below knee U_b [-]
+  // With wheels the body's gyroscopic torque is omega x H_B, H_B = R^T H_N
+  // the system's momentum (body and wheels), constant along the backup
+  // (d = 0): u is the wheels' reaction torque (S10, "With wheels").
+  bool stored = false;
+  Vec3 H_N = Vec3::Zero();  // [N*m*s]
 };
 
 /// The C^1 saturation's factor m(n)/n: 1 below a = knee U, then
@@ -116,7 +121,7 @@ inline void backupAccel(const BackupLaw& L, const QuatS<S>& q, const V3<S>& w, V
   const V3<S> b = rotate(q, L.d_N, -1.0);  // the harbour in the body
   const V3<S> e = cross(V3<double>{L.g_B.x(), L.g_B.y(), L.g_B.z()}, b);  // g x b, |e| = sin phi
   const V3<S> pd = scale(e, L.k_p) - scale(w, L.k_d);
-  const V3<S> gyro = cross(w, mul(L.J, w));
+  const V3<S> gyro = L.stored ? cross(w, rotate(q, L.H_N, -1.0)) : cross(w, mul(L.J, w));
   const V3<S> raw = gyro + mul(L.J, pd);
   const S n2 = dot(raw, raw);
   const double a = L.knee * L.U_b;

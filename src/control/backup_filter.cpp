@@ -41,7 +41,7 @@ double decreaseAlong(double a, double k_p, double k_d, double eps, double c_T, d
 }  // namespace
 
 BackupTerminalSet BackupFilter::terminalSet(double k_p, double k_d, double terminal_half_angle, double lambda_min,
-                                            double lambda_max, double d_bar) {
+                                            double lambda_max, double d_bar, double momentum_bound) {
   const double delta_bar = d_bar / lambda_min;  // |J^-1 d| <= d_bar / lambda_min [rad/s^2]
   const double eps_max = std::min(0.5 * k_d, std::sqrt(k_p));
   BackupTerminalSet best;
@@ -61,7 +61,8 @@ BackupTerminalSet BackupFilter::terminalSet(double k_p, double k_d, double termi
     const double w2 = 2.0 * s.c_T * k_p / det;  // the largest |omega|^2
     const double pd2 = 2.0 * s.c_T * (k_p * k_d * k_d + 2.0 * s.eps * k_d * k_p + k_p * k_p) / det;
     s.rate_peak = std::sqrt(w2);
-    s.torque_peak = 0.5 * (lambda_max - lambda_min) * w2 + lambda_max * std::sqrt(pd2);
+    const double gyro = momentum_bound >= 0.0 ? s.rate_peak * momentum_bound : 0.5 * (lambda_max - lambda_min) * w2;
+    s.torque_peak = gyro + lambda_max * std::sqrt(pd2);
     if (s.invariance > best.invariance) best = s;
   }
   return best;
@@ -90,10 +91,10 @@ Result<BackupFilter> BackupFilter::make(const BackupFilterConfig& cfg, const Con
     return Error{ErrorCode::InvalidArgument, "the backup's horizon must be a whole number of steps, at most 256"};
   if (!(cfg.alpha > 0.0 && cfg.buffer_rad >= 0.0 && cfg.row_activation > 0.0 && cfg.row_margin_torque >= 0.0 &&
         cfg.motion_jerk_bound >= 0.0 && cfg.early_stop_fraction >= 0.0 && cfg.early_stop_fraction < 1.0 &&
-        cfg.harbour_recheck_steps >= 1))
+        cfg.harbour_recheck_steps >= 1 && cfg.momentum_bound >= 0.0))
     return Error{ErrorCode::InvalidArgument,
                  "alpha and row_activation must be > 0; buffer, row margin and jerk bound >= 0; "
-                 "early_stop_fraction in [0, 1); harbour_recheck_steps >= 1"};
+                 "early_stop_fraction in [0, 1); harbour_recheck_steps >= 1; momentum_bound >= 0"};
   for (int i = 0; i < cones_N.size(); ++i)
     if (cones_N[i].sensor != 0)
       return Error{ErrorCode::Unsupported, "the backup filter keeps the cones of sensor 0 (the harbour sensor) only"};
@@ -114,7 +115,9 @@ Result<BackupFilter> BackupFilter::make(const BackupFilterConfig& cfg, const Con
   p.d_bar = env.disturbance_bound;
   p.U_b = cfg.torque_fraction * env.guaranteedBrake();
   p.steps = static_cast<int>(n_steps);
-  p.terminal = terminalSet(cfg.k_p, cfg.k_d, cfg.terminal_half_angle, lambda.minCoeff(), lambda.maxCoeff(), p.d_bar);
+  p.stored = env.stored_momentum;
+  p.terminal = terminalSet(cfg.k_p, cfg.k_d, cfg.terminal_half_angle, lambda.minCoeff(), lambda.maxCoeff(), p.d_bar,
+                           p.stored ? cfg.momentum_bound : -1.0);
   if (!(p.terminal.invariance > 0.0))
     return Error{ErrorCode::Unsupported,
                  "the backup's terminal set is not invariant against d_bar: raise k_p or k_d, or widen "

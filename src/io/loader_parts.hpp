@@ -74,6 +74,13 @@ SimulationSettings readSimulation(const Section& m);
 SafetyConfig readSafety(const Section& f, const Scenario& s);
 DispersionSpec readMonteCarlo(const Section& m);
 
+// ---- read_backup.cpp: the backup filter of [safety] on moving cones (S10) ------
+/// With filter = "cbf" and some cone moving: the backup's keys, its
+/// harbours (searched over the run, or the [[safety.harbour]] tables) into
+/// s.backup, refused with a one-line reason when none clears. Without it,
+/// its keys are refused. After [safety] and the sensing.
+void readBackup(const Section& safety, Scenario& s);
+
 // ---- read_sensing.cpp: [sensors], [estimator], [timing] ---------------------------
 /// After the constraints and [simulation] (docs/sensing.md).
 SensingSpec readSensing(const Section& top, Scenario& s);

@@ -94,11 +94,6 @@ SafetyConfig readSafety(const Section& f, const Scenario& s) {
     f.failAs("alpha", fmt::format("{:.6g}", cfg.alpha),
              fmt::format("must be <= 1 / simulation.control_period = {:.6g} 1/s", 1.0 / s.sim.control_period));
   if (!cfg.enabled) return cfg;
-  if (s.cones.moving())
-    f.failAs("filter", "\"cbf\"",
-             "does not take turning constraint axes (axis_rate): its braking backup ends at rest, where a turning "
-             "axis still closes (docs/constraints.md, C7); set filter = \"none\" and fly ftsmc-tracking, or set "
-             "the axis rates to zero");
   if (!s.actuator.enabled && !s.wheels)
     f.failAs("filter", "\"cbf\"",
              "needs a torque bound to brake with: add [actuator] max_torque = [Ux, Uy, Uz] (N m), or wheels");

@@ -217,6 +217,7 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   checkSkyDuration(top.sub("simulation"), s);
   s.safety = readSafety(top.sub("safety"), s);
   s.sensing = readSensing(top, s);
+  readBackup(top.sub("safety"), s);
   s.montecarlo = readMonteCarlo(top.sub("montecarlo"));
   checkStart(top, s);
   checkReferenceRates(top, s);

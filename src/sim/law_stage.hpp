@@ -34,11 +34,16 @@ struct LawStep {
   Vec3 z = Vec3::Zero();         // the law's internal state at t (zero without) [N*m]
 };
 
-/// The safety filter in the law's scalar, or none.
+/// The safety filter in the law's scalar, or none; with moving cones the
+/// backup-set filter (S10, double only: the loader refuses float).
 class FilterStage {
  public:
   explicit FilterStage(const Problem& p);
-  bool on() const { return d_ || f_; }
+  bool on() const { return d_ || f_ || b_; }
+  bool backup() const { return b_.has_value(); }
+  void reset() {
+    if (b_) b_->reset();
+  }
   /// beta, the angle kept from every cone edge [rad], rounded to the filter's scalar.
   void setBuffer(double buffer_rad);
   /// SafetyFilterT::apply in the filter's scalar, widened back. Domain: on().
@@ -46,8 +51,17 @@ class FilterStage {
     if (d_) return d_->apply(x, tau_nom_B, h_w);
     return f_->apply(x.cast<float>(), tau_nom_B.cast<float>(), static_cast<float>(h_w)).cast<double>();
   }
+  /// The backup filter's step at t: each moving cone of cones_N (the
+  /// Environment's at t) to the filter, the system's momentum H_N with
+  /// wheels, then apply(); its answer in SafetyStep's terms (h_min = h,
+  /// infeasible = the backup's torque applied). Domain: backup().
+  SafetyStep applyBackup(const AttitudeState& x, const Vec3& tau_nom_B, const ConeSet& cones_N, double t,
+                         const Vec3& H_N);
 
  private:
+  std::optional<BackupFilter> b_;
+  std::array<bool, kMaxCones> moves_{};  // cone i moves: its motion goes to the backup filter each step
+  int n_cones_ = 0;
   std::optional<SafetyFilter> d_;
   std::optional<SafetyFilterT<float>> f_;
 };
@@ -120,8 +134,8 @@ inline LawStep LawStage::step(const AttitudeState& seen, const AttitudeReference
   // (setCones; docs/theory.md, T35). Cones that only turn at a constant
   // axis_rate need no feeding: the law turns them itself from t = 0, as
   // before the sky (bit for bit). A validated problem's cones keep the
-  // law's shape, so the call cannot be refused. The filter refuses moving
-  // cones at load, so its cones are the problem's.
+  // law's shape, so the call cannot be refused. With moving cones the
+  // filter is the backup one, fed the cones at t too (applyBackup).
   if (sky_cones_) (void)ctrl_->setCones(cones_N, t);
   double est_margin_rad = 0.0;
   if (const SensingLoop* s = est_.sensing(); s && filter_.on()) {
@@ -135,6 +149,15 @@ inline LawStep LawStage::step(const AttitudeState& seen, const AttitudeReference
   f.tau_B = u.tau_B;
   out.filtered = filter_.on() && u.diag.status == DomainStatus::Ok;
   if (!out.filtered) return out;
+  if (filter_.backup()) {
+    // With wheels the filter's torque is the wheels' reaction torque, as
+    // below, and its backup keeps the system's momentum (S10, "With wheels").
+    const Vec3 gyro = stored.active ? Vec3(seen.omega_BN_B.cross(stored.h_B)) : Vec3::Zero();
+    const Vec3 H_N = seen.R_NB * (p_.inertia_B * seen.omega_BN_B + stored.h_B);
+    f = filter_.applyBackup(seen, Vec3(u.tau_B + gyro), cones_N, t, H_N);
+    if (stored.active) f.tau_B = f.active || f.clipped ? Vec3(f.tau_B - gyro) : u.tau_B;
+    return out;
+  }
   if (stored.active) {
     // The filter shapes the reaction torque -G u = tau + omega x G h; the
     // gyroscopic part does no work (docs/safety.md).

@@ -1,5 +1,6 @@
 #include "keepout/simulation/problem.hpp"
 
+#include "keepout/simulation/backup.hpp"
 #include "keepout/simulation/checked.hpp"
 
 #include <algorithm>
@@ -50,6 +51,7 @@ BrakingEnvelope brakingEnvelope(const Problem& p) {
 }
 
 bool viableStart(const Problem& p) {
+  if (p.backup) return backupStart(p).viable;
   const BrakingEnvelope env = brakingEnvelope(p);
   return directionalBarrier(p.cones, p.inertia_B, env, BrakeDrift::make(p.inertia_B, env), p.safety.buffer_rad,
                             p.initial) >= 0.0;

@@ -29,15 +29,17 @@ enum class BrakingBound {
   Unbounded,  // no torque bound: the barrier is the margin minus the buffer
   None,       // U_bar <= d_bar: nothing is left to brake with, the start is not viable
   Bounded,    // U_bar - d_bar > 0: the barrier charges the stopping angle
+  Backup,     // moving cones: the backup-set barrier h(x(0), 0) of S10, not braking
 };
-/// "unbounded" | "none" | "bounded".
+/// "unbounded" | "none" | "bounded" | "backup".
 const char* toString(BrakingBound b);
 
-/// The start against the braking barrier H' of S9 (directionalBarrier).
+/// The start against the braking barrier H' of S9 (directionalBarrier), or
+/// with moving cones against the backup barrier h of S10 (backupStart).
 struct ViabilityCheck {
-  bool viable = true;                 // H'(x(0)) >= 0: equals viableStart(p)
-  double barrier_rad = 0.0;           // H'(x(0)) = min_i H'_i [rad]; -inf when bound is None
-  int constraint = -1;                // the constraint of the minimum, 0-based
+  bool viable = true;                 // H'(x(0)) >= 0 (Backup: h(x(0), 0) >= 0): equals viableStart(p)
+  double barrier_rad = 0.0;           // H'(x(0)) = min_i H'_i (Backup: h) [rad]; -inf when bound is None
+  int constraint = -1;                // the constraint of the minimum, 0-based (Backup: -1 the terminal term)
   BrakingBound bound = BrakingBound::Unbounded;
   double min_max_torque_Nm = 0.0;     // U_bar = min_k U_k of the envelope [N*m]; +inf when Unbounded
   double guaranteed_brake_Nm = 0.0;   // U_bar - d_bar, d_bar with the wheels' friction [N*m]; +inf when Unbounded
@@ -46,6 +48,11 @@ struct ViabilityCheck {
   double stopping_angle_rad = 0.0;    // L = E / (U_bar - d_bar) [rad]
   double margin_minus_buffer_rad = 0.0;  // delta: the constraint's angular margin minus safety.buffer [rad]
   double closing_share = 0.0;         // (delta - H') / L, the share of L that can close on it [-]; 0 when L = 0
+  // Backup only (-1 and 0 otherwise): the harbour of h, and h's terminal term.
+  int harbour = -1;                   // 0-based, of Problem::backup's
+  Vec3 harbour_N = Vec3::Zero();      // its direction, inertial [-]
+  double terminal_rad = 0.0;          // h_T at the start [rad]
+  int harbours = 0;                   // how many the backup has [-]
 };
 
 /// With a torque box: the law's torque against it, at the start and along

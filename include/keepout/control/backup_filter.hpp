@@ -45,6 +45,7 @@ struct BackupFilterConfig {
   double motion_jerk_bound = 0.0;   // bound of |d^2 w_i/dt^2| + |d^3 theta_i/dt^3| of every cone [rad/s^3]
   double early_stop_fraction = 0.25;  // the trajectory stops where V <= this c_T (deep in S) [-]
   int harbour_recheck_steps = 8;    // the other harbours are evaluated every this many steps [-]
+  double momentum_bound = 0.0;      // with wheels (env.stored_momentum): a bound of the system's |H| over the run [N*m*s]
 };
 
 /// The constants of pi_H's terminal set S = {V <= c_T}, with
@@ -123,6 +124,7 @@ struct BackupParams {
   double d_bar = 0.0;        // [N*m]
   double U_b = 0.0;          // pi_H's torque bound [N*m]
   int steps = 0;             // RK4 steps over the horizon [-]
+  bool stored = false;       // wheels: the gyroscopic torque is omega x R^T H_N
 };
 }  // namespace detail
 
@@ -133,8 +135,11 @@ class BackupFilter {
   /// (k_p - eps^2)(1 - cos Phi_T), and the invariance bound checked on
   /// limits::kBackupTerminalGrid directions (S10). Domain: k_p, k_d > 0,
   /// 0 < Phi_T <= pi/2, lambda_min > 0, d_bar >= 0.
+  /// With momentum_bound >= 0 (wheels) the gyroscopic torque in S is
+  /// bounded by rate_peak momentum_bound, else by the body's own
+  /// (lambda_max - lambda_min) |omega|^2 / 2.
   static BackupTerminalSet terminalSet(double k_p, double k_d, double terminal_half_angle, double lambda_min,
-                                       double lambda_max, double d_bar);
+                                       double lambda_max, double d_bar, double momentum_bound = -1.0);
 
   /// Domain: 1..kMaxHarbours unit harbours, gains > 0, 0 < torque_fraction
   /// <= 1, 0 < saturation_knee < 1, 0 < Phi_T <= pi/2, horizon / step an
@@ -151,6 +156,12 @@ class BackupFilter {
   /// filter predicts it over the horizon from there. Domain as
   /// ConeSet::setMotion; t finite.
   Status setMotion(int i, const ConeMotion& m, double t);
+
+  /// With wheels (env.stored_momentum at make()): the system's angular
+  /// momentum H_N = R (J omega + G h) at the next apply() [N*m*s]; the
+  /// backup's trajectory keeps it (S10, "With wheels"), and apply()'s
+  /// torques are the wheels' reaction torques. Domain: finite.
+  void setStoredMomentum(const Vec3& H_N) { H_N_ = H_N; }
 
   /// Forgets the harbour in use and the recheck count.
   void reset() {
@@ -181,6 +192,7 @@ class BackupFilter {
 
  private:
   detail::BackupParams p_;
+  Vec3 H_N_ = Vec3::Zero();  // the system's momentum, with wheels [N*m*s]
   int harbour_ = 0;        // the harbour in use
   int since_recheck_ = 0;  // steps since the others were evaluated
 };

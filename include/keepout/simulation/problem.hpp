@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "keepout/constraints/cone.hpp"
+#include "keepout/control/backup_filter.hpp"
 #include "keepout/control/law.hpp"
 #include "keepout/control/safety_filter.hpp"
 #include "keepout/dynamics/actuator.hpp"
@@ -66,6 +67,10 @@ struct Problem {
   ActuatorLimits actuator;            // [actuator] type = "ideal": the optional per-axis box
   std::optional<WheelArray> wheels;   // [actuator] type = "wheels" (docs/actuators.md); the box is then off
   SafetyConfig safety;                // [safety]: the braking-aware filter around the law (docs/safety.md)
+  /// [safety] filter = "cbf" with moving cones: the backup-set filter
+  /// (docs/safety.md, S10) in place of the braking one, its harbours
+  /// checked over the run at load (searchHarbours); none otherwise.
+  std::optional<BackupFilterConfig> backup;
   SensingSpec sensing;                // [sensors], [estimator], [timing]: what the law reads (docs/sensing.md)
 
   /// [epoch] (and [orbit]): the Sun, the Moon and the Earth at t (docs/sky.md); none without [epoch].
@@ -99,7 +104,9 @@ BrakingEnvelope brakingEnvelope(const Problem& p);
 /// Whether the start lies where the braking barrier holds (S3): H(x(0)) >= 0
 /// for the problem's cones, inertia, envelope and safety buffer. A start
 /// that fails it cannot be saved by any torque the envelope guarantees.
-/// True without cones.
+/// With Problem::backup, the backup barrier instead: h(x(0), 0) >= 0, the
+/// backup reaches a harbour from the start without a violation (S10,
+/// backupStart). True without cones.
 bool viableStart(const Problem& p);
 
 /// resolveAutoLambda for the problem's start: the initial state and the
