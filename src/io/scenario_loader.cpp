@@ -219,6 +219,7 @@ Scenario buildScenario(const Source& file, const toml::table& root) {
   s.sensing = readSensing(top, s);
   readBackup(top.sub("safety"), s);
   s.montecarlo = readMonteCarlo(top.sub("montecarlo"));
+  checkEpochSpread(top.sub("montecarlo"), s);
   checkStart(top, s);
   checkReferenceRates(top, s);
   checkReference(top.sub("desired"), s);
