@@ -12,8 +12,14 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include "keepout/control/backup_filter.hpp"
+#include "keepout/io/loader.hpp"
+#include "keepout/simulation/backup.hpp"
+#include "keepout/simulation/environment.hpp"
+#include "keepout/simulation/simulator.hpp"
 
 namespace {
 
@@ -69,5 +75,67 @@ void BM_BackupFilter_ThreeMovingCones(benchmark::State& st) {
   st.counters["rk4_steps"] = steps ? static_cast<double>(samples) / static_cast<double>(steps) : 0.0;
 }
 BENCHMARK(BM_BackupFilter_ThreeMovingCones)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+namespace {
+
+using namespace keepout;
+
+// One filtered control step of scenarios/leo_star_tracker.toml with
+// [safety] filter = "cbf" (docs/safety.md, S10, "The filter in the
+// simulator"): the backup filter on its three moving cones (the Sun, the
+// Moon, the Earth), its harbours from the search at load, replaying the
+// states, the law's torques and the system's momentum of the filtered run,
+// 10 Hz over 1200 s, one control step per iteration, as the simulator's
+// FilterStage calls it: each cone's motion where the sky is at t_k
+// (setMotion), the momentum, apply(). The Environment's own step is
+// BM_SkyEnvironmentStep_ThreeBodies. Arg 0: the filter's default, another
+// harbour every 8 steps (the mean step); 1: another harbour every step (the
+// worst step while h >= 0: two barriers). Counter rk4_steps: the backup's
+// RK4 steps per apply.
+void BM_BackupFilter_LeoStarTrackerStep(benchmark::State& st) {
+  Problem p =
+      loadScenario(std::string(KEEPOUT_SOURCE_DIR) + "/scenarios/leo_star_tracker.toml", {{"safety.filter", "\"cbf\""}});
+  const SimulationResult run = simulate(p);
+  if (st.range(0) == 1) p.backup->harbour_recheck_steps = 1;
+  // The Environment at each sample's t, once: its cost is not the filter's.
+  Environment env(p);
+  struct Step {
+    AttitudeState x;
+    Vec3 tau_nom_B, H_N;
+    double t;
+    std::array<ConeMotion, kMaxCones> motion;
+  };
+  std::vector<Step> steps;
+  for (const TrajectorySample& s : run.samples) {
+    env.step(s.t);
+    Step k{{s.q_NB.toRotationMatrix(), s.omega_B}, s.tau_nom, s.H_N, s.t, {}};
+    for (int i = 0; i < p.cones.size(); ++i) k.motion[static_cast<std::size_t>(i)] = coneMotionOf(env.cones()[i]);
+    steps.push_back(k);
+  }
+  BackupFilter f = makeBackupFilter(p).value();
+  std::size_t k = 0;
+  long samples = 0, count = 0, active = 0;
+  for (auto _ : st) {
+    const Step& s = steps[k];
+    for (int i = 0; i < p.cones.size(); ++i) (void)f.setMotion(i, s.motion[static_cast<std::size_t>(i)], s.t);
+    f.setStoredMomentum(s.H_N);
+    const BackupStep out = f.apply(s.x, s.tau_nom_B, s.t);
+    benchmark::DoNotOptimize(out);
+    samples += out.samples;
+    active += out.active;
+    ++count;
+    if (++k == steps.size()) {
+      k = 0;
+      f.reset();
+    }
+  }
+  st.counters["rk4_steps"] = count ? static_cast<double>(samples) / static_cast<double>(count) : 0.0;
+  st.counters["active_share"] = count ? static_cast<double>(active) / static_cast<double>(count) : 0.0;
+  st.counters["harbours"] = p.backup->n_harbours;
+  st.counters["run_steps"] = static_cast<double>(steps.size());
+}
+BENCHMARK(BM_BackupFilter_LeoStarTrackerStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -35,11 +35,13 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # Left to make test (docs/testing.md, "make sanitize"): layering.check only
 # compiles headers, so sanitizers add nothing to it (two minutes here); the
 # statistical campaigns repeat 100 to 1000 times runs whose code the
-# StepLoop cases and the shorter campaigns (SafetyFilter.*, Constraints.
-# ACampaignReportsEachConstraint) run here (27 minutes here); flight.*
+# StepLoop cases, the shorter campaigns (SafetyFilter.*, Constraints.
+# ACampaignReportsEachConstraint) and the single backup-filter runs
+# (BackupSim.*) run here (27 minutes here); flight.*
 # cross-compile with their own toolchains, where no sanitizer is (make flight).
 skip='^(layering\.check|SafetyFilter\.Campaign200RunsAt1NmKeepsEveryViableStart|SafetyFilter\.WheelCampaignsKeepEveryViableStart'
 skip+='|Constraints\.AThousandRunsKeepEveryPair|Constraints\.AnOrbitCampaignWithTurningAxesKeepsEveryPair'
 skip+='|Constraints\.TheSafetyFilterKeepsEveryPairUnderATorqueLimit|Profile\.ACampaignOnTheImportedScanKeepsEveryMargin'
+skip+='|BackupSim\.ACampaignWithADispersedEpochKeepsEveryViableStart'
 skip+='|flight\..*)$'
 cd "$build" && ctest --output-on-failure -j"$jobs" -E "$skip"

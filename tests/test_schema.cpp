@@ -276,6 +276,16 @@ TEST(SchemaLoader, EveryKeyIsReadThroughTheSchema) {
                             "orbit={altitude_km = 500, i_deg = 90, raan_deg = 90}",
                             "orbit={r_km = [0, 6878, 0], v_km_s = [0, 0, 7.61]}"})
     collectPatterns(parseScenario(sky, "full.toml", {parseOverride(orbit)}).settings, "", read);
+  // The backup filter on moving cones (docs/safety.md, S10): a turning axis,
+  // the filter, a given harbour; the other keys' defaults are read with it.
+  // (At 3.5 deg the terminal set is not invariant against this problem's
+  // disturbance bound, 0.5 N m: the loader says so.)
+  collectPatterns(parseScenario(kFull, "full.toml",
+                                {parseOverride("keep_out.0.axis_rate=[0, 0, 0.001]"),
+                                 parseOverride("safety={filter = \"cbf\", backup_terminal_deg = 10, "
+                                               "harbour = [{direction = [0, 0, 1]}]}")})
+                      .settings,
+                  "", read);
   for (const std::string& leaf : schemaLeaves()) {
     // An attitude table is read when any one of its forms is.
     const std::string table = leaf.substr(0, leaf.rfind('.'));
@@ -359,6 +369,8 @@ TEST(SchemaLoader, EveryRangeIsCheckedWithItsGeneratedMessage) {
     else if (path.starts_with("actuator.wheels.")) base = {pyramidWheels()};
     else if (path.starts_with("disturbance.gravity_gradient.")) base = {gravityGradient()};
     else if (path.starts_with("sensors.") || path.starts_with("estimator.")) base = {parseOverride("estimator.type=mekf")};
+    else if (path.starts_with("safety.backup_"))  // the backup filter's: a moving cone and the filter
+      base = {parseOverride("keep_out.0.axis_rate=[0, 0, 0.001]"), parseOverride("safety.filter=\"cbf\"")};
     else if (path.starts_with("orbit.")) {
       base = {parseOverride("epoch={utc = \"2027-06-01T00:00:00Z\"}")};
       if (path != "orbit.a_km" && path != "orbit.altitude_km") base.push_back(parseOverride("orbit={a_km = 7000.0}"));

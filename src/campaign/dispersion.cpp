@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "keepout/potential/potential.hpp"
+#include "keepout/simulation/backup.hpp"
 #include "keepout/simulation/environment.hpp"
 
 namespace keepout {
@@ -88,6 +89,22 @@ Mat3 drawInitial(const Problem& s, const DispersionSpec& d, const Mat3& R_ND, Ru
       "cone, tr R_e(0) >= -1 + montecarlo.tr_margin and Psi(R_e(0)) < controller.psi_max");
 }
 
+// The backup filter's harbours for the run's own sky (docs/safety.md, S10,
+// "A dispersed epoch"): the nominal ones were checked over the nominal
+// run, and the Moon alone moves 13 deg in a day.
+void placeHarbours(Problem& s, double dt) {
+  const HarbourSearch h = researchHarbours(s);
+  if (h.n_kept > 0) return;
+  const HarbourClearance& b = h.best;
+  throw DispersionError(fmt::format(
+      "no safe harbour for the backup filter at the dispersed epoch (+{:.9g} s): the best {} clears the constraints "
+      "by {:.3f} deg over the run, the backup needs {:.3f} deg ({} blocks it at t = {:.1f} s; docs/safety.md S10): "
+      "reduce montecarlo.epoch_spread_s or simulation.duration",
+      dt, s.backup_harbours_given ? "[[safety.harbour]] direction" : "direction", b.clearance_rad * 180.0 / std::numbers::pi,
+      h.required_rad * 180.0 / std::numbers::pi, b.cone >= 0 ? constraintLabel(s, b.cone) : std::string("no constraint"),
+      b.t_worst_s));
+}
+
 // The nominal problem at the epoch dt later: the sky rebuilt at the new
 // epoch with the orbit's phase moved with it, and every body cone placed
 // where that sky is at t = 0, so that the draws of the start and the
@@ -109,6 +126,7 @@ Problem atEpochOffset(const Problem& nominal, double dt) {
                                       "montecarlo.epoch_spread_s",
                                       dt, placed.error().message));
   s.sky = *moved;
+  if (s.backup) placeHarbours(s, dt);
   return s;
 }
 

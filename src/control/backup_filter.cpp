@@ -145,13 +145,16 @@ BackupStep BackupFilter::apply(const AttitudeState& x, const Vec3& tau_nom_B, do
   Evaluation ev = evaluate(harbour_, x, t);
   BackupStep out;
   out.samples = ev.steps;
-  // The others every harbour_recheck_steps, or now when this one fails:
-  // h = max over the harbours, and the best one's rows.
+  // One other harbour in turn every harbour_recheck_steps, or all of them
+  // now when this one fails: h = max over those evaluated, and the best
+  // one's rows (a step evaluates two harbours at most while h >= 0).
   if (cfg.n_harbours > 1 && (++since_recheck_ >= cfg.harbour_recheck_steps || ev.h < 0.0)) {
     since_recheck_ = 0;
     const int active = harbour_;
-    for (int k = 0; k < cfg.n_harbours; ++k) {  // k < kMaxHarbours
-      if (k == active) continue;
+    const int n_h = cfg.n_harbours;
+    const int count = ev.h < 0.0 ? n_h - 1 : 1;
+    for (int j = 0; j < count; ++j) {  // j < kMaxHarbours: the others of `active`, from the next in turn
+      const int k = (active + 1 + (next_other_ + j) % (n_h - 1)) % n_h;
       const Evaluation other = evaluate(k, x, t);
       out.samples += other.steps;
       if (other.h > ev.h) {
@@ -159,6 +162,7 @@ BackupStep BackupFilter::apply(const AttitudeState& x, const Vec3& tau_nom_B, do
         harbour_ = k;
       }
     }
+    next_other_ = (next_other_ + 1) % (n_h - 1);
   }
   const int n_c = p_.cones_N.size();
   out.harbour = harbour_;

@@ -50,7 +50,7 @@ std::vector<Vec3> userHarbours(const Section& f, Scenario& s) {
   const HarbourClearance& b = h.best;
   f.failAs("filter", "\"cbf\"",
            fmt::format("no safe harbour: {} {} (inertial) clears the constraints by {:.3f} deg over the run "
-                       "[0, {:.6g}] s, and the backup needs {:.3f} deg (backup_terminal_deg + buffer_deg + 0.5 deg); "
+                       "[0, {:.6g}] s, and the backup needs {:.3f} deg (backup_terminal_deg + buffer_deg + 0.5 deg + the prediction's charge); "
                        "{} blocks it at t = {:.1f} s ({} directions checked, docs/safety.md S10); {}",
                        user ? "[[safety.harbour]] direction" : "the best direction", vecText(b.d_N),
                        b.clearance_rad / kDeg, s.sim.duration, h.required_rad / kDeg, constraintLabel(s, b.cone),
@@ -94,6 +94,7 @@ void readBackup(const Section& f, Scenario& s) {
   for (int k = 0; k < h.n_kept; ++k)
     cfg.harbours_N[static_cast<std::size_t>(k)] = h.kept[static_cast<std::size_t>(k)].d_N;
   s.backup = cfg;
+  s.backup_harbours_given = !user.empty();
 }
 
 }  // namespace keepout::detail

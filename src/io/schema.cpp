@@ -336,7 +336,8 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
      .unit = "deg", .description = "Phi_T: the backup's terminal set keeps the boresight within it of its harbour"},
     {.path = "safety.harbour", .type = T::TableArray, .range = closed(0, limits::kMaxHarbours),
      .description = "the backup's harbours, one `[[safety.harbour]]` table each (4 at most); none: the loader "
-                    "searches +-n, the turning axes and a grid (moving cones only, S10)"},
+                    "searches +-n, the turning axes and a grid over the run and keeps up to 4, spread at least "
+                    "60 deg apart (moving cones only, S10)"},
     {.path = "safety.harbour.#.direction", .type = T::Vector3, .def = required(), .also = "non-zero",
      .description = "the harbour, an inertial direction for sensor 0's boresight; normalised"},
     {.path = "safety.buffer_deg", .type = T::Number, .def = value(0), .range = closedOpen(0, 180), .unit = "deg",

@@ -125,6 +125,32 @@ HarbourClearance clearanceOf(const Problem& p, const SkySamples& s, const std::a
   return out;
 }
 
+/// The harbours after the best (S10, "The harbours"): each next the clear
+/// candidate farthest from those kept (its least angle to them the
+/// largest; the clearance breaks ties), at least kSeparation from each,
+/// until limits::kMaxHarbours are kept or none is left. Spread over the
+/// free sky, one of them is near any start, on a path the cones leave open.
+void keepSpread(const std::vector<HarbourClearance>& checked, HarbourSearch& out) {
+  out.kept[0] = out.best;
+  out.n_kept = 1;
+  while (out.n_kept < limits::kMaxHarbours) {  // at most kMaxHarbours - 1 passes
+    const HarbourClearance* next = nullptr;
+    double next_gap = 0.0;
+    for (const HarbourClearance& c : checked) {
+      if (!(c.clearance_rad >= out.required_rad)) continue;
+      double gap = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < out.n_kept; ++k) gap = std::min(gap, angleBetween(c.d_N, out.kept[static_cast<std::size_t>(k)].d_N));
+      if (gap < defaults::backup::kSeparation) continue;
+      if (!next || gap > next_gap || (gap == next_gap && c.clearance_rad > next->clearance_rad)) {
+        next = &c;
+        next_gap = gap;
+      }
+    }
+    if (!next) return;
+    out.kept[static_cast<std::size_t>(out.n_kept++)] = *next;
+  }
+}
+
 }  // namespace
 
 double coneMarginRateBound(const Problem& p, int i) {
@@ -202,16 +228,22 @@ HarbourSearch searchHarbours(const Problem& p, const BackupFilterConfig& cfg, co
     return out;
   }
   if (!(out.best.clearance_rad >= out.required_rad)) return out;
-  out.kept[0] = out.best;
-  out.n_kept = 1;
-  // The second: the best at least kHarbourSeparation from the first.
-  const HarbourClearance* second = nullptr;
-  for (const HarbourClearance& c : checked)
-    if (c.clearance_rad >= out.required_rad && angleBetween(c.d_N, out.best.d_N) >= defaults::backup::kSeparation &&
-        (!second || c.clearance_rad > second->clearance_rad))
-      second = &c;
-  if (second) out.kept[static_cast<std::size_t>(out.n_kept++)] = *second;
+  keepSpread(checked, out);
   return out;
+}
+
+HarbourSearch researchHarbours(Problem& p) {
+  BackupFilterConfig& cfg = *p.backup;
+  std::vector<Vec3> given;
+  if (p.backup_harbours_given)
+    given.assign(cfg.harbours_N.begin(), cfg.harbours_N.begin() + cfg.n_harbours);
+  const HarbourSearch h = searchHarbours(p, cfg, given);
+  if (h.n_kept == 0) return h;
+  cfg.n_harbours = h.n_kept;
+  for (int k = 0; k < limits::kMaxHarbours; ++k)
+    cfg.harbours_N[static_cast<std::size_t>(k)] =
+        k < h.n_kept ? h.kept[static_cast<std::size_t>(k)].d_N : Vec3::Zero();
+  return h;
 }
 
 double backupSlewTime(const Problem& p, const BackupFilterConfig& cfg) {

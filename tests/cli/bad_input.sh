@@ -5,7 +5,8 @@
 #   usage: bash tests/cli/bad_input.sh <keepout binary> <source dir>
 set -u
 
-bin=$1  # $2, the source dir, is not needed: every case is generated here
+bin=$1
+src=$2  # the source dir: every case is generated here, one from a shipped scenario
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 # shellcheck source=lib/record.sh
@@ -199,6 +200,16 @@ bad epoch_spread_nan "montecarlo.epoch_spread_s" edited '[simulation]' "$EPOCH"$
 bad epoch_spread_without_epoch "montecarlo.epoch_spread_s" edited '[simulation]' "$SPREAD"$' = 86400.0\n[simulation]'
 bad epoch_spread_past_the_sky "montecarlo.epoch_spread_s" edited '[simulation]' \
   $'[epoch]\nutc = "2099-06-01T00:00:00Z"\n'"$SPREAD"$' = 1.0e8\n[simulation]'
+# The backup filter on moving cones (docs/safety.md, S10): over a whole orbit
+# the Earth's cone (16.5 deg above a 68 deg limb) sweeps every direction but
+# a band around +-n 5.5 deg wide, narrower than the 5 deg terminal set and
+# its margins need.
+no_harbour() {
+  sed -e 's/^half_angle_deg = 15.0 .*/half_angle_deg = 16.5/' -e 's/^duration = 1200.0 .*/duration = 6000.0/' \
+    "$src/scenarios/leo_star_tracker.toml"
+  printf '[safety]\nfilter = "cbf"\nbackup_terminal_deg = 5.0\n'
+}
+bad backup_no_harbour 'safety.filter = "cbf": no safe harbour: the best direction' no_harbour
 # Overrides: a bad value (reported against the file) and an unknown key.
 valid="$tmp/valid.toml"
 check_run set_bad_value "$valid" "controller.p" "$valid" simulate --set controller.p=2

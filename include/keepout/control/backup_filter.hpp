@@ -44,7 +44,7 @@ struct BackupFilterConfig {
   double row_margin_torque = 5e-6;  // nu / |a_i|: the rows' allowance for the held torque [N*m]
   double motion_jerk_bound = 0.0;   // bound of |d^2 w_i/dt^2| + |d^3 theta_i/dt^3| of every cone [rad/s^3]
   double early_stop_fraction = 0.25;  // the trajectory stops where V <= this c_T (deep in S) [-]
-  int harbour_recheck_steps = 8;    // the other harbours are evaluated every this many steps [-]
+  int harbour_recheck_steps = 8;    // one other harbour, in turn, is evaluated every this many steps (all when h < 0) [-]
   double momentum_bound = 0.0;      // with wheels (env.stored_momentum): a bound of the system's |H| over the run [N*m*s]
 };
 
@@ -163,10 +163,11 @@ class BackupFilter {
   /// torques are the wheels' reaction torques. Domain: finite.
   void setStoredMomentum(const Vec3& H_N) { H_N_ = H_N; }
 
-  /// Forgets the harbour in use and the recheck count.
+  /// Forgets the harbour in use, the recheck count and turn.
   void reset() {
     harbour_ = 0;
     since_recheck_ = 0;
+    next_other_ = 0;
   }
 
   /// The filtered torque for the law's tau_nom_B at state x and time t [s],
@@ -194,7 +195,8 @@ class BackupFilter {
   detail::BackupParams p_;
   Vec3 H_N_ = Vec3::Zero();  // the system's momentum, with wheels [N*m*s]
   int harbour_ = 0;        // the harbour in use
-  int since_recheck_ = 0;  // steps since the others were evaluated
+  int since_recheck_ = 0;  // steps since another harbour was evaluated
+  int next_other_ = 0;     // whose turn it is among the others: the offset after the one in use, 0..n_harbours - 2
 };
 
 }  // namespace keepout

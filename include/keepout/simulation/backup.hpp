@@ -34,8 +34,9 @@ inline constexpr double kHorizonFactor = 1.5;
 // motion_jerk_bound for the sky [rad/s^3]: |w''| of the Sun, the Moon (its
 // parallax) and the Earth (J2) in LEO are below 3e-11 (S10, "The prediction").
 inline constexpr double kMotionJerkBound = 1e-10;
-// The second harbour is at least this far from the first [rad].
-inline constexpr double kSeparation = 120.0 * std::numbers::pi / 180.0;
+// Each harbour after the first is at least this far from every other [rad]:
+// closer ones add little that the first does not give.
+inline constexpr double kSeparation = 60.0 * std::numbers::pi / 180.0;
 }  // namespace defaults::backup
 
 /// A bound of |d m_i / dt| for constraint i over the run, m_i the angular
@@ -75,6 +76,14 @@ struct HarbourSearch {
 /// Fibonacci grid of limits::kHarbourGrid directions. Domain: a validated
 /// problem with `cfg` its backup's (Phi_T, beta, horizon) and unit user_N.
 HarbourSearch searchHarbours(const Problem& p, const BackupFilterConfig& cfg, const std::vector<Vec3>& user_N);
+
+/// Problem::backup's harbours again for the problem's own sky (a campaign
+/// run's dispersed epoch, docs/montecarlo.md): the given directions
+/// (backup_harbours_given) re-checked, each kept that clears, or else the
+/// search's best two; Problem::backup's harbours are replaced by what is
+/// kept. Returns the search; n_kept = 0 leaves Problem::backup unchanged.
+/// Domain: p.backup set, p validated.
+HarbourSearch researchHarbours(Problem& p);
 
 /// The backup's defaults for the problem's inertia and envelope (S10, "The
 /// defaults"): U_b = torque_fraction (U_bar - d_bar), a_b = knee U_b /

@@ -71,6 +71,10 @@ struct Problem {
   /// (docs/safety.md, S10) in place of the braking one, its harbours
   /// checked over the run at load (searchHarbours); none otherwise.
   std::optional<BackupFilterConfig> backup;
+  /// The harbours are [[safety.harbour]]'s, not the search's: a campaign's
+  /// dispersed epoch re-checks them instead of searching again
+  /// (researchHarbours).
+  bool backup_harbours_given = false;
   SensingSpec sensing;                // [sensors], [estimator], [timing]: what the law reads (docs/sensing.md)
 
   /// [epoch] (and [orbit]): the Sun, the Moon and the Earth at t (docs/sky.md); none without [epoch].
