@@ -278,12 +278,13 @@ TEST(SchemaLoader, EveryKeyIsReadThroughTheSchema) {
     collectPatterns(parseScenario(sky, "full.toml", {parseOverride(orbit)}).settings, "", read);
   // The backup filter on moving cones (docs/safety.md, S10): a turning axis,
   // the filter, a given harbour; the other keys' defaults are read with it.
-  // (At 3.5 deg the terminal set is not invariant against this problem's
-  // disturbance bound, 0.5 N m: the loader says so.)
+  // (Against this problem's disturbance bound, 0.5 N m of a 10 N m box, no
+  // terminal set of the default gains is both invariant and unsaturated: the
+  // loader says so. A tenth of it is fine.)
   collectPatterns(parseScenario(kFull, "full.toml",
                                 {parseOverride("keep_out.0.axis_rate=[0, 0, 0.001]"),
-                                 parseOverride("safety={filter = \"cbf\", backup_terminal_deg = 10, "
-                                               "harbour = [{direction = [0, 0, 1]}]}")})
+                                 parseOverride("disturbance.bound=0.05"),
+                                 parseOverride("safety={filter = \"cbf\", harbour = [{direction = [0, 0, 1]}]}")})
                       .settings,
                   "", read);
   for (const std::string& leaf : schemaLeaves()) {

@@ -16,14 +16,16 @@ namespace keepout {
 namespace {
 
 using T = ValueType;
-constexpr double kInf = std::numeric_limits<double>::infinity();
+// A range end that is no bound (named apart from schema.cpp's kInf: the two
+// compile in one unity batch).
+constexpr double kNoBound = std::numeric_limits<double>::infinity();
 
 using schema_detail::contains;
 
 std::string num(double x) { return fmt::format("{}", x); }
 
 std::string rangeText(const Range& r) {
-  const bool lo = r.lo != -kInf, hi = r.hi != kInf;
+  const bool lo = r.lo != -kNoBound, hi = r.hi != kNoBound;
   if (lo && hi)
     return fmt::format("in {}{}, {}{}", r.lo_closed ? '[' : '(', num(r.lo), num(r.hi), r.hi_closed ? ']' : ')');
   if (lo) return fmt::format("{} {}", r.lo_closed ? ">=" : ">", num(r.lo));
@@ -33,7 +35,7 @@ std::string rangeText(const Range& r) {
 /// A table count: "at most 16", "one or more", "at least 2", "2 to 5".
 std::string countText(const Range& r) {
   const double least = r.lo_closed ? r.lo : r.lo + 1;
-  if (r.hi == kInf) return least == 1 ? std::string("one or more") : fmt::format("at least {}", num(least));
+  if (r.hi == kNoBound) return least == 1 ? std::string("one or more") : fmt::format("at least {}", num(least));
   if (r.lo <= 0) return fmt::format("at most {}", num(r.hi_closed ? r.hi : r.hi - 1));
   return fmt::format("{} to {}", num(r.lo), num(r.hi));
 }

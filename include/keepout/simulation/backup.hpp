@@ -68,10 +68,12 @@ struct HarbourSearch {
   double dt_s = 0.0;           // the check's sample step [s]
 };
 
-/// Checks the candidates over [0, duration] and keeps the best two that
-/// clear required_rad (the second at least defaults::backup::kSeparation from the
-/// first), or, when `user_N` is not empty, checks those directions only and
-/// keeps each that clears (in the given order). Candidates: +-n (the orbit
+/// Checks the candidates over [0, duration] and keeps, among those that
+/// clear required_rad, the best, then in turn the one farthest from those
+/// kept (at least defaults::backup::kSeparation from each; the clearance
+/// breaks ties), up to limits::kMaxHarbours; or, when `user_N` is not
+/// empty, checks those directions only and keeps each that clears (in the
+/// given order). Candidates: +-n (the orbit
 /// normal at the epoch), +- each turning axis's rotation axis, and a
 /// Fibonacci grid of limits::kHarbourGrid directions. Domain: a validated
 /// problem with `cfg` its backup's (Phi_T, beta, horizon) and unit user_N.
