@@ -202,8 +202,8 @@ bad epoch_spread_past_the_sky "montecarlo.epoch_spread_s" edited '[simulation]' 
   $'[epoch]\nutc = "2099-06-01T00:00:00Z"\n'"$SPREAD"$' = 1.0e8\n[simulation]'
 # The backup filter on moving cones (docs/safety.md, S10): over a whole orbit
 # the Earth's cone (16.5 deg above a 68 deg limb) sweeps every direction but
-# a band around +-n 5.5 deg wide, narrower than the 5 deg terminal set and
-# its margins need.
+# a band around +-n, which it clears by 5.4 deg at most: less than the 5 deg
+# terminal set and its margins need (5.66 deg).
 no_harbour() {
   sed -e 's/^half_angle_deg = 15.0 .*/half_angle_deg = 16.5/' -e 's/^duration = 1200.0 .*/duration = 6000.0/' \
     "$src/scenarios/leo_star_tracker.toml"
