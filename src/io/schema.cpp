@@ -318,8 +318,28 @@ constexpr auto kSchema = std::to_array<SchemaKey>({
     {.path = "actuator.wheels.wheel.#.min_torque", .type = T::Number, .def = computed("`actuator.wheels.min_torque`"), .range = ge(0), .unit = "N m", .description = "this wheel's own value"},
     {.path = "actuator.wheels.wheel.#.max_power", .type = T::Number, .def = computed("`actuator.wheels.max_power`"), .range = gt(0), .unit = "W", .description = "this wheel's own value"},
     {.path = "safety.filter", .type = T::Enum, .choices = "none cbf", .def = text("none"),
-     .description = "`cbf`: the braking-aware barrier filter around the law; needs `[actuator] max_torque` "
-                    "above `disturbance.bound` ([safety.md](safety.md))"},
+     .description = "`cbf`: the barrier filter around the law; needs `[actuator] max_torque` or wheels "
+                    "above `disturbance.bound`. Fixed cones: the braking-aware filter; moving cones (`body`, "
+                    "`axis_rate`): the backup-set filter, which turns to a safe harbour ([safety.md](safety.md), S10)"},
+    {.path = "safety.backup_kp", .type = T::Number,
+     .def = computed("`a_b / sin(20 deg)`, `a_b = 0.7 * 0.8 (U_bar - d_bar) / lambda_max(J)`"), .range = gt(0),
+     .unit = "1/s^2", .description = "the backup law's attitude gain k_p (moving cones only, S10)"},
+    {.path = "safety.backup_kd", .type = T::Number, .def = computed("`2 sqrt(safety.backup_kp)`"), .range = gt(0),
+     .unit = "1/s", .description = "the backup law's rate gain k_d (moving cones only)"},
+    {.path = "safety.backup_step_s", .type = T::Number, .def = value(2), .range = gt(0), .unit = "s",
+     .description = "the RK4 step of the backup's trajectory, integrated each control step (moving cones only)"},
+    {.path = "safety.backup_horizon_s", .type = T::Number,
+     .def = computed("1.5 times the backup's own slew from 175 deg, in whole `backup_step_s`"), .range = gt(0),
+     .unit = "s", .also = "a whole number of `backup_step_s`, at most 256 of them",
+     .description = "the backup's horizon T_B (moving cones only)"},
+    {.path = "safety.backup_terminal_deg", .type = T::Number, .def = value(3.5), .range = open(0, 90),
+     .unit = "deg", .description = "Phi_T: the backup's terminal set keeps the boresight within it of its harbour"},
+    {.path = "safety.harbour", .type = T::TableArray, .range = closed(0, limits::kMaxHarbours),
+     .description = "the backup's harbours, one `[[safety.harbour]]` table each (4 at most); none: the loader "
+                    "searches +-n, the turning axes and a grid over the run and keeps up to 4, spread at least "
+                    "60 deg apart (moving cones only, S10)"},
+    {.path = "safety.harbour.#.direction", .type = T::Vector3, .def = required(), .also = "non-zero",
+     .description = "the harbour, an inertial direction for sensor 0's boresight; normalised"},
     {.path = "safety.buffer_deg", .type = T::Number, .def = value(0), .range = closedOpen(0, 180), .unit = "deg",
      .description = "an extra angle kept from every cone edge, by the filter and in `viable_start`"},
     {.path = "safety.alpha", .type = T::Number, .def = value(1), .range = gt(0), .unit = "1/s",
