@@ -110,7 +110,7 @@ BackupFilter::Evaluation BackupFilter::evaluate(int k, const AttitudeState& x, d
   QuatS<D3> q{{q0.w()}, {q0.x()}, {q0.y()}, {q0.z()}};
   V3<D3> w{{x.omega_BN_B.x(), {1.0, 0.0, 0.0}}, {x.omega_BN_B.y(), {0.0, 1.0, 0.0}}, {x.omega_BN_B.z(), {0.0, 0.0, 1.0}}};
   {
-    V3<double> wd, u;
+    V3<double> wd{}, u{};
     detail::backupAccel(law, QuatS<double>{q0.w(), q0.x(), q0.y(), q0.z()},
                         V3<double>{x.omega_BN_B.x(), x.omega_BN_B.y(), x.omega_BN_B.z()}, wd, &u);
     ev.u_b = Vec3(u.x, u.y, u.z);
@@ -118,7 +118,7 @@ BackupFilter::Evaluation BackupFilter::evaluate(int k, const AttitudeState& x, d
   // Each cone where the prediction puts it at tau = 0, and its loss: theta,
   // the buffer and the prediction's error bound (S10, "The prediction").
   std::array<Vec3, kMaxCones> y;
-  std::array<double, kMaxCones> s0, wdot_norm;
+  std::array<double, kMaxCones> s0{}, wdot_norm{};
   std::array<MarginSample, kMaxCones> prev;
   Mat3 Sb_prev = Mat3::Zero(), Sd_prev = Mat3::Zero();
   for (int i = 0; i < n_c; ++i) {
@@ -155,7 +155,7 @@ BackupFilter::Evaluation BackupFilter::evaluate(int k, const AttitudeState& x, d
         ev.dh_domega[ui] = Sb.transpose() * ms.m_b;
         ev.rate[ui] = ms.dm;
       } else {
-        double m_min, s_min;
+        double m_min = 0.0, s_min = 0.0;  // hermiteMin's outputs
         hermiteMin(prev[ui].m, prev[ui].dm, ms.m, ms.dm, H, m_min, s_min);
         if (m_min < ev.h_i[ui]) {
           ev.h_i[ui] = m_min;

@@ -101,7 +101,7 @@ Result<BackupFilter> BackupFilter::make(const BackupFilterConfig& cfg, const Con
   if (!inertia_B.allFinite() || (inertia_B - inertia_B.transpose()).norm() > tol::kInertiaSymmetry * inertia_B.norm())
     return Error{ErrorCode::InvalidArgument, "the inertia must be finite and symmetric"};
   const Eigen::SelfAdjointEigenSolver<Mat3> eig(inertia_B);
-  const Vec3 lambda = eig.eigenvalues();
+  const Vec3& lambda = eig.eigenvalues();
   if (!(lambda.minCoeff() > 0.0)) return Error{ErrorCode::InvalidArgument, "the inertia must be positive-definite"};
   if (!env.max_torque_B.allFinite() || !(env.max_torque_B.minCoeff() > 0.0) || !(env.guaranteedBrake() > 0.0))
     return Error{ErrorCode::InvalidArgument, "the backup filter needs a finite box with every U_k > d_bar >= 0"};
@@ -182,7 +182,7 @@ BackupStep BackupFilter::apply(const AttitudeState& x, const Vec3& tau_nom_B, do
   // -alpha h_i + |a_i| (d_bar + nu): as -a_i . u <= -(...) (S10, "The rows").
   constexpr int kRows = kMaxCones + 1;
   std::array<Vec3, kRows> A;
-  std::array<double, kRows> B;
+  std::array<double, kRows> B{};
   int m = 0;
   for (int i = 0; i <= n_c; ++i) {  // n_c < kMaxCones + 1
     const std::size_t ui = static_cast<std::size_t>(i);

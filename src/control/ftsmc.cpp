@@ -147,6 +147,7 @@ ControlOutputT<T> FtsmcLaw<T>::update(const AttitudeStateT<T>& x, const Attitude
   // itself, the product's bits, without the product.
   const Mat3T<T> R_DB = R_ND_identity_ ? x.R_NB : Mat3T<T>(ref.R_ND.transpose() * x.R_NB);
   const Vec wd_B = R_DB.transpose() * ref.omega_DN_D;
+  const Vec wd_dot_B = R_DB.transpose() * ref.omega_dot_DN_D;  // R_e^T dw_d/dt: the tracking shift's and the feed's
   const Vec e_w = x.omega_BN_B - wd_B;
   d.e_w = e_w;
   d.tr_Re = R_DB.trace();
@@ -176,7 +177,7 @@ ControlOutputT<T> FtsmcLaw<T>::update(const AttitudeStateT<T>& x, const Attitude
   if (c.tracking) {
     const Vec& nu = wd_B;  // R_e^T omega_d
     e_r_dot += pot.erRateAxes(nu) + pot.erRateOwnAxes();
-    const Vec nu_dot = nu.cross(e_w) + R_DB.transpose() * ref.omega_dot_DN_D;
+    const Vec nu_dot = nu.cross(e_w) + wd_dot_B;
     shift = trackingShift<T>(pot, e_w, nu, nu_dot, e_r_dot, c.tracking_epsilon);
     psi_dot += shift.sigma;
   }
@@ -199,7 +200,7 @@ ControlOutputT<T> FtsmcLaw<T>::update(const AttitudeStateT<T>& x, const Attitude
   // The three inertia products of eq. (control_law) share one:
   //   - I e_w^ R_e^T w_d + I R_e^T dw_d/dt - I (beta1 M_p + beta2 M_q) de_r/dt
   const Vec sliding_rate = st.rateAlong(e_r_dot, c.sliding) + shift.kappa_dot;
-  const Vec feed = R_DB.transpose() * ref.omega_dot_DN_D - e_w.cross(wd_B) - sliding_rate;
+  const Vec feed = wd_dot_B - e_w.cross(wd_B) - sliding_rate;
   // A principal-axes inertia multiplies by its diagonal: the same bits as
   // the full product for finite inputs (its other entries are exact zeros).
   const Vec Iw = inertia_diagonal_ ? Vec(inertia_diag_.cwiseProduct(w)) : Vec(c.inertia_B * w);

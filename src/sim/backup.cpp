@@ -237,7 +237,7 @@ HarbourSearch researchHarbours(Problem& p) {
   std::vector<Vec3> given;
   if (p.backup_harbours_given)
     given.assign(cfg.harbours_N.begin(), cfg.harbours_N.begin() + cfg.n_harbours);
-  const HarbourSearch h = searchHarbours(p, cfg, given);
+  HarbourSearch h = searchHarbours(p, cfg, given);  // not const: returned by move
   if (h.n_kept == 0) return h;
   cfg.n_harbours = h.n_kept;
   for (int k = 0; k < limits::kMaxHarbours; ++k)

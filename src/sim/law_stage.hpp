@@ -122,12 +122,13 @@ class LawStage {
   Vec3 z_next_ = Vec3::Zero();       // the internal state as the plant integrates it
 };
 
-// Inline: it runs at every control instant. The law's output is built in
+// Always inlined: it runs at every control instant, and compiled as a call
+// (plain `inline`) it and RunMetrics::step cost Example 1's run 3.6 %. The law's output is built in
 // place (the return slot of update() is the step's own u): assigned into a
 // member instead, it went through a copy on the chain from the state to the
 // torque, and Example 1's run took 5 % longer (docs/performance.md, "The
 // simulator as components").
-inline LawStep LawStage::step(const AttitudeState& seen, const AttitudeReference& ref,
+KEEPOUT_ALWAYS_INLINE LawStep LawStage::step(const AttitudeState& seen, const AttitudeReference& ref,
                               const ConeSet& cones_N, double t, const StoredMomentum& stored) {
   t_ctrl_ = t;
   // The law reads the sky's cones where they are at t, with their rates

@@ -90,8 +90,9 @@ class RunMetrics {
   double torque_variation_ = 0.0; // sum of ||tau_k - tau_(k-1)|| [N*m]
 };
 
-// step() and count() are inline: they run at every control instant (docs/performance.md).
-inline bool RunMetrics::step(const ControlInstant& c) {
+// step() is always inlined and count() inline: they run at every control instant. As calls,
+// step() and LawStage::step cost Example 1's run 3.6 % (docs/performance.md, "The simulator as components").
+KEEPOUT_ALWAYS_INLINE bool RunMetrics::step(const ControlInstant& c) {
   const SensingLoop* s = est_.sensing();
   const double est_err_deg = s ? observeEstimate(c, *s) : 0.0;
   const ControlOutput& u = c.law.u;
