@@ -98,7 +98,8 @@ cortex_m7() {
     "$update/_ZN7keepout8FtsmcLawIfE6updateERKNS_14AttitudeStateTIfEERKNS_18AttitudeReferenceTIfEEf" \
     "$update/_ZNK7keepout14KulumaniLeeLawIfE6updateERKNS_14AttitudeStateTIfEERKNS_18AttitudeReferenceTIfEEf" \
     "$update/_ZNK7keepout14GeometricPdLawIfE6updateERKNS_14AttitudeStateTIfEERKNS_18AttitudeReferenceTIfEEf" \
-    keepout_safety_filter_apply_f32 keepout_law_internal_state_rate_f32 keepout_ftsmc_smallest_lambda_f32 \
+    keepout_safety_filter_apply_f32 keepout_law_set_cones_f32 keepout_law_internal_state_rate_f32 \
+    keepout_ftsmc_smallest_lambda_f32 \
     keepout_law_init_ftsmc_f32 keepout_law_init_kulumani_lee_f32 keepout_law_init_geometric_pd_f32 \
     keepout_safety_filter_init_f32 keepout_kulumani_lee_config_default_f32 | tee "$out/stack.txt"
 }

@@ -72,12 +72,26 @@ static int init_all(const keepout_cone_set* cones) {
   return bad;
 }
 
+/* The cone where a moving sky would put it at t [s]: Example 1's axis
+ * turning about inertial z at 1 mrad/s, as a Sun cone is fed each period. */
+static keepout_cone_motion sky_cone(float t) {
+  keepout_cone_motion m = {0};
+  const float a = 1e-3f * t, c = cosf(a), s = sinf(a);
+  m.axis_N[0] = c * 0.9276f - s * 0.3736f;
+  m.axis_N[1] = s * 0.9276f + c * 0.3736f;
+  m.axis_rate_N[2] = 1e-3f;
+  m.half_angle_rad = 0.20943951f;
+  return m;
+}
+
 static void step(float t, const keepout_state* x, const keepout_reference* ref) {
   keepout_output out;
   keepout_safety_step filtered;
+  const keepout_cone_motion motion = sky_cone(t);
   float z[3], z_dot[3];
   int l;
   for (l = 0; l < 3; ++l) {
+    status_sink = keepout_law_set_cones(&laws[l], &motion, 1, t, error, sizeof error);
     status_sink = keepout_law_update(&laws[l], x, ref, t, &out);
     status_sink = keepout_safety_filter_apply(&filter, x, out.tau_B, 0.0f, &filtered);
     sink = filtered.tau_B[0] + filtered.tau_B[1] + filtered.tau_B[2] + out.diag.psi;
