@@ -25,13 +25,24 @@ struct CertifyArgs {
 };
 
 double chooseDelta(const CertifyArgs& a, const Scenario& sc) {
-  if (a.delta < 0.0 || a.clearance_deg < 0.0) throw ScenarioError("--delta / --clearance-deg: must be > 0");
+  // NaN fails every comparison, so each range is written as what it must satisfy.
+  if (!(a.delta >= 0.0 && a.delta < 2.0))
+    throw ScenarioError(fmt::format("--delta = {}: must be in (0, 2) (cos units: a difference of two cosines)", a.delta));
+  if (!(a.clearance_deg >= 0.0 && a.clearance_deg < 180.0))
+    throw ScenarioError(fmt::format("--clearance-deg = {}: must be in (0, 180) deg", a.clearance_deg));
   if (a.delta > 0.0 && a.clearance_deg > 0.0) throw ScenarioError("--delta and --clearance-deg: give one of them");
   if (a.delta > 0.0) return a.delta;
   if (a.clearance_deg > 0.0) {
     double d = INFINITY;
-    for (int i = 0; i < sc.cones.size(); ++i)
-      d = std::min(d, sc.cones[i].cos_half - std::cos(sc.cones[i].half_angle + a.clearance_deg * std::numbers::pi / 180.0));
+    for (int i = 0; i < sc.cones.size(); ++i) {
+      const double widened = sc.cones[i].half_angle + a.clearance_deg * std::numbers::pi / 180.0;  // [rad]
+      if (!(widened < std::numbers::pi))
+        throw ScenarioError(fmt::format("--clearance-deg = {}: cone {} ({:.6g} deg) widened by it reaches 180 deg; "
+                                        "give less than {:.6g} deg",
+                                        a.clearance_deg, i, sc.cones[i].half_angle * 180.0 / std::numbers::pi,
+                                        180.0 - sc.cones[i].half_angle * 180.0 / std::numbers::pi));
+      d = std::min(d, sc.cones[i].cos_half - std::cos(widened));
+    }
     return d;
   }
   return computeBounds(sc.controller.ftsmc, sc.cones, sc.initial.R_NB, sc.R_ND0).delta;
@@ -66,7 +77,7 @@ void addCertifyCommand(CLI::App& app, Command& run) {
                                             "(multi-start Levenberg-Marquardt on e_r = 0)");
   sub->add_option("scenario", a->scenario, "Scenario file (TOML)")->required();
   sub->add_option("--starts", a->opt.starts, "Number of deterministic starts")->capture_default_str();
-  sub->add_option("--seed", a->opt.seed, "Seed of the starts")->capture_default_str();
+  addSeedOption(sub, a->opt.seed, "Seed of the starts");
   sub->add_option("--delta", a->delta, "Clearance delta in cos units (default: the smallest initial/desired margin)");
   sub->add_option("--clearance-deg", a->clearance_deg,
                   "Clearance in degrees: delta = min_i cos(theta_i) - cos(theta_i + clearance)");

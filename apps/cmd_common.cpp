@@ -2,6 +2,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <limits>
+#include <thread>
+
+#include "keepout/limits.hpp"
 
 #include "commands.hpp"
 
@@ -12,6 +16,33 @@ std::vector<Override> parseOverrides(const std::vector<std::string>& sets) {
   out.reserve(sets.size());
   for (const std::string& s : sets) out.push_back(parseOverride(s));
   return out;
+}
+
+CLI::Option* addSeedOption(CLI::App* sub, std::uint64_t& seed, const std::string& help) {
+  const CLI::Validator whole(
+      [](std::string& text) -> std::string {
+        static const std::string max = std::to_string(std::numeric_limits<std::uint64_t>::max());
+        const bool digits = !text.empty() && text.size() <= max.size() &&
+                            std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+        if (digits && (text.size() < max.size() || text <= max)) return "";
+        return fmt::format("{}: must be a whole number from 0 to {}", text, max);  // after CLI11's "--seed: "
+      },
+      "0 .. 2^64 - 1");
+  return sub->add_option("--seed", seed, help)->check(whole)->capture_default_str();
+}
+
+int workerThreads(int requested, long n) {
+  if (requested < 0)
+    throw ScenarioError(fmt::format("--threads = {}: must be >= 1 (or left out: the machine's core count)", requested));
+  const long wanted = requested > 0 ? requested : static_cast<long>(std::max(1U, std::thread::hardware_concurrency()));
+  return static_cast<int>(std::clamp(std::min(wanted, n), 1L, static_cast<long>(limits::kMaxThreads)));
+}
+
+void checkRunCount(const std::string& what, long n) {
+  if (n < 1 || n > limits::kMaxCampaignRuns)
+    throw ScenarioError(fmt::format("{} = {}: must be from 1 to {} (limits::kMaxCampaignRuns: a campaign holds its "
+                                    "rows in memory; split a larger one with the Python API's run ranges)",
+                                    what, n, limits::kMaxCampaignRuns));
 }
 
 ProgressBar::ProgressBar(std::string unit)

@@ -6,7 +6,6 @@
 #include <fmt/format.h>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include "commands.hpp"
 #include "keepout/io/output.hpp"
@@ -27,8 +26,8 @@ struct McArgs {
 
 int runMonteCarloCmd(const McArgs& a) {
   const Scenario sc = loadScenario(a.scenario, parseOverrides(a.sets));
-  if (a.runs < 1) throw ScenarioError(fmt::format("--runs = {}: must be an integer >= 1", a.runs));
-  const int threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  checkRunCount("--runs", a.runs);
+  const int threads = workerThreads(a.threads, a.runs);
   const std::string dir = a.out_dir.empty()
                               ? (std::filesystem::path("out") / (std::filesystem::path(a.scenario).stem().string() + "_mc")).string()
                               : a.out_dir;
@@ -93,8 +92,8 @@ void addMontecarloCommand(CLI::App& app, Command& run) {
                                                "docs/montecarlo.md); writes DIR/runs.csv and DIR/summary.json");
   sub->add_option("scenario", a->scenario, "Scenario file (TOML)")->required();
   sub->add_option("--runs", a->runs, "Number of runs (run indices 0..N-1)")->required();
-  sub->add_option("--seed", a->seed, "Campaign seed; run k depends only on (scenario, seed, k)")->capture_default_str();
-  sub->add_option("--threads", a->threads, "Worker threads (default: the machine's core count)");
+  addSeedOption(sub, a->seed, "Campaign seed; run k depends only on (scenario, seed, k)");
+  sub->add_option("--threads", a->threads, "Worker threads (default: the machine's core count; at most one per run)");
   sub->add_option("-o,--out", a->out_dir, "Output directory (default: out/<scenario stem>_mc)");
   sub->add_option("--set", a->sets, "Override a key (repeatable)");
   sub->add_flag("--fail-on-violation", a->fail_on_violation,

@@ -94,8 +94,11 @@ void addSimulateCommand(CLI::App& app, Command& run) {
   sub->add_option("scenario", args->scenario, "Scenario file (TOML, see docs/scenario.md)")->required();
   sub->add_option("-o,--out", args->out_dir, "Output directory (default: out/<scenario file stem>)");
   sub->add_option("--set", args->sets, "Override a key, e.g. --set controller.alpha=5 (repeatable)");
-  sub->add_option("--mc-run", args->mc_run, "Replay run K of `keepout montecarlo` exactly, with its trajectory");
-  sub->add_option("--seed", args->seed, "The campaign seed for --mc-run")->capture_default_str();
+  sub->add_option("--mc-run", args->mc_run, "Replay run K (>= 0) of `keepout montecarlo` exactly, with its trajectory")
+      ->check(CLI::Validator(
+          [](std::string& k) { return !k.empty() && k[0] == '-' ? k + ": must be >= 0 (a run index)" : std::string(); },
+          "K >= 0"));
+  addSeedOption(sub, args->seed, "The campaign seed for --mc-run");
   sub->add_option("--scenario-hash", args->scenario_hash,
                   "With --mc-run: refuse (exit 2) unless the scenario, after --set, is the campaign's (its "
                   "summary.json scenario_hash)");

@@ -4,12 +4,12 @@
 #include <algorithm>
 #include <filesystem>
 #include <memory>
-#include <thread>
 
 #include "commands.hpp"
 #include "keepout/io/output.hpp"
 #include "keepout/io/reports.hpp"
 #include "keepout/io/sweep_grid.hpp"
+#include "keepout/limits.hpp"
 
 namespace keepout::cli {
 
@@ -46,7 +46,20 @@ int runSweepCmd(const SweepArgs& a) {
   }
   if (axes.empty()) throw ScenarioError("--set: give at least one key with several values, e.g. --set controller.alpha=5,10,20");
   if (a.runs < 0) throw ScenarioError(fmt::format("--runs = {}: must be >= 0", a.runs));
-  const int threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  // The grid's size, from the axes, before a point is loaded.
+  long points = 1;
+  for (const SweepAxis& ax : axes) {
+    points *= static_cast<long>(ax.values.size());
+    if (points > limits::kMaxSweepPoints)
+      throw ScenarioError(fmt::format("--set: the grid has more than {} points (limits::kMaxSweepPoints: each holds "
+                                      "its loaded scenario); give fewer values, or sweep in parts",
+                                      limits::kMaxSweepPoints));
+  }
+  if (a.runs > limits::kMaxCampaignRuns / points)
+    throw ScenarioError(fmt::format("--runs = {}: {} runs at each of {} grid points is more than {} runs "
+                                    "(limits::kMaxCampaignRuns: a campaign holds its rows in memory)",
+                                    a.runs, a.runs, points, limits::kMaxCampaignRuns));
+  const int threads = workerThreads(a.threads, points * std::max(1L, a.runs));
   const std::vector<SweepCase> grid = loadSweepGrid(a.scenario, base, axes);
   const std::string dir = a.out_dir.empty()
                               ? (std::filesystem::path("out") / (std::filesystem::path(a.scenario).stem().string() + "_sweep")).string()
@@ -79,7 +92,7 @@ void addSweepCommand(CLI::App& app, Command& run) {
   sub->add_option("scenario", a->scenario, "Scenario file (TOML)")->required();
   sub->add_option("--set", a->sets, "key=v1,v2,... (a grid axis) or key=v (a fixed override); repeatable")->required();
   sub->add_option("--runs", a->runs, "Monte Carlo runs per grid point (0: the nominal run only)")->capture_default_str();
-  sub->add_option("--seed", a->seed, "Campaign seed for --runs")->capture_default_str();
+  addSeedOption(sub, a->seed, "Campaign seed for --runs");
   sub->add_option("--threads", a->threads, "Worker threads (default: the machine's core count)");
   sub->add_option("-o,--out", a->out_dir, "Output directory (default: out/<scenario stem>_sweep)");
   sub->callback([&run, a] { run = [a] { return runSweepCmd(*a); }; });

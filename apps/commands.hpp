@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -58,5 +59,22 @@ class ProgressBar {
 
 /// Prints each warning to stderr as "keepout: warning: ...".
 void printWarnings(const std::vector<std::string>& warnings);
+
+// Options parsed like keys (docs/montecarlo.md, "Options"): each value checked
+// against its range before any work, refused in one line (exit 2).
+
+/// Registers --seed on sub: a decimal whole number 0 .. 2^64 - 1, refused
+/// with a sign, another character or more than 64 bits (CLI11 alone would
+/// wrap "-1" to 2^64 - 1 and clamp 2^64 to it).
+CLI::Option* addSeedOption(CLI::App* sub, std::uint64_t& seed, const std::string& help);
+
+/// The worker threads for n items: `requested` (0: the machine's core
+/// count) capped at n and at limits::kMaxThreads (a thread per item is the
+/// most that can help). Throws ScenarioError for requested < 0.
+int workerThreads(int requested, long n);
+
+/// Throws ScenarioError unless 1 <= n <= limits::kMaxCampaignRuns: `what`
+/// names the option ("--runs") or the product it is ("--runs x grid points").
+void checkRunCount(const std::string& what, long n);
 
 }  // namespace keepout::cli

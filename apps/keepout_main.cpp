@@ -35,18 +35,21 @@ int runCli(int argc, char** argv) {
   cli::addExportCommand(app, run);
   // Each command lists only the exit codes it can return.
   for (CLI::App* sub : app.get_subcommands({})) sub->footer(cli::exitCodesFooter(sub->get_name()));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : cli::kExitBadInput;
-  }
   // An error is one line, even when it quotes a value with a newline in it.
   const auto oneLine = [](std::string s) {
     for (std::size_t i = 0; (i = s.find_first_of("\r\n", i)) != std::string::npos; i += 2)
       s.replace(i, 1, s[i] == '\n' ? "\\n" : "\\r");
     return s;
   };
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help and --version print and succeed
+    // A bad option is bad input like a bad key: one line, the same prefix.
+    fmt::print(stderr, "keepout: error: {} (keepout --help lists the commands, keepout COMMAND --help the options)\n",
+               oneLine(e.what()));
+    return cli::kExitBadInput;
+  }
   try {
     return run ? run() : 0;
   } catch (const ScenarioError& e) {

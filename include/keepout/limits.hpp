@@ -82,6 +82,18 @@ inline constexpr int kMaxDelaySteps = 64;
 // reasons; a detail that names a run (a number in it) would otherwise make
 // the summary grow with the runs. runs.csv keeps every detail.
 inline constexpr std::size_t kMaxSummaryErrorDetails = 20;
+// The runs of one campaign (montecarlo --runs, sweep --runs times its grid
+// points): a campaign holds a row per run in memory (an McRow is 784 bytes
+// on x86-64, so 3.9 GB at the limit), and a larger count is refused before
+// anything is allocated, not found by bad_alloc. A longer campaign runs in
+// slices (the Python API's run ranges, docs/python.md).
+inline constexpr long kMaxCampaignRuns = 5'000'000;
+// The points of a sweep's grid: each holds its loaded problem (7.7 kB
+// before its tables), so 0.8 GB at the limit, loaded before the first run.
+inline constexpr long kMaxSweepPoints = 100'000;
+// Worker threads of a campaign: more than a run each cannot help, nor more
+// than any machine this is run on has cores; a larger --threads is capped.
+inline constexpr int kMaxThreads = 1024;
 // --- The bounds of the control path's loops -----------------------------------
 // Every loop of the control layer runs at most a number of times fixed at
 // compile time: over the three body axes, over a cone set (at most kMaxCones,
