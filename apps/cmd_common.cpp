@@ -40,9 +40,8 @@ int workerThreads(int requested, long n) {
 
 void checkRunCount(const std::string& what, long n) {
   if (n < 1 || n > limits::kMaxCampaignRuns)
-    throw ScenarioError(fmt::format("{} = {}: must be from 1 to {} (limits::kMaxCampaignRuns: a campaign holds its "
-                                    "rows in memory; split a larger one with the Python API's run ranges)",
-                                    what, n, limits::kMaxCampaignRuns));
+    // The Dask CLI (python/keepout/dask_mc.py) words it the same: an integer in [1, limits::kMaxCampaignRuns].
+    throw ScenarioError(fmt::format("{} = {}: must be an integer in [1, {}]", what, n, limits::kMaxCampaignRuns));
 }
 
 ProgressBar::ProgressBar(std::string unit)

@@ -4,6 +4,8 @@
 
 #include <pybind11/stl.h>
 
+#include "keepout/limits.hpp"
+
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -377,6 +379,8 @@ void bindMonteCarlo(py::module_& m) {
   m.def("montecarlo", &runMonteCarloSlice, py::arg("scenario"), py::arg("first"), py::arg("last"), py::arg("seed"),
         py::arg("threads"));
   m.def("hardware_threads", [] { return std::max(1U, std::thread::hardware_concurrency()); });
+  // The CLI's limit of a campaign's runs (limits.hpp), which the Dask CLI checks as keepout montecarlo does.
+  m.attr("MAX_CAMPAIGN_RUNS") = limits::kMaxCampaignRuns;
   m.def("montecarlo_columns", [] { return columnInfo(monteCarloColumns()); });
 }
 

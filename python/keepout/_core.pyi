@@ -100,6 +100,7 @@ class McRows:
 
 def montecarlo(scenario: Scenario, first: int, last: int, seed: int, threads: int) -> McRows: ...
 def hardware_threads() -> int: ...
+MAX_CAMPAIGN_RUNS: int
 def montecarlo_columns() -> List[Dict[str, str]]:
     """runs.csv's column table (keepout::monteCarloColumns): name, unit, description, empty_when, kind."""
 def evaluate(

@@ -312,7 +312,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         args = _parser().parse_args(argv)
         # The CLI's order: the scenario (and its --set overrides) first, then the counts.
         sc = keepout.load_scenario(args.scenario, _override_args(args.sets))
-        n_runs = _int_arg("--runs", args.runs, 1)
+        n_runs = _int_arg("--runs", args.runs, 1, keepout._core.MAX_CAMPAIGN_RUNS)
         seed = _int_arg("--seed", args.seed, 0, 2**64 - 1)
         chunk = _int_arg("--chunk", args.chunk, 1)
         workers = _int_arg("--workers", args.workers, 1)

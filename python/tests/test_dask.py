@@ -279,7 +279,7 @@ def test_cli_bad_input_is_the_clis(tmp_path, run_cli, example1, args):
 
 @pytest.mark.parametrize("args, message", [
     (["--runs", "4", "--chunk", "0"], "keepout: error: --chunk = 0: must be an integer >= 1"),
-    (["--runs", "x"], "keepout: error: --runs = x: must be an integer >= 1"),
+    (["--runs", "x"], "keepout: error: --runs = x: must be an integer in [1, 5000000]"),
     (["--runs", "4", "--seed", "-1"], "keepout: error: --seed = -1: must be an integer in [0, 18446744073709551615]"),
     (["--runs", "4", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "keepout: error: --workers = 2: only"),
     (["--runs", "4", "--bogus"], "keepout: error: unrecognized arguments: --bogus"),
