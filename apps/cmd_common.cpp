@@ -20,7 +20,7 @@ std::vector<Override> parseOverrides(const std::vector<std::string>& sets) {
 
 CLI::Option* addSeedOption(CLI::App* sub, std::uint64_t& seed, const std::string& help) {
   const CLI::Validator whole(
-      [](std::string& text) -> std::string {
+      [](const std::string& text) -> std::string {
         static const std::string max = std::to_string(std::numeric_limits<std::uint64_t>::max());
         const bool digits = !text.empty() && text.size() <= max.size() &&
                             std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });

@@ -96,7 +96,7 @@ void addSimulateCommand(CLI::App& app, Command& run) {
   sub->add_option("--set", args->sets, "Override a key, e.g. --set controller.alpha=5 (repeatable)");
   sub->add_option("--mc-run", args->mc_run, "Replay run K (>= 0) of `keepout montecarlo` exactly, with its trajectory")
       ->check(CLI::Validator(
-          [](std::string& k) { return !k.empty() && k[0] == '-' ? k + ": must be >= 0 (a run index)" : std::string(); },
+          [](const std::string& k) { return !k.empty() && k[0] == '-' ? k + ": must be >= 0 (a run index)" : std::string(); },
           "K >= 0"));
   addSeedOption(sub, args->seed, "The campaign seed for --mc-run");
   sub->add_option("--scenario-hash", args->scenario_hash,
